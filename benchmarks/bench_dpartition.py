@@ -5,7 +5,7 @@ Member: t = 0.6 s, tau1 = 0.001 s, tau2 = 0.02 s, zeta = 0.4 (source paper Fig. 
 21.6), window Kp in [0, 400], Kd in [0, 25].
 
 Baseline: a vectorised 400 x 400 cell-centred grid, every point tested by the roots of
-its characteristic polynomial (companion eigenvalues, ``robustyaw.polynomials.roots``).
+its characteristic polynomial (companion eigenvalues, ``robustyaw.analyses.polynomials.roots``).
 Accuracy is tracked as well as time: the D-partition area is compared with the grid
 area and with the exact area from Green's theorem, ``A = |integral Kp dKd|`` along the
 boundary curve (scipy quad), which needs neither method.
@@ -22,9 +22,9 @@ import numpy as np
 from scipy.integrate import quad
 
 from robustyaw.analyses.dpartition import stability_region
-from robustyaw.family import characteristic_coefficients
-from robustyaw.polynomials import roots
-from robustyaw.vehicle import Vehicle
+from robustyaw.analyses.polynomials import roots
+from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.model.vehicle import Vehicle
 
 WINDOW = ((0.0, 400.0), (0.0, 25.0))
 TAU1, TAU2, ZETA, T = 0.001, 0.02, 0.4, 0.6

@@ -24,12 +24,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability  # noqa: E402
-from robustyaw.embedding import YawEmbedding  # noqa: E402
-from robustyaw.region import RegionResolution, sampled_region  # noqa: E402
-from robustyaw.scenario import Scenario  # noqa: E402
-from robustyaw.timevarying import time_varying_certificate  # noqa: E402
-from robustyaw.timevarying_region import time_varying_region  # noqa: E402
-from robustyaw.vehicle import Vehicle  # noqa: E402
+from robustyaw.model.scenario import Scenario  # noqa: E402
+from robustyaw.model.vehicle import Vehicle  # noqa: E402
+from robustyaw.region.gain_region import RegionResolution, sampled_region  # noqa: E402
+from robustyaw.timevarying.certify import time_varying_certificate  # noqa: E402
+from robustyaw.timevarying.embedding import YawEmbedding  # noqa: E402
+from robustyaw.timevarying.ray_region import time_varying_region  # noqa: E402
 
 BOXES = {
     "full": ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4)),
@@ -85,7 +85,7 @@ def main(argv=None) -> int:
     frozen = sampled_region(Scenario(tau1=rbox[0], tau2=rbox[1], zeta=rbox[2], t=(0.3, 0.7)),
                             RegionResolution(n_actuator=3 if args.box == "full" else 2))
     t_frozen = time.perf_counter() - t0
-    print(f"frozen-time sampled region (D-partition, robustyaw.region): area {frozen.area:.4g} "
+    print(f"frozen-time sampled region (D-partition): area {frozen.area:.4g} "
           f"in {t_frozen:.2f} s")
     t0 = time.perf_counter()
     reg = time_varying_region(*rbox, centre=centre, n_rays=args.rays, n_bisect=args.bisect,

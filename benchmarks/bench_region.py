@@ -25,10 +25,10 @@ import time
 
 import numpy as np
 
-from robustyaw.family import characteristic_coefficients
-from robustyaw.polynomials import hurwitz_stable
-from robustyaw.region import RegionResolution, robust_gain_region
-from robustyaw.scenario import Scenario
+from robustyaw.analyses.polynomials import hurwitz_stable
+from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.model.scenario import Scenario
+from robustyaw.region.gain_region import RegionResolution, robust_gain_region
 
 
 def brute_force(scenario: Scenario, members: np.ndarray, n_grid: int, chunk: int = 2_000_000):

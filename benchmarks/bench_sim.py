@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from robustyaw.montecarlo import box_draws, monte_carlo
-from robustyaw.sim import simulate, simulate_batch
+from robustyaw.sim.integrate import simulate, simulate_batch
+from robustyaw.sim.montecarlo import box_draws, monte_carlo
 
 
 def main(n: int = 1000) -> None:

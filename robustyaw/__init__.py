@@ -14,8 +14,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from .actuator import DetailedSteeringMachine, ReducedSteeringMachine
-from .errors import (
+from robustyaw.errors import (
     CertificateError,
     ModelError,
     PolynomialError,
@@ -23,14 +22,20 @@ from .errors import (
     RobustYawError,
     ScenarioError,
 )
-from .family import FrozenFamily, actuator_samples, build_family, characteristic_coefficients
-from .vehicle import Vehicle
+from robustyaw.family.frozen import (
+    FrozenFamily,
+    actuator_samples,
+    build_family,
+    characteristic_coefficients,
+)
+from robustyaw.model.actuator import DetailedSteeringMachine, ReducedSteeringMachine
+from robustyaw.model.vehicle import Vehicle
 
 __version__ = "0.1.0"
 
 #: public name -> module that defines it (imported on first access)
 _LAZY = {
-    "Scenario": "robustyaw.scenario",
+    "Scenario": "robustyaw.model.scenario",
     "stability_region": "robustyaw.analyses.dpartition",
     "Region": "robustyaw.analyses.dpartition",
     "kharitonov": "robustyaw.analyses.kharitonov",
@@ -46,11 +51,11 @@ _LAZY = {
     "pole_region": "robustyaw.analyses.lmi",
     "LyapunovCertificate": "robustyaw.analyses.certificate",
     "SolverStatus": "robustyaw.analyses.certificate",
-    "robust_gain_region": "robustyaw.region",
-    "GainRegion": "robustyaw.region",
-    "simulate": "robustyaw.sim",
-    "monte_carlo": "robustyaw.montecarlo",
-    "recommend_gains": "robustyaw.design",
+    "robust_gain_region": "robustyaw.region.gain_region",
+    "GainRegion": "robustyaw.region.gain_region",
+    "simulate": "robustyaw.sim.integrate",
+    "monte_carlo": "robustyaw.sim.montecarlo",
+    "recommend_gains": "robustyaw.design.recommend",
 }
 
 __all__ = [

@@ -44,7 +44,7 @@ def _positive_int(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (subcommands ``report``, ``paper``, ``scenario``)."""
-    from . import __version__
+    from robustyaw import __version__
 
     parser = argparse.ArgumentParser(
         prog="robustyaw",
@@ -87,8 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _load_scenario(path: Path | None):
-    from .errors import ScenarioError
-    from .scenario import Scenario
+    from robustyaw.errors import ScenarioError
+    from robustyaw.model.scenario import Scenario
 
     if path is None:
         return Scenario.paper()
@@ -104,7 +104,7 @@ def _load_scenario(path: Path | None):
 
 def cmd_report(args: argparse.Namespace) -> int:
     """``robustyaw report``: compute, then write all three files together."""
-    from .report import build_report
+    from robustyaw.report import build_report
 
     scenario = _load_scenario(args.scenario)
     if args.out.exists() and not args.out.is_dir():
@@ -123,7 +123,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def cmd_paper(args: argparse.Namespace) -> int:
     """``robustyaw paper``: the paper's figures (PNG, SVG) and paper.json."""
-    from . import paper
+    import robustyaw.reproduction.paper as paper
 
     if args.out.exists() and not args.out.is_dir():
         raise _UsageError(f"`--out` {str(args.out)!r} exists and is not a directory")
@@ -162,7 +162,7 @@ def cmd_scenario(args: argparse.Namespace) -> int:
     """``robustyaw scenario --write FILE``: the default scenario as a commented template."""
     import tomli_w
 
-    from .scenario import Scenario
+    from robustyaw.model.scenario import Scenario
 
     path: Path = args.write
     if path.exists() and not args.force:
@@ -183,7 +183,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv : list of str, optional
         Arguments without the program name (default ``sys.argv[1:]``).
     """
-    from .errors import RobustYawError
+    from robustyaw.errors import RobustYawError
 
     parser = build_parser()
     try:

@@ -10,7 +10,7 @@ Examples
 
 from __future__ import annotations
 
-from .analyses.certificate import LyapunovCertificate, SolverStatus
+from robustyaw.analyses.certificate import LyapunovCertificate, SolverStatus
 
 __all__ = ["assert_certified", "assert_not_certified"]
 

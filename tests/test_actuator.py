@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from robustyaw import DetailedSteeringMachine, ModelError, ReducedSteeringMachine
-from robustyaw.actuator import PUBLISHED_ROOTS
+from robustyaw.model.actuator import PUBLISHED_ROOTS
 
 
 def _sig(x, digits=4):

@@ -1,4 +1,4 @@
-"""Tests of robustyaw.checks on the paper's yaw family.
+"""Tests of robustyaw.region.checks on the paper's yaw family.
 
 Sources:
 - Source paper section 6 / MODEL.md section 4: the chosen design tau1 = 0.001 s,
@@ -20,8 +20,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.results import Verdict
-from robustyaw.checks import (
+from robustyaw.errors import ModelError
+from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.region.checks import (
     coefficient_intervals,
     edge_check,
     kharitonov_check,
@@ -30,10 +34,6 @@ from robustyaw.checks import (
     vertex_check,
     worst_member_search,
 )
-from robustyaw.errors import ModelError
-from robustyaw.family import actuator_samples, characteristic_coefficients
-from robustyaw.polynomials import hurwitz_stable
-from robustyaw.vehicle import Vehicle
 
 PAPER_ACTUATOR = (0.001, 0.02, 0.4)
 BOX = ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))

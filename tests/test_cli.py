@@ -13,10 +13,10 @@ import time
 
 import pytest
 
-import robustyaw.paper
+import robustyaw.reproduction.paper
 from robustyaw.cli import main
+from robustyaw.model.scenario import Scenario
 from robustyaw.report import OUTPUT_FILES
-from robustyaw.scenario import Scenario
 
 GOOD = """tau1 = [0.001, 0.01]
 tau2 = [0.01, 0.03]
@@ -82,7 +82,7 @@ def test_paper_subcommand_calls_reproduce(tmp_path, monkeypatch, capsys):
         calls.append(out_dir)
         return {"figures": ["fig14.png"]}
 
-    monkeypatch.setattr(robustyaw.paper, "reproduce", fake)
+    monkeypatch.setattr(robustyaw.reproduction.paper, "reproduce", fake)
     assert main(["paper", "--out", str(tmp_path / "p")]) == 0
     assert calls == [tmp_path / "p"]
     assert "fig14.png" in capsys.readouterr().out

@@ -7,9 +7,9 @@ import pytest
 from shapely.geometry import Polygon
 
 from robustyaw import RegionError, Scenario, robust_gain_region
-from robustyaw.design import recommend_gains, worst_case_damping
-from robustyaw.family import actuator_samples, closed_loop_matrix
-from robustyaw.sim import simulate
+from robustyaw.design.recommend import recommend_gains, worst_case_damping
+from robustyaw.family.frozen import actuator_samples, closed_loop_matrix
+from robustyaw.sim.integrate import simulate
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,7 @@
 """D-partition stability regions: paper member, textbook Routh-Hurwitz regions, Gamma-stability.
 
 Every reference region below is checked against an independent oracle (Routh-Hurwitz
-in closed form, ``robustyaw.polynomials.hurwitz_stable``, or eigenvalues of the
+in closed form, ``robustyaw.analyses.polynomials.hurwitz_stable``, or eigenvalues of the
 closed-loop state matrix) on >= 10^4 seeded random points of the window, excluding only
 points within ``TOL`` (normalised window units) of the region's boundary.
 """
@@ -20,10 +20,10 @@ from scipy.integrate import quad
 from shapely import affinity
 
 from robustyaw.analyses.dpartition import BoundaryCurve, Region, stability_region
+from robustyaw.analyses.polynomials import hurwitz_stable, min_damping, spectral_abscissa
 from robustyaw.errors import PolynomialError, RegionError
-from robustyaw.family import characteristic_coefficients, closed_loop_matrix
-from robustyaw.polynomials import hurwitz_stable, min_damping, spectral_abscissa
-from robustyaw.vehicle import Vehicle
+from robustyaw.family.frozen import characteristic_coefficients, closed_loop_matrix
+from robustyaw.model.vehicle import Vehicle
 
 TOL = 2e-3  # distance to the boundary (fraction of the window) excluded from agreement checks
 N_POINTS = 10_000

@@ -1,4 +1,4 @@
-"""Cascade polytopic embedding of the yaw loop (robustyaw.embedding).
+"""Cascade polytopic embedding of the yaw loop (robustyaw.timevarying.embedding).
 
 Source of the loop: the paper's eqs. 11, 14, 17 as restated in
 /work/shared/paper/MODEL.md section 3: p(s) = s^2 D(s) - a (Kp + Kd s),
@@ -15,17 +15,17 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from robustyaw.embedding import (
+from robustyaw.analyses.polynomials import roots
+from robustyaw.errors import ModelError
+from robustyaw.family.frozen import characteristic_coefficients, closed_loop_matrix
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.timevarying.embedding import (
     YawEmbedding,
     cascade_matrix,
     cascade_terms,
     theta_box,
     theta_of,
 )
-from robustyaw.errors import ModelError
-from robustyaw.family import characteristic_coefficients, closed_loop_matrix
-from robustyaw.polynomials import roots
-from robustyaw.vehicle import Vehicle
 
 BOX = ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))
 A_RANGE = Vehicle.paper().coefficient_range("a_psidelta", (0.3, 0.7))

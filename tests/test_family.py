@@ -6,8 +6,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robustyaw import ModelError, Vehicle, actuator_samples, build_family
-from robustyaw.family import characteristic_coefficients, closed_loop_matrix
-from robustyaw.polynomials import hurwitz_stable, roots
+from robustyaw.analyses.polynomials import hurwitz_stable, roots
+from robustyaw.family.frozen import characteristic_coefficients, closed_loop_matrix
 
 BOX = ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))
 

@@ -25,10 +25,10 @@ from robustyaw.analyses.kharitonov import (
     kharitonov_batch,
     kharitonov_polynomials,
 )
+from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.results import Verdict
 from robustyaw.analyses.valueset import MultilinearFamily, zero_exclusion_test
 from robustyaw.errors import PolynomialError
-from robustyaw.polynomials import hurwitz_stable
 
 # Barmish (1994) sixth-order interval polynomial, highest power first.
 BARMISH6_LO = np.array([1.0, 3.95, 3.95, 5.95, 2.95, 1.95, 0.45])

@@ -1,13 +1,13 @@
-"""Reproduction of the source paper's published numbers (robustyaw.paper and `robustyaw paper`)."""
+"""Reproduction of the source paper's published numbers (`robustyaw paper`)."""
 
 import json
 
 import pytest
 
-from robustyaw.family import characteristic_coefficients
-from robustyaw.paper import FIG12_T, FIG12_TAUS, FIG12_ZETA, member_region, reproduce
-from robustyaw.polynomials import hurwitz_stable
-from robustyaw.vehicle import Vehicle
+from robustyaw.analyses.polynomials import hurwitz_stable
+from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.reproduction.paper import FIG12_T, FIG12_TAUS, FIG12_ZETA, member_region, reproduce
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +70,7 @@ def test_simulated_delta_range_matches_published(paper_out):
 def test_areas_shrink_as_tau1_grows_and_tau2_shifts_them():
     # Paper section 5, Figs. 12-13: "the stability areas decrease as tau1 increases"; with
     # the other constant varied "the areas decrease less ... but are a little dislocated".
-    # The reproduction finds both trends with tau1 and tau2 swapped (robustyaw.paper's
+    # The reproduction finds both trends with tau1 and tau2 swapped (robustyaw.reproduction.paper's
     # FIG12_13_NOTE explains why we read the text as swapped): we assert what we find.
     v = Vehicle.paper()
     win = ((0.0, 400.0), (0.0, 150.0))

@@ -25,6 +25,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robustyaw.analyses.kharitonov import kharitonov
+from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.polytopic import (
     edge_test,
     hurwitz_matrix,
@@ -35,7 +36,6 @@ from robustyaw.analyses.polytopic import (
 )
 from robustyaw.analyses.results import Verdict
 from robustyaw.errors import PolynomialError
-from robustyaw.polynomials import hurwitz_stable
 
 PA = [1, 4, 28, 6, 21]  # Delta3 = 672 - 36 - 336 = 300 > 0
 PB = [1, 29, 21, 12, 8]  # Delta3 = 7308 - 144 - 6728 = 436 > 0

@@ -1,4 +1,4 @@
-"""Tests of the robust gain region (robustyaw.region, region_certified, region_kernel).
+"""Tests of the robust gain region (robustyaw.region.gain_region, region_certified, region_kernel).
 
 Reference figures: ``shared/ANCHORS.md`` (same problem, window Kp [0, 70], Kd [0, 3]):
 brute-force sampled robust region area about 64.1 (201 x 201 gain grid, 5 values per
@@ -20,21 +20,21 @@ import shapely.affinity
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from robustyaw import region_kernel as K
+import robustyaw.region.yaw_kernel as K
+from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.results import Verdict
 from robustyaw.analyses.valueset import zero_exclusion_test
 from robustyaw.errors import RegionError
-from robustyaw.family import characteristic_coefficients, closed_loop_matrix
-from robustyaw.polynomials import hurwitz_stable
-from robustyaw.region import (
+from robustyaw.family.frozen import characteristic_coefficients, closed_loop_matrix
+from robustyaw.model.scenario import Scenario
+from robustyaw.region.certified import UncertaintyBox, certify_cells
+from robustyaw.region.gain_region import (
     PAPER_GAINS,
     RegionResolution,
     robust_gain_region,
     sampled_region,
 )
-from robustyaw.region_certified import UncertaintyBox, certify_cells
-from robustyaw.region_pair import yaw_multilinear_family, yaw_value_set_test
-from robustyaw.scenario import Scenario
+from robustyaw.region.pair import yaw_multilinear_family, yaw_value_set_test
 
 matplotlib.use("Agg")
 SC = Scenario.paper()

@@ -24,11 +24,11 @@ from hypothesis import strategies as st
 from pypdf import PdfReader
 from shapely.geometry import Polygon, box
 
-from robustyaw.family import closed_loop_matrix
+from robustyaw.family.frozen import closed_loop_matrix
+from robustyaw.model.scenario import Scenario
 from robustyaw.report import OUTPUT_FILES, Report, build_report
 from robustyaw.report.data import Evidence, fmt, jsonable
 from robustyaw.report.timedomain import find_witness
-from robustyaw.scenario import Scenario
 
 # A fake gain region with a known geometry: certified = [1, 11] x [0.1, 1.1] (area 10),
 # sampled = [0.5, 21] x [0.05, 1.6] (area 31.775).
@@ -80,7 +80,7 @@ class _FakeResolution:
 
 
 def _fake_region_module():
-    mod = types.ModuleType("robustyaw.region")
+    mod = types.ModuleType("robustyaw.region.gain_region")
     mod.RegionResolution = _FakeResolution
     mod.robust_gain_region = lambda scenario, *, resolution=None, progress=None: _FakeRegion(
         _Part(SAMP), _Part(CERT))
@@ -91,7 +91,7 @@ def _fake_region_module():
 def report() -> Report:
     """One fast report of the paper's scenario, with the fake region (design skipped)."""
     with pytest.MonkeyPatch.context() as mp:
-        mp.setitem(sys.modules, "robustyaw.region", _fake_region_module())
+        mp.setitem(sys.modules, "robustyaw.region.gain_region", _fake_region_module())
         return build_report(Scenario.paper(), fast=True, strict=True, skip=("design",))
 
 
@@ -240,14 +240,14 @@ def test_manifest_records_versions_seeds_and_digest(report):
 
 
 def test_skipped_and_failed_sections_say_not_available_without_numbers(monkeypatch):
-    bad = types.ModuleType("robustyaw.region")
+    bad = types.ModuleType("robustyaw.region.gain_region")
 
     def boom(scenario, *, resolution=None, progress=None):
         raise RuntimeError("solver exploded")
 
     bad.RegionResolution = _FakeResolution
     bad.robust_gain_region = boom
-    monkeypatch.setitem(sys.modules, "robustyaw.region", bad)
+    monkeypatch.setitem(sys.modules, "robustyaw.region.gain_region", bad)
     keep = ("scenario", "region")
     skip = tuple(k for k in ("actuator", "stability_areas", "design", "certificates",
                              "time_varying", "simulation", "monte_carlo", "witness")
@@ -320,7 +320,7 @@ def test_real_region_in_the_report_matches_the_anchor():
     # shared/ANCHORS.md, brute-force sampled robust region of the paper's problem:
     # area about 64.1, Kp up to about 50.4, Kd up to about 2.36; the certified region
     # lies inside it (glob_stab: 91 % on a 64 x 64 grid).
-    pytest.importorskip("robustyaw.region")
+    pytest.importorskip("robustyaw.region.gain_region")
     skip = ("actuator", "stability_areas", "design", "certificates", "time_varying",
             "simulation", "monte_carlo")
     rep = build_report(Scenario.paper(), fast=True, strict=True, skip=skip)

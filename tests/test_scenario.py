@@ -1,4 +1,4 @@
-"""Tests of robustyaw.scenario: paper defaults, TOML round trip, validation naming keys.
+"""Tests of robustyaw.model.scenario: paper defaults, TOML round trip, validation naming keys.
 
 Reference numbers: MODEL.md section 1 (the SM box), section 2 / ANCHORS.md
 (a_psidelta in [-2.791, -1.003] over t in [0.3, 0.7] s; a_psidelta(0.3) = -1.048,
@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robustyaw.errors import ScenarioError
-from robustyaw.scenario import Scenario
+from robustyaw.model.scenario import Scenario
 
 
 def test_paper_defaults_match_model_md():

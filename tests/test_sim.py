@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from robustyaw import ModelError
-from robustyaw.montecarlo import box_draws, monte_carlo
-from robustyaw.sim import simulate, simulate_batch
+from robustyaw.sim.integrate import simulate, simulate_batch
+from robustyaw.sim.montecarlo import box_draws, monte_carlo
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Time-varying guarantee of the burn (robustyaw.timevarying, robustyaw.timevarying_region).
+"""Time-varying guarantee of the burn (robustyaw.timevarying).
 
 Reference data: the paper's design (MODEL.md section 4: tau1 = 0.001 s, tau2 = 0.02 s,
 zeta = 0.4, Kp = 1.33, Kd = 0.2) and the scenario box of ANCHORS.md (tau1 in
@@ -21,12 +21,12 @@ import pytest
 from robustyaw.analyses.certificate import SolverStatus
 from robustyaw.analyses.lmi import pole_region, quadratic_stability
 from robustyaw.analyses.results import Verdict
-from robustyaw.embedding import YawEmbedding, cascade_matrix
 from robustyaw.errors import RegionError
+from robustyaw.model.vehicle import Vehicle
 from robustyaw.testing import assert_certified, assert_not_certified
-from robustyaw.timevarying import time_varying_certificate
-from robustyaw.timevarying_region import time_varying_region
-from robustyaw.vehicle import Vehicle
+from robustyaw.timevarying.certify import time_varying_certificate
+from robustyaw.timevarying.embedding import YawEmbedding, cascade_matrix
+from robustyaw.timevarying.ray_region import time_varying_region
 
 PAPER_ACT = ((0.001, 0.001), (0.02, 0.02), (0.4, 0.4))
 BOX = ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))
@@ -196,7 +196,7 @@ def test_plots_return_axes():
 
 
 def test_real_scenario_with_relative_error_widens_a():
-    from robustyaw.scenario import Scenario
+    from robustyaw.model.scenario import Scenario
 
     sc = Scenario(tau1=PAPER_ACT[0], tau2=PAPER_ACT[1], zeta=PAPER_ACT[2], t=(0.3, 0.7),
                   a_rel_error=0.1)
@@ -206,11 +206,11 @@ def test_real_scenario_with_relative_error_widens_a():
 
 
 def test_region_against_sampled_frozen_region_polygon():
-    # the frozen-time region of the same actuator by D-partition (robustyaw.region):
+    # the frozen-time region of the same actuator by D-partition (robustyaw.region.gain_region):
     # every time-varying-certified endpoint must lie in it (frozen members are
     # admissible constant variations), and the time-varying area is smaller.
-    from robustyaw.region import RegionResolution, sampled_region
-    from robustyaw.scenario import Scenario
+    from robustyaw.model.scenario import Scenario
+    from robustyaw.region.gain_region import RegionResolution, sampled_region
 
     frozen = sampled_region(Scenario(tau1=PAPER_ACT[0], tau2=PAPER_ACT[1], zeta=PAPER_ACT[2],
                                      t=(0.3, 0.7)), RegionResolution(n_actuator=2))

@@ -25,6 +25,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.results import Verdict
 from robustyaw.analyses.valueset import (
     MultilinearFamily,
@@ -33,7 +34,6 @@ from robustyaw.analyses.valueset import (
     zero_exclusion_test,
 )
 from robustyaw.errors import PolynomialError
-from robustyaw.polynomials import hurwitz_stable
 
 # p(s, q) = s^3 + q s^2 + (q + 1) s + (4 q - 2.24): a2 a1 - a0 = q^2 - 3 q + 2.24,
 # negative exactly for q in (1.4, 1.6) (roots of the quadratic), by the cubic Routh test.

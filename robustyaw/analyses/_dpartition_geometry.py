@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import RegionError
+from robustyaw.errors import RegionError
 
 #: Margin (normalised units) around the unit square inside which curves are kept.
 MARGIN = 0.05

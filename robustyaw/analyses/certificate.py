@@ -50,7 +50,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import CertificateError
+from robustyaw.errors import CertificateError
 
 __all__ = ["SolverStatus", "LMICheck", "VerificationReport", "LyapunovCertificate", "METHODS"]
 

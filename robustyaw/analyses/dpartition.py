@@ -38,10 +38,10 @@ import shapely
 from shapely import affinity
 from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon, box
 
-from .._validate import coefficients, finite_float, interval, positive_float
-from ..errors import PolynomialError, RegionError
-from ..polynomials import hurwitz_stable, roots
-from ._dpartition_geometry import Contour, RawCurve, contour_curves, line_segment
+from robustyaw.analyses._dpartition_geometry import Contour, RawCurve, contour_curves, line_segment
+from robustyaw.analyses.polynomials import hurwitz_stable, roots
+from robustyaw.errors import PolynomialError, RegionError
+from robustyaw.validation import coefficients, finite_float, interval, positive_float
 
 __all__ = ["BoundaryKind", "BoundaryCurve", "Cell", "Region", "stability_region"]
 
@@ -371,7 +371,7 @@ def stability_region(
     Notes
     -----
     The stable set is a union of open cells; a point is tested with one root count at
-    a representative point of its cell (``robustyaw.polynomials.roots``, confirmed by
+    a representative point of its cell (``robustyaw.analyses.polynomials.roots``, confirmed by
     Routh-Hurwitz for plain stability). Cells are closed by polygonizing the union of
     all boundary polylines clipped to the window and the window frame (shapely).
 

@@ -35,10 +35,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import coefficients as _coefficients
-from ..errors import PolynomialError
-from ..polynomials import hurwitz_stable
-from .results import RobustnessResult, Verdict
+from robustyaw.analyses.polynomials import hurwitz_stable
+from robustyaw.analyses.results import RobustnessResult, Verdict
+from robustyaw.errors import PolynomialError
+from robustyaw.validation import coefficients as _coefficients
 
 __all__ = [
     "THEOREM",

@@ -45,9 +45,9 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg
 
-from .._validate import interval
-from ..errors import CertificateError
-from .certificate import LyapunovCertificate, SolverStatus
+from robustyaw.analyses.certificate import LyapunovCertificate, SolverStatus
+from robustyaw.errors import CertificateError
+from robustyaw.validation import interval
 
 __all__ = [
     "quadratic_stability",

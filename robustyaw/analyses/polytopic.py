@@ -42,11 +42,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import coefficients as _coefficients
-from ..errors import PolynomialError
-from ..polynomials import hurwitz_stable, roots
-from .kharitonov import coefficient_dict, trimmed_roots
-from .results import RobustnessResult, Verdict
+from robustyaw.analyses.kharitonov import coefficient_dict, trimmed_roots
+from robustyaw.analyses.polynomials import hurwitz_stable, roots
+from robustyaw.analyses.results import RobustnessResult, Verdict
+from robustyaw.errors import PolynomialError
+from robustyaw.validation import coefficients as _coefficients
 
 __all__ = [
     "AffinePolytope",

@@ -60,10 +60,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import interval
-from ..errors import PolynomialError
-from ..polynomials import hurwitz_stable, roots
-from .results import RobustnessResult, Verdict
+from robustyaw.analyses.polynomials import hurwitz_stable, roots
+from robustyaw.analyses.results import RobustnessResult, Verdict
+from robustyaw.errors import PolynomialError
+from robustyaw.validation import interval
 
 __all__ = [
     "MultilinearFamily",

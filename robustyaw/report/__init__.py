@@ -24,10 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .data import Evidence, Section, Table, Unavailable, dumps, jsonable
-from .figures import FigureAsset
-from .manifest import RunClock, build_manifest
-from .robustness import (
+from robustyaw.report.data import Evidence, Section, Table, Unavailable, dumps, jsonable
+from robustyaw.report.figures import FigureAsset
+from robustyaw.report.manifest import RunClock, build_manifest
+from robustyaw.report.robustness import (
     REGION_REQUIRED,
     certificates_section,
     design_section,
@@ -35,7 +35,7 @@ from .robustness import (
     region_section,
     time_varying_section,
 )
-from .sections import (
+from robustyaw.report.sections import (
     PAPER_GAINS,
     Context,
     actuator_section,
@@ -43,8 +43,8 @@ from .sections import (
     scenario_section,
     stability_areas_section,
 )
-from .summary import key_findings
-from .timedomain import monte_carlo_section, simulation_section, witness_section
+from robustyaw.report.summary import key_findings
+from robustyaw.report.timedomain import monte_carlo_section, simulation_section, witness_section
 
 __all__ = ["Report", "build_report", "Evidence", "Section", "Table", "FigureAsset",
            "OUTPUT_FILES", "REPORT_TITLE"]
@@ -95,13 +95,13 @@ class Report:
 
     def to_html(self) -> str:
         """The self-contained HTML document."""
-        from .html import render_html
+        from robustyaw.report.html import render_html
 
         return render_html(self.data, self.figures)
 
     def to_pdf(self) -> bytes:
         """The PDF document."""
-        from .pdf import render_pdf
+        from robustyaw.report.pdf import render_pdf
 
         return render_pdf(self.data, self.figures)
 
@@ -172,7 +172,7 @@ def build_report(scenario: Any = None, *, fast: bool = False, jobs: int = 1,
     Parameters
     ----------
     scenario : Scenario, optional
-        Default :meth:`robustyaw.scenario.Scenario.paper`.
+        Default :meth:`robustyaw.model.scenario.Scenario.paper`.
     fast : bool
         Coarse resolutions and few Monte Carlo runs (for smoke tests); recorded in the
         manifest and stated in the report.
@@ -194,7 +194,7 @@ def build_report(scenario: Any = None, *, fast: bool = False, jobs: int = 1,
         For ``jobs < 1`` or an unknown key in ``skip``.
     """
     if scenario is None:
-        from ..scenario import Scenario
+        from robustyaw.model.scenario import Scenario
 
         scenario = Scenario.paper()
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .figures import FigureAsset
+from robustyaw.report.figures import FigureAsset
 
 __all__ = ["Evidence", "Section", "Table", "Unavailable", "jsonable", "fmt",
            "unavailable_reason"]
@@ -152,8 +152,8 @@ def unavailable_reason(exc: BaseException) -> str:
 
     Examples
     --------
-    >>> unavailable_reason(ModuleNotFoundError("x", name="robustyaw.region"))
-    'module robustyaw.region is not available in this installation'
+    >>> unavailable_reason(ModuleNotFoundError("x", name="robustyaw.region.gain_region"))
+    'module robustyaw.region.gain_region is not available in this installation'
     >>> unavailable_reason(ValueError("bad\\nthing"))
     'computation failed: ValueError: bad thing'
     """

@@ -11,8 +11,8 @@ from typing import Any
 
 import jinja2
 
-from .data import fmt
-from .figures import FigureAsset
+from robustyaw.report.data import fmt
+from robustyaw.report.figures import FigureAsset
 
 __all__ = ["render_html", "manifest_tables"]
 

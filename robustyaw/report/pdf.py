@@ -24,8 +24,8 @@ from reportlab.platypus import (
     TableStyle,
 )
 
-from .figures import FigureAsset
-from .html import manifest_tables
+from robustyaw.report.figures import FigureAsset
+from robustyaw.report.html import manifest_tables
 
 __all__ = ["render_pdf"]
 

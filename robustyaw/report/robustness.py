@@ -10,9 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from .data import Evidence, Section, Table, Unavailable, fmt
-from .figures import mark_gains, new_figure, render
-from .sections import PAPER_GAINS, Context, _module
+from robustyaw.report.data import Evidence, Section, Table, Unavailable, fmt
+from robustyaw.report.figures import mark_gains, new_figure, render
+from robustyaw.report.sections import PAPER_GAINS, Context, _module
 
 __all__ = ["region_section", "region_figure", "design_section", "certificates_section",
            "time_varying_section", "REGION_REQUIRED"]

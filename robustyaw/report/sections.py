@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from ..actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
-from ..family import characteristic_coefficients
-from ..polynomials import hurwitz_stable
-from .data import Evidence, Section, Table, fmt, jsonable, unavailable_reason
-from .figures import (
+from robustyaw.analyses.polynomials import hurwitz_stable
+from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.model.actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
+from robustyaw.report.data import Evidence, Section, Table, fmt, jsonable, unavailable_reason
+from robustyaw.report.figures import (
     _match_roots,
     mark_gains,
     render,
@@ -88,7 +88,14 @@ def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
 
 
 def _module(name: str):
-    return importlib.import_module(f"robustyaw.{name}")
+    return importlib.import_module(_STAGES[name])
+
+
+_STAGES = {"paper": "robustyaw.reproduction.paper", "region": "robustyaw.region.gain_region",
+           "design": "robustyaw.design.recommend", "checks": "robustyaw.region.checks",
+           "timevarying": "robustyaw.timevarying.certify",
+           "timevarying_region": "robustyaw.timevarying.ray_region",
+           "sim": "robustyaw.sim.integrate", "montecarlo": "robustyaw.sim.montecarlo"}
 
 
 # ----------------------------------------------------------------------------- scenario

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .data import Evidence, fmt
+from robustyaw.report.data import Evidence, fmt
 
 __all__ = ["key_findings"]
 

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..family import actuator_samples, characteristic_coefficients
-from ..polynomials import roots
-from .data import Evidence, Section, Table, fmt
-from .figures import render
-from .sections import PAPER_ACTUATOR, PAPER_GAINS, Context, _module
+from robustyaw.analyses.polynomials import roots
+from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
+from robustyaw.report.data import Evidence, Section, Table, fmt
+from robustyaw.report.figures import render
+from robustyaw.report.sections import PAPER_ACTUATOR, PAPER_GAINS, Context, _module
 
 __all__ = ["simulation_section", "monte_carlo_section", "witness_section", "find_witness"]
 
@@ -127,7 +127,7 @@ def find_witness(scenario, kp_grid: np.ndarray, kd_grid: np.ndarray, *,
 
     Examples
     --------
-    >>> from robustyaw.scenario import Scenario
+    >>> from robustyaw.model.scenario import Scenario
     >>> w = find_witness(Scenario.paper(), np.linspace(0, 70, 15), np.linspace(0, 3, 7),
     ...                  reference=(1.33, 0.2))
     >>> w["abscissa"] >= 1.0

@@ -32,10 +32,10 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ._validate import finite_float, positive_float
-from .errors import ModelError
-from .family import _check_actuator_arrays, closed_loop_matrix
-from .vehicle import Vehicle
+from robustyaw.errors import ModelError
+from robustyaw.family.frozen import _check_actuator_arrays, closed_loop_matrix
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.validation import finite_float, positive_float
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "BatchSimulation"]
 
@@ -46,7 +46,7 @@ def _system(vehicle: Vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at):
     """A(t) (..., 7, 7) of eq. (20) for arrays of runs.
 
     The (psi, psi', delta, delta', delta'') block is the frozen-time closed loop of
-    :func:`robustyaw.family.closed_loop_matrix` at a = a_psidelta(t); the z channel is a
+    :func:`robustyaw.family.frozen.closed_loop_matrix` at a = a_psidelta(t); the z channel is a
     double integrator driven by psi and delta.
     """
     tt = t if freeze_at is None else freeze_at

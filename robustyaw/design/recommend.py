@@ -19,11 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from .errors import RegionError
-from .family import actuator_samples, characteristic_coefficients
-from .montecarlo import box_draws, monte_carlo
-from .polynomials import roots
-from .sim import simulate_batch
+from robustyaw.analyses.polynomials import roots
+from robustyaw.errors import RegionError
+from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
+from robustyaw.sim.integrate import simulate_batch
+from robustyaw.sim.montecarlo import box_draws, monte_carlo
 
 __all__ = ["Design", "worst_case_damping", "recommend_gains", "damping_map"]
 

@@ -30,7 +30,7 @@ minimum of a linear functional over the (over-bounded) value set is exact, so
 ``f_d > 0`` proves ``0`` outside the value set at ``w``.
 
 The test of one cell, all vectorised over (cell, frequency interval, sub-box) rows
-(:mod:`robustyaw.region_kernel`):
+(:mod:`robustyaw.region.yaw_kernel`):
 
 1. degree invariance (``q5 = tau1 tau2^2 > 0``), ``Kp_lo > 0`` and ``Kd_lo > 0``
    (``q0``, ``q1`` cannot vanish) and a Hurwitz centre member (one stable member);
@@ -62,7 +62,7 @@ from typing import Literal
 
 import numpy as np
 
-from . import region_kernel as K
+import robustyaw.region.yaw_kernel as K
 
 __all__ = [
     "UncertaintyBox",
@@ -200,7 +200,7 @@ def certify_cells(
 
     Examples
     --------
-    >>> from robustyaw.scenario import Scenario
+    >>> from robustyaw.model.scenario import Scenario
     >>> box = UncertaintyBox.from_scenario(Scenario.paper())
     >>> cert = certify_cells(np.array([[1.3, 1.36, 0.19, 0.21]]), box)
     >>> bool(cert.passed[0])

@@ -35,9 +35,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ._validate import finite_float, interval
-from .errors import ModelError, ScenarioError
-from .vehicle import Vehicle
+from robustyaw.errors import ModelError, ScenarioError
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.validation import finite_float, interval
 
 if sys.version_info >= (3, 11):  # pragma: no cover - depends on the interpreter
     import tomllib

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import coefficients as _coefficients
+from robustyaw.validation import coefficients as _coefficients
 
 __all__ = [
     "routh_first_column",

@@ -42,14 +42,14 @@ import itertools
 
 import numpy as np
 
-from ._validate import finite_float, interval
-from .analyses.kharitonov import kharitonov
-from .analyses.polytopic import edge_test, vertex_test
-from .analyses.results import RobustnessResult, Verdict
-from .errors import ModelError
-from .family import actuator_samples, characteristic_coefficients
-from .polynomials import hurwitz_stable, roots
-from .vehicle import Vehicle
+from robustyaw.analyses.kharitonov import kharitonov
+from robustyaw.analyses.polynomials import hurwitz_stable, roots
+from robustyaw.analyses.polytopic import edge_test, vertex_test
+from robustyaw.analyses.results import RobustnessResult, Verdict
+from robustyaw.errors import ModelError
+from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.validation import finite_float, interval
 
 __all__ = [
     "coefficient_intervals",
@@ -437,7 +437,7 @@ def valueset_check(
     >>> valueset_check(1.33, 0.2, 0.001, 0.02, 0.4).verdict
     <Verdict.CERTIFIED_STABLE: 'certified stable'>
     """
-    from .analyses.valueset import MultilinearFamily, zero_exclusion_test
+    from robustyaw.analyses.valueset import MultilinearFamily, zero_exclusion_test
 
     kp, kd, boxes, window, vehicle = _setup(kp, kd, tau1, tau2, zeta, window, vehicle)
     n_split = _split_counts(n_split)

@@ -1,7 +1,7 @@
 """Gain region that keeps the time-varying guarantee, estimated by ray bisection.
 
 From a certified interior gain point, rays in the gain window; on each, bisection for
-the farthest gain pair that :func:`robustyaw.timevarying.time_varying_certificate`
+the farthest gain pair that :func:`robustyaw.timevarying.certify.time_varying_certificate`
 certifies. Only the tested points are certified; the polygon through the ray
 endpoints is an estimated boundary (it assumes the certified set is an interval along
 each ray, which is not proven). Compared with a frozen-time region when one is given.
@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import finite_float, interval
-from .errors import RegionError
-from .timevarying import DEFAULT_BOX, DEFAULT_T, Progress, time_varying_certificate
-from .vehicle import Vehicle
+from robustyaw.errors import RegionError
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.timevarying.certify import DEFAULT_BOX, DEFAULT_T, Progress, time_varying_certificate
+from robustyaw.validation import finite_float, interval
 
 __all__ = ["TimeVaryingRegion", "time_varying_region"]
 
@@ -187,7 +187,7 @@ def time_varying_region(
     gain_window : ((kp_lo, kp_hi), (kd_lo, kd_hi))
     frozen_region : shapely geometry or object with ``contains(kp, kd)``, optional
         Frozen-time region to compare with (e.g. a
-        :class:`robustyaw.region.SampledRegion`; its ``geometry`` is used, closed, so
+        :class:`robustyaw.region.gain_region.SampledRegion`; its ``geometry`` is used, closed, so
         endpoints on the gain-window edge count as inside).
     max_depth, max_boxes : int
         Subdivision budget of each test.

@@ -12,7 +12,7 @@ Two answers, with their provenance kept apart:
   both gains: one D-partition per actuator sample, scaled exactly.
 - ``certified``: a union of gain cells, each proven robustly stable for the whole
   actuator box and every ``a`` of the continuous burn window by the value-set test
-  (:mod:`robustyaw.region_certified`): a proof, re-checkable with
+  (:mod:`robustyaw.region.certified`): a proof, re-checkable with
   ``certified.verify_all()``.
 
 References
@@ -35,16 +35,16 @@ from shapely.geometry import Polygon
 from shapely.geometry import box as shapely_box
 from shapely.geometry.polygon import orient
 
-from .analyses.dpartition import Region, stability_region
-from .errors import RegionError
-from .family import actuator_samples, characteristic_coefficients
-from .region_certified import (
+from robustyaw.analyses.dpartition import Region, stability_region
+from robustyaw.errors import RegionError
+from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
+from robustyaw.model.scenario import Scenario
+from robustyaw.region.certified import (
     DEFAULT_LEVELS,
     CertifiedRegion,
     UncertaintyBox,
     certified_quadtree,
 )
-from .scenario import Scenario
 
 __all__ = [
     "RegionResolution",

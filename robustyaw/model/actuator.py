@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ._validate import finite_float, positive_float
-from .errors import ModelError
+from robustyaw.errors import ModelError
+from robustyaw.validation import finite_float, positive_float
 
 __all__ = ["DetailedSteeringMachine", "ReducedSteeringMachine", "PUBLISHED_ROOTS"]
 

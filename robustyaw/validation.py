@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import ModelError, PolynomialError
+from robustyaw.errors import ModelError, PolynomialError
 
 
 def finite_float(value: object, name: str, exc: type[Exception] = ModelError) -> float:

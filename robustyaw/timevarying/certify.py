@@ -5,7 +5,7 @@ unknown in a box; only ``a = a_psidelta(t)`` varies, inside its range over the b
 window and with ``|a'|`` bounded by the vehicle polynomial's rate bound. A
 certificate for a gain pair is therefore piecewise: the actuator box is covered by
 sub-boxes, each with its own Lyapunov certificate for the cascade embedding
-(:mod:`robustyaw.embedding`) of that sub-box and the whole ``a`` range. Tests, in
+(:mod:`robustyaw.timevarying.embedding`) of that sub-box and the whole ``a`` range. Tests, in
 order of cost:
 
 1. ``"quadratic"``: one P common to the 16 vertices of the sub-box embedding. It
@@ -18,7 +18,7 @@ Sub-boxes that fail both are split in two along their longest edge (normalised b
 the scenario's box) until a depth or time budget runs out; the rest are reported as
 uncovered. Only the sub-boxes listed as certified are proven.
 
-:func:`robustyaw.timevarying_region.time_varying_region` estimates the gain region
+:func:`robustyaw.timevarying.ray_region.time_varying_region` estimates the gain region
 that keeps this guarantee by bisection along rays from a certified interior point.
 """
 
@@ -32,13 +32,13 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import finite_float, interval
-from .analyses.certificate import LyapunovCertificate
-from .analyses.lmi import pdlf_stability, quadratic_stability
-from .analyses.results import Verdict
-from .embedding import OVERBOUNDING, YawEmbedding, cascade_matrix
-from .errors import RegionError
-from .vehicle import Vehicle
+from robustyaw.analyses.certificate import LyapunovCertificate
+from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability
+from robustyaw.analyses.results import Verdict
+from robustyaw.errors import RegionError
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.timevarying.embedding import OVERBOUNDING, YawEmbedding, cascade_matrix
+from robustyaw.validation import finite_float, interval
 
 __all__ = [
     "SubBoxCertificate",
@@ -321,7 +321,7 @@ def time_varying_certificate(
         Burn window (s) giving the range and rate bound of a_psidelta.
     scenario : object, optional
         Anything with ``.tau1, .tau2, .zeta, .t`` (and optionally ``.vehicle``, and
-        ``.a_range`` / ``.a_rate_bound``, e.g. :class:`robustyaw.scenario.Scenario`
+        ``.a_range`` / ``.a_rate_bound``, e.g. :class:`robustyaw.model.scenario.Scenario`
         with its relative error on a_psidelta, which then replace the vehicle's).
     vehicle : Vehicle, optional
         Defaults to :meth:`Vehicle.paper`.

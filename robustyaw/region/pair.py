@@ -4,7 +4,7 @@ For another analysis that needs a single verdict (e.g. a table of checks at the
 paper's gains), without mapping a region. Two routes to the same theorem (zero
 exclusion + mapping theorem, Barmish 1994, ch. 7 and 14):
 
-- ``"kernel"``: the yaw kernel of :mod:`robustyaw.region_certified` on a
+- ``"kernel"``: the yaw kernel of :mod:`robustyaw.region.certified` on a
   degenerate gain cell (exact minimum over the actuator box, modulus test,
   actuator partitions);
 - ``"generic"``: :func:`robustyaw.analyses.valueset.zero_exclusion_test` on the
@@ -17,14 +17,14 @@ import dataclasses
 
 import numpy as np
 
-from .analyses.results import RobustnessResult, Verdict
-from .analyses.valueset import THEOREM, MultilinearFamily, zero_exclusion_test
-from .errors import RegionError
-from .family import characteristic_coefficients
-from .polynomials import hurwitz_stable
-from .region_certified import UncertaintyBox, certify_cells
-from .region_kernel import centre_stable
-from .scenario import Scenario
+from robustyaw.analyses.polynomials import hurwitz_stable
+from robustyaw.analyses.results import RobustnessResult, Verdict
+from robustyaw.analyses.valueset import THEOREM, MultilinearFamily, zero_exclusion_test
+from robustyaw.errors import RegionError
+from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.model.scenario import Scenario
+from robustyaw.region.certified import UncertaintyBox, certify_cells
+from robustyaw.region.yaw_kernel import centre_stable
 
 __all__ = ["yaw_value_set_test", "yaw_multilinear_family"]
 

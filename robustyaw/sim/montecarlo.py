@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import interval
-from .errors import ModelError
-from .sim import STATES, simulate_batch
-from .vehicle import Vehicle
+from robustyaw.errors import ModelError
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.sim.integrate import STATES, simulate_batch
+from robustyaw.validation import interval
 
 __all__ = ["MonteCarloResult", "monte_carlo", "box_draws"]
 

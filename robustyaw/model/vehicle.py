@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import finite_float, interval
-from .errors import ModelError
+from robustyaw.errors import ModelError
+from robustyaw.validation import finite_float, interval
 
 __all__ = ["Vehicle", "PAPER_COEFFICIENTS"]
 

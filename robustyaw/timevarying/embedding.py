@@ -13,7 +13,7 @@ Its state matrix is affine in the derived parameters
     theta = (1/tau1, 1/tau2^2, 2 zeta/tau2, a):   A(theta) = A0 + sum_i theta_i A_i,
 
 so the box of theta that contains the scenario gives a polytope of 16 vertex
-matrices. It is the same closed loop as :func:`robustyaw.family.closed_loop_matrix`
+matrices. It is the same closed loop as :func:`robustyaw.family.frozen.closed_loop_matrix`
 (a different realisation: the eigenvalues are the roots of
 ``s^2 D(s) - a (Kp + Kd s)``).
 
@@ -21,7 +21,7 @@ Over-bounding: ``1/tau2^2`` and ``2 zeta/tau2`` are treated as independent, so t
 theta box also contains second-order stages that no (tau2, zeta) in the scenario
 produces (e.g. ``1/tau2^2 = 1e4`` with ``2 zeta/tau2 = 6.7``: natural frequency
 100 rad/s with damping 0.033, below the scenario's 0.1). Subdividing the actuator
-box shrinks this gap (:func:`robustyaw.timevarying.time_varying_certificate`).
+box shrinks this gap (:func:`robustyaw.timevarying.certify.time_varying_certificate`).
 ``1/tau1`` and ``a`` enter exactly.
 
 The entries span 1 to 1e4 (``1/tau2^2``), which makes LMI solvers fail; the
@@ -37,8 +37,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ._validate import finite_float, interval
-from .errors import ModelError
+from robustyaw.errors import ModelError
+from robustyaw.validation import finite_float, interval
 
 __all__ = [
     "THETA_NAMES",

@@ -22,9 +22,9 @@ from typing import Literal
 import control
 import numpy as np
 
-from ._validate import interval
-from .errors import ModelError
-from .vehicle import Vehicle
+from robustyaw.errors import ModelError
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.validation import interval
 
 __all__ = [
     "actuator_coefficients",

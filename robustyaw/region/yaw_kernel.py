@@ -1,7 +1,7 @@
 """Vectorised value-set kernel of the yaw family over flat (cell, interval, sub-box) arrays.
 
 Every function takes ``q``, an array of shape ``(K, 12)`` whose rows are boxes of
-the reparametrised yaw family (see :mod:`robustyaw.region_certified`)::
+the reparametrised yaw family (see :mod:`robustyaw.region.certified`)::
 
     kp_lo kp_hi kd_lo kd_hi tau1_lo tau1_hi tau2_lo tau2_hi zeta_lo zeta_hi b_lo b_hi
 
@@ -19,7 +19,7 @@ import itertools
 
 import numpy as np
 
-from .polynomials import hurwitz_stable
+from robustyaw.analyses.polynomials import hurwitz_stable
 
 KP_LO, KP_HI, KD_LO, KD_HI, T1_LO, T1_HI, T2_LO, T2_HI, Z_LO, Z_HI, B_LO, B_HI = range(12)
 

@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from .actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
-from .analyses.dpartition import stability_region
-from .family import characteristic_coefficients
-from .sim import simulate
-from .vehicle import Vehicle
+from robustyaw.analyses.dpartition import stability_region
+from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.model.actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
+from robustyaw.model.vehicle import Vehicle
+from robustyaw.sim.integrate import simulate
 
 __all__ = ["PAPER_GAINS", "PAPER_ACTUATOR", "member_region", "reproduce", "FIG12_TAUS"]
 
