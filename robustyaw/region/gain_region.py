@@ -39,12 +39,15 @@ from robustyaw.analyses.dpartition import Region, stability_region
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
 from robustyaw.model.scenario import Scenario
+from robustyaw.family.yaw import YawFamily
 from robustyaw.region.certified import (
-    DEFAULT_LEVELS,
     CertifiedRegion,
-    UncertaintyBox,
-    certified_quadtree,
+    RefinementBudget,
+    certified_region,
 )
+from robustyaw.region.engine import EngineSettings
+from robustyaw.region.oracles import BernsteinOracle
+from robustyaw.region.yaw_oracle import YawOracle
 
 __all__ = [
     "RegionResolution",
@@ -75,27 +78,29 @@ class RegionResolution:
     n_freq : int
         Initial frequency samples of each D-partition sweep.
     grid : (int, int)
-        Coarse cell grid (Kp, Kd) of the certified quadtree.
+        Initial cell grid (Kp, Kd) over the sampled region's bounding box.
     max_depth : int
-        Quadtree refinements (finest cell = window / (grid * 2**max_depth)).
-    levels : tuple of (int, int, int)
-        Actuator partitions of the value-set test (see ``DEFAULT_LEVELS``).
+        Most quadtree refinements below the initial grid.
+    target : float
+        Stop refining when the undecided share of the sampled area is at most this.
+    time_budget : float
+        Seconds for the certified search; a budget stop is reported as such.
+    oracle : {"exact", "bernstein"}
+        Bounds of the certified engine: the yaw family's exact minimisation over the
+        actuator box (fast) or the generic Bernstein bounds any family can use.
     n_boundary_samples : int
         Points along the sampled boundary used to label the active members.
-    actuator_bound : {"exact", "multilinear"}
-        Value-set bound over the actuator box: the exact minimum over
-        (tau1, tau2, zeta), or the mapping theorem on the (tau1, tau2^2, zeta tau2)
-        multilinear over-bound (more conservative).
     """
 
     n_actuator: int = 5
     n_times: int = 17
     n_freq: int = 500
-    grid: tuple[int, int] = (32, 32)
-    max_depth: int = 4
-    levels: tuple[tuple[int, int, int], ...] = DEFAULT_LEVELS
+    grid: tuple[int, int] = (16, 16)
+    max_depth: int = 9
+    target: float = 0.01
+    time_budget: float = 60.0
+    oracle: str = "exact"
     n_boundary_samples: int = 400
-    actuator_bound: str = "exact"
 
     def __post_init__(self) -> None:
         for name in ("n_actuator", "n_times"):
@@ -103,24 +108,25 @@ class RegionResolution:
                 raise RegionError(f"`{name}` must be >= 2, got {getattr(self, name)!r}")
         if int(self.n_freq) < 10:
             raise RegionError(f"`n_freq` must be >= 10, got {self.n_freq!r}")
-        if len(self.grid) != 2 or min(self.grid) < 1:
-            raise RegionError(f"`grid` must be two positive integers, got {self.grid!r}")
-        if not 0 <= int(self.max_depth) <= 8:
-            raise RegionError(f"`max_depth` must be in [0, 8], got {self.max_depth!r}")
-        if self.actuator_bound not in ("exact", "multilinear"):
-            raise RegionError("`actuator_bound` must be one of 'exact', 'multilinear', "
-                              f"got {self.actuator_bound!r}")
+        if self.oracle not in ("exact", "bernstein"):
+            raise RegionError("`oracle` must be one of 'exact', 'bernstein', "
+                              f"got {self.oracle!r}")
         if int(self.n_boundary_samples) < 10:
             raise RegionError(
                 f"`n_boundary_samples` must be >= 10, got {self.n_boundary_samples!r}")
+        self.budget()  # validates grid, max_depth, target, time_budget
+
+    def budget(self) -> RefinementBudget:
+        """The refinement target and limits."""
+        return RefinementBudget(target=self.target, time_budget=self.time_budget,
+                                max_depth=self.max_depth, grid=tuple(self.grid))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data."""
         return {"n_actuator": self.n_actuator, "n_times": self.n_times,
                 "n_freq": self.n_freq, "grid": list(self.grid), "max_depth": self.max_depth,
-                "levels": [list(x) for x in self.levels],
-                "n_boundary_samples": self.n_boundary_samples,
-                "actuator_bound": self.actuator_bound}
+                "target": self.target, "time_budget_s": self.time_budget,
+                "oracle": self.oracle, "n_boundary_samples": self.n_boundary_samples}
 
 
 @dataclass(frozen=True, eq=False)
@@ -492,6 +498,7 @@ def robust_gain_region(
     scenario: Scenario,
     *,
     resolution: RegionResolution | None = None,
+    settings: EngineSettings | None = None,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> GainRegion:
     """Compute the sampled and the certified robust gain regions of a scenario.
@@ -508,7 +515,7 @@ def robust_gain_region(
     >>> sc = Scenario(tau1=(0.001, 0.002), tau2=(0.02, 0.021), zeta=(0.35, 0.4),
     ...               t=(0.55, 0.6), kp_range=(0.0, 10.0), kd_range=(0.0, 1.0))
     >>> g = robust_gain_region(sc, resolution=RegionResolution(
-    ...     n_actuator=2, n_times=3, grid=(8, 8), max_depth=2))
+    ...     n_actuator=2, n_times=3, grid=(8, 8), max_depth=3))
     >>> bool(g.certified.contains(1.33, 0.2)), g.conservatism > 0.8
     (True, True)
     """
@@ -518,20 +525,16 @@ def robust_gain_region(
     t0, c0 = time.perf_counter(), time.process_time()
     sampled = sampled_region(scenario, res, progress)
     t1, c1 = time.perf_counter(), time.process_time()
-    box = UncertaintyBox.from_scenario(scenario, res.actuator_bound)
-    geom = sampled.geometry
+    family = YawFamily.from_scenario(scenario)
+    oracle = YawOracle(family) if res.oracle == "exact" else BernsteinOracle(family)
 
-    def may_meet(c):
-        return shapely.intersects(geom, shapely.box(c[:, 0], c[:, 2], c[:, 1], c[:, 3]))
-
-    def level_progress(depth, max_depth, info):
+    def level_progress(info):
         if progress is not None:
-            progress("certified", depth + 1, max_depth + 1)
+            progress("certified", info["depth"] + 1, info["max_depth"] + 1)
 
-    certified = certified_quadtree(box, (scenario.kp_range, scenario.kd_range),
-                                   grid=tuple(res.grid), max_depth=res.max_depth,
-                                   centre_ok=sampled.contains, may_meet=may_meet,
-                                   progress=level_progress, levels=res.levels)
+    certified = certified_region(oracle, (scenario.kp_range, scenario.kd_range),
+                                 sampled=sampled.geometry, budget=res.budget(),
+                                 settings=settings, progress=level_progress)
     t2, c2 = time.perf_counter(), time.process_time()
     timings = {"sampled": t1 - t0, "certified": t2 - t1, "total": t2 - t0,
                "sampled_cpu": c1 - c0, "certified_cpu": c2 - c1}

@@ -1,0 +1,335 @@
+"""A parametric polynomial family with affine gains, defined once for every stage.
+
+The characteristic polynomial of a loop with two gains ``k1, k2`` entering
+affinely and uncertain parameters ``q`` in a box is
+
+    p(s) = p0(s; q) + k1 p1(s; q) + k2 p2(s; q),
+
+each ``pk`` a list of coefficients, highest power of ``s`` first (as
+:func:`robustyaw.analyses.dpartition.stability_region` takes them), each
+coefficient a polynomial in ``q`` (see :mod:`robustyaw.family.expr` for the
+accepted forms). Without ``p1`` and ``p2`` it is a single uncertain family.
+
+Internally the family is one coefficient tensor
+``T[j, a, b, e_1, ..., e_m]``: the coefficient of ``s^j k1^a k2^b q_1^e_1 ...``
+(``a, b`` in {0, 1}). Every stage evaluates members, bounds and certificates from
+it; nothing else re-derives the polynomial.
+
+Examples
+--------
+An interval-plant loop ``s^3 + a2 s^2 + a1 s + (1 + k1)`` with ``a2 in [2, 3]``,
+``a1 in [3, 4]``:
+
+>>> fam = ParametricFamily(["1", "a2", "a1", "1"], [0, 0, 0, 1],
+...                        params={"a2": (2.0, 3.0), "a1": (3.0, 4.0)}, gains=("k1",))
+>>> fam.degree, fam.names, fam.gain_names
+(3, ('a2', 'a1'), ('k1',))
+>>> fam.coefficients([[2.5, 3.5]], [[2.0]]).tolist()
+[[1.0, 2.5, 3.5, 3.0]]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from robustyaw.errors import ModelError
+from robustyaw.family.expr import Polynomial, as_polynomial
+from robustyaw.validation import interval
+
+__all__ = ["ParametricFamily", "MAX_PARAMETERS"]
+
+#: Largest number of uncertain parameters (the tensor grows as the product of degrees).
+MAX_PARAMETERS = 12
+
+
+def _polys(coeffs, names, what) -> list[Polynomial]:
+    if isinstance(coeffs, (str, bytes)) or not isinstance(coeffs, Sequence | np.ndarray):
+        raise ModelError(f"`{what}` must be a list of coefficients (highest power first), "
+                         f"got {type(coeffs).__name__}")
+    if len(coeffs) == 0:
+        raise ModelError(f"`{what}` must have at least one coefficient")
+    return [as_polynomial(c, names, f"`{what}[{i}]`") for i, c in enumerate(coeffs)]
+
+
+class ParametricFamily:
+    """``p(s) = p0(s; q) + k1 p1(s; q) + k2 p2(s; q)``, ``q`` in a box (immutable).
+
+    Parameters
+    ----------
+    p0, p1, p2 : sequences of coefficients, highest power first
+        Numbers, coefficient strings, :class:`~robustyaw.family.expr.Polynomial` or
+        callables of the parameters. ``p1``/``p2`` may be omitted (no gains).
+    params : mapping name -> (lo, hi)
+        The uncertain parameters and their intervals (units are the user's).
+    gains : sequence of str, optional
+        Names of the gains, e.g. ``("Kp", "Kd")``. Defaults to ``("k1", "k2")``
+        for the given gain terms.
+    name : str
+        A label for summaries and reports.
+    """
+
+    __slots__ = ("names", "box", "gain_names", "name", "_polys", "_tensor", "_degrees",
+                 "degree", "_nz")
+
+    def __init__(self, p0, p1=None, p2=None, *, params: Mapping[str, Any] | None = None,
+                 gains: Sequence[str] | None = None, name: str = ""):
+        params = {} if params is None else params
+        if not isinstance(params, Mapping):
+            raise ModelError(f"`params` must be a mapping name -> (lo, hi), got "
+                             f"{type(params).__name__}")
+        if len(params) > MAX_PARAMETERS:
+            raise ModelError(f"`params` must have at most {MAX_PARAMETERS} parameters, "
+                             f"got {len(params)}")
+        names = tuple(str(n) for n in params)
+        for n in names:
+            if not n.isidentifier():
+                raise ModelError(f"parameter name {n!r} must be an identifier")
+        box = tuple(interval(params[n], f"params[{n!r}]") for n in names)
+        terms = [t for t in (p1, p2) if t is not None]
+        if p2 is not None and p1 is None:
+            raise ModelError("`p2` given without `p1`")
+        gain_names = tuple(gains) if gains is not None else ("k1", "k2")[:len(terms)]
+        if len(gain_names) != len(terms):
+            raise ModelError(f"`gains` must name {len(terms)} gain(s) (one per gain term), "
+                             f"got {list(gain_names)}")
+        clash = set(gain_names) & set(names)
+        if clash:
+            raise ModelError(f"gain name {sorted(clash)[0]!r} is also a parameter name")
+        lists = [_polys(p0, names, "p0")] + [_polys(t, names, f"p{i + 1}")
+                                              for i, t in enumerate(terms)]
+        n = max(len(x) for x in lists) - 1
+        lists = [[Polynomial.constant(names, 0)] * (n + 1 - len(x)) + x for x in lists]
+        while n > 0 and all(x[0].is_zero() for x in lists):  # drop leading zeros
+            lists = [x[1:] for x in lists]
+            n -= 1
+        if all(p.is_zero() for x in lists for p in x):
+            raise ModelError("the family is identically zero")
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "box", box)
+        object.__setattr__(self, "gain_names", gain_names)
+        object.__setattr__(self, "name", str(name))
+        object.__setattr__(self, "degree", n)
+        object.__setattr__(self, "_polys", tuple(tuple(x) for x in lists))
+        degs = tuple(max(p.degrees()[i] for x in lists for p in x) for i in range(len(names)))
+        object.__setattr__(self, "_degrees", degs)
+        t = np.zeros((n + 1, 2, 2, *(d + 1 for d in degs)))
+        for g, x in enumerate(lists):
+            a, b = (0, 0) if g == 0 else (1, 0) if g == 1 else (0, 1)
+            for i, p in enumerate(x):
+                t[n - i, a, b] = p.dense(degs)
+        t.setflags(write=False)
+        object.__setattr__(self, "_tensor", t)
+        nz = np.argwhere(t != 0)
+        object.__setattr__(self, "_nz", (nz, t[tuple(nz.T)]))
+        self._check_leading()
+
+    def __setattr__(self, name, value):
+        raise AttributeError("ParametricFamily is immutable")
+
+    # ------------------------------------------------------------------ data
+    @property
+    def n_params(self) -> int:
+        """Number of uncertain parameters."""
+        return len(self.names)
+
+    @property
+    def n_gains(self) -> int:
+        """Number of gains (0, 1 or 2)."""
+        return len(self.gain_names)
+
+    @property
+    def degrees(self) -> tuple[int, ...]:
+        """Highest power of each parameter in any coefficient."""
+        return self._degrees
+
+    @property
+    def tensor(self) -> np.ndarray:
+        """Read-only coefficient tensor ``T[j, a, b, e_1..e_m]`` (ascending powers of s)."""
+        return self._tensor
+
+    def polynomials(self) -> tuple[tuple[Polynomial, ...], ...]:
+        """``(p0, p1, p2)`` (those given), each highest power first, exact coefficients."""
+        return self._polys
+
+    def exact_tensor_entries(self):
+        """Non-zero tensor entries with exact rational values: ``[(index, Fraction)]``."""
+        out = []
+        n = self.degree
+        for g, x in enumerate(self._polys):
+            a, b = (0, 0) if g == 0 else (1, 0) if g == 1 else (0, 1)
+            for i, p in enumerate(x):
+                for e, c in p.terms.items():
+                    out.append(((n - i, a, b, *e), Fraction(c)))
+        return out
+
+    @property
+    def is_multilinear(self) -> bool:
+        """True when every parameter enters every coefficient at most linearly."""
+        return max(self._degrees, default=0) <= 1
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower bounds of the parameter box."""
+        return np.array([b[0] for b in self.box], dtype=float)
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper bounds of the parameter box."""
+        return np.array([b[1] for b in self.box], dtype=float)
+
+    def _check_leading(self) -> None:
+        lead = self._tensor[self.degree, 0, 0]
+        if self.n_gains == 0 or not np.any(self._tensor[self.degree, 1:]) \
+                and not np.any(self._tensor[self.degree, :, 1:]):
+            lo, hi = self.coefficient_bounds(self.lower[None], self.upper[None],
+                                             np.zeros((1, 2)), np.zeros((1, 2)),
+                                             powers=[self.degree])
+            if lo[0, 0] <= 0 <= hi[0, 0]:
+                raise ModelError(
+                    f"the leading coefficient (s^{self.degree}) can vanish on the parameter "
+                    f"box: its range includes [{lo[0, 0]:.6g}, {hi[0, 0]:.6g}] "
+                    "(degree invariance fails; narrow the box)")
+        del lead
+
+    # ------------------------------------------------------------- evaluation
+    def _gain_array(self, gains, k: int) -> np.ndarray:
+        if gains is None:
+            if self.n_gains:
+                raise ModelError(f"`gains` are needed for this family ({', '.join(self.gain_names)})")
+            return np.zeros((k, 2))
+        g = np.asarray(gains, dtype=float).reshape(-1, self.n_gains) if self.n_gains \
+            else np.zeros((k, 0))
+        if not np.all(np.isfinite(g)):
+            raise ModelError("`gains` must be finite")
+        out = np.zeros((g.shape[0], 2))
+        out[:, :self.n_gains] = g
+        return out
+
+    def coefficients(self, values, gains=None) -> np.ndarray:
+        """Coefficients (highest power first) of members; ``values`` (K, m) or mapping.
+
+        ``gains`` (K, n_gains) or one pair; broadcast against the members.
+        """
+        if isinstance(values, Mapping):
+            missing = [n for n in self.names if n not in values]
+            if missing:
+                raise ModelError(f"value of parameter {missing[0]!r} missing")
+            q = np.stack(np.broadcast_arrays(*[np.asarray(values[n], float).ravel()
+                                               for n in self.names]), 1) if self.names \
+                else np.zeros((1, 0))
+        else:
+            q = np.asarray(values, dtype=float).reshape(-1, self.n_params) \
+                if self.n_params else np.zeros((np.asarray(values).reshape(-1, 1).shape[0]
+                                                if np.size(values) else 1, 0))
+        g = self._gain_array(gains, q.shape[0])
+        k = max(q.shape[0], g.shape[0])
+        q = np.broadcast_to(q, (k, q.shape[1]))
+        g = np.broadcast_to(g, (k, 2))
+        return self.evaluate_tensor(np.concatenate([g, q], axis=1))[:, ::-1]
+
+    def evaluate_tensor(self, z: np.ndarray) -> np.ndarray:
+        """Coefficients, ascending powers, at points ``z = (k1, k2, q_1..q_m)`` (K, 2+m)."""
+        z = np.asarray(z, dtype=float)
+        idx, val = self._nz
+        mono = np.broadcast_to(val, (z.shape[0], val.size)).copy()
+        for ax in range(1, self._tensor.ndim):
+            e = idx[:, ax]
+            if np.any(e):
+                mono *= z[:, ax - 1, None] ** e[None, :]
+        out = np.zeros((z.shape[0], self.degree + 1))
+        for j in range(self.degree + 1):
+            sel = idx[:, 0] == j
+            if sel.any():
+                out[:, j] = mono[:, sel].sum(axis=1)
+        return out
+
+    def image(self, w: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``p(jw)`` at points ``z`` (K, 2+m), frequencies ``w`` (K,)."""
+        c = self.evaluate_tensor(z)
+        jw = (1j * np.asarray(w, float))[:, None] ** np.arange(self.degree + 1)
+        return np.sum(c * jw, axis=1)
+
+    def coefficient_bounds(self, lo, hi, glo, ghi, powers=None):
+        """Bernstein bounds of the coefficients over boxes; ``(lo, hi)`` arrays (K, P).
+
+        ``lo``/``hi`` (K, m) parameter boxes, ``glo``/``ghi`` (K, 2) gain boxes;
+        ``powers`` selects powers of s (default all, ascending).
+        """
+        from robustyaw.analyses.bernstein import bernstein_transform
+
+        powers = list(range(self.degree + 1)) if powers is None else list(powers)
+        zlo = np.concatenate([np.asarray(glo, float), np.asarray(lo, float)], axis=1)
+        zhi = np.concatenate([np.asarray(ghi, float), np.asarray(hi, float)], axis=1)
+        K = zlo.shape[0]
+        out_lo = np.empty((K, len(powers)))
+        out_hi = np.empty((K, len(powers)))
+        for i, j in enumerate(powers):
+            t = np.broadcast_to(self._tensor[j], (K, *self._tensor[j].shape))
+            b = bernstein_transform(t, zlo, zhi).reshape(K, -1)
+            out_lo[:, i], out_hi[:, i] = b.min(axis=1), b.max(axis=1)
+        return out_lo, out_hi
+
+    # --------------------------------------------------------------- variants
+    def with_box(self, params: Mapping[str, Any]) -> ParametricFamily:
+        """The same polynomials over another box (``params`` may give a subset)."""
+        unknown = [n for n in params if n not in self.names]
+        if unknown:
+            raise ModelError(f"unknown parameter {unknown[0]!r} (family parameters: "
+                             f"{', '.join(self.names) or 'none'})")
+        new = {n: params.get(n, b) for n, b in zip(self.names, self.box, strict=True)}
+        return ParametricFamily(*self._polys, params=new,
+                                gains=self.gain_names, name=self.name)
+
+    def scaled(self, s: float) -> ParametricFamily:
+        """The box scaled about its centre by ``s`` (``s = 1`` is the family itself)."""
+        if not np.isfinite(s) or s < 0:
+            raise ModelError(f"`s` must be a finite scale >= 0, got {s!r}")
+        c = 0.5 * (self.lower + self.upper)
+        r = 0.5 * (self.upper - self.lower) * s
+        return self.with_box({n: (float(c[i] - r[i]), float(c[i] + r[i]))
+                              for i, n in enumerate(self.names)})
+
+    def centre(self) -> np.ndarray:
+        """Centre of the parameter box."""
+        return 0.5 * (self.lower + self.upper)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (coefficients as exact strings) that :meth:`from_dict` reads back."""
+        keys = ("p0", "p1", "p2")
+        out: dict[str, Any] = {k: [repr(p) for p in x] for k, x in zip(keys, self._polys,
+                                                                       strict=False)}
+        out["params"] = {n: list(b) for n, b in zip(self.names, self.box, strict=True)}
+        out["gains"] = list(self.gain_names)
+        out["name"] = self.name
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> ParametricFamily:
+        """Read :meth:`to_dict` data (e.g. a TOML ``[family]`` table)."""
+        if not isinstance(data, Mapping):
+            raise ModelError(f"a family must be a table, got {type(data).__name__}")
+        allowed = {"p0", "p1", "p2", "params", "gains", "name"}
+        unknown = sorted(set(data) - allowed)
+        if unknown:
+            raise ModelError(f"unknown family key {unknown[0]!r} (allowed: "
+                             f"{', '.join(sorted(allowed))})")
+        if "p0" not in data:
+            raise ModelError("a family needs `p0`")
+        return cls(data["p0"], data.get("p1"), data.get("p2"),
+                   params=data.get("params", {}), gains=data.get("gains"),
+                   name=data.get("name", ""))
+
+    def summary(self) -> str:
+        """One line."""
+        kind = "multilinear" if self.is_multilinear else \
+            f"polynomial (degrees {dict(zip(self.names, self._degrees, strict=True))})"
+        gains = f", gains {', '.join(self.gain_names)}" if self.gain_names else ""
+        return (f"family {self.name!r}: degree {self.degree} in s, {self.n_params} "
+                f"parameters, {kind}{gains}")
+
+    def __repr__(self) -> str:
+        return f"ParametricFamily({self.summary()})"

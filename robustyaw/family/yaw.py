@@ -1,0 +1,75 @@
+"""The yaw PD loop as a parametric family: the one place where eq. 18 is written.
+
+Freezing t in the yaw/steering-machine model and closing ``u_c = Kp psi + Kd psi'``
+gives (source paper eq. 18, with ``b = -a_psidelta(t) > 0`` the control
+effectiveness)::
+
+    p(s) = s^2 D(s) + b (Kp + Kd s),
+    D(s) = tau1 tau2^2 s^3 + (tau2^2 + 2 zeta tau1 tau2) s^2 + (tau1 + 2 zeta tau2) s + 1.
+
+Uncertain parameters: ``tau1`` and ``tau2`` (s), ``zeta`` (-) over the actuator box
+and ``b`` (1/s^2) over the exact range of ``-a_psidelta`` on the burn window (so
+every instant of the window is covered, not a sample of it); gains ``Kp`` (-) and
+``Kd`` (s). Every stage that needs a member of the yaw family takes it from here.
+
+Examples
+--------
+>>> from robustyaw.model.scenario import Scenario
+>>> fam = YawFamily.from_scenario(Scenario.paper())
+>>> fam.names, fam.gain_names, fam.degree
+(('tau1', 'tau2', 'zeta', 'b'), ('Kp', 'Kd'), 5)
+>>> fam.coefficients({"tau1": 0.001, "tau2": 0.02, "zeta": 0.4, "b": 1.0},
+...                  [1.33, 0.2]).round(8).tolist()
+[[4e-07, 0.000416, 0.017, 1.0, 0.2, 1.33]]
+"""
+
+from __future__ import annotations
+
+from robustyaw.errors import ModelError
+from robustyaw.family.parametric import ParametricFamily
+
+__all__ = ["YawFamily", "YAW_P0", "YAW_P1", "YAW_P2", "YAW_PARAMS", "YAW_GAINS"]
+
+#: Names of the uncertain parameters, in the order of every yaw-family array.
+YAW_PARAMS = ("tau1", "tau2", "zeta", "b")
+#: Gain names (Kp dimensionless, Kd in s).
+YAW_GAINS = ("Kp", "Kd")
+#: ``s^2 D(s)``, highest power first (eq. 18).
+YAW_P0 = ("tau1*tau2**2", "tau2**2 + 2*zeta*tau1*tau2", "tau1 + 2*zeta*tau2", "1", "0", "0")
+#: Coefficients multiplying Kp and Kd: ``b`` and ``b s``.
+YAW_P1 = ("0", "0", "0", "0", "0", "b")
+YAW_P2 = ("0", "0", "0", "0", "b", "0")
+
+
+class YawFamily(ParametricFamily):
+    """The yaw PD loop's family over an actuator box and a range of ``b``."""
+
+    __slots__ = ()
+
+    def __init__(self, tau1, tau2, zeta, b, *, name: str = "yaw PD loop"):
+        for key, iv in (("tau1", tau1), ("tau2", tau2), ("zeta", zeta), ("b", b)):
+            lo = float(iv[0])
+            if not lo > 0:
+                raise ModelError(f"`{key}` must be > 0 over its interval, got lower bound {lo!r}")
+        super().__init__(YAW_P0, YAW_P1, YAW_P2,
+                         params={"tau1": tau1, "tau2": tau2, "zeta": zeta, "b": b},
+                         gains=YAW_GAINS, name=name)
+
+    @classmethod
+    def from_scenario(cls, scenario) -> YawFamily:
+        """The scenario's actuator box and the exact range of ``b = -a_psidelta``."""
+        return cls(scenario.tau1, scenario.tau2, scenario.zeta, scenario.b_range,
+                   name=scenario.name)
+
+    def with_box(self, params) -> YawFamily:
+        """The same loop over another box (``params`` may give a subset)."""
+        unknown = [n for n in params if n not in self.names]
+        if unknown:
+            raise ModelError(f"unknown parameter {unknown[0]!r} (family parameters: "
+                             f"{', '.join(self.names)})")
+        new = {n: params.get(n, b) for n, b in zip(self.names, self.box, strict=True)}
+        return YawFamily(new["tau1"], new["tau2"], new["zeta"], new["b"], name=self.name)
+
+    def to_dict(self) -> dict:
+        """Plain data (readable by :meth:`ParametricFamily.from_dict`)."""
+        return super().to_dict()

@@ -1,0 +1,266 @@
+"""Robust stability of any parametric family: one member set, or a gain region.
+
+- :func:`robust_stability`: is every member of a family (gains fixed) Hurwitz? A
+  :class:`~robustyaw.analyses.results.RobustnessResult` with
+  ``CERTIFIED_STABLE`` (a proof from the certified engine, re-verified before it
+  is returned), ``UNSTABLE_MEMBER`` (a witness found by sampling) or
+  ``NOT_CERTIFIED``.
+- :func:`robust_region`: the gains ``(k1, k2)`` in a window that keep every member
+  stable, as the pair ``.sampled`` (intersection of the D-partition regions of
+  sampled members: an outer estimate, evidence) and ``.certified`` (proof).
+
+Both run through the same engine (:mod:`robustyaw.region.engine`) and the generic
+Bernstein oracle unless an oracle is given (the yaw family has a faster exact one).
+
+Examples
+--------
+A third-order loop ``s^3 + a2 s^2 + a1 s + a0`` whose coefficients depend on one
+parameter polynomially (``a1 = 2 + q**2``): with ``q in [0.5, 1]`` and ``a2 = 3``,
+``a0 = 4`` every member satisfies ``a2 a1 > a0``.
+
+>>> from robustyaw.family.parametric import ParametricFamily
+>>> fam = ParametricFamily(["1", "3", "2 + q**2", "4"], params={"q": (0.5, 1.0)})
+>>> robust_stability(fam).verdict.name
+'CERTIFIED_STABLE'
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import shapely
+
+from robustyaw.analyses.dpartition import stability_region
+from robustyaw.analyses.polynomials import hurwitz_stable, roots
+from robustyaw.analyses.results import RobustnessResult, Verdict
+from robustyaw.errors import ModelError, RegionError
+from robustyaw.family.parametric import ParametricFamily
+from robustyaw.region.certified import CertifiedRegion, RefinementBudget, certified_region
+from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
+from robustyaw.region.oracles import BernsteinOracle
+from robustyaw.validation import interval
+
+__all__ = ["robust_stability", "robust_region", "RobustRegion", "sample_members",
+           "THEOREM"]
+
+THEOREM = "zero exclusion (branch and bound over the parameter box)"
+
+
+def _oracle(family, oracle):
+    if oracle is None:
+        return BernsteinOracle(family)
+    if oracle.family is not family:
+        raise RegionError("`oracle` was built for another family")
+    return oracle
+
+
+def sample_members(family: ParametricFamily, n: int = 3, n_random: int = 0,
+                   seed: int = 0) -> np.ndarray:
+    """Parameter points ``(K, m)``: an ``n``-point grid per parameter (vertices
+    included) plus ``n_random`` seeded uniform draws."""
+    if family.n_params == 0:
+        return np.zeros((1, 0))
+    axes = [np.unique(np.linspace(lo, hi, n)) for lo, hi in family.box]
+    grid = np.array(list(itertools.product(*axes)), dtype=float)
+    if n_random:
+        rng = np.random.default_rng(seed)
+        grid = np.concatenate([grid, family.lower + rng.random((n_random, family.n_params))
+                               * (family.upper - family.lower)])
+    return grid
+
+
+def _gains_vector(family, gains):
+    if family.n_gains == 0:
+        if gains not in (None, (), []):
+            raise ModelError("this family has no gain terms; `gains` must be omitted")
+        return np.zeros(2)
+    if gains is None:
+        raise ModelError(f"`gains` must give {', '.join(family.gain_names)}")
+    g = np.atleast_1d(np.asarray(gains, dtype=float))
+    if g.size != family.n_gains or not np.all(np.isfinite(g)):
+        raise ModelError(f"`gains` must be {family.n_gains} finite number(s), got {gains!r}")
+    out = np.zeros(2)
+    out[:g.size] = g
+    return out
+
+
+def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
+                     settings: EngineSettings | None = None, n_random: int = 2000,
+                     seed: int = 0) -> RobustnessResult:
+    """Zero-exclusion proof that every member (at fixed ``gains``) is Hurwitz.
+
+    The engine subdivides the parameter box as needed (branch and bound), so the
+    coefficients may depend polynomially on the parameters (not only
+    multilinearly). Before ``CERTIFIED_STABLE`` is returned the certificate is
+    re-checked by :func:`~robustyaw.region.engine.verify_cells` in ball arithmetic.
+    When the proof fails, the box grid and ``n_random`` seeded members are searched
+    for an unstable one (``UNSTABLE_MEMBER`` with a ``witness``).
+    """
+    if not isinstance(family, ParametricFamily):
+        raise RegionError(f"`family` must be a ParametricFamily, got {type(family).__name__}")
+    g = _gains_vector(family, gains)
+    orc = _oracle(family, oracle)
+    cell = np.array([[g[0], g[0], g[1], g[1]]])
+    t0 = time.perf_counter()
+    ok, cert = certify_cells(orc, cell, settings=settings)
+    verified = bool(ok[0]) and bool(verify_cells(orc, cert, rigorous=True)[0])
+    names = list(family.names)
+    centre = dict(zip(names, family.centre().tolist(), strict=True))
+    details: dict[str, Any] = {"oracle": orc.name, "n_boxes": cert.n_boxes,
+                               "time_s": time.perf_counter() - t0}
+    if verified:
+        details["frequency_cutoff"] = float(cert.cutoff[0])
+        details["min_normalised_margin"] = cert.min_margin
+        details["verification"] = "re-checked in ball arithmetic (python-flint)"
+        c = family.coefficients(family.centre()[None], g[None, :family.n_gains]
+                                if family.n_gains else None)[0]
+        return RobustnessResult(THEOREM, {"degree invariance": True, "stable member": True,
+                                          "zero exclusion": True},
+                                Verdict.CERTIFIED_STABLE, worst_member=centre,
+                                worst_roots=roots(c), details=details)
+    q = sample_members(family, 3, n_random, seed)
+    gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
+        if family.n_gains else None
+    coeffs = family.coefficients(q, gg)
+    stable = hurwitz_stable(coeffs)
+    worst = int(np.argmin(stable))
+    if not stable.all():
+        k = int(np.flatnonzero(~stable)[0])
+        witness = dict(zip(names, q[k].tolist(), strict=True))
+        witness.update(dict(zip(family.gain_names, g.tolist(), strict=False)))
+        details["reason"] = "an unstable member was found by sampling"
+        return RobustnessResult(THEOREM, {"degree invariance": True,
+                                          "stable member": bool(stable.any()),
+                                          "zero exclusion": False},
+                                Verdict.UNSTABLE_MEMBER,
+                                worst_member=dict(zip(names, q[k].tolist(), strict=True)),
+                                worst_roots=roots(coeffs[k]), witness=witness,
+                                details=details)
+    details["reason"] = ("the engine's box budget ran out before zero exclusion was proven"
+                         if not ok[0] else "the rigorous re-check did not confirm the proof")
+    return RobustnessResult(THEOREM, {"degree invariance": True, "stable member": True,
+                                      "zero exclusion": False}, Verdict.NOT_CERTIFIED,
+                            worst_member=dict(zip(names, q[worst].tolist(), strict=True)),
+                            worst_roots=roots(coeffs[worst]), details=details)
+
+
+@dataclass(frozen=True, eq=False)
+class RobustRegion:
+    """Sampled (outer estimate, evidence) and certified (proof) gain regions.
+
+    Attributes
+    ----------
+    family : ParametricFamily
+    window : ((k1_lo, k1_hi), (k2_lo, k2_hi))
+    sampled_geometry : shapely geometry
+        Intersection of the D-partition regions of ``n_members`` sampled members.
+    certified : CertifiedRegion
+    timings : dict
+    """
+
+    family: ParametricFamily
+    window: tuple
+    sampled_geometry: Any
+    certified: CertifiedRegion
+    n_members: int
+    timings: dict
+
+    @property
+    def sampled_area(self) -> float:
+        """Area of the sampled region."""
+        return float(self.sampled_geometry.area)
+
+    @property
+    def conservatism(self) -> float:
+        """Certified area over sampled area."""
+        a = self.sampled_area
+        return self.certified.area / a if a > 0 else float("nan")
+
+    def summary(self) -> str:
+        """A short account."""
+        return (f"{self.family.summary()}\n  sampled (evidence, {self.n_members} members): "
+                f"area {self.sampled_area:.4g}\n  {self.certified.summary()}\n"
+                f"  certified / sampled: {100 * self.conservatism:.2f} %")
+
+    def plot(self, ax=None):
+        """Sampled and certified regions; the Axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        for i, g in enumerate(shapely.get_parts(self.sampled_geometry)):
+            if hasattr(g, "exterior"):
+                x, y = g.exterior.xy
+                ax.fill(x, y, color="tab:blue", alpha=0.25, lw=0,
+                        label="sampled (evidence)" if i == 0 else None)
+        self.certified.plot(ax)
+        ax.legend(loc="best")
+        return ax
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data."""
+        return {"family": self.family.to_dict(), "window": [list(w) for w in self.window],
+                "sampled_area": self.sampled_area, "n_members": self.n_members,
+                "certified": self.certified.to_dict(), "conservatism": self.conservatism,
+                "timings": dict(self.timings)}
+
+
+def robust_region(family: ParametricFamily, bounds, *, oracle=None, n_samples: int = 3,
+                  n_freq: int = 400, budget: RefinementBudget | None = None,
+                  settings: EngineSettings | None = None,
+                  progress: Callable[[dict], None] | None = None) -> RobustRegion:
+    """The robust region of the gains ``(k1, k2)`` over ``bounds``.
+
+    Parameters
+    ----------
+    family : ParametricFamily
+        With two gain terms.
+    bounds : ((k1_lo, k1_hi), (k2_lo, k2_hi))
+        The gain window.
+    oracle : optional
+        Bounds for the engine (default: generic Bernstein bounds).
+    n_samples : int
+        Grid points per parameter for the sampled region (vertices included).
+    budget, settings : refinement target/limits and engine limits.
+    """
+    if not isinstance(family, ParametricFamily):
+        raise RegionError(f"`family` must be a ParametricFamily, got {type(family).__name__}")
+    if family.n_gains != 2:
+        raise RegionError(f"`robust_region` needs a family with two gain terms, got "
+                          f"{family.n_gains} (use robust_stability for fixed gains)")
+    try:
+        b1 = interval(bounds[0], "bounds[0]", RegionError, allow_degenerate=False)
+        b2 = interval(bounds[1], "bounds[1]", RegionError, allow_degenerate=False)
+    except (TypeError, IndexError):
+        raise RegionError(f"`bounds` must be ((k1_lo, k1_hi), (k2_lo, k2_hi)), got "
+                          f"{bounds!r}") from None
+    orc = _oracle(family, oracle)
+    t0 = time.perf_counter()
+    q = sample_members(family, n_samples)
+    p0s, p1s, p2s = _member_polys(family, q)
+    geom = shapely.box(b1[0], b2[0], b1[1], b2[1])
+    for k in range(q.shape[0]):
+        reg = stability_region(p0s[k], p1s[k], p2s[k], (b1, b2), n_freq=n_freq)
+        geom = shapely.intersection(geom, reg.geometry)
+        if geom.is_empty:
+            break
+    t1 = time.perf_counter()
+    cert = certified_region(orc, (b1, b2), sampled=geom, budget=budget, settings=settings,
+                            progress=progress)
+    t2 = time.perf_counter()
+    return RobustRegion(family, (b1, b2), geom, cert, int(q.shape[0]),
+                        {"sampled_s": t1 - t0, "certified_s": t2 - t1})
+
+
+def _member_polys(family, q):
+    """``p0, p1, p2`` coefficient arrays (highest first) of members ``q``."""
+    K = q.shape[0]
+    base = family.coefficients(q, np.zeros((K, 2)))
+    e1 = family.coefficients(q, np.tile([1.0, 0.0], (K, 1))) - base
+    e2 = family.coefficients(q, np.tile([0.0, 1.0], (K, 1))) - base
+    return base, e1, e2

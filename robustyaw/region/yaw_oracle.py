@@ -1,0 +1,230 @@
+"""The yaw family's fast oracle: exact minimisation over the actuator box.
+
+Same protocol as :class:`robustyaw.region.oracles.BernsteinOracle`, for the yaw
+family ``p = s^2 D(s) + b (Kp + Kd s)`` only (:mod:`robustyaw.family.yaw`). Boxes
+``z = (w, Kp, Kd, tau1, tau2, zeta, b)``. At the centre frequency ``w_c`` of the
+interval the functional ``f_d = Re(conj(d) p(jw_c))`` splits into an actuator part
+``A(tau1, tau2, zeta)`` and a gain part ``b (d_r Kp + d_i w Kd)``, each minimised
+*exactly* over the box (:func:`robustyaw.region.yaw_kernel.support`); the interval
+is covered by subtracting ``L h`` with an interval-arithmetic Lipschitz bound ``L``
+of ``d f_d / dw``. A Rouche-type modulus test (``|s^2 D| > |b (Kp + Kd s)|``)
+proves high-frequency intervals without a direction.
+
+The rigorous methods redo the same bounds in python-flint ``arb`` balls, taking
+minima of candidate values by their lower endpoints, so no branch depends on a
+rounded comparison.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import robustyaw.region.yaw_kernel as K
+from robustyaw.errors import RegionError
+from robustyaw.family.yaw import YAW_GAINS, YAW_PARAMS, YawFamily
+
+__all__ = ["YawOracle"]
+
+
+def _q(zlo: np.ndarray, zhi: np.ndarray) -> np.ndarray:
+    """Kernel rows (K, 12) from boxes over (w, Kp, Kd, tau1, tau2, zeta, b)."""
+    q = np.empty((zlo.shape[0], 12))
+    q[:, 0::2] = zlo[:, 1:]
+    q[:, 1::2] = zhi[:, 1:]
+    return q
+
+
+class YawOracle:
+    """Exact-minimisation bounds for the yaw family (fast, tight)."""
+
+    name = "yaw-exact"
+
+    def __init__(self, family: YawFamily):
+        if family.names != YAW_PARAMS or family.gain_names != YAW_GAINS:
+            raise RegionError("YawOracle needs the yaw family (parameters "
+                              f"{YAW_PARAMS}, gains {YAW_GAINS}), got {family.names}")
+        if np.any(family.lower <= 0):
+            raise RegionError("YawOracle needs tau1, tau2, zeta, b > 0 on the box")
+        self.family = family
+
+    chunk = 60_000
+
+    def prepare(self, zlo, zhi) -> dict:
+        """Direction-independent data of the boxes (kernel rows, Lipschitz bounds)."""
+        q = _q(zlo, zhi)
+        wl, wh = zlo[:, 0], zhi[:, 0]
+        l_re, l_im = K.lipschitz(wl, wh, q)
+        return {"q": q, "w": 0.5 * (wl + wh), "h": 0.5 * (wh - wl), "l_re": l_re,
+                "l_im": l_im, "mag": self._magnitude(wh, q), "zlo": zlo, "zhi": zhi}
+
+    def bound(self, d, ctx, idx):
+        """``(lb, mag, support, raw)``: ``f_min(w_c) - L h``, its scale, a support point's
+        image and ``f_min(w_c)`` for the boxes ``idx`` of a prepared context."""
+        q, w, h = ctx["q"][idx], ctx["w"][idx], ctx["h"][idx]
+        fmin, s = K.support(d, w, q, True)
+        lip = np.abs(d.real) * ctx["l_re"][idx] + np.abs(d.imag) * ctx["l_im"][idx]
+        return fmin - lip * h, ctx["mag"][idx] + lip * h, s, fmin
+
+    def image(self, w, z) -> np.ndarray:
+        """``p(jw)`` at points ``z = (Kp, Kd, tau1, tau2, zeta, b)``."""
+        t2 = z[:, 3]
+        return K.image(w, z[:, 2], t2 * t2, z[:, 4] * t2, z[:, 5], z[:, 0], z[:, 1])
+
+    @staticmethod
+    def _magnitude(w, q):
+        (_, q5h), (_, q4h), (_, q3h) = K.coefficient_ranges(q)
+        kp = np.abs(q[:, 0:2]).max(1)
+        kd = np.abs(q[:, 2:4]).max(1)
+        return (q5h * w**5 + q4h * w**4 + q3h * w**3 + w**2
+                + q[:, 11] * (kd * w + kp))
+
+    def modulus(self, ctx):
+        """Normalised Rouche margin on each frequency interval of a prepared context."""
+        return K.modulus_margin(ctx["zlo"][:, 0], ctx["zhi"][:, 0], ctx["q"])
+
+    def cutoff(self, zlo, zhi) -> np.ndarray:
+        """Fujiwara-type cut-off from the exact coefficient ranges."""
+        return K.cutoff(_q(zlo, zhi))
+
+    # ---------------------------------------------------------------- rigorous
+    def rigorous_bound(self, d, zlo, zhi) -> np.ndarray:
+        """``f_min(w_c) - L h > 0`` proven in arb balls, per box."""
+        out = np.zeros(zlo.shape[0], dtype=bool)
+        for r in range(zlo.shape[0]):
+            out[r] = _rigorous_support(complex(d[r]), zlo[r], zhi[r])
+        return out
+
+    def rigorous_modulus(self, zlo, zhi) -> np.ndarray:
+        """Rouche margin > 0 proven in arb balls, per box."""
+        return np.array([_rigorous_modulus(zlo[r], zhi[r]) for r in range(zlo.shape[0])],
+                        dtype=bool)
+
+    def rigorous_cutoff_ok(self, W, zlo, zhi) -> np.ndarray:
+        """``W`` beyond which the even or odd part provably has no zero, per box."""
+        return np.array([_rigorous_cutoff(float(W[r]), zlo[r], zhi[r])
+                         for r in range(zlo.shape[0])], dtype=bool)
+
+
+def _lower_min(*xs):
+    """Exact lower bound of ``min(xs)`` (compares exact lower endpoints)."""
+    best = xs[0].lower()
+    for x in xs[1:]:
+        lo = x.lower()
+        if lo < best:
+            best = lo
+    return best
+
+
+def _iv(lo: float, hi: float):
+    import flint
+
+    return flint.arb(lo) if lo == hi else flint.arb(lo).union(flint.arb(hi))
+
+
+def _quad_min(alpha, bb, lo, hi):
+    """Lower bound of ``alpha t^2 + bb t`` over ``t in [lo, hi]`` (arb; lo > 0)."""
+    g_lo = alpha * lo * lo + bb * lo
+    g_hi = alpha * hi * hi + bb * hi
+    if alpha > 0:
+        ts = -bb / (2 * alpha)
+        if ts.upper() < lo or ts.lower() > hi:  # vertex outside: convex, min at an end
+            return _lower_min(g_lo, g_hi)
+        return _lower_min(g_lo, g_hi, -(bb * bb) / (4 * alpha))
+    if alpha < 0:  # concave: minimum at an end
+        return _lower_min(g_lo, g_hi)
+    # sign of alpha unknown: bound the two terms separately
+    return _lower_min(alpha * lo * lo, alpha * hi * hi) + _lower_min(bb * lo, bb * hi)
+
+
+def _rigorous_support(d: complex, zlo, zhi) -> bool:
+    import flint
+
+    arb = flint.arb
+    wl, wh = float(zlo[0]), float(zhi[0])
+    wcf = 0.5 * (wl + wh)
+    w = arb(wcf)
+    h = (w - arb(wl)).upper()
+    h2 = (arb(wh) - w).upper()
+    if h2 > h:
+        h = h2
+    dr, di = arb(d.real), arb(d.imag)
+    kpl, kph, kdl, kdh = (arb(float(x)) for x in (zlo[1], zhi[1], zlo[2], zhi[2]))
+    t1l, t1h, t2l, t2h = (arb(float(x)) for x in (zlo[3], zhi[3], zlo[4], zhi[4]))
+    zl, zh, bl, bh = (arb(float(x)) for x in (zlo[5], zhi[5], zlo[6], zhi[6]))
+    w2 = w * w
+    w3, w4 = w2 * w, w2 * w2
+    w5 = w4 * w
+    cands = []
+    for t1 in (t1l, t1h):
+        alpha = dr * w4 + di * t1 * w5
+        beta = 2 * (dr * t1 * w4 - di * w3)
+        gamma = -dr * w2 - di * t1 * w3
+        bb = _lower_min(beta * zl, beta * zh)
+        cands.append(_quad_min(alpha, bb, t2l, t2h) + gamma)
+    a_min = _lower_min(*cands)
+    g_min = _lower_min(dr * kpl, dr * kph) + _lower_min(di * w * kdl, di * w * kdh)
+    bg_min = _lower_min(bl * g_min, bh * g_min)
+    # Lipschitz bound of d f_d/dw over [wl, wh] and the box: endpoint interval
+    # arithmetic (every factor is positive except the gains), rounded outward
+    wlo, whi = arb(wl), arb(wh)
+    q5l, q5h = (t1l * t2l * t2l).lower(), (t1h * t2h * t2h).upper()
+    q4l, q4h = (t2l * t2l + 2 * zl * t1l * t2l).lower(), (t2h * t2h + 2 * zh * t1h * t2h).upper()
+    q3l, q3h = (t1l + 2 * zl * t2l).lower(), (t1h + 2 * zh * t2h).upper()
+    prods = (bl * kdl, bl * kdh, bh * kdl, bh * kdh)
+    q1l = _lower_min(*prods)
+    q1h = -_lower_min(*(-x for x in prods))
+    re_lo = (4 * q4l * wlo**3 - 2 * whi).lower()
+    re_hi = (4 * q4h * whi**3 - 2 * wlo).upper()
+    im_lo = (5 * q5l * wlo**4 - 3 * q3h * whi**2 + q1l).lower()
+    im_hi = (5 * q5h * whi**4 - 3 * q3l * wlo**2 + q1h).upper()
+    l_re = -_lower_min(-abs(re_lo), -abs(re_hi))
+    l_im = -_lower_min(-abs(im_lo), -abs(im_hi))
+    lip = (abs(dr) * l_re + abs(di) * l_im).upper()
+    lb = a_min + bg_min - lip * h
+    return bool(lb > 0)
+
+
+def _rigorous_modulus(zlo, zhi) -> bool:
+    import flint
+
+    arb = flint.arb
+    wl, wh = arb(float(zlo[0])), arb(float(zhi[0]))
+    t1l, t2l, t2h = arb(float(zlo[3])), arb(float(zlo[4])), arb(float(zhi[4]))
+    z = arb(float(zlo[5]))
+    vl, vh = (wl * t2l) ** 2, (wh * t2h) ** 2
+    vs = 1 - 2 * z * z
+
+    def f(v):
+        return (1 - v) ** 2 + 4 * z * z * v
+
+    if vs.upper() < vl.lower():
+        fmin = f(vl).lower()
+    elif vs.lower() > vh.upper():
+        fmin = f(vh).lower()
+    else:
+        fmin = _lower_min(f(vl), f(vh), 4 * z * z * (1 - z * z))
+    if not fmin > 0:
+        return False
+    a_lo = wl * wl * (1 + (wl * t1l) ** 2).sqrt() * fmin.sqrt()
+    kp = max(abs(float(zlo[1])), abs(float(zhi[1])))
+    kd = max(abs(float(zlo[2])), abs(float(zhi[2])))
+    g_hi = arb(float(zhi[6])) * (arb(kp) ** 2 + (wh * arb(kd)) ** 2).sqrt()
+    return bool(a_lo - g_hi > 0)
+
+
+def _rigorous_cutoff(W: float, zlo, zhi) -> bool:
+    import flint
+
+    arb = flint.arb
+    Wb = arb(W)
+    t1l, t1h, t2l, t2h = (arb(float(x)) for x in (zlo[3], zhi[3], zlo[4], zhi[4]))
+    zl, zh, bh = arb(float(zlo[5])), arb(float(zhi[5])), arb(float(zhi[6]))
+    q5l = t1l * t2l * t2l
+    q4l = t2l * t2l + 2 * zl * t1l * t2l
+    q3h = t1h + 2 * zh * t2h
+    q0h = bh * max(abs(float(zlo[1])), abs(float(zhi[1])))
+    q1h = bh * max(abs(float(zlo[2])), abs(float(zhi[2])))
+    W2, W4 = Wb * Wb, Wb ** 4
+    even = bool(2 * W2 < q4l * W4) and bool(2 * q0h < q4l * W4)
+    odd = bool(2 * q3h * W2 < q5l * W4) and bool(2 * q1h < q5l * W4)
+    return even or odd
