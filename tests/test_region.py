@@ -1,4 +1,4 @@
-"""Tests of the robust gain region (robustyaw.region.gain_region, region_certified, region_kernel).
+"""Tests of the robust gain region (robustyaw.region: gain_region, certified, engine).
 
 Reference figures: ``shared/ANCHORS.md`` (same problem, window Kp [0, 70], Kd [0, 3]):
 brute-force sampled robust region area about 64.1 (201 x 201 gain grid, 5 values per
@@ -23,26 +23,30 @@ from hypothesis import strategies as st
 import robustyaw.region.yaw_kernel as K
 from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.results import Verdict
-from robustyaw.analyses.valueset import zero_exclusion_test
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import characteristic_coefficients, closed_loop_matrix
 from robustyaw.model.scenario import Scenario
-from robustyaw.region.certified import UncertaintyBox, certify_cells
+from robustyaw.family.yaw import YawFamily
+from robustyaw.region.engine import certify_cells
+from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.gain_region import (
     PAPER_GAINS,
     RegionResolution,
     robust_gain_region,
     sampled_region,
 )
-from robustyaw.region.pair import yaw_multilinear_family, yaw_value_set_test
+from robustyaw.region.pair import yaw_value_set_test
+from robustyaw.region.yaw_oracle import YawOracle
 
 matplotlib.use("Agg")
 SC = Scenario.paper()
 
 
-@pytest.fixture(scope="module")
-def paper_region():
-    return robust_gain_region(SC)
+FAM = YawFamily.from_scenario(SC)
+
+
+def _rows(cell):
+    return K.make_boxes(cell, SC.tau1, SC.tau2, SC.zeta, SC.b_range)
 
 
 def _members(rng, n):
@@ -75,20 +79,20 @@ def test_paper_gains_are_certified(paper_region):
     i = int(np.flatnonzero((c[:, 0] <= kp) & (kp <= c[:, 1]) & (c[:, 2] <= kd)
                            & (kd <= c[:, 3]))[0])
     assert cert.verify(i)
+    assert cert.verify(i, rigorous=True)
     data = cert.certificate(i)
     json.dumps(data)
-    ivs = np.concatenate([np.array(p["intervals"]) for p in data["partitions"]])
-    ivs = ivs[np.argsort(ivs[:, 0])]
-    assert ivs[0, 0] == 0.0 and ivs[-1, 1] >= data["frequency_cutoff"] * (1 - 1e-12)
-    assert np.all(ivs[1:, 0] == ivs[:-1, 1]) and data["min_margin"] > 0
+    assert data["frequency_cutoff"] > 0 and min(data["margins"]) > 0
+    assert len(data["codes"]) == len(data["directions"]) >= 2 ** 5
 
 
 def test_certified_area_fraction_and_anchor_comparison(paper_region):
     ratio = paper_region.conservatism
-    assert ratio >= 0.90           # requirement; the goal is 0.98
-    # ANCHORS.md: the verified peer certified 58.3 (64^2 cells), 61.4 (128^2), 62.9 (256^2);
-    # our default finest cell is window / 512: it must not certify less than 61.4.
-    assert paper_region.certified.area >= 61.4
+    assert ratio >= 0.985          # the refinement target is an undecided share <= 1 %
+    # the verified peer (glob_stab) certified 58.3 (64^2 cells), 61.4 (128^2), 62.9 (256^2)
+    assert paper_region.certified.area >= 62.9
+    assert paper_region.certified.tightness.name == "TARGET_MET"
+    assert paper_region.certified.undecided_share <= 0.01
 
 
 def test_sampled_area_matches_brute_force_anchor(paper_region):
@@ -193,26 +197,28 @@ def test_boundary_labels_name_an_active_member(paper_region):
 def test_verify_all_and_tampering(paper_region):
     cert = paper_region.certified
     assert np.all(cert.verify_all())
+    cc = cert.certificates
     # enlarge one certified cell far beyond the region: its certificate must fail
-    bad = cert.cells.copy()
+    bad = cc.cells.copy()
     i = int(np.argmax(bad[:, 1]))
     bad[i, 1] = 69.0
     bad[i, 3] = 2.9
-    tampered = dataclasses.replace(cert, cells=bad)
+    tampered = dataclasses.replace(cert, certificates=dataclasses.replace(cc, cells=bad))
     assert not tampered.verify(i)
-    # a direction rotated by pi is no separating direction
-    part = max(cert.certificates.parts, key=lambda p: p.wl.size)
-    flipped = dataclasses.replace(part, direction=-part.direction)
-    parts = tuple(flipped if p is part else p for p in cert.certificates.parts)
-    t2 = dataclasses.replace(cert, certificates=dataclasses.replace(cert.certificates,
-                                                                    parts=parts))
-    assert not np.all(t2.verify_all())
-    # a stored Lipschitz bound below the interval-arithmetic one is rejected
-    low = dataclasses.replace(part, lipschitz=0.5 * part.lipschitz)
-    parts = tuple(low if p is part else p for p in cert.certificates.parts)
-    t3 = dataclasses.replace(cert, certificates=dataclasses.replace(cert.certificates,
-                                                                    parts=parts))
-    assert not np.all(t3.verify_all())
+    # directions rotated by pi are no separating directions
+    flipped = dataclasses.replace(cc, direction=-cc.direction)
+    assert not np.any(dataclasses.replace(cert, certificates=flipped).verify_all())
+    # a cut-off below the recomputed one leaves frequencies uncovered
+    low = dataclasses.replace(cc, cutoff=0.5 * cc.cutoff)
+    assert not np.any(dataclasses.replace(cert, certificates=low).verify_all())
+    # dropping one box of a cell leaves a gap in its cover
+    j = int(np.flatnonzero(cc.cell == 0)[3])
+    keep = np.arange(cc.cell.size) != j
+    gap = dataclasses.replace(cc, cell=cc.cell[keep], code=cc.code[keep],
+                              length=cc.length[keep], direction=cc.direction[keep],
+                              margin=cc.margin[keep])
+    v = dataclasses.replace(cert, certificates=gap).verify_all()
+    assert not v[0] and v[1:].all()
 
 
 def test_result_object_interfaces(paper_region):
@@ -225,20 +231,18 @@ def test_result_object_interfaces(paper_region):
     assert "proof" in paper_region.certified.summary()
     ax = paper_region.plot()
     assert ax.get_xlabel() == "Kp"
+    ext = paper_region.certified.extents
+    assert ext["Kp"][1] <= paper_region.sampled.max_kp and ext["Kd"][0] >= 0
     assert paper_region.timings["certified"] > 0
 
 
-def test_generic_value_set_agrees_on_paper_gain_cell():
-    """The generic mapping-theorem test (multilinear over-bound, sub-boxes) and the
-    vectorised kernel both certify a small cell around the paper's gains."""
-    cell = (1.3, 1.36, 0.19, 0.21)
-    fam, boxes = yaw_multilinear_family(SC.tau1, SC.tau2, SC.zeta, SC.b_range,
-                                        cell[:2], cell[2:], n_sub=4)
-    assert zero_exclusion_test(fam, boxes).robustly_stable
-    box = UncertaintyBox.from_scenario(SC)
-    assert certify_cells(np.array([cell]), box).passed[0]
-    assert certify_cells(np.array([cell]), dataclasses.replace(
-        box, actuator_bound="multilinear")).passed[0]
+def test_generic_oracle_agrees_on_paper_gain_cell():
+    """The generic Bernstein oracle and the exact yaw oracle, two independent bound
+    computations, both certify a small cell around the paper's gains."""
+    cell = np.array([[1.3, 1.36, 0.19, 0.21]])
+    for oracle in (YawOracle(FAM), BernsteinOracle(FAM)):
+        ok, cert = certify_cells(oracle, cell)
+        assert ok[0] and cert.n_boxes >= 32
 
 
 @pytest.mark.slow
@@ -254,31 +258,29 @@ def test_soundness_large_sample(paper_region):
         assert np.all(hurwitz_stable(polys))
 
 
-def test_single_gain_pair_kernel_vs_generic():
-    """Both value-set variants certify gains deep inside the region; outside, both name a
-    true unstable member; the generic over-bound (s2, r independent) may only lose."""
-    for kp, kd in [(1.33, 0.2), (20.0, 1.0)]:
+def test_single_gain_pair_exact_vs_bernstein():
+    """Both oracles certify gains deep inside the region; outside, both name a true
+    unstable member (checked by Routh on the witness)."""
+    for kp, kd in [(1.33, 0.2), (20.0, 1.0), (40.0, 1.8)]:
         assert yaw_value_set_test(SC, kp, kd).robustly_stable
-        assert yaw_value_set_test(SC, kp, kd, method="generic").robustly_stable
+        assert yaw_value_set_test(SC, kp, kd, method="bernstein").robustly_stable
     for kp, kd in [(60.0, 1.0), (10.0, 2.8), (30.0, 0.2)]:
-        for method in ("kernel", "generic"):
+        for method in ("exact", "bernstein"):
             res = yaw_value_set_test(SC, kp, kd, method=method)
             assert res.verdict is Verdict.UNSTABLE_MEMBER
             w = res.witness
             p0, p1, p2 = characteristic_coefficients(w["tau1"], w["tau2"], w["zeta"], -w["b"])
             assert not hurwitz_stable(p0 + kp * p1 + kd * p2)
             assert SC.tau2[0] <= w["tau2"] <= SC.tau2[1]
-    # (40, 1.8) is certified by the kernel; the generic over-bound cannot, and says so
-    assert yaw_value_set_test(SC, 40.0, 1.8).robustly_stable
-    res = yaw_value_set_test(SC, 40.0, 1.8, method="generic")
-    assert res.verdict is Verdict.NOT_CERTIFIED and "over-bound" in res.details["reason"]
+    with pytest.raises(RegionError, match="`method`"):
+        yaw_value_set_test(SC, 1.0, 0.2, method="kernel")
 
 
 def test_unstable_cell_is_not_certified():
-    """Kp = 60 lies beyond every member's region (ANCHORS: Kp up to ~50.4)."""
-    box = UncertaintyBox.from_scenario(SC)
-    cert = certify_cells(np.array([[60.0, 61.0, 1.0, 1.1], [1.0, 2.0, 0.0, 0.1]]), box)
-    assert not cert.passed.any()
+    """Kp = 60 lies beyond every member's region (ANCHORS: Kp up to ~50.4); Kd = 0 makes
+    the s coefficient vanish."""
+    ok, cert = certify_cells(YawOracle(FAM), [[60.0, 61.0, 1.0, 1.1], [1.0, 2.0, 0.0, 0.1]])
+    assert not ok.any() and cert.cells.shape[0] == 0
 
 
 @settings(max_examples=40, deadline=None)
@@ -288,11 +290,11 @@ def test_support_is_a_lower_bound_and_multilinear_is_looser(seed, w, phase):
     cell = np.array([[rng.uniform(0.1, 40), 0, rng.uniform(0.01, 2), 0]])
     cell[0, 1] = cell[0, 0] + rng.uniform(0, 5)
     cell[0, 3] = cell[0, 2] + rng.uniform(0, 0.5)
-    q = UncertaintyBox.from_scenario(SC).rows(cell)
+    q = _rows(cell)
     d = np.array([np.exp(1j * phase)])
     fmin, s = K.support(d, np.array([w]), q, exact=True)
     fml, _ = K.support(d, np.array([w]), q, exact=False)
-    assert fml[0] <= fmin[0] + 1e-9 * (1 + abs(fmin[0]))
+    assert fml[0] <= fmin[0] + 1e-9 * (1 + abs(fmin[0]))  # multilinear over-bound: looser
     n = 3000
     t1, t2, z = (rng.uniform(*SC.tau1, n), rng.uniform(*SC.tau2, n), rng.uniform(*SC.zeta, n))
     b = rng.uniform(*SC.b_range, n)
@@ -310,7 +312,7 @@ def test_lipschitz_and_modulus_bounds_hold_on_samples(seed, wl, width):
     cell = np.array([[rng.uniform(0.1, 40), 0, rng.uniform(0.01, 2), 0]])
     cell[0, 1] = cell[0, 0] + rng.uniform(0, 5)
     cell[0, 3] = cell[0, 2] + rng.uniform(0, 0.5)
-    q = UncertaintyBox.from_scenario(SC).rows(cell)
+    q = _rows(cell)
     wh = wl + width
     l_re, l_im = K.lipschitz(np.array([wl]), np.array([wh]), q)
     n = 2000
@@ -339,8 +341,7 @@ def test_single_member_anchor_fixed_actuator_single_instant():
     Zero-width intervals (fixed actuator, one instant) go through the same code."""
     sc = Scenario(tau1=(0.001, 0.001), tau2=(0.02, 0.02), zeta=(0.4, 0.4), t=(0.6, 0.6),
                   kp_range=(0.0, 400.0), kd_range=(0.0, 25.0))
-    g = robust_gain_region(sc, resolution=RegionResolution(n_actuator=2, n_times=2,
-                                                           grid=(16, 16), max_depth=3))
+    g = robust_gain_region(sc, resolution=RegionResolution(n_actuator=2, n_times=2))
     assert g.sampled.area == pytest.approx(4840, rel=0.01)
     assert g.sampled.max_kp == pytest.approx(336.9, abs=0.5)
     assert g.sampled.max_kd == pytest.approx(21.6, abs=0.1)
@@ -354,7 +355,7 @@ def test_relative_error_on_a_shrinks_the_region(paper_region):
     cells survive random members with the widened a (Routh)."""
     sc = dataclasses.replace(SC, a_rel_error=0.2)
     g = robust_gain_region(sc, resolution=RegionResolution(n_actuator=3, n_times=5,
-                                                           grid=(16, 16), max_depth=3))
+                                                           target=0.03))
     assert shapely.difference(g.certified.geometry,
                               paper_region.sampled.geometry).area <= 1e-9
     assert g.certified.area < paper_region.certified.area
@@ -374,7 +375,8 @@ def test_progress_reports_both_stages():
     robust_gain_region(sc, resolution=RegionResolution(n_actuator=2, n_times=2, grid=(4, 4),
                                                        max_depth=1),
                        progress=lambda stage, done, total: calls.append((stage, done, total)))
-    assert ("sampled", 8, 8) in calls and ("certified", 2, 2) in calls
+    assert ("sampled", 8, 8) in calls
+    assert [c for c in calls if c[0] == "certified"][0][1:] == (1, 2)
 
 
 def test_bad_resolution_names_parameter():
