@@ -25,16 +25,16 @@ from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.results import Verdict
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import characteristic_coefficients, closed_loop_matrix
-from robustyaw.model.scenario import Scenario
 from robustyaw.family.yaw import YawFamily
+from robustyaw.model.scenario import Scenario
 from robustyaw.region.engine import certify_cells
-from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.gain_region import (
     PAPER_GAINS,
     RegionResolution,
     robust_gain_region,
     sampled_region,
 )
+from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.pair import yaw_value_set_test
 from robustyaw.region.yaw_oracle import YawOracle
 

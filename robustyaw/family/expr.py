@@ -20,10 +20,10 @@ Examples
 >>> p = parse("tau1*tau2**2 + 2*zeta*tau2", ("tau1", "tau2", "zeta"))
 >>> p.evaluate({"tau1": 0.01, "tau2": 0.01, "zeta": 0.1})
 0.002001
->>> parse("tau1 + sin(tau2)", ("tau1", "tau2"))
+>>> parse("tau1 + sin(tau2)", ("tau1", "tau2"))  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-robustyaw.errors.ModelError: coefficient 'tau1 + sin(tau2)': unknown name 'sin' at position 7 (allowed: tau1, tau2)
+robustyaw.errors.ModelError: coefficient 'tau1 + sin(tau2)': unknown name 'sin' at position 7 ...
 """
 
 from __future__ import annotations

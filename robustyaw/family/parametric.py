@@ -199,7 +199,8 @@ class ParametricFamily:
     def _gain_array(self, gains, k: int) -> np.ndarray:
         if gains is None:
             if self.n_gains:
-                raise ModelError(f"`gains` are needed for this family ({', '.join(self.gain_names)})")
+                raise ModelError("`gains` are needed for this family "
+                                 f"({', '.join(self.gain_names)})")
             return np.zeros((k, 2))
         g = np.asarray(gains, dtype=float).reshape(-1, self.n_gains) if self.n_gains \
             else np.zeros((k, 0))

@@ -38,8 +38,8 @@ from shapely.geometry.polygon import orient
 from robustyaw.analyses.dpartition import Region, stability_region
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
-from robustyaw.model.scenario import Scenario
 from robustyaw.family.yaw import YawFamily
+from robustyaw.model.scenario import Scenario
 from robustyaw.region.certified import (
     CertifiedRegion,
     RefinementBudget,
