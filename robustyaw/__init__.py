@@ -1,9 +1,10 @@
 """robustyaw: robust-control analysis of launch-vehicle yaw attitude loops.
 
-The pipeline (each stage imports only from those before it)::
+The pipeline (each stage imports only from those before it; one folder per stage)::
 
-    scenario -> family -> analyses (dpartition | kharitonov/polytopic/valueset | lmi)
-             -> region -> sim / montecarlo -> design -> report, cli
+    model -> family -> analyses (dpartition | kharitonov/polytopic/valueset | lmi)
+          -> region (sampled + certified engine) -> timevarying -> sim -> design
+          -> report, cli
 
 Heavy dependencies (cvxpy, shapely, matplotlib) are imported lazily: the names below
 resolve on first use.
@@ -52,6 +53,14 @@ _LAZY = {
     "LyapunovCertificate": "robustyaw.analyses.certificate",
     "SolverStatus": "robustyaw.analyses.certificate",
     "robust_gain_region": "robustyaw.region.gain_region",
+    "robust_region": "robustyaw.region.robust",
+    "robust_stability": "robustyaw.region.robust",
+    "RobustRegion": "robustyaw.region.robust",
+    "CertifiedRegion": "robustyaw.region.certified",
+    "RefinementBudget": "robustyaw.region.certified",
+    "Tightness": "robustyaw.region.certified",
+    "ParametricFamily": "robustyaw.family.parametric",
+    "YawFamily": "robustyaw.family.yaw",
     "GainRegion": "robustyaw.region.gain_region",
     "simulate": "robustyaw.sim.integrate",
     "monte_carlo": "robustyaw.sim.montecarlo",

@@ -312,3 +312,20 @@ def test_cells_are_sound_for_members_of_sub_boxes():
     for v in verts:
         c = fam.coefficients(np.broadcast_to(v, (500, 3)), np.stack([kp, kd], 1))
         assert hurwitz_stable(c).all()
+
+
+def test_family_from_toml(tmp_path):
+    f = tmp_path / "fam.toml"
+    f.write_text('[family]\nname = "interval plant, PID"\ngains = ["Kp", "Kd"]\n'
+                 'p0 = ["1", "a2", "a1", "a0", "2"]\np1 = [0, 0, 0, 1, 0]\np2 = [0, 0, 1, 0, 0]\n'
+                 '[family.params]\na2 = [5.0, 6.0]\na1 = [8.0, 10.0]\na0 = [3.0, 4.0]\n')
+    fam = ParametricFamily.from_toml(f)
+    assert fam.gain_names == ("Kp", "Kd") and fam.names == ("a2", "a1", "a0")
+    assert np.array_equal(fam.coefficients(fam.lower[None], [[1.0, 2.0]]),
+                          _interval_pid_family().coefficients(fam.lower[None], [[1.0, 2.0]]))
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[family]\np0 = ["1", "exec(1)"]\n')
+    with pytest.raises(ModelError, match="unknown name 'exec'"):
+        ParametricFamily.from_toml(bad)
+    with pytest.raises(ModelError, match="cannot read"):
+        ParametricFamily.from_toml(tmp_path / "missing.toml")

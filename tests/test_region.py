@@ -83,7 +83,7 @@ def test_paper_gains_are_certified(paper_region):
     data = cert.certificate(i)
     json.dumps(data)
     assert data["frequency_cutoff"] > 0 and min(data["margins"]) > 0
-    assert len(data["codes"]) == len(data["directions"]) >= 2 ** 5
+    assert len(data["codes"]) == len(data["directions"]) >= 2 ** 3  # initial splits
 
 
 def test_certified_area_fraction_and_anchor_comparison(paper_region):
@@ -242,7 +242,7 @@ def test_generic_oracle_agrees_on_paper_gain_cell():
     cell = np.array([[1.3, 1.36, 0.19, 0.21]])
     for oracle in (YawOracle(FAM), BernsteinOracle(FAM)):
         ok, cert = certify_cells(oracle, cell)
-        assert ok[0] and cert.n_boxes >= 32
+        assert ok[0] and cert.n_boxes >= 8
 
 
 @pytest.mark.slow

@@ -2,7 +2,8 @@
 
 Freezing t in the time-varying model (paper eqs. 14-17) and closing the PD law
 ``u_c = Kp psi + Kd psi'`` gives, for every instant t and steering-machine sample
-(tau1, tau2, zeta), the characteristic polynomial (paper eq. 18, MODEL.md section 3)::
+(tau1, tau2, zeta), the characteristic polynomial (paper eq. 18; the polynomial
+itself is written once, in :mod:`robustyaw.family.yaw`)::
 
     p(s) = s^2 D(s) - a (Kp + Kd s) = p0(s) + Kp p1(s) + Kd p2(s),
     D(s) = tau1 tau2^2 s^3 + (2 zeta tau1 tau2 + tau2^2) s^2 + (tau1 + 2 zeta tau2) s + 1,
@@ -23,6 +24,7 @@ import control
 import numpy as np
 
 from robustyaw.errors import ModelError
+from robustyaw.family.yaw import yaw_polynomials
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import interval
 
@@ -59,7 +61,8 @@ def actuator_coefficients(tau1, tau2, zeta):
     [4e-07, 0.000416, 0.017]
     """
     tau1, tau2, zeta = _check_actuator_arrays(tau1, tau2, zeta)
-    return tau1 * tau2**2, 2 * zeta * tau1 * tau2 + tau2**2, tau1 + 2 * zeta * tau2
+    p0, _, _ = yaw_polynomials(tau1, tau2, zeta, 1.0)
+    return p0[..., 0], p0[..., 1], p0[..., 2]
 
 
 def characteristic_coefficients(tau1, tau2, zeta, a):
@@ -86,18 +89,9 @@ def characteristic_coefficients(tau1, tau2, zeta, a):
     >>> p1.tolist(), p2.tolist()
     ([0.0, 0.0, 0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
     """
-    q3, q2, q1 = actuator_coefficients(tau1, tau2, zeta)
+    tau1, tau2, zeta = _check_actuator_arrays(tau1, tau2, zeta)
     a = np.asarray(a, dtype=float)
-    shape = np.broadcast_shapes(q3.shape, a.shape)
-    p0 = np.zeros(shape + (6,))
-    p0[..., 0] = q3
-    p0[..., 1] = q2
-    p0[..., 2] = q1
-    p0[..., 3] = 1.0
-    p1 = np.zeros(shape + (6,))
-    p1[..., 5] = -a
-    p2 = np.zeros(shape + (6,))
-    p2[..., 4] = -a
+    p0, p1, p2 = yaw_polynomials(tau1, tau2, zeta, -a)
     return p0, p1, p2
 
 

@@ -130,6 +130,9 @@ class ParametricFamily:
     def __setattr__(self, name, value):
         raise AttributeError("ParametricFamily is immutable")
 
+    def __reduce__(self):
+        return (_rebuild, (self.to_dict(),))
+
     # ------------------------------------------------------------------ data
     @property
     def n_params(self) -> int:
@@ -324,6 +327,45 @@ class ParametricFamily:
                    params=data.get("params", {}), gains=data.get("gains"),
                    name=data.get("name", ""))
 
+    @classmethod
+    def from_toml(cls, path) -> ParametricFamily:
+        """Read the ``[family]`` table of a TOML file (data only, nothing evaluated).
+
+        Example file::
+
+            [family]
+            name = "interval plant, PID"
+            gains = ["Kp", "Kd"]
+            p0 = ["1", "a2", "a1", "a0", "2"]
+            p1 = [0, 0, 0, 1, 0]
+            p2 = [0, 0, 1, 0, 0]
+            [family.params]
+            a2 = [5.0, 6.0]
+            a1 = [8.0, 10.0]
+            a0 = [3.0, 4.0]
+        """
+        import sys
+        from pathlib import Path
+
+        if sys.version_info >= (3, 11):
+            import tomllib
+        else:  # pragma: no cover
+            import tomli as tomllib
+        p = Path(path)
+        try:
+            size = p.stat().st_size
+            if size > 1_000_000:
+                raise ModelError(f"family file {str(p)!r} is {size} bytes; the limit is "
+                                 "1,000,000")
+            data = tomllib.loads(p.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise ModelError(f"cannot read family file {str(p)!r}: {exc.strerror}") from None
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ModelError(f"family file {str(p)!r} is not valid TOML: {exc}") from None
+        if "family" not in data:
+            raise ModelError(f"family file {str(p)!r} has no [family] table")
+        return cls.from_dict(data["family"])
+
     def summary(self) -> str:
         """One line."""
         kind = "multilinear" if self.is_multilinear else \
@@ -334,3 +376,8 @@ class ParametricFamily:
 
     def __repr__(self) -> str:
         return f"ParametricFamily({self.summary()})"
+
+
+def _rebuild(data):
+    """Unpickling helper: a family from its plain data (no code is stored)."""
+    return ParametricFamily.from_dict(data)

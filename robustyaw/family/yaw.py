@@ -25,10 +25,14 @@ Examples
 
 from __future__ import annotations
 
+import numpy as np
+
 from robustyaw.errors import ModelError
+from robustyaw.family.expr import parse
 from robustyaw.family.parametric import ParametricFamily
 
-__all__ = ["YawFamily", "YAW_P0", "YAW_P1", "YAW_P2", "YAW_PARAMS", "YAW_GAINS"]
+__all__ = ["YawFamily", "YAW_P0", "YAW_P1", "YAW_P2", "YAW_PARAMS", "YAW_GAINS",
+           "yaw_polynomials"]
 
 #: Names of the uncertain parameters, in the order of every yaw-family array.
 YAW_PARAMS = ("tau1", "tau2", "zeta", "b")
@@ -39,6 +43,23 @@ YAW_P0 = ("tau1*tau2**2", "tau2**2 + 2*zeta*tau1*tau2", "tau1 + 2*zeta*tau2", "1
 #: Coefficients multiplying Kp and Kd: ``b`` and ``b s``.
 YAW_P1 = ("0", "0", "0", "0", "0", "b")
 YAW_P2 = ("0", "0", "0", "0", "b", "0")
+
+
+_POLYS = [[parse(c, YAW_PARAMS) for c in p] for p in (YAW_P0, YAW_P1, YAW_P2)]
+
+
+def yaw_polynomials(tau1, tau2, zeta, b):
+    """Coefficients (highest power first) of ``p0, p1, p2`` with ``p = p0 + Kp p1 + Kd p2``.
+
+    Arrays broadcast; each result has shape ``broadcast(...) + (6,)``. This evaluates
+    the strings above: every array form of the yaw family is derived from them.
+    """
+    vals = dict(zip(YAW_PARAMS, np.broadcast_arrays(*(np.asarray(x, dtype=float)
+                                                      for x in (tau1, tau2, zeta, b))),
+                    strict=True))
+    shape = vals["tau1"].shape
+    return tuple(np.stack([np.broadcast_to(c.evaluate(vals), shape) for c in p], axis=-1)
+                 for p in _POLYS)
 
 
 class YawFamily(ParametricFamily):
@@ -54,6 +75,9 @@ class YawFamily(ParametricFamily):
         super().__init__(YAW_P0, YAW_P1, YAW_P2,
                          params={"tau1": tau1, "tau2": tau2, "zeta": zeta, "b": b},
                          gains=YAW_GAINS, name=name)
+
+    def __reduce__(self):
+        return (_rebuild_yaw, (tuple(self.box), self.name))
 
     @classmethod
     def from_scenario(cls, scenario) -> YawFamily:
@@ -73,3 +97,8 @@ class YawFamily(ParametricFamily):
     def to_dict(self) -> dict:
         """Plain data (readable by :meth:`ParametricFamily.from_dict`)."""
         return super().to_dict()
+
+
+def _rebuild_yaw(box, name):
+    """Unpickling helper."""
+    return YawFamily(*box, name=name)

@@ -174,9 +174,10 @@ class CertifiedRegion:
         sub = self.certificates.select([int(cell_index)])
         return bool(verify_cells(self.oracle, sub, rigorous=rigorous)[0])
 
-    def verify_all(self, *, rigorous: bool = False) -> np.ndarray:
-        """Re-check every cell; a bool per cell (``rigorous``: ball arithmetic)."""
-        return verify_cells(self.oracle, self.certificates, rigorous=rigorous)
+    def verify_all(self, *, rigorous: bool = False, jobs: int = 1) -> np.ndarray:
+        """Re-check every cell; a bool per cell (``rigorous``: ball arithmetic;
+        ``jobs``: processes)."""
+        return verify_cells(self.oracle, self.certificates, rigorous=rigorous, jobs=jobs)
 
     def certificate(self, cell_index: int) -> dict[str, Any]:
         """The stored certificate of one cell, as plain data."""

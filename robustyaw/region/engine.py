@@ -77,7 +77,7 @@ class EngineSettings:
         Boxes per vectorised oracle call.
     """
 
-    initial_splits: int = 5
+    initial_splits: int = 3
     iterations: int = 8
     max_boxes_per_cell: int = 3000
     max_param_splits: int = 14
@@ -417,7 +417,8 @@ def _tree_ok(cert: CellCertificates) -> np.ndarray:
     return ok
 
 
-def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False) -> np.ndarray:
+def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
+                 jobs: int = 1) -> np.ndarray:
     """Re-check stored certificates without search; a bool per certified cell.
 
     Checks per cell: the boxes re-derived from the codes tile ``[0, W] x cell x box``
@@ -432,6 +433,8 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False) -> n
     n = cert.cells.shape[0]
     if n == 0:
         return np.zeros(0, dtype=bool)
+    if jobs > 1 and n >= 2 * jobs:
+        return _verify_parallel(oracle, cert, rigorous, jobs)
     vlo, vhi = full_boxes(fam, cert.cells)
     ok = _tree_ok(cert)
     if rigorous:
@@ -474,32 +477,67 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False) -> n
     return ok
 
 
-def _exact_bernstein_min_max(poly_terms, lo, hi, degrees):
-    """Exact Bernstein bounds (Fractions) of ``sum c_e x^e`` over a box."""
+def _verify_part(args):
+    oracle, cert, rigorous = args
+    return verify_cells(oracle, cert, rigorous=rigorous)
+
+
+def _verify_parallel(oracle, cert: CellCertificates, rigorous: bool, jobs: int) -> np.ndarray:
+    """Split the cells over ``jobs`` processes (results identical to one process)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    n = cert.cells.shape[0]
+    # balance by boxes, not cells
+    counts = np.bincount(cert.cell, minlength=n)
+    edges = np.searchsorted(np.cumsum(counts), np.linspace(0, counts.sum(), jobs + 1)[1:-1])
+    groups = np.split(np.arange(n), edges)
+    parts = [(oracle, cert.select(g), rigorous) for g in groups if g.size]
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("fork")) as ex:
+        res = list(ex.map(_verify_part, parts))
+    out = np.zeros(n, dtype=bool)
+    for g, r in zip([g for g in groups if g.size], res, strict=True):
+        out[g] = r
+    return out
+
+
+def _exact_bernstein_min_max(poly_terms, lo, hi):
+    """Exact Bernstein bounds (flint ``fmpq``) of ``sum c_e x^e`` over a box.
+
+    Variables in which the polynomial is constant are skipped (their Bernstein
+    coefficients repeat the same values).
+    """
     from math import comb
 
-    m = len(degrees)
-    coef = {e: Fraction(c) for e, c in poly_terms}
+    import flint
+
+    q = flint.fmpq
+    coef = {e: q(c.numerator, c.denominator) for e, c in poly_terms}
+    if not coef:
+        return q(0), q(0)
+    m = len(lo)
+    total = 1
     for ax in range(m):
-        n = degrees[ax]
-        a, h = Fraction(lo[ax]), Fraction(hi[ax]) - Fraction(lo[ax])
+        n = max(e[ax] for e in coef)
+        if n == 0:
+            continue
+        total *= n + 1
+        a = q(*Fraction(lo[ax]).as_integer_ratio())
+        h = q(*Fraction(hi[ax]).as_integer_ratio()) - a
         new: dict = {}
         for e, c in coef.items():
             k = e[ax]
             for i in range(n + 1):
-                s = Fraction(0)
+                s = q(0)
                 for l in range(min(k, i) + 1):
-                    s += comb(k, l) * a ** (k - l) * h ** l * Fraction(comb(i, l), comb(n, l))
-                if s:
+                    s += comb(k, l) * a ** (k - l) * h ** l * q(comb(i, l), comb(n, l))
+                if s != 0:
                     e2 = e[:ax] + (i,) + e[ax + 1:]
-                    new[e2] = new.get(e2, Fraction(0)) + c * s
+                    new[e2] = new.get(e2, q(0)) + c * s
         coef = new
     vals = list(coef.values())
-    total = 1
-    for d in degrees:
-        total *= d + 1
-    if len(vals) < total:
-        vals.append(Fraction(0))
+    if len(coef) < total:  # positions with no term hold a zero Bernstein coefficient
+        vals.append(q(0))
     return min(vals), max(vals)
 
 
@@ -529,14 +567,11 @@ def _exact_centre_and_degree(fam, vlo, vhi) -> np.ndarray:
     nz = vlo.shape[1]
     out = np.zeros(vlo.shape[0], dtype=bool)
     lead = [(idx[1:], c) for idx, c in entries if idx[0] == n]
-    degs = (1, 1, *fam.degrees)
     for r in range(vlo.shape[0]):
-        lo = [Fraction(float(x)) for x in vlo[r]]
-        hi = [Fraction(float(x)) for x in vhi[r]]
-        mn, mx = _exact_bernstein_min_max(lead, lo, hi, degs)
+        mn, mx = _exact_bernstein_min_max(lead, [float(x) for x in vlo[r]],
+                                          [float(x) for x in vhi[r]])
         if not (mn > 0 or mx < 0):
             continue
-        zc = [(Fraction(float(a)) + Fraction(float(b))) / 2 for a, b in zip(lo, hi, strict=True)]
         zc = [Fraction(float(x)) for x in 0.5 * (vlo[r] + vhi[r])]
         coeffs = [Fraction(0)] * (n + 1)
         for idx, c in entries:

@@ -1,7 +1,7 @@
-"""Vectorised value-set kernel of the yaw family over flat (cell, interval, sub-box) arrays.
+"""Exact bounds of the yaw family over flat arrays of boxes (the yaw oracle's kernel).
 
 Every function takes ``q``, an array of shape ``(K, 12)`` whose rows are boxes of
-the reparametrised yaw family (see :mod:`robustyaw.region.certified`)::
+the yaw family (see :mod:`robustyaw.region.yaw_oracle`)::
 
     kp_lo kp_hi kd_lo kd_hi tau1_lo tau1_hi tau2_lo tau2_hi zeta_lo zeta_hi b_lo b_hi
 
@@ -15,11 +15,7 @@ frequency interval) combination, so a whole quadtree level is one numpy call.
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
-
-from robustyaw.analyses.polynomials import hurwitz_stable
 
 KP_LO, KP_HI, KD_LO, KD_HI, T1_LO, T1_HI, T2_LO, T2_HI, Z_LO, Z_HI, B_LO, B_HI = range(12)
 
@@ -29,28 +25,6 @@ def make_boxes(cells: np.ndarray, tau1, tau2, zeta, b) -> np.ndarray:
     cells = np.asarray(cells, dtype=float).reshape(-1, 4)
     rest = np.array([*tau1, *tau2, *zeta, *b], dtype=float)
     return np.concatenate([cells, np.broadcast_to(rest, (cells.shape[0], 8))], axis=1)
-
-
-def partition(q: np.ndarray, splits: tuple[int, int, int]) -> np.ndarray:
-    """Split the (tau1, tau2, zeta) part of each row into ``n1 x n2 x nz`` sub-boxes.
-
-    Returns ``(K * S, 12)`` with the S sub-boxes of row k at rows ``k*S ... k*S+S-1``;
-    the sub-boxes cover the row's box (their union is the box).
-    """
-    fr = [np.linspace(0.0, 1.0, n + 1) for n in splits]
-    combos = np.array([(f0[i], f0[i + 1], f1[j], f1[j + 1], f2[k], f2[k + 1])
-                       for (f0, f1, f2) in [fr]
-                       for i, j, k in itertools.product(*(range(n) for n in splits))])
-    S = combos.shape[0]
-    out = np.repeat(q, S, axis=0)
-    for c, (lo, hi) in enumerate(((T1_LO, T1_HI), (T2_LO, T2_HI), (Z_LO, Z_HI))):
-        a = np.repeat(q[:, lo], S)
-        w = np.repeat(q[:, hi] - q[:, lo], S)
-        f_lo = np.tile(combos[:, 2 * c], q.shape[0])
-        f_hi = np.tile(combos[:, 2 * c + 1], q.shape[0])
-        out[:, lo] = a + f_lo * w
-        out[:, hi] = np.where(f_hi == 1.0, np.repeat(q[:, hi], S), a + f_hi * w)
-    return out
 
 
 def coefficient_ranges(q):
@@ -163,22 +137,6 @@ def cutoff(q):
     return np.minimum(w_even, w_odd)
 
 
-def centre_image(w, q):
-    """Image of each row box's centre member (a point of its value set)."""
-    c = 0.5 * (q[:, 0::2] + q[:, 1::2])
-    t2 = c[:, 3]
-    return image(w, c[:, 2], t2 * t2, c[:, 4] * t2, c[:, 5], c[:, 0], c[:, 1])
-
-
-def centre_stable(q) -> np.ndarray:
-    """Routh-Hurwitz test of each row's centre member ('one stable member')."""
-    c = 0.5 * (q[:, 0::2] + q[:, 1::2])
-    kp, kd, t1, t2, z, b = (c[:, i] for i in range(6))
-    coeffs = np.stack([t1 * t2 * t2, t2 * t2 + 2 * t1 * z * t2, t1 + 2 * z * t2,
-                       np.ones_like(t1), b * kd, b * kp], axis=-1)
-    return hurwitz_stable(coeffs)
-
-
 def modulus_margin(wl, wh, q):
     """Normalised margin of ``|s^2 D(s)| > |b (Kp + Kd s)|`` on ``s = jw``, w in [wl, wh].
 
@@ -199,61 +157,3 @@ def modulus_margin(wl, wh, q):
     kd = np.abs(q[:, KD_LO:KD_HI + 1]).max(axis=1)
     g_hi = q[:, B_HI] * np.sqrt(kp**2 + (wh * kd) ** 2)
     return (a_lo - g_hi) / (a_lo + g_hi)
-
-
-def nearest_on_segment(a, b):
-    """Point of each segment [a, b] nearest the origin (complex)."""
-    step = b - a
-    den = np.abs(step) ** 2
-    t = np.where(den > 0, -(np.conj(a) * step).real / np.where(den > 0, den, 1.0), 0.0)
-    return a + np.clip(t, 0.0, 1.0) * step
-
-
-def margin(d, wl, wh, q, exact: bool = True, pc=None):
-    """Normalised margin of unit direction ``d`` on [wl, wh]; > rtol proves exclusion.
-
-    ``(f_min(w_c) - L h) / scale`` with ``L = |d_r| L_re + |d_i| L_im`` and
-    ``scale = |p_centre| + |p_support| + L h``. Returns ``(margin, raw, support, L)``
-    where ``raw = f_min / scale`` ignores the interval width.
-    """
-    w = 0.5 * (wl + wh)
-    h = 0.5 * (wh - wl)
-    fmin, s = support(d, w, q, exact)
-    l_re, l_im = lipschitz(wl, wh, q)
-    lip = np.abs(d.real) * l_re + np.abs(d.imag) * l_im
-    if pc is None:
-        pc = centre_image(w, q)
-    scale = np.abs(pc) + np.abs(s) + lip * h
-    return (fmin - lip * h) / scale, fmin / scale, s, lip
-
-
-def evaluate_intervals(wl, wh, q, iterations: int, rtol: float, exact: bool = True):
-    """Best normalised margin, its direction and the best raw margin per row.
-
-    The modulus test is tried first (direction 0 marks an interval it proved); the
-    others get Gilbert's nearest-point iteration with the exact support oracle, each
-    iterate's phase being a candidate direction, stopping per row once proven.
-    """
-    w = 0.5 * (wl + wh)
-    best = modulus_margin(wl, wh, q)
-    best_raw = best.copy()
-    best_d = np.zeros(w.shape, dtype=complex)
-    idx = np.flatnonzero(best <= rtol)
-    pc = centre_image(w[idx], q[idx])
-    x = prev = pc
-    for _ in range(iterations + 1):
-        mod = np.abs(x)
-        d = np.where(mod > 0, x / np.where(mod > 0, mod, 1.0), 1.0)
-        m, raw, s, _ = margin(d, wl[idx], wh[idx], q[idx], exact, pc)
-        better = m > best[idx]
-        best[idx] = np.where(better, m, best[idx])
-        best_d[idx] = np.where(better, d, best_d[idx])
-        best_raw[idx] = np.maximum(best_raw[idx], raw)
-        x1, x2 = nearest_on_segment(x, s), nearest_on_segment(prev, s)
-        x = np.where(np.abs(x2) < np.abs(x1), x2, x1)
-        prev = s
-        keep = best[idx] <= rtol
-        idx, x, prev, pc = idx[keep], x[keep], prev[keep], pc[keep]
-        if not idx.size:
-            break
-    return best, best_d, best_raw

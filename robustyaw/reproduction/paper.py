@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.analyses.dpartition import stability_region
-from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.family.frozen import actuator_coefficients, characteristic_coefficients
 from robustyaw.model.actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.sim.integrate import simulate
@@ -67,9 +67,7 @@ def gain_window(tau1: float, tau2: float, zeta: float, a: float, margin: float =
     maxima are ``1/(4 q4 b)`` and ``q3^2/(4 q5 b)``.
     """
     b = -a
-    q5 = tau1 * tau2**2
-    q4 = 2 * zeta * tau1 * tau2 + tau2**2
-    q3 = tau1 + 2 * zeta * tau2
+    q5, q4, q3 = (float(x) for x in actuator_coefficients(tau1, tau2, zeta))
     return ((0.0, margin / (4 * q4 * b)), (0.0, margin * q3**2 / (4 * q5 * b)))
 
 
