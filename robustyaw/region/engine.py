@@ -50,7 +50,7 @@ from robustyaw.errors import RegionError
 from robustyaw.region.oracles import GUARD
 
 __all__ = ["EngineSettings", "CellCertificates", "certify_cells", "verify_cells",
-           "full_boxes", "MAX_CODE"]
+           "cover_is_complete", "full_boxes", "MAX_CODE"]
 
 #: Longest split code (splits from a cell's root box to one of its boxes).
 MAX_CODE = 56
@@ -386,7 +386,7 @@ def _replay(vlo, vhi, W, ids, code, length):
     return zlo, zhi
 
 
-def _tree_ok(cert: CellCertificates) -> np.ndarray:
+def cover_is_complete(cert: CellCertificates) -> np.ndarray:
     """Per cell: its codes are exactly the leaves of one complete binary split tree."""
     n = cert.cells.shape[0]
     ok = np.bincount(cert.cell, minlength=n) > 0
@@ -422,7 +422,7 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
     """Re-check stored certificates without search; a bool per certified cell.
 
     Checks per cell: the boxes re-derived from the codes tile ``[0, W] x cell x box``
-    (:func:`_tree_ok`), ``W`` is at least the recomputed cut-off, the leading
+    (:func:`cover_is_complete`), ``W`` is at least the recomputed cut-off, the leading
     coefficient keeps its sign, the centre member is Hurwitz, and every box's bound
     (Rouche test where the direction is 0) is positive. With ``rigorous=True`` the
     bounds and the cut-off are re-evaluated in arb balls and the centre member's
@@ -436,7 +436,7 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
     if jobs > 1 and n >= 2 * jobs:
         return _verify_parallel(oracle, cert, rigorous, jobs)
     vlo, vhi = full_boxes(fam, cert.cells)
-    ok = _tree_ok(cert)
+    ok = cover_is_complete(cert)
     if rigorous:
         ok &= _exact_centre_and_degree(fam, vlo, vhi)
     else:
