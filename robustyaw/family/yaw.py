@@ -32,7 +32,7 @@ from robustyaw.family.expr import parse
 from robustyaw.family.parametric import ParametricFamily
 
 __all__ = ["YawFamily", "YAW_P0", "YAW_P1", "YAW_P2", "YAW_PARAMS", "YAW_GAINS",
-           "yaw_polynomials"]
+           "yaw_polynomials", "OVERBOUND_PARAMS", "OVERBOUND_POLYS"]
 
 #: Names of the uncertain parameters, in the order of every yaw-family array.
 YAW_PARAMS = ("tau1", "tau2", "zeta", "b")
@@ -60,6 +60,27 @@ def yaw_polynomials(tau1, tau2, zeta, b):
     shape = vals["tau1"].shape
     return tuple(np.stack([np.broadcast_to(c.evaluate(vals), shape) for c in p], axis=-1)
                  for p in _POLYS)
+
+
+#: Variables of the multilinear over-bound: ``tau2**2`` replaced by an independent ``u``.
+OVERBOUND_PARAMS = ("tau1", "tau2", "u", "zeta", "b")
+
+
+def _overbound(poly):
+    """``poly`` over YAW_PARAMS with ``tau2**2 -> u`` (exponents of tau2 are 0 or 2 or 1)."""
+    from robustyaw.family.expr import Polynomial
+
+    terms = {}
+    for (e1, e2, e3, e4), c in poly.terms.items():
+        if e2 > 2:
+            raise ModelError("tau2 enters above the second power; no u over-bound")
+        key = (e1, e2 if e2 < 2 else 0, 1 if e2 == 2 else 0, e3, e4)
+        terms[key] = terms.get(key, 0) + c
+    return Polynomial(OVERBOUND_PARAMS, terms)
+
+
+#: ``p0, p1, p2`` of the over-bound, highest power first (multilinear in its variables).
+OVERBOUND_POLYS = tuple(tuple(_overbound(c) for c in p) for p in _POLYS)
 
 
 class YawFamily(ParametricFamily):

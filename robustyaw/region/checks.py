@@ -48,6 +48,7 @@ from robustyaw.analyses.polytopic import edge_test, vertex_test
 from robustyaw.analyses.results import RobustnessResult, Verdict
 from robustyaw.errors import ModelError
 from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
+from robustyaw.family.yaw import OVERBOUND_PARAMS, OVERBOUND_POLYS
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import finite_float, interval
 
@@ -345,21 +346,34 @@ def _split_counts(n_split) -> tuple[int, int, int]:
 
 
 def _multilinear_boxes(boxes, a_rng, n_split) -> list[dict[str, tuple[float, float]]]:
-    """Boxes in (tau1, tau2, u, zeta, a), u standing for tau2^2 on each tau2 piece."""
+    """Boxes in (tau1, tau2, u, zeta, b), u standing for tau2^2 on each tau2 piece."""
     n1, n2, n3 = _split_counts(n_split)
+    b = (-a_rng[1], -a_rng[0])
     return [
-        {"tau1": t1, "tau2": t2, "u": (t2[0] ** 2, t2[1] ** 2), "zeta": z, "a": a_rng}
+        {"tau1": t1, "tau2": t2, "u": (t2[0] ** 2, t2[1] ** 2), "zeta": z, "b": b}
         for t1, t2, z in itertools.product(_split(boxes[0], n1), _split(boxes[1], n2),
                                           _split(boxes[2], n3))
     ]
 
 
-def _multilinear_coefficients(kp, kd, tau1, tau2, u, zeta, a) -> np.ndarray:
-    """p with tau2^2 replaced by u: multilinear in (tau1, tau2, u, zeta, a)."""
-    tau1, tau2, u, zeta, a = np.broadcast_arrays(*(np.asarray(x, float) for x in
-                                                   (tau1, tau2, u, zeta, a)))
-    return np.stack([tau1 * u, 2 * zeta * tau1 * tau2 + u, tau1 + 2 * zeta * tau2,
-                     np.ones_like(a), -a * kd, -a * kp], axis=-1)
+def _multilinear_coefficients(kp, kd, tau1, tau2, u, zeta, b) -> np.ndarray:
+    """p of the u over-bound (from :data:`robustyaw.family.yaw.OVERBOUND_POLYS`)."""
+    vals = dict(zip(OVERBOUND_PARAMS, np.broadcast_arrays(
+        *(np.asarray(x, float) for x in (tau1, tau2, u, zeta, b))), strict=True))
+    shape = vals["tau1"].shape
+    p0, p1, p2 = ([np.broadcast_to(c.evaluate(vals), shape) for c in p] for p in OVERBOUND_POLYS)
+    return np.stack([x + kp * y + kd * z for x, y, z in zip(p0, p1, p2, strict=True)], axis=-1)
+
+
+def _overbound_terms(kp, kd) -> dict[tuple[str, ...], np.ndarray]:
+    """Monomial -> coefficient vector (highest power first) of p0 + kp p1 + kd p2."""
+    terms: dict[tuple[str, ...], np.ndarray] = {}
+    for polys, g in zip(OVERBOUND_POLYS, (1.0, kp, kd), strict=True):
+        for i, p in enumerate(polys):
+            for e, c in p.terms.items():
+                names = tuple(n for n, k in zip(OVERBOUND_PARAMS, e, strict=True) if k)
+                terms.setdefault(names, np.zeros(len(polys)))[i] += g * float(c)
+    return terms
 
 
 def edge_check(
@@ -393,7 +407,7 @@ def edge_check(
     kp, kd, boxes, window, vehicle = _setup(kp, kd, tau1, tau2, zeta, window, vehicle)
     n_split = _split_counts(n_split)
     a_rng = _a_range(vehicle, window)
-    names = ("tau1", "tau2", "u", "zeta", "a")
+    names = OVERBOUND_PARAMS
     verts, edges = [], []
     for sub in _multilinear_boxes(boxes, a_rng, n_split):
         corners = np.array(list(itertools.product(*(sub[n] for n in names))))
@@ -442,16 +456,7 @@ def valueset_check(
     kp, kd, boxes, window, vehicle = _setup(kp, kd, tau1, tau2, zeta, window, vehicle)
     n_split = _split_counts(n_split)
     a_rng = _a_range(vehicle, window)
-    e = np.eye(6)
-    fam = MultilinearFamily.from_terms({
-        ("tau1", "u"): e[0],
-        ("tau1", "tau2", "zeta"): 2 * e[1],
-        ("u",): e[1],
-        ("tau1",): e[2],
-        ("tau2", "zeta"): 2 * e[2],
-        (): e[3],
-        ("a",): -kd * e[4] - kp * e[5],
-    })
+    fam = MultilinearFamily.from_terms(_overbound_terms(kp, kd))
     sub_boxes = _multilinear_boxes(boxes, a_rng, n_split)
     res = zero_exclusion_test(fam, sub_boxes)
     return _on_overbound(res, "multilinear", "multilinear boxes enclose the family",
