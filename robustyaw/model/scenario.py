@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from robustyaw.errors import ModelError, ScenarioError
+from robustyaw.model.published import PAPER_BOX, PAPER_BURN, PAPER_GAIN_WINDOW
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import finite_float, interval
 
@@ -149,20 +150,15 @@ class Scenario:
     # ------------------------------------------------------------------ constructors
     @classmethod
     def paper(cls) -> Scenario:
-        """The embedded default problem (MODEL.md section 1, ANCHORS.md).
+        """The embedded default problem (the source paper's vehicle and actuator box).
 
         tau1 in [0.001, 0.01] s, tau2 in [0.01, 0.03] s, zeta in [0.1, 0.4],
-        t in [0.3, 0.7] s (continuous), Kp in [0, 70], Kd in [0, 3].
+        t in [0.3, 0.7] s (continuous), Kp in [0, 70], Kd in [0, 3]
+        (:mod:`robustyaw.model.published`).
         """
-        return cls(
-            tau1=(0.001, 0.01),
-            tau2=(0.01, 0.03),
-            zeta=(0.1, 0.4),
-            t=(0.3, 0.7),
-            kp_range=(0.0, 70.0),
-            kd_range=(0.0, 3.0),
-            name="paper: Cyclone-4-like third stage, SM box of MODEL.md",
-        )
+        (t1, t2, z), (kp, kd) = PAPER_BOX, PAPER_GAIN_WINDOW
+        return cls(tau1=t1, tau2=t2, zeta=z, t=PAPER_BURN, kp_range=kp, kd_range=kd,
+                   name="paper: Cyclone-4-like third stage, the paper's actuator box")
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Scenario:

@@ -39,6 +39,7 @@ from robustyaw.analyses.dpartition import Region, stability_region
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
 from robustyaw.family.yaw import YawFamily
+from robustyaw.model.published import PAPER_GAINS
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.certified import (
     CertifiedRegion,
@@ -59,8 +60,6 @@ __all__ = [
     "PAPER_GAINS",
 ]
 
-#: The paper's chosen design (section 6): Kp = 1.33, Kd = 0.2 s.
-PAPER_GAINS = (1.33, 0.2)
 
 
 @dataclass(frozen=True)
