@@ -113,7 +113,7 @@ def test_cover_check_matches_a_volume_computation():
         cert, _ = _codes(*leaves)
         assert E.cover_is_complete(cert)[0]
         vlo, vhi = np.zeros((1, 3)), np.ones((1, 3))
-        zlo, zhi = E._replay(vlo, vhi, np.ones(1), cert.cell, cert.code, cert.length)
+        zlo, zhi = E.replay_boxes(vlo, vhi, np.ones(1), cert.cell, cert.code, cert.length)
         assert np.prod(zhi - zlo, axis=1).sum() == pytest.approx(1.0)
         drop, _ = _codes(*leaves[1:]) if len(leaves) > 1 else (None, None)
         if drop is not None:

@@ -41,16 +41,16 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from fractions import Fraction
 
 import numpy as np
 
 from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.errors import RegionError
+from robustyaw.region.exact import exact_centre_and_degree
 from robustyaw.region.oracles import GUARD
 
 __all__ = ["EngineSettings", "CellCertificates", "certify_cells", "verify_cells",
-           "cover_is_complete", "full_boxes", "MAX_CODE"]
+           "cover_is_complete", "full_boxes", "replay_boxes", "MAX_CODE"]
 
 #: Longest split code (splits from a cell's root box to one of its boxes).
 MAX_CODE = 56
@@ -300,7 +300,7 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline):
     for s in range(L0):
         code[:, s] = (k >> (L0 - 1 - s)) & 1
     length = np.full(ids.size, L0, dtype=np.uint8)
-    zlo, zhi = _replay(vlo, vhi, W, ids, code, length)
+    zlo, zhi = replay_boxes(vlo, vhi, W, ids, code, length)
     nsplit = np.zeros(ids.size, dtype=np.uint8)
     rec = []
     evaluated = 0
@@ -366,7 +366,7 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline):
     return alive, cert, evaluated, timed_out
 
 
-def _replay(vlo, vhi, W, ids, code, length):
+def replay_boxes(vlo, vhi, W, ids, code, length):
     """Boxes ``(zlo, zhi)`` over ``(w, k, q)`` from cell root boxes and split codes."""
     zlo = np.concatenate([np.zeros((ids.size, 1)), vlo[ids]], axis=1)
     zhi = np.concatenate([W[ids][:, None], vhi[ids]], axis=1)
@@ -438,7 +438,7 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
     vlo, vhi = full_boxes(fam, cert.cells)
     ok = cover_is_complete(cert)
     if rigorous:
-        ok &= _exact_centre_and_degree(fam, vlo, vhi)
+        ok &= exact_centre_and_degree(fam, vlo, vhi)
     else:
         ok &= _degree_ok(fam, vlo, vhi) & _centre_ok(fam, vlo, vhi)
     z0lo = np.concatenate([np.zeros((n, 1)), vlo], axis=1)
@@ -453,7 +453,7 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
     for c0 in range(0, cert.cell.size, step):
         s = slice(c0, c0 + step)
         ids = cert.cell[s]
-        zlo, zhi = _replay(vlo, vhi, cert.cutoff, ids, cert.code[s], cert.length[s])
+        zlo, zhi = replay_boxes(vlo, vhi, cert.cutoff, ids, cert.code[s], cert.length[s])
         d = cert.direction[s]
         by_mod = d == 0
         good = np.zeros(ids.size, dtype=bool)
@@ -498,87 +498,4 @@ def _verify_parallel(oracle, cert: CellCertificates, rigorous: bool, jobs: int) 
     out = np.zeros(n, dtype=bool)
     for g, r in zip([g for g in groups if g.size], res, strict=True):
         out[g] = r
-    return out
-
-
-def _exact_bernstein_min_max(poly_terms, lo, hi):
-    """Exact Bernstein bounds (flint ``fmpq``) of ``sum c_e x^e`` over a box.
-
-    Variables in which the polynomial is constant are skipped (their Bernstein
-    coefficients repeat the same values).
-    """
-    from math import comb
-
-    import flint
-
-    q = flint.fmpq
-    coef = {e: q(c.numerator, c.denominator) for e, c in poly_terms}
-    if not coef:
-        return q(0), q(0)
-    m = len(lo)
-    total = 1
-    for ax in range(m):
-        n = max(e[ax] for e in coef)
-        if n == 0:
-            continue
-        total *= n + 1
-        a = q(*Fraction(lo[ax]).as_integer_ratio())
-        h = q(*Fraction(hi[ax]).as_integer_ratio()) - a
-        new: dict = {}
-        for e, c in coef.items():
-            k = e[ax]
-            for i in range(n + 1):
-                s = q(0)
-                for l in range(min(k, i) + 1):
-                    s += comb(k, l) * a ** (k - l) * h ** l * q(comb(i, l), comb(n, l))
-                if s != 0:
-                    e2 = e[:ax] + (i,) + e[ax + 1:]
-                    new[e2] = new.get(e2, q(0)) + c * s
-        coef = new
-    vals = list(coef.values())
-    if len(coef) < total:  # positions with no term hold a zero Bernstein coefficient
-        vals.append(q(0))
-    return min(vals), max(vals)
-
-
-def _exact_routh(c: list[Fraction]) -> bool:
-    """Routh-Hurwitz test in exact rationals (coefficients highest power first)."""
-    while c and c[0] == 0:
-        return False
-    if c[0] < 0:
-        c = [-x for x in c]
-    if any(x <= 0 for x in c):
-        return False
-    r0, r1 = c[0::2], c[1::2]
-    rows = [r0, r1 + [Fraction(0)] * (len(r0) - len(r1))]
-    for _ in range(len(c) - 2):
-        a, b = rows[-2], rows[-1]
-        if b[0] <= 0:
-            return False
-        new = [(b[0] * a[i + 1] - a[0] * b[i + 1]) / b[0] if i + 1 < len(a) else Fraction(0)
-               for i in range(len(a) - 1)] + [Fraction(0)]
-        rows.append(new)
-    return all(r[0] > 0 for r in rows[:len(c)])
-
-
-def _exact_centre_and_degree(fam, vlo, vhi) -> np.ndarray:
-    entries = fam.exact_tensor_entries()
-    n = fam.degree
-    nz = vlo.shape[1]
-    out = np.zeros(vlo.shape[0], dtype=bool)
-    lead = [(idx[1:], c) for idx, c in entries if idx[0] == n]
-    for r in range(vlo.shape[0]):
-        mn, mx = _exact_bernstein_min_max(lead, [float(x) for x in vlo[r]],
-                                          [float(x) for x in vhi[r]])
-        if not (mn > 0 or mx < 0):
-            continue
-        zc = [Fraction(float(x)) for x in 0.5 * (vlo[r] + vhi[r])]
-        coeffs = [Fraction(0)] * (n + 1)
-        for idx, c in entries:
-            v = c
-            for k in range(nz):
-                if idx[1 + k]:
-                    v *= zc[k] ** idx[1 + k]
-            coeffs[idx[0]] += v
-        out[r] = _exact_routh(coeffs[::-1])
     return out
