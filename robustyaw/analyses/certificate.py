@@ -4,9 +4,12 @@ A :class:`LyapunovCertificate` stores the decision variables an LMI solver retur
 (the P matrices), the matrices they certify, the margin ``eps`` used to make strict
 inequalities non-strict, the state scaling, the method name and the solver status
 (mapped once onto :class:`SolverStatus`). :meth:`LyapunovCertificate.verify`
-rebuilds every LMI of the method from the stored numbers with numpy alone (no
-solver) and checks it with half the margin; :attr:`LyapunovCertificate.certified`
-is true only for an ``OPTIMAL`` solve whose numbers pass :meth:`verify`.
+rebuilds every LMI of the method from the stored numbers (no solver) and checks it
+with half the margin, first in floating point, then as a proof in outward-rounded
+ball arithmetic (:mod:`robustyaw.analyses.lmi_checks`); it returns a
+:class:`~robustyaw.analyses.verification.VerificationReport`, falsy when it fails.
+:attr:`LyapunovCertificate.certified` is true only for an ``OPTIMAL`` solve whose
+numbers pass the rigorous :meth:`verify`.
 
 Methods (the ``method`` field):
 
@@ -42,7 +45,6 @@ approach", IEEE TAC 41(3), 358-367, 1996.
 from __future__ import annotations
 
 import enum
-import itertools
 import json
 import math
 from dataclasses import dataclass
@@ -50,9 +52,11 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.analyses.lmi_checks import box_vertices, verify_certificate
+from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError
 
-__all__ = ["SolverStatus", "LMICheck", "VerificationReport", "LyapunovCertificate", "METHODS"]
+__all__ = ["SolverStatus", "Check", "VerificationReport", "LyapunovCertificate", "METHODS"]
 
 METHODS = ("quadratic", "pdlf-multiconvex", "d-stability")
 
@@ -86,100 +90,6 @@ class SolverStatus(enum.Enum):
             "infeasible": cls.INFEASIBLE,
             "infeasible_inaccurate": cls.INFEASIBLE,
         }.get(status or "", cls.ERROR)
-
-
-@dataclass(frozen=True)
-class LMICheck:
-    """One re-checked inequality: ``value <= bound`` must hold.
-
-    ``value`` is the worst eigenvalue in the "<= 0" orientation (for ``P > 0`` it is
-    ``-lambda_min(P)``), so ``violation = value - bound`` is positive when it fails.
-    """
-
-    name: str
-    value: float
-    bound: float
-
-    @property
-    def passed(self) -> bool:
-        """True when ``value <= bound``."""
-        return bool(self.value <= self.bound)
-
-    @property
-    def violation(self) -> float:
-        """``value - bound`` (> 0 means failed, by that much)."""
-        return float(self.value - self.bound)
-
-
-@dataclass(frozen=True)
-class VerificationReport:
-    """Outcome of :meth:`LyapunovCertificate.verify`: every LMI with its worst eigenvalue."""
-
-    checks: tuple[LMICheck, ...]
-
-    @property
-    def passed(self) -> bool:
-        """True when every check passed (and there is at least one)."""
-        return bool(self.checks) and all(c.passed for c in self.checks)
-
-    @property
-    def failed(self) -> tuple[LMICheck, ...]:
-        """The failing checks."""
-        return tuple(c for c in self.checks if not c.passed)
-
-    @property
-    def worst(self) -> LMICheck | None:
-        """The check with the largest violation (closest to failing if all passed)."""
-        return max(self.checks, key=lambda c: c.violation) if self.checks else None
-
-    def summary(self) -> str:
-        """One line per failing check, or the tightest one."""
-        if not self.checks:
-            return "verification: no LMI to check (FAILED)"
-        head = f"verification: {'passed' if self.passed else 'FAILED'} ({len(self.checks)} LMIs)"
-        shown = self.failed or (self.worst,)
-        lines = [head] + [
-            f"  {c.name}: worst eigenvalue {c.value:.6g} vs bound {c.bound:.6g} "
-            f"({'fails by' if not c.passed else 'margin'} {abs(c.violation):.3g})"
-            for c in shown
-        ]
-        return "\n".join(lines)
-
-    def plot(self, ax=None):
-        """Horizontal bars: each LMI's worst eigenvalue minus its bound (< 0 passes)."""
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            _, ax = plt.subplots(figsize=(6, 0.25 * len(self.checks) + 1))
-        v = [c.violation for c in self.checks]
-        colors = ["tab:green" if c.passed else "tab:red" for c in self.checks]
-        ax.barh(range(len(v)), v, color=colors)
-        ax.set_yticks(range(len(v)), [c.name for c in self.checks], fontsize="x-small")
-        ax.axvline(0.0, color="k", lw=0.8)
-        ax.set_xlabel("worst eigenvalue - bound (< 0 passes)")
-        return ax
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary."""
-        return {
-            "passed": self.passed,
-            "checks": [
-                {"name": c.name, "value": c.value, "bound": c.bound, "passed": c.passed}
-                for c in self.checks
-            ],
-        }
-
-
-def _sym(m: np.ndarray) -> np.ndarray:
-    return 0.5 * (m + m.T)
-
-
-def _lmax(m: np.ndarray) -> float:
-    return float(np.linalg.eigvalsh(_sym(m))[-1])
-
-
-def _lmin(m: np.ndarray) -> float:
-    return float(np.linalg.eigvalsh(_sym(m))[0])
 
 
 def _ro(a: Any) -> np.ndarray:
@@ -312,78 +222,46 @@ class LyapunovCertificate:
         """Vertex matrices: stored ones, or ``A(theta)`` at each vertex of ``param_box``."""
         if self.method != "pdlf-multiconvex":
             return self.matrices
-        return tuple(self._affine(self.matrices, v) for v in self._box_vertices(self.param_box))
+        out = []
+        for v in box_vertices(self.param_box):
+            m = np.array(self.matrices[0], dtype=float)
+            for t, a in zip(v, self.matrices[1:], strict=True):
+                m = m + t * a
+            out.append(m)
+        return tuple(out)
 
-    @staticmethod
-    def _box_vertices(box) -> list[tuple[float, ...]]:
-        return list(itertools.product(*[sorted({lo, hi}) for lo, hi in box]))
+    def verify(self, rigorous: bool = True) -> VerificationReport:
+        """Re-check every LMI from the stored numbers; the report is falsy when it fails.
 
-    @staticmethod
-    def _affine(terms, theta) -> np.ndarray:
-        out = np.array(terms[0], dtype=float)
-        for t, m in zip(theta, terms[1:], strict=True):
-            out = out + t * m
-        return out
+        No solver is called and nothing is re-derived: the stored matrices and P are
+        the numbers checked (:mod:`robustyaw.analyses.lmi_checks` lists the LMIs,
+        each with the margin ``eps / 2``). A floating-point pass (numpy
+        eigenvalues) is the fast pre-check; with ``rigorous`` (the default) every
+        LMI is then proven in outward-rounded ball arithmetic (python-flint ``arb``,
+        LDL' with strictly positive pivot balls), so a pass does not depend on
+        rounding. A certificate with no P (failed solve) fails. The solver status is
+        not looked at (see :attr:`certified`).
 
-    def _checks(self) -> list[LMICheck]:
-        if not self.P:
-            return []
-        tol = 0.5 * self.eps
-        n = self.n_states
-        eye = np.eye(n)
-        checks: list[LMICheck] = []
-        if self.method in ("quadratic", "d-stability"):
-            P = _sym(self.P[0])
-            sym = "X" if self.method == "d-stability" else "P"
-            checks.append(LMICheck(f"{sym} > 0", -_lmin(P), -tol))
-            for i, A in enumerate(self.matrices):
-                if self.method == "quadratic":
-                    m = A.T @ P + P @ A + 2 * self.decay * P
-                    checks.append(LMICheck(f"vertex {i}: A'P + PA + 2 alpha P < 0", _lmax(m), -tol))
-                    continue
-                m = A @ P + P @ A.T + 2 * self.decay * P
-                checks.append(LMICheck(f"vertex {i}: AX + XA' + 2 alpha X < 0", _lmax(m), -tol))
-                if self.zeta_min is not None:
-                    t = math.acos(self.zeta_min)
-                    s_, c_ = math.sin(t), math.cos(t)
-                    h, k = A @ P + P @ A.T, A @ P - P @ A.T
-                    big = np.block([[s_ * h, c_ * k], [-c_ * k, s_ * h]])
-                    checks.append(LMICheck(f"vertex {i}: sector zeta >= {self.zeta_min:g}",
-                                           _lmax(big), -tol))
-            return checks
-        # pdlf-multiconvex
-        Ps = [_sym(p) for p in self.P]
-        allowance = 0.0
-        for i, (A_i, P_i) in enumerate(zip(self.matrices[1:], Ps[1:], strict=True), start=1):
-            curv = _lmin(A_i.T @ P_i + P_i @ A_i)
-            checks.append(LMICheck(f"multi-convexity {i}: A{i}'P{i} + P{i}A{i} >= 0", -curv, tol))
-            lo, hi = self.param_box[i - 1]
-            allowance += max(0.0, -curv) * (hi - lo) ** 2 / 4.0
-        for v in self._box_vertices(self.param_box):
-            Pv = self._affine(Ps, v)
-            Av = self._affine(self.matrices, v)
-            checks.append(LMICheck(f"P(theta) > 0 at theta={_fmt(v)}", -_lmin(Pv), -tol))
-            base = Av.T @ Pv + Pv @ Av + 2 * self.decay * Pv
-            for nu in self._box_vertices(self.rate_box):
-                m = base + sum((r * p for r, p in zip(nu, Ps[1:], strict=True)), 0 * eye)
-                checks.append(LMICheck(
-                    f"Lyapunov derivative < 0 at theta={_fmt(v)}, rate={_fmt(nu)}",
-                    _lmax(m) + allowance, -tol))
-        return checks
+        Parameters
+        ----------
+        rigorous : bool
+            Prove the float pass in ball arithmetic (about 10-40 ms for a 5-state
+            certificate with 52 LMIs); ``False`` stops at the float pre-check.
 
-    def verify(self) -> VerificationReport:
-        """Re-check every LMI from the stored numbers (numpy eigenvalues, margin eps/2).
-
-        No solver is called. A certificate with no P (failed solve) fails.
+        Returns
+        -------
+        VerificationReport
+            ``bool(report)`` is ``report.passed``; ``report.rigorous`` tells whether
+            the checks are proofs.
         """
-        return VerificationReport(tuple(self._checks()))
+        return verify_certificate(self, rigorous=rigorous)
 
     @property
     def certified(self) -> bool:
-        """True only if the solve was ``OPTIMAL`` and :meth:`verify` passed."""
+        """True only if the solve was ``OPTIMAL`` and :meth:`verify` proved every LMI (rigorous)."""
         if self.status is not SolverStatus.OPTIMAL:
             return False
-        return self.verify().passed
+        return self.verify(rigorous=True).passed
 
     def physical_P(self) -> tuple[np.ndarray, ...]:
         """P matrices for the unscaled state: ``T^-T P T^-1`` (``T X T`` for d-stability)."""
@@ -493,10 +371,6 @@ class LyapunovCertificate:
         except (TypeError, json.JSONDecodeError) as exc:
             raise CertificateError(f"certificate text is not valid JSON: {exc}") from None
         return cls.from_dict(data)
-
-
-def _fmt(v) -> str:
-    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
 
 
 def _num(x: Any, name: str) -> float:
