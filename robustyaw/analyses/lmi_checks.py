@@ -96,8 +96,8 @@ class BallOps:
     def mm(self, a, b):
         return a * b
 
-    def num(self, x: float) -> flint.arb:
-        return flint.arb(float(x))
+    def num(self, x) -> flint.arb:
+        return x if isinstance(x, flint.arb) else flint.arb(float(x))
 
     def eye(self, n: int) -> flint.arb_mat:
         return identity(n)
@@ -117,11 +117,12 @@ class BallOps:
         return (1 - z * z).sqrt(), z
 
     def check(self, name: str, m: flint.arb_mat, bound: float) -> Check:
-        return max_eig_check(name, m, bound, next(self._estimates))
+        return max_eig_check(name, m, bound, next(self._estimates, math.nan))
 
 
 def _fmt(v) -> str:
-    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+    return "(" + ", ".join(f"{float(x.mid()) if isinstance(x, flint.arb) else x:.4g}"
+                           for x in v) + ")"
 
 
 def _affine(ops, terms, theta):
@@ -131,15 +132,15 @@ def _affine(ops, terms, theta):
     return out
 
 
-def _constant_checks(cert: Any, ops, tol: float) -> list[Check]:
-    """Quadratic and d-stability: one P (or X) for every stored vertex."""
+def _constant_checks(cert: Any, ops, tol: float, vertices=None) -> list[Check]:
+    """Quadratic and d-stability: one P (or X) for every stored vertex (or ``vertices``)."""
     P = ops.mat(cert.P[0])
     P = (P + ops.t(P)) * 0.5
     two_alpha = 2 * ops.num(cert.decay)
     sym = "X" if cert.method == "d-stability" else "P"
     checks = [ops.check(f"{sym} > 0", -P, -tol)]
-    for i, a in enumerate(cert.matrices):
-        A = ops.mat(a)
+    mats = [ops.mat(a) for a in cert.matrices] if vertices is None else list(vertices)
+    for i, A in enumerate(mats):
         if cert.method == "quadratic":
             m = ops.mm(ops.t(A), P) + ops.mm(P, A) + two_alpha * P
             checks.append(ops.check(f"vertex {i}: A'P + PA + 2 alpha P < 0", m, -tol))
@@ -155,8 +156,14 @@ def _constant_checks(cert: Any, ops, tol: float) -> list[Check]:
     return checks
 
 
-def _pdlf_checks(cert: Any, ops, tol: float) -> list[Check]:
-    """Multi-convex parameter-dependent Lyapunov function with the curvature allowance."""
+def _pdlf_checks(cert: Any, ops, tol: float, param_values=None) -> list[Check]:
+    """Multi-convex parameter-dependent Lyapunov function with the curvature allowance.
+
+    ``param_values``: per parameter, the values at the ends of its interval (one
+    value for a constant), in ``ops`` numbers; default the stored ``param_box``.
+    """
+    if param_values is None:
+        param_values = [sorted({lo, hi}) for lo, hi in cert.param_box]
     n = cert.matrices[0].shape[0]
     eye = ops.eye(n)
     Ps = [ops.mat(p) for p in cert.P]
@@ -169,11 +176,11 @@ def _pdlf_checks(cert: Any, ops, tol: float) -> list[Check]:
         curv = ops.check(f"multi-convexity {i}: A{i}'P{i} + P{i}A{i} >= 0",
                          -(ops.mm(ops.t(A_i), P_i) + ops.mm(P_i, A_i)), tol)
         checks.append(curv)
-        lo, hi = cert.param_box[i - 1]
-        width = ops.num(hi) - ops.num(lo)
+        ends = param_values[i - 1]
+        width = ops.num(ends[-1]) - ops.num(ends[0])
         allowance = allowance + max(0.0, curv.value) * width * width / 4
     finite = all(math.isfinite(c.value) for c in checks)
-    for v in box_vertices(cert.param_box):
+    for v in itertools.product(*param_values):
         Pv = _affine(ops, Ps, v)
         Av = _affine(ops, As, v)
         checks.append(ops.check(f"P(theta) > 0 at theta={_fmt(v)}", -Pv, -tol))
@@ -190,12 +197,18 @@ def _pdlf_checks(cert: Any, ops, tol: float) -> list[Check]:
     return checks
 
 
-def lmi_checks(cert: Any, ops) -> list[Check]:
-    """Every LMI of ``cert`` (a LyapunovCertificate with P) evaluated with ``ops``."""
+def lmi_checks(cert: Any, ops, *, vertices=None, param_values=None) -> list[Check]:
+    """Every LMI of ``cert`` (a LyapunovCertificate with P) evaluated with ``ops``.
+
+    ``vertices`` (constant methods) or ``param_values`` (PDLF) replace the stored
+    vertex matrices or parameter box by ``ops`` values, e.g. ball enclosures of exact
+    ones (:mod:`robustyaw.timevarying.verify`); the stored P are always the ones
+    checked.
+    """
     tol = 0.5 * cert.eps
     if cert.method == "pdlf-multiconvex":
-        return _pdlf_checks(cert, ops, tol)
-    return _constant_checks(cert, ops, tol)
+        return _pdlf_checks(cert, ops, tol, param_values)
+    return _constant_checks(cert, ops, tol, vertices)
 
 
 def verify_certificate(cert: Any, rigorous: bool = True) -> VerificationReport:

@@ -21,11 +21,12 @@ False
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
-__all__ = ["Check", "VerificationReport"]
+__all__ = ["Check", "VerificationReport", "partition_check"]
 
 
 @dataclass(frozen=True)
@@ -206,3 +207,61 @@ class VerificationReport:
                 for c in self.checks
             ],
         }
+
+
+Box = Sequence[tuple[float, float]]
+
+
+def partition_check(full: Box, parts: Sequence[Box], name: str = "partition") -> Check:
+    """Exact check that the boxes ``parts`` tile the box ``full`` (no gap, no overlap).
+
+    In exact rational arithmetic (every float is a fraction): each part lies inside
+    ``full``, agrees with it on its zero-width axes, no two parts overlap in more than
+    a face, and their volumes (over the axes of positive width) sum to the volume
+    of ``full``. Closed boxes with these properties cover ``full`` exactly.
+
+    Returns
+    -------
+    Check
+        ``value`` = uncovered fraction of the volume (``inf`` for a part outside the
+        box or an overlap), ``bound`` = 0.
+
+    Examples
+    --------
+    >>> partition_check([(0.0, 1.0), (0.0, 1.0)],
+    ...                 [[(0.0, 0.5), (0.0, 1.0)], [(0.5, 1.0), (0.0, 1.0)]]).passed
+    True
+    >>> partition_check([(0.0, 1.0)], [[(0.0, 0.5)], [(0.6, 1.0)]]).value
+    0.1
+    """
+    f = [(Fraction(lo), Fraction(hi)) for lo, hi in full]
+    axes = [i for i, (lo, hi) in enumerate(f) if hi > lo]
+    boxes = []
+    for part in parts:
+        b = [(Fraction(lo), Fraction(hi)) for lo, hi in part]
+        inside = len(b) == len(f) and all(
+            flo <= lo <= hi <= fhi and (i in axes or lo == flo)
+            for i, ((lo, hi), (flo, fhi)) in enumerate(zip(b, f, strict=True))
+        )
+        if not inside:
+            return Check(f"{name}: part {list(part)} inside the box", math.inf, 0.0, False)
+        boxes.append(b)
+    for j, b in enumerate(boxes):
+        for c in boxes[:j]:
+            if all(max(b[i][0], c[i][0]) < min(b[i][1], c[i][1]) for i in axes) and (
+                axes or b == c
+            ):
+                return Check(f"{name}: parts overlap", math.inf, 0.0, False)
+    if not boxes:
+        return Check(f"{name}: no parts", 1.0, 0.0, False)
+    if not axes:  # a single point: covered once (overlaps were refused above)
+        return Check(name, 0.0, 0.0, True)
+
+    def volume(b) -> Fraction:
+        out = Fraction(1)
+        for i in axes:
+            out *= b[i][1] - b[i][0]
+        return out
+
+    gap = 1 - sum((volume(b) for b in boxes), Fraction(0)) / volume(f)
+    return Check(name, float(gap), 0.0, gap == 0)

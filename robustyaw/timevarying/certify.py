@@ -35,9 +35,11 @@ import numpy as np
 from robustyaw.analyses.certificate import LyapunovCertificate
 from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability
 from robustyaw.analyses.results import Verdict
+from robustyaw.analyses.verification import VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.timevarying.embedding import OVERBOUNDING, YawEmbedding, cascade_matrix
+from robustyaw.timevarying.verify import verify_result, verify_sub_box
 from robustyaw.validation import finite_float, interval
 
 __all__ = [
@@ -81,6 +83,15 @@ class SubBoxCertificate:
     def certified(self) -> bool:
         """True when a test certified the box (its certificate re-verified)."""
         return self.test is not None and self.certificate.certified
+
+    def verify(self, rigorous: bool = True) -> VerificationReport:
+        """Re-check the sub-box's certificate (falsy when it fails).
+
+        Fails when no test certified the box or the solve was not ``OPTIMAL``;
+        otherwise :meth:`LyapunovCertificate.verify`. That the certificate is about
+        this box is checked by :meth:`TimeVaryingResult.verify`, which knows the gains.
+        """
+        return verify_sub_box(self, rigorous)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (the certificate in full)."""
@@ -145,6 +156,23 @@ class TimeVaryingResult:
     def certified(self) -> bool:
         """True only for a ``CERTIFIED_STABLE`` verdict."""
         return self.verdict is Verdict.CERTIFIED_STABLE
+
+    def verify(self, rigorous: bool = True) -> VerificationReport:
+        """Re-verify the guarantee from the stored numbers; falsy unless it holds.
+
+        Passes only for a ``CERTIFIED_STABLE`` verdict whose sub-boxes tile the box
+        exactly and whose every certificate is ``OPTIMAL``, proves its LMIs (ball
+        arithmetic when ``rigorous``) and is about its sub-box (its matrices and
+        parameter box are re-derived from the gains and the sub-box and compared);
+        see :mod:`robustyaw.timevarying.verify`.
+
+        Examples
+        --------
+        >>> res = time_varying_certificate(5.0, 1.0, (0.001, 0.001), (0.02, 0.02), (0.4, 0.4))
+        >>> bool(res.verify())
+        True
+        """
+        return verify_result(self, rigorous)
 
     @property
     def uncovered(self) -> tuple[Box, ...]:
