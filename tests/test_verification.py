@@ -1,0 +1,317 @@
+"""One verification protocol, and rigorous (ball-arithmetic) re-verification of certificates.
+
+Reference cases: exact LMIs whose answer is known in closed form (diagonal systems,
+a singular P), the LMI certificates listed in the README (paper box, gains
+(0.2975, 0.825) and (2, 1), time-varying burn), and a concave counterexample to
+dropping the curvature allowance of the multi-convex PDLF test (Gahinet, Apkarian,
+Chilali, IEEE TAC 41(3), 1996: vertex conditions need multi-convexity).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from robustyaw.analyses.certificate import LyapunovCertificate, SolverStatus
+from robustyaw.analyses.lmi import pole_region, quadratic_stability
+from robustyaw.analyses.results import Verdict
+from robustyaw.analyses.verification import Check, VerificationReport, partition_check
+from robustyaw.errors import CertificateError
+
+
+def quad(A, P, eps=1e-6, decay=0.0, status=SolverStatus.OPTIMAL):
+    return LyapunovCertificate(method="quadratic", status=status, matrices=tuple(A),
+                               P=(np.asarray(P, dtype=float),), eps=eps, decay=decay)
+
+
+# ------------------------------------------------------------------ the protocol
+def test_report_truth_value_is_passed():
+    ok = VerificationReport.from_checks([Check.at_most("a", -1.0, 0.0)])
+    bad = VerificationReport.from_checks([Check.at_most("a", -1.0, 0.0),
+                                          Check.at_most("b", 1.0, 0.0)])
+    assert ok and not bad
+    assert bad.reason == "check 'b' failed" and bad.failed[0].name == "b"
+    assert not VerificationReport.from_checks([])  # nothing checked is not a pass
+    assert not VerificationReport.failure("why")
+    assert not Check.at_most("nan", math.nan, 0.0).passed
+
+
+def test_report_refuses_contradictions():
+    with pytest.raises(ValueError):
+        VerificationReport(True, (Check.at_most("b", 1.0, 0.0),))
+    with pytest.raises(ValueError):
+        VerificationReport(True, ())
+    with pytest.raises(ValueError):
+        Check("c", 1.0, 0.0, True)
+    with pytest.raises(TypeError):
+        VerificationReport(np.bool_(True), (Check.at_most("a", 0.0, 0.0),))
+
+
+def test_combine_and_dict():
+    ok = VerificationReport.from_checks([Check.at_most("a", -1.0, 0.0)], rigorous=True)
+    bad = VerificationReport.failure("broken", checks=[Check("x", math.inf, 0.0, False)])
+    both = VerificationReport.combine([("first", ok), ("second", bad)])
+    assert not both and both.reason == "second: broken" and not both.rigorous
+    assert [c.name for c in both.checks] == ["first: a", "second: x"]
+    assert VerificationReport.combine([("first", ok)]).rigorous
+    assert not VerificationReport.combine([])
+    data = json.loads(json.dumps(both.to_dict()))
+    assert data["passed"] is False and data["checks"][1]["value"] is None
+    assert "FAILED" in both.summary() and "second: broken" in both.summary()
+
+
+# ------------------------------------------------------------------ exact partitions
+def test_partition_check_exact_cases():
+    full = [(0.0, 1.0), (2.0, 4.0), (0.5, 0.5)]
+    halves = [[(0.0, 0.5), (2.0, 4.0), (0.5, 0.5)], [(0.5, 1.0), (2.0, 4.0), (0.5, 0.5)]]
+    assert partition_check(full, halves).passed
+    assert not partition_check(full, halves[:1]).passed  # a dropped part leaves a gap
+    assert partition_check(full, halves[:1]).value == 0.5
+    assert not partition_check(full, [*halves, halves[0]]).passed  # overlap
+    off = [[(0.0, 1.0), (2.0, 4.0), (0.6, 0.6)]]
+    assert not partition_check(full, off).passed  # a constant axis must match
+    outside = [[(0.0, 1.1), (2.0, 4.0), (0.5, 0.5)]]
+    assert not partition_check(full, outside).passed
+    assert partition_check([(1.0, 1.0)], [[(1.0, 1.0)]]).passed
+    assert not partition_check([(1.0, 1.0)], [[(1.0, 1.0)], [(1.0, 1.0)]]).passed
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 2), st.floats(0.05, 0.95)), min_size=1, max_size=8),
+       st.integers(0, 100))
+def test_partition_of_random_splits_and_a_removed_part(splits, drop):
+    boxes = [[(0.0, 1.0), (0.0, 3.0), (-1.0, 1.0)]]
+    for axis, frac in splits:  # split the first box along `axis` at `frac` of its width
+        b = boxes.pop(0)
+        lo, hi = b[axis]
+        mid = lo + frac * (hi - lo)
+        if not lo < mid < hi:
+            boxes.append(b)
+            continue
+        left, right = list(b), list(b)
+        left[axis], right[axis] = (lo, mid), (mid, hi)
+        boxes += [left, right]
+    full = [(0.0, 1.0), (0.0, 3.0), (-1.0, 1.0)]
+    assert partition_check(full, boxes).passed
+    if len(boxes) > 1:
+        assert not partition_check(full, boxes[:drop % len(boxes)]
+                                   + boxes[drop % len(boxes) + 1:]).passed
+
+
+# ------------------------------------------------------------------ rigorous LMI checks
+def test_rigorous_resolves_an_exact_boundary():
+    # A = diag(-1/8, -1/4), P = s I: lambda_max(A'P + PA) = -s/4 exactly; the margin is
+    # eps/2, so the LMI holds iff s/4 >= eps/2, i.e. s >= 2 eps (all numbers exact).
+    A = np.diag([-0.125, -0.25])
+    eps = 1e-6
+    above = quad([A], 2 * eps * (1 + 1e-12) * np.eye(2), eps)
+    below = quad([A], 2 * eps * (1 - 1e-12) * np.eye(2), eps)
+    rep = above.verify()
+    assert rep and rep.rigorous
+    vertex = rep.checks[1]
+    # the reported value is a proven upper bound between the exact -s/4 and the bound
+    assert -0.5 * eps * (1 + 1e-12) <= vertex.value <= -0.5 * eps
+    assert not below.verify() and not below.verify(rigorous=False)
+
+
+def test_rigorous_refuses_a_singular_P_that_float_accepts():
+    # P = [[1, x], [x, x^2]] with x = 3e7 (x^2 exact) is singular: lambda_min(P) = 0.
+    # numpy's eigvalsh returns about +1.1e-16, so the float pre-check passes with a
+    # tiny margin; ball arithmetic finds the pivot 0 and refuses.
+    x = 3e7
+    cert = quad([-np.eye(2)], [[1.0, x], [x, x * x]], eps=1e-300)
+    if np.linalg.eigvalsh(cert.P[0])[0] > 0:
+        assert cert.verify(rigorous=False)
+    rep = cert.verify()
+    assert not rep and rep.rigorous
+    assert "not proven in ball arithmetic" in rep.reason and "P > 0" in rep.reason
+    assert not cert.certified
+
+
+def test_rigorous_d_stability_with_cone_matches_float():
+    A = np.array([[-1.0, 2.0], [-2.0, -1.0]])  # poles -1 +- 2j, damping 0.447
+    good = pole_region([A], decay=0.5, zeta_min=0.4)
+    assert good.certified and good.verify().rigorous
+    bad = dataclasses.replace(good, zeta_min=0.5)  # the cone no longer contains the poles
+    assert not bad.verify()
+
+
+def test_negated_and_missing_P_are_falsy():
+    cert = quadratic_stability([np.array([[-1.0, 1.0], [0.0, -1.0]])])
+    assert cert.verify()
+    neg = dataclasses.replace(cert, P=(-cert.P[0],))
+    assert not neg.verify() and not neg.verify(rigorous=False) and not neg.certified
+    empty = dataclasses.replace(cert, P=())
+    assert not empty.verify() and "no decision variables" in empty.verify().reason
+
+
+@pytest.mark.parametrize("status", [SolverStatus.INACCURATE, SolverStatus.INFEASIBLE,
+                                    SolverStatus.ERROR])
+def test_non_optimal_status_never_certified(status):
+    cert = quad([np.diag([-1.0, -2.0])], np.eye(2), status=status)
+    assert cert.verify()  # the numbers prove it ...
+    assert not cert.certified  # ... but only an OPTIMAL solve is reported as certified
+
+
+@pytest.mark.parametrize("eps", [-1e-6, 0.0, math.nan, math.inf])
+def test_non_positive_guard_refused(eps):
+    with pytest.raises(CertificateError, match="`eps`"):
+        quad([np.diag([-1.0, -2.0])], np.eye(2), eps=eps)
+    data = quad([np.diag([-1.0, -2.0])], np.eye(2)).to_dict() | {"eps": eps}
+    with pytest.raises(CertificateError, match="`eps`"):
+        LyapunovCertificate.from_dict(data)
+
+
+def test_margin_is_half_eps_not_zero():
+    # lambda_max = -eps/4 is negative (the LMI holds without margin) but inside the
+    # margin eps/2: a verify that dropped the margin or flipped its sign would pass
+    eps = 1e-6
+    cert = quad([np.diag([-0.125, -0.25])], eps * np.eye(2), eps)  # lambda_max = -eps/4
+    assert not cert.verify() and not cert.verify(rigorous=False)
+    tight_p = quad([np.diag([-1.0, -1.0])], 0.4 * eps * np.eye(2), eps)  # lambda_min P < eps/2
+    assert not tight_p.verify()
+    assert tight_p.verify().failed[0].name == "P > 0"
+
+
+# ------------------------------------------------------------------ PDLF curvature
+def concave_counterexample():
+    """A(theta) = A0 + theta A1, P(theta) = I + theta P1 on theta in [-R, R].
+
+    In the unit variable d = theta / R: D(d) = A'P + PA = diag(0.03, -1) + d^2 S with
+    S = diag(-0.27875, 0.52125) (the linear term cancels), so D(+-1) =
+    diag(-0.24875, -0.47875) < 0 at both vertices while D(0) has the eigenvalue +0.03
+    (A0 itself is unstable). The curvature violation in theta is 0.27875 / R^2 =
+    2.8e-7 < eps/2 for R = 1000: the multi-convexity check alone accepts it, only the
+    curvature allowance 0.27875 (= c w^2 / 4) rejects it.
+    """
+    R = 1000.0
+    A0 = np.diag([0.015, -0.5])
+    A1 = np.array([[0.0, 0.52125], [-0.27875, 0.0]]) / R
+    P1 = 0.5 * np.array([[0.0, 1.0], [1.0, 0.0]]) / R
+    return LyapunovCertificate(method="pdlf-multiconvex", status=SolverStatus.OPTIMAL,
+                               matrices=(A0, A1), P=(np.eye(2), P1), eps=1e-6,
+                               param_box=((-R, R),), rate_box=((0.0, 0.0),))
+
+
+def test_concave_pdlf_counterexample_rejected():
+    cert = concave_counterexample()
+    (A0, A1), (P0, P1) = cert.matrices, cert.P
+
+    def lmax_D(theta):
+        A, P = A0 + theta * A1, P0 + theta * P1
+        return np.linalg.eigvalsh(A.T @ P + P @ A).max()
+
+    tol = cert.eps / 2
+    assert lmax_D(-1000.0) < -tol and lmax_D(1000.0) < -tol  # vertices alone pass
+    assert lmax_D(0.0) == pytest.approx(0.03, abs=1e-12)  # interior: V increases
+    curv = np.linalg.eigvalsh(A1.T @ P1 + P1 @ A1).min()
+    assert -tol < curv < 0  # within the multi-convexity check's own tolerance
+    for rigorous in (False, True):
+        rep = cert.verify(rigorous=rigorous)
+        assert not rep
+        names = [c.name for c in rep.failed]
+        assert names and all(n.startswith("Lyapunov derivative") for n in names)
+        assert all(c.value == pytest.approx(0.03, abs=1e-9) for c in rep.failed)
+
+
+# ------------------------------------------------------------------ README certificates
+def breaking_direction(cert, step):
+    """The derivative LMI and direction in (P0, ..., Pk) that a step of norm ``step`` breaks
+    by the most, with the amount (> 0: broken).
+
+    D(v, nu) is linear in the P_j: with x its top eigenvector and y = A(v) x,
+    d(x'Dx)/dP_j = v_j (2 sym(y x') + 2 alpha x x') + nu_j x x' (v_0 = 1, nu_0 = 0),
+    so a step along the normalised gradient raises lambda_max by >= step * ||grad||.
+    """
+    import itertools
+
+    best = None
+    tol = cert.eps / 2
+    for v in itertools.product(*[sorted({lo, hi}) for lo, hi in cert.param_box]):
+        Av = cert.matrices[0] + sum(t * m for t, m in zip(v, cert.matrices[1:], strict=True))
+        Pv = cert.P[0] + sum(t * p for t, p in zip(v, cert.P[1:], strict=True))
+        for nu in itertools.product(*[sorted({lo, hi}) for lo, hi in cert.rate_box]):
+            D = Av.T @ Pv + Pv @ Av + 2 * cert.decay * Pv
+            D = D + sum(r * p for r, p in zip(nu, cert.P[1:], strict=True))
+            w, vecs = np.linalg.eigh(0.5 * (D + D.T))
+            x = vecs[:, -1]
+            y = Av @ x
+            core = np.outer(y, x) + np.outer(x, y) + 2 * cert.decay * np.outer(x, x)
+            grads = [core] + [t * core + r * np.outer(x, x) for t, r in zip(v, nu, strict=True)]
+            gnorm = math.sqrt(sum(float(np.sum(g * g)) for g in grads))
+            excess = step * gnorm - (-tol - w[-1])
+            if best is None or excess > best[0]:
+                best = (excess, [g / gnorm for g in grads])
+    return best
+
+
+@pytest.mark.parametrize("name", ["tv_kp2_kd1", "tv_recommended"])
+def test_readme_lmi_certificates_verify_rigorously(name, request):
+    res = request.getfixturevalue(name)
+    assert res.verdict is Verdict.CERTIFIED_STABLE
+    rep = res.verify()
+    assert rep and rep.rigorous
+    for sub in res.sub_boxes:
+        assert sub.verify() and sub.verify().rigorous
+        assert sub.certificate.certified
+
+
+@pytest.mark.parametrize("name", ["tv_kp2_kd1", "tv_recommended"])
+def test_readme_certificates_perturbed_by_1e7_relative_fail(name, request):
+    res = request.getfixturevalue(name)
+    sub = res.sub_boxes[0]
+    cert = sub.certificate
+    pnorm = math.sqrt(sum(float(np.sum(p * p)) for p in cert.P))
+    step = 1e-7 * pnorm  # a perturbation of P of norm 1e-7 ||P|| (Frobenius, stacked)
+    excess, grads = breaking_direction(cert, step)
+    # it breaks the LMI by more than the curvature allowance could shrink (< 1e-7 here)
+    assert excess > 1e-7
+    bad_P = tuple(p + step * g for p, g in zip(cert.P, grads, strict=True))
+    bad = dataclasses.replace(cert, P=bad_P)
+    assert not bad.verify() and not bad.verify(rigorous=False) and not bad.certified
+    tampered = dataclasses.replace(res, sub_boxes=(dataclasses.replace(sub, certificate=bad),))
+    assert not tampered.verify()
+    neg = dataclasses.replace(cert, P=tuple(-p for p in cert.P))
+    assert not bool(neg.verify())
+
+
+def test_tampered_time_varying_results_are_falsy(tv_kp2_kd1):
+    res = tv_kp2_kd1
+    assert res.verify()
+    sub = res.sub_boxes[0]
+    (t1, t2, z) = sub.box
+    wider = dataclasses.replace(sub, box=(t1, (t2[0] * 0.9, t2[1]), z))
+    cases = {
+        "other gains": dataclasses.replace(res, kd=1.2),
+        "wider a range": dataclasses.replace(res, a_range=(res.a_range[0] * 1.01,
+                                                            res.a_range[1])),
+        "faster a": dataclasses.replace(res, a_rate=res.a_rate * 2),
+        "sub-box dropped": dataclasses.replace(res, sub_boxes=()),
+        "sub-box claims more": dataclasses.replace(res, box=((t1[0], t1[1]), (t2[0] * 0.9,
+                                                                               t2[1]), z),
+                                                   sub_boxes=(wider,)),
+        "not optimal": dataclasses.replace(res, sub_boxes=(dataclasses.replace(
+            sub, certificate=dataclasses.replace(sub.certificate,
+                                                 status=SolverStatus.INACCURATE)),)),
+        "no test": dataclasses.replace(res, sub_boxes=(dataclasses.replace(sub, test=None),)),
+        "verdict": dataclasses.replace(res, verdict=Verdict.NOT_CERTIFIED),
+    }
+    for why, bad in cases.items():
+        assert not bad.verify(), why
+
+
+def test_other_scenario_box_time_varying_verify():
+    # not the paper's: a narrower, slower actuator box and a later burn window
+    from robustyaw.timevarying.certify import time_varying_certificate
+
+    res = time_varying_certificate(2.0, 1.0, (0.002, 0.004), (0.015, 0.02), (0.3, 0.5),
+                                   t=(0.4, 0.6))
+    assert res.certified == bool(res.verify())
+    if res.certified:
+        assert res.verify().rigorous
