@@ -9,6 +9,44 @@ import numpy as np
 
 from robustyaw.errors import ModelError, PolynomialError
 
+MAX_ECHO = 80
+"""Longest text (characters) an error message quotes from a user's value."""
+
+
+def brief(value: object) -> str:
+    """A short description of ``value`` for an error message (never the whole of a big one).
+
+    Strings longer than :data:`MAX_ECHO` are cut and their length given; arrays and
+    long sequences show their shape and a few values (numpy's summarisation);
+    anything else shows its ``repr`` cut to :data:`MAX_ECHO` characters.
+
+    Examples
+    --------
+    >>> brief(0.5)
+    '0.5'
+    >>> brief("x" * 10**6)[-27:]
+    '(str of 1000000 characters)'
+    >>> brief(list(range(10**6)))
+    'list of shape (1000000,): [     0      1      2 ... 999997 999998 999999]'
+    """
+    if isinstance(value, (str, bytes)):
+        if len(value) <= MAX_ECHO:
+            return repr(value)
+        return f"{value[:MAX_ECHO]!r}... ({type(value).__name__} of {len(value)} characters)"
+    if isinstance(value, np.ndarray) or (
+        isinstance(value, Sequence) and len(value) > 6
+    ):
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError):
+            arr = None
+        if arr is not None and arr.dtype != object:
+            text = np.array2string(arr, threshold=6, edgeitems=3, max_line_width=MAX_ECHO * 4)
+            return f"{type(value).__name__} of shape {arr.shape}: {text}"
+        return f"{type(value).__name__} of length {len(value)}"
+    text = repr(value)
+    return text if len(text) <= MAX_ECHO else text[:MAX_ECHO] + f"... ({len(text)} characters)"
+
 
 def finite_float(value: object, name: str, exc: type[Exception] = ModelError) -> float:
     """Return ``value`` as a finite float or raise ``exc`` naming ``name``.
@@ -17,11 +55,11 @@ def finite_float(value: object, name: str, exc: type[Exception] = ModelError) ->
     them: a scenario value ``"0.1"`` or ``true`` is a typing mistake, not a number.
     """
     if isinstance(value, (str, bytes, bool)) or value is None:
-        raise exc(f"`{name}` must be a number, got {type(value).__name__} {value!r}")
+        raise exc(f"`{name}` must be a number, got {type(value).__name__} {brief(value)}")
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise exc(f"`{name}` must be a number, got {value!r}") from None
+        raise exc(f"`{name}` must be a number, got {brief(value)}") from None
     if not math.isfinite(x):
         raise exc(f"`{name}` must be finite, got {x!r}")
     return x
@@ -50,9 +88,11 @@ def interval(
     non-positive bound when ``positive`` is true.
     """
     if isinstance(value, (str, bytes)) or not isinstance(value, Sequence | np.ndarray):
-        raise exc(f"`{name}` must be an interval (lo, hi), got {value!r}")
+        raise exc(f"`{name}` must be an interval (lo, hi), got {brief(value)}")
     if len(value) != 2:
-        raise exc(f"`{name}` must have exactly two bounds (lo, hi), got {len(value)}: {value!r}")
+        raise exc(
+            f"`{name}` must have exactly two bounds (lo, hi), got {len(value)}: {brief(value)}"
+        )
     lo = finite_float(value[0], f"{name}[0]", exc)
     hi = finite_float(value[1], f"{name}[1]", exc)
     if lo > hi:
@@ -73,13 +113,15 @@ def coefficients(value: object, name: str, *, allow_batch: bool = False) -> np.n
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
         raise PolynomialError(
-            f"`{name}` must be an array of real coefficients, got {value!r}"
+            f"`{name}` must be an array of real coefficients, got {brief(value)}"
         ) from None
     if arr.ndim == 0 or arr.shape[-1] == 0:
-        raise PolynomialError(f"`{name}` must hold at least one coefficient, got {value!r}")
+        raise PolynomialError(f"`{name}` must hold at least one coefficient, got {brief(value)}")
     if arr.ndim > 1 and not allow_batch:
         raise PolynomialError(f"`{name}` must be one-dimensional, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise PolynomialError(f"`{name}` contains NaN or infinite coefficients: {value!r}")
+        raise PolynomialError(
+            f"`{name}` contains NaN or infinite coefficients: {brief(arr)}"
+        )
     arr.setflags(write=False)
     return arr

@@ -156,3 +156,60 @@ def test_round_trip_property(lo, w, t0, dt):
     assert back == sc and back.digest() == sc.digest()
     a0, a1 = sc.a_range
     assert a0 <= a1 < 0
+
+
+# ---------------------------------------------------------------- bounded input (docs/scenario.md)
+def test_name_length_capped_with_a_clear_error():
+    from robustyaw.model.scenario import MAX_NAME_LENGTH
+
+    base = Scenario.paper().to_dict()
+    Scenario.from_dict(base | {"name": "n" * MAX_NAME_LENGTH})  # at the limit: fine
+    with pytest.raises(ScenarioError, match=r"`name` is too long: at most 200 characters, "
+                                            r"got 20000000") as exc:
+        Scenario.from_dict(base | {"name": "n" * 20_000_000})
+    assert len(str(exc.value)) < 200
+    vehicle = base["vehicle"] | {"name": "v" * 201}
+    with pytest.raises(ScenarioError, match=r"`vehicle.name` is too long.*got 201"):
+        Scenario.from_dict(base | {"vehicle": vehicle})
+
+
+def test_toml_file_size_capped_before_parsing(tmp_path):
+    from robustyaw.model.scenario import MAX_FILE_BYTES
+
+    path = tmp_path / "big.toml"
+    Scenario.paper().to_toml(path)
+    text = path.read_text()
+    path.write_text(text + "#" * (MAX_FILE_BYTES + 10) + "\n")
+    size = path.stat().st_size
+    with pytest.raises(ScenarioError, match=rf"too large: at most 1000000 bytes, got {size}"):
+        Scenario.from_toml(path)
+    path.write_text(text)
+    assert Scenario.from_toml(path) == Scenario.paper()
+
+
+def test_huge_values_never_echoed_whole():
+    base = Scenario.paper().to_dict()
+    huge = [0.1] * 8_000_000
+    for bad in ({"tau1": huge}, {"tau1": "x" * 10**6}, {"tau1": [0.1, "y" * 10**6]},
+                {"a_rel_error": "z" * 10**6}, {"k" * 10**6: 1.0}):
+        with pytest.raises(ScenarioError) as exc:
+            Scenario.from_dict(base | bad)
+        assert len(str(exc.value)) < 500, str(exc.value)[:300]
+    with pytest.raises(ScenarioError, match=r"`tau1`.*two bounds.*got 8000000: list of shape "
+                                            r"\(8000000,\)"):
+        Scenario.from_dict(base | {"tau1": huge})
+    coeffs = base["vehicle"] | {"coefficients": {"a_psidelta": huge}}
+    with pytest.raises(ScenarioError, match=r"at most 64 coefficients, got 8000000") as exc:
+        Scenario.from_dict(base | {"vehicle": coeffs})
+    assert len(str(exc.value)) < 300
+
+
+def test_polynomial_error_shows_shape_not_the_array():
+    from robustyaw.analyses.polynomials import hurwitz_stable  # noqa: F401 - public entry
+    from robustyaw.errors import PolynomialError
+    from robustyaw.validation import coefficients
+
+    arr = np.full(8_000_000, np.nan)
+    with pytest.raises(PolynomialError, match=r"shape \(8000000,\)") as exc:
+        coefficients(arr, "p")
+    assert len(str(exc.value)) < 300

@@ -37,14 +37,21 @@ from typing import Any
 
 from robustyaw.errors import ModelError, ScenarioError
 from robustyaw.model.vehicle import Vehicle
-from robustyaw.validation import finite_float, interval
+from robustyaw.validation import brief, finite_float, interval
 
 if sys.version_info >= (3, 11):  # pragma: no cover - depends on the interpreter
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["Scenario"]
+__all__ = ["Scenario", "MAX_NAME_LENGTH", "MAX_FILE_BYTES", "MAX_COEFFICIENTS"]
+
+MAX_NAME_LENGTH = 200
+"""Longest scenario or vehicle name (characters); it is laid out in the report."""
+MAX_FILE_BYTES = 1_000_000
+"""Largest scenario file (bytes) :meth:`Scenario.from_toml` reads."""
+MAX_COEFFICIENTS = 64
+"""Most coefficients of one vehicle polynomial (``vehicle.coefficients.*``)."""
 
 _INTERVAL_KEYS = ("tau1", "tau2", "zeta", "t", "kp_range", "kd_range")
 _KEYS = (*_INTERVAL_KEYS, "a_rel_error", "name", "vehicle")
@@ -58,19 +65,32 @@ def _number(value: object, key: str) -> float:
 
 def _reject_unknown(data: dict, allowed: tuple[str, ...], prefix: str = "") -> None:
     """Raise naming every key of ``data`` not in ``allowed`` (and listing the allowed ones)."""
-    unknown = sorted(set(data) - set(allowed))
+    unknown = sorted((str(k) for k in set(data) - set(allowed)), key=len)
     if unknown:
+        shown = ", ".join(f"`{prefix}{brief(k)[1:-1] if len(k) <= 80 else brief(k)}`"
+                          for k in unknown[:10])
+        more = f" and {len(unknown) - 10} more" if len(unknown) > 10 else ""
+        raise ScenarioError(f"unknown key(s) {shown}{more}; allowed: {list(allowed)}")
+
+
+def _text(value: object, key: str) -> str:
+    """A string of at most :data:`MAX_NAME_LENGTH` characters."""
+    if not isinstance(value, str):
+        raise ScenarioError(f"`{key}` must be a string, got {type(value).__name__} {brief(value)}")
+    if len(value) > MAX_NAME_LENGTH:
         raise ScenarioError(
-            f"unknown key(s) {', '.join(f'`{prefix}{k}`' for k in unknown)}; "
-            f"allowed: {list(allowed)}"
+            f"`{key}` is too long: at most {MAX_NAME_LENGTH} characters, got {len(value)}"
         )
+    return value
 
 
 def _interval(value: object, key: str, *, positive: bool, degenerate: bool) -> tuple[float, float]:
     if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
-        raise ScenarioError(f"`{key}` must be an interval [lo, hi], got {value!r}")
+        raise ScenarioError(f"`{key}` must be an interval [lo, hi], got {brief(value)}")
     if len(value) != 2:  # type: ignore[arg-type]
-        raise ScenarioError(f"`{key}` must have exactly two bounds [lo, hi], got {value!r}")
+        raise ScenarioError(
+            f"`{key}` must have exactly two bounds [lo, hi], got {len(value)}: {brief(value)}"  # type: ignore[arg-type]
+        )
     lo = _number(value[0], f"{key}[0]")  # type: ignore[index]
     hi = _number(value[1], f"{key}[1]")  # type: ignore[index]
     return interval((lo, hi), key, ScenarioError, positive=positive, allow_degenerate=degenerate)
@@ -131,10 +151,10 @@ class Scenario:
         if not 0.0 <= e < 1.0:
             raise ScenarioError(f"`a_rel_error` must be in [0, 1), got {e!r}")
         object.__setattr__(self, "a_rel_error", e)
-        if not isinstance(self.name, str):
-            raise ScenarioError(f"`name` must be a string, got {self.name!r}")
+        _text(self.name, "name")
         if not isinstance(self.vehicle, Vehicle):
             raise ScenarioError(f"`vehicle` must be a Vehicle, got {type(self.vehicle).__name__}")
+        _text(self.vehicle.name, "vehicle.name")
         try:
             self.vehicle.check_window(t, "t")
         except ModelError as exc:
@@ -186,12 +206,28 @@ class Scenario:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Scenario:
-        """Read a scenario file (TOML data; nothing in it is executed)."""
+        """Read a scenario file (TOML data; nothing in it is executed).
+
+        Raises
+        ------
+        ScenarioError
+            For a file over :data:`MAX_FILE_BYTES` bytes (checked before parsing),
+            invalid TOML, or invalid content.
+        """
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+            if len(raw) > MAX_FILE_BYTES:
+                size = Path(path).stat().st_size
+                raise ScenarioError(
+                    f"`path` {brief(str(path))}: scenario file too large: at most "
+                    f"{MAX_FILE_BYTES} bytes, got {size}"
+                )
         try:
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        except tomllib.TOMLDecodeError as exc:
-            raise ScenarioError(f"`path` {str(path)!r} is not valid TOML: {exc}") from None
+            data = tomllib.loads(raw.decode("utf-8"))
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ScenarioError(
+                f"`path` {brief(str(path))} is not valid TOML: {brief(str(exc))}"
+            ) from None
         return cls.from_dict(data)
 
     # ------------------------------------------------------------------ serialisation
@@ -282,7 +318,13 @@ def _vehicle_from_dict(data: object) -> Vehicle:
         clean = {}
         for k, c in coeffs.items():
             if isinstance(c, (str, bytes)) or not hasattr(c, "__len__"):
-                raise ScenarioError(f"`vehicle.coefficients.{k}` must be an array of numbers")
+                raise ScenarioError(
+                    f"`vehicle.coefficients.{brief(k)}` must be an array of numbers, "
+                    f"got {brief(c)}")
+            if len(c) > MAX_COEFFICIENTS:
+                raise ScenarioError(
+                    f"`vehicle.coefficients.{brief(k)}` is too long: at most "
+                    f"{MAX_COEFFICIENTS} coefficients, got {len(c)}")
             clean[k] = tuple(_number(x, f"vehicle.coefficients.{k}[{i}]") for i, x in enumerate(c))
         kwargs["coefficients"] = clean
     if "fit_window" in data:
@@ -293,9 +335,7 @@ def _vehicle_from_dict(data: object) -> Vehicle:
         if key in data:
             kwargs[key] = _number(data[key], f"vehicle.{key}")
     if "name" in data:
-        if not isinstance(data["name"], str):
-            raise ScenarioError(f"`vehicle.name` must be a string, got {data['name']!r}")
-        kwargs["name"] = data["name"]
+        kwargs["name"] = _text(data["name"], "vehicle.name")
     try:
         return Vehicle(**kwargs)
     except ModelError as exc:
