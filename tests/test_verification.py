@@ -315,3 +315,48 @@ def test_other_scenario_box_time_varying_verify():
     assert res.certified == bool(res.verify())
     if res.certified:
         assert res.verify().rigorous
+
+
+# ------------------------------------------------------------------ mutation-test kills
+def test_report_fields_are_typed_and_reasons_consistent():
+    ok = [Check.at_most("a", -1.0, 0.0)]
+    with pytest.raises(TypeError):
+        VerificationReport(True, ok, "", None)
+    with pytest.raises(TypeError):
+        VerificationReport(False, (), None)
+    with pytest.raises(ValueError):
+        VerificationReport(True, ok, "why")
+    with pytest.raises(ValueError):
+        VerificationReport(False, ok, "")
+    assert VerificationReport.combine([]).reason == "nothing to check"
+    rig_bad = VerificationReport.failure("broken", rigorous=True)
+    rig_ok = VerificationReport.from_checks(ok, rigorous=True)
+    both = VerificationReport.combine([("a", rig_ok), ("b", rig_bad)])
+    assert both.rigorous and not both and both.reason == "b: broken"
+    fine = VerificationReport.combine([("a", rig_ok)])
+    assert fine and fine.reason == "" and fine.rigorous
+
+
+def test_partition_part_outside_cannot_fill_a_gap():
+    # volumes sum to 1, but the first part sticks out of the box and [0.5, 0.6] is a gap
+    full = [(0.0, 1.0)]
+    assert not partition_check(full, [[(-0.1, 0.5)], [(0.6, 1.0)]]).passed
+    assert partition_check(full, [[(0.0, 1.0)]]).name == "partition"
+
+
+@pytest.mark.parametrize(("zeta_min", "passes"), [(0.44, True), (0.45, False)])
+def test_cone_lmi_exact_value(zeta_min, passes):
+    # A = [[-s, w], [-w, -s]] (poles -s +- jw, damping 1/sqrt(5) = 0.4472 for s=1, w=2),
+    # X = I: the cone LMI of Chilali-Gahinet has lambda_max = 2 (w z - s sqrt(1 - z^2))
+    A = np.array([[-1.0, 2.0], [-2.0, -1.0]])
+    cert = LyapunovCertificate(method="d-stability", status=SolverStatus.OPTIMAL,
+                               matrices=(A,), P=(np.eye(2),), eps=1e-6, zeta_min=zeta_min)
+    exact = 2 * (2 * zeta_min - math.sqrt(1 - zeta_min**2))
+    fl = cert.verify(rigorous=False)
+    sector = [c for c in fl.checks if "sector" in c.name][0]
+    assert sector.value == pytest.approx(exact, abs=1e-12)
+    rep = cert.verify()
+    assert bool(rep) is passes
+    if passes:  # the ball check ran: its value is a proven bound just above the exact one
+        sector = [c for c in rep.checks if "sector" in c.name][0]
+        assert rep.rigorous and exact <= sector.value <= exact + 1e-9

@@ -102,8 +102,14 @@ class VerificationReport:
             raise TypeError(f"`passed` must be a bool, got {type(self.passed).__name__}")
         if not all(isinstance(c, Check) for c in checks):
             raise TypeError("`checks` must hold Check objects")
+        if not isinstance(self.rigorous, bool):
+            raise TypeError(f"`rigorous` must be a bool, got {type(self.rigorous).__name__}")
+        if not isinstance(self.reason, str):
+            raise TypeError(f"`reason` must be a string, got {type(self.reason).__name__}")
         if self.passed and (not checks or not all(c.passed for c in checks)):
             raise ValueError("a report cannot pass with no checks or with a failing check")
+        if self.passed == bool(self.reason):
+            raise ValueError("a failed report needs a reason and a passed one has none")
         object.__setattr__(self, "checks", checks)
 
     @classmethod
