@@ -8,21 +8,29 @@ an LDL' proof of every LMI in ball arithmetic), their ratio, and the time of the
 ``TimeVaryingResult.verify`` (tiling, certificates, exact theta box). Deterministic (no
 randomness); times are the best of ``--repeat`` runs.
 
+Then, over a grid of gain pairs (``--grid``), the fraction of the LMI certificates that
+pass the float check which the ball-arithmetic proof confirms.
+
 Usage::
 
-    python benchmarks/bench_verify.py
+    python benchmarks/bench_verify.py            # README certificates + 4 x 3 gain grid
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability  # noqa: E402
 from robustyaw.timevarying.certify import time_varying_certificate  # noqa: E402
+from robustyaw.timevarying.embedding import YawEmbedding  # noqa: E402
 
 CASES = [
     ("recommended (0.2975, 0.825), paper box, decay_tol 0.01",
@@ -47,6 +55,7 @@ def best(fn, repeat: int) -> tuple[float, object]:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--grid", type=int, default=4, help="number of Kp values (x 3 Kd)")
     args = parser.parse_args(argv)
     print(f"{'case':78s} {'LMIs':>5s} {'float':>8s} {'rigorous':>9s} {'ratio':>6s} "
           f"{'result':>8s}  outcome")
@@ -63,7 +72,42 @@ def main(argv=None) -> int:
               f"{t_rig / t_float:5.1f}x {1e3 * t_res:6.1f}ms  {res.verdict.value}; "
               f"{proven}/{len(certs)} certificates proven; result verify "
               f"{'passed' if rep else 'FAILED'} ({'rigorous' if rep.rigorous else 'float'})")
+    grid_fraction(args.grid)
     return 0
+
+
+def grid_fraction(n_kp: int) -> None:
+    """Float-pass vs rigorous-pass of the quadratic and PDLF certificates on a gain grid."""
+    boxes = {"paper actuator": ((0.001, 0.001), (0.02, 0.02), (0.4, 0.4)),
+             "whole box": ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))}
+    a_range, a_rate = (-2.7907362, -1.0028666), 23.634064
+    gains = list(itertools.product(np.linspace(0.5, 8.0, n_kp), (0.5, 1.0, 2.0)))
+    n_float = n_rig = 0
+    t_float = t_rig = 0.0
+    for (kp, kd), box in itertools.product(gains, boxes.values()):
+        emb = YawEmbedding(kp, kd, *box, a_range, a_rate)
+        A0, terms = emb.scaled_terms()
+        for cert in (quadratic_stability(emb.vertices(), scaling=emb.scaling),
+                     pdlf_stability(A0, terms, emb.theta_box, emb.rate_box,
+                                    scaling=emb.scaling)):
+            if not cert.P:
+                continue
+            t0 = time.perf_counter()
+            fl = cert.verify(rigorous=False)
+            t1 = time.perf_counter()
+            rig = cert.verify() if fl else fl
+            t2 = time.perf_counter()
+            if fl:
+                n_float += 1
+                n_rig += bool(rig)
+                t_float += t1 - t0
+                t_rig += t2 - t1
+    print(f"\ngain grid ({len(gains)} pairs x {len(boxes)} boxes, quadratic + PDLF): "
+          f"{n_float} certificates pass in floating point, {n_rig} of them proven in ball "
+          f"arithmetic ({100 * n_rig / max(n_float, 1):.1f} %); mean verify "
+          f"{1e3 * t_float / max(n_float, 1):.2f} ms float, "
+          f"{1e3 * t_rig / max(n_float, 1):.2f} ms rigorous "
+          f"({t_rig / max(t_float, 1e-12):.1f}x)")
 
 
 if __name__ == "__main__":

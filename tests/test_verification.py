@@ -329,6 +329,11 @@ def test_report_fields_are_typed_and_reasons_consistent():
     with pytest.raises(ValueError):
         VerificationReport(False, ok, "")
     assert VerificationReport.combine([]).reason == "nothing to check"
+    for bad in ((None, 0.0, 0.0), ("n", None, 0.0), ("n", 0.0, None), ("n", True, 0.0)):
+        with pytest.raises(TypeError):
+            Check(*bad, False)
+    outside = partition_check([(0.0, 1.0)], [[(0.0, 2.0)]])
+    assert outside.value == math.inf and outside.bound == 0.0 and "inside the box" in outside.name
     rig_bad = VerificationReport.failure("broken", rigorous=True)
     rig_ok = VerificationReport.from_checks(ok, rigorous=True)
     both = VerificationReport.combine([("a", rig_ok), ("b", rig_bad)])

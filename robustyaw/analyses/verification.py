@@ -54,6 +54,13 @@ class Check:
     passed: bool
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise TypeError(f"`name` must be a string, got {type(self.name).__name__}")
+        for field in ("value", "bound"):
+            x = getattr(self, field)
+            if isinstance(x, bool) or not isinstance(x, (int, float)):
+                raise TypeError(f"`{field}` must be a real number, got {type(x).__name__}")
+            object.__setattr__(self, field, float(x))
         if not isinstance(self.passed, bool):
             raise TypeError(f"`passed` must be a bool, got {type(self.passed).__name__}")
         if self.passed and not self.value <= self.bound:
