@@ -29,6 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability  # noqa: E402
+from robustyaw.model.scenario import Scenario  # noqa: E402
 from robustyaw.timevarying.certify import time_varying_certificate  # noqa: E402
 from robustyaw.timevarying.embedding import YawEmbedding  # noqa: E402
 
@@ -80,7 +81,8 @@ def grid_fraction(n_kp: int) -> None:
     """Float-pass vs rigorous-pass of the quadratic and PDLF certificates on a gain grid."""
     boxes = {"paper actuator": ((0.001, 0.001), (0.02, 0.02), (0.4, 0.4)),
              "whole box": ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))}
-    a_range, a_rate = (-2.7907362, -1.0028666), 23.634064
+    sc = Scenario.paper()
+    a_range, a_rate = sc.a_range, sc.a_rate_bound
     gains = list(itertools.product(np.linspace(0.5, 8.0, n_kp), (0.5, 1.0, 2.0)))
     n_float = n_rig = 0
     t_float = t_rig = 0.0
