@@ -365,3 +365,52 @@ def test_cone_lmi_exact_value(zeta_min, passes):
     if passes:  # the ball check ran: its value is a proven bound just above the exact one
         sector = [c for c in rep.checks if "sector" in c.name][0]
         assert rep.rigorous and exact <= sector.value <= exact + 1e-9
+
+
+def test_partition_overlap_hiding_a_gap_and_empty_cover():
+    full = [(0.0, 1.0), (0.0, 1.0)]
+    # the two parts overlap on [0.3, 0.5] x [0, 1] and leave [0.8, 1] x [0, 1] uncovered,
+    # yet their volumes sum to the box's
+    hidden = [[(0.0, 0.5), (0.0, 1.0)], [(0.3, 0.8), (0.0, 1.0)]]
+    bad = partition_check(full, hidden)
+    assert not bad.passed and bad.value == math.inf and bad.bound == 0.0
+    empty = partition_check(full, [])
+    assert not empty.passed and empty.value == 1.0 and empty.bound == 0.0
+    good = partition_check(full, [[(0.0, 1.0), (0.0, 1.0)]])
+    assert good.passed and good.value == 0.0 and good.bound == 0.0
+    gap = partition_check(full, hidden[:1])
+    assert gap.bound == 0.0 and gap.value == 0.5
+
+
+def test_concave_counterexample_behind_a_narrow_parameter():
+    # the same counterexample as the second of two parameters, the first one narrow:
+    # the allowance must use each parameter's own width
+    one = concave_counterexample()
+    zero = np.zeros((2, 2))
+    two = LyapunovCertificate(
+        method="pdlf-multiconvex", status=SolverStatus.OPTIMAL,
+        matrices=(one.matrices[0], zero, one.matrices[1]), P=(one.P[0], zero, one.P[1]),
+        eps=one.eps, param_box=((0.0, 1e-3), one.param_box[0]),
+        rate_box=((0.0, 0.0), (0.0, 0.0)))
+    for rigorous in (False, True):
+        assert not two.verify(rigorous=rigorous)
+    names = [c.name for c in one.verify().checks]
+    assert names == ["multi-convexity 1: A1'P1 + P1A1 >= 0", "P(theta) > 0 at theta=(-1000)",
+                     "Lyapunov derivative < 0 at theta=(-1000), rate=(0)",
+                     "P(theta) > 0 at theta=(1000)",
+                     "Lyapunov derivative < 0 at theta=(1000), rate=(0)"]
+
+
+@pytest.mark.parametrize("rigorous", [False, True])
+def test_pdlf_decay_term_exact(rigorous):
+    # A(theta) = diag(-1, -2) (A1 = 0), P = I: D = 2 A0 + 2 alpha I, lambda_max = -2 + 2 alpha
+    zero = np.zeros((2, 2))
+    cert = LyapunovCertificate(
+        method="pdlf-multiconvex", status=SolverStatus.OPTIMAL,
+        matrices=(np.diag([-1.0, -2.0]), zero), P=(np.eye(2), zero), eps=1e-6, decay=0.25,
+        param_box=((0.0, 1.0),), rate_box=((-1.0, 1.0),))
+    rep = cert.verify(rigorous=rigorous)
+    assert rep
+    derivs = [c.value for c in rep.checks if c.name.startswith("Lyapunov")]
+    assert len(derivs) == 4
+    assert all(-1.5 <= v <= -1.5 + 1e-9 for v in derivs)
