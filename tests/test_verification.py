@@ -414,3 +414,111 @@ def test_pdlf_decay_term_exact(rigorous):
     derivs = [c.value for c in rep.checks if c.name.startswith("Lyapunov")]
     assert len(derivs) == 4
     assert all(-1.5 <= v <= -1.5 + 1e-9 for v in derivs)
+
+
+# exact-value cases: every LMI's value is known in closed form, with and without the margin
+DIAG = np.diag([-1.0, -2.0])
+
+
+@pytest.mark.parametrize("rigorous", [False, True])
+def test_quadratic_and_d_stability_decay_term_exact(rigorous):
+    # A'P + PA + 2 alpha P with P = I: diag(-2, -4) + 0.5 -> lambda_max = -1.5
+    q = quad([DIAG], np.eye(2), decay=0.25)
+    d = LyapunovCertificate(method="d-stability", status=SolverStatus.OPTIMAL,
+                            matrices=(DIAG,), P=(np.eye(2),), eps=1e-6, decay=0.25)
+    for cert, name in ((q, "P > 0"), (d, "X > 0")):
+        rep = cert.verify(rigorous=rigorous)
+        assert rep and rep.checks[0].name == name
+        assert -1.5 <= rep.checks[1].value <= -1.5 + 1e-9
+
+
+def test_every_vertex_is_checked():
+    # the second vertex A = [[-1, 10], [0, -1]] breaks P = I (A + A' has eigenvalue 8)
+    cert = quad([DIAG, np.array([[-1.0, 10.0], [0.0, -1.0]])], np.eye(2))
+    rep = cert.verify(rigorous=False)
+    assert not rep and [c.name for c in rep.failed] == ["vertex 1: A'P + PA + 2 alpha P < 0"]
+    assert rep.failed[0].value == pytest.approx(8.0)
+
+
+def test_margin_sign_for_every_method():
+    eps = 1e-6
+    # d-stability: AX + XA' = -eps/4 I with A = -I/8, X = eps I
+    a = -0.125 * np.eye(2)
+    d = LyapunovCertificate(method="d-stability", status=SolverStatus.OPTIMAL,
+                            matrices=(a,), P=(eps * np.eye(2),), eps=eps, zeta_min=0.5)
+    rep = d.verify(rigorous=False)
+    assert not rep and {c.name for c in rep.failed} == {
+        "vertex 0: AX + XA' + 2 alpha X < 0", "vertex 0: sector zeta >= 0.5"}
+    # PDLF: P(theta) = eps/4 I at both vertices, derivative -eps/4 I
+    zero = np.zeros((2, 2))
+    p = LyapunovCertificate(method="pdlf-multiconvex", status=SolverStatus.OPTIMAL,
+                            matrices=(-0.5 * np.eye(2), zero), P=(0.25 * eps * np.eye(2), zero),
+                            eps=eps, param_box=((0.0, 1.0),), rate_box=((0.0, 0.0),))
+    rep = p.verify(rigorous=False)
+    assert not rep and len(rep.failed) == 4  # two P(theta) > 0 and two derivative checks
+
+
+@pytest.mark.parametrize("rigorous", [False, True])
+def test_asymmetric_rate_box_exact(rigorous):
+    # P(theta) = (1 + theta/2) I, A = diag(-1, -2): D = (1 + theta/2) diag(-2, -4) + nu/2 I
+    zero = np.zeros((2, 2))
+    cert = LyapunovCertificate(method="pdlf-multiconvex", status=SolverStatus.OPTIMAL,
+                               matrices=(DIAG, zero), P=(np.eye(2), 0.5 * np.eye(2)), eps=1e-6,
+                               param_box=((0.0, 1.0),), rate_box=((0.0, 1.0),))
+    rep = cert.verify(rigorous=rigorous)
+    assert rep
+    values = {c.name: c.value for c in rep.checks}
+    expected = {(0, 0): -2.0, (0, 1): -1.5, (1, 0): -3.0, (1, 1): -2.5}
+    for (t, nu), v in expected.items():
+        got = values[f"Lyapunov derivative < 0 at theta=({t}), rate=({nu})"]
+        assert v <= got <= v + 1e-9
+
+
+def test_unproven_curvature_fails_every_derivative_check():
+    from robustyaw.analyses.lmi_checks import FloatOps, lmi_checks
+
+    class NoCurvature(FloatOps):  # as if no bound on the curvature could be proven
+        def check(self, name, m, bound):
+            if name.startswith("multi-convexity"):
+                return Check(name, math.inf, bound, False)
+            return super().check(name, m, bound)
+
+    zero = np.zeros((2, 2))
+    cert = LyapunovCertificate(method="pdlf-multiconvex", status=SolverStatus.OPTIMAL,
+                               matrices=(DIAG, zero, zero), P=(np.eye(2), zero, zero), eps=1e-6,
+                               param_box=((0.0, 1.0), (0.0, 2.0)),
+                               rate_box=((0.0, 0.0), (-1.0, 1.0)))
+    checks = lmi_checks(cert, NoCurvature())
+    derivs = [c for c in checks if c.name.startswith("Lyapunov")]
+    assert len(derivs) == 8
+    assert all(not c.passed and c.value == math.inf and c.bound == -0.5e-6 for c in derivs)
+    assert len([c for c in checks if c.name.startswith("P(theta)")]) == 4
+
+
+def test_overrides_are_the_matrices_checked():
+    # the exact-box re-check of robustyaw.timevarying.verify passes its own vertices /
+    # parameter values: they, not the stored ones, must be checked
+    from robustyaw.analyses.balls import ball_matrix, precision
+    from robustyaw.analyses.lmi_checks import BallOps, lmi_checks
+
+    cert = quad([DIAG], np.eye(2))
+    with precision():
+        bad = [ball_matrix(np.array([[-1.0, 10.0], [0.0, -1.0]]))]
+        assert not all(c.passed for c in lmi_checks(cert, BallOps([]), vertices=bad))
+        assert all(c.passed for c in lmi_checks(cert, BallOps([]), vertices=[ball_matrix(DIAG)]))
+    zero = np.zeros((2, 2))
+    ok = LyapunovCertificate(method="pdlf-multiconvex", status=SolverStatus.OPTIMAL,
+                             matrices=(DIAG, zero), P=(np.eye(2), 0.5 * np.eye(2)), eps=1e-6,
+                             param_box=((0.0, 1.0),), rate_box=((0.0, 0.0),))
+    assert ok.verify()
+    with precision():
+        import flint
+
+        wide = [[flint.arb(-3.0), flint.arb(1.0)]]  # P(-3) = -I/2
+        assert not all(c.passed for c in lmi_checks(ok, BallOps([]), param_values=wide))
+
+
+def test_stored_arrays_are_float_and_read_only():
+    cert = quad([np.array([[-1, 0], [0, -2]])], np.eye(2, dtype=int))
+    for arr in (*cert.matrices, *cert.P):
+        assert arr.dtype == np.float64 and not arr.flags.writeable
