@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -522,3 +523,42 @@ def test_stored_arrays_are_float_and_read_only():
     cert = quad([np.array([[-1, 0], [0, -2]])], np.eye(2, dtype=int))
     for arr in (*cert.matrices, *cert.P):
         assert arr.dtype == np.float64 and not arr.flags.writeable
+
+
+def _pdlf_kwargs(**over):
+    zero = np.zeros((2, 2))
+    kw = dict(method="pdlf-multiconvex", status=SolverStatus.OPTIMAL, matrices=(DIAG, zero),
+              P=(np.eye(2), zero), eps=1e-6, param_box=((0.0, 1.0),), rate_box=((0.0, 0.0),))
+    return kw | over
+
+
+@pytest.mark.parametrize(
+    ("over", "field"),
+    [
+        ({"status": "optimal"}, "status"),
+        ({"matrices": ()}, "matrices"),
+        ({"matrices": (DIAG, np.full((2, 2), np.nan))}, "matrices[1]"),
+        ({"matrices": (DIAG, np.zeros((3, 3)))}, "matrices[1]"),
+        ({"matrices": (DIAG, np.zeros(2))}, "matrices[1]"),
+        ({"P": (np.eye(2),)}, "P"),
+        ({"P": (np.eye(2), np.full((2, 2), np.inf))}, "P[1]"),
+        ({"decay": math.nan}, "decay"),
+        ({"scaling": np.array([1.0, 0.0])}, "scaling"),
+        ({"scaling": np.array([1.0, 1.0, 1.0])}, "scaling"),
+        ({"param_box": ((1.0, 0.0),)}, "param_box"),
+        ({"param_box": ((0.0, math.nan),)}, "param_box"),
+        ({"param_box": ((math.nan, 0.0),)}, "param_box"),
+        ({"rate_box": ((0.0, math.inf),)}, "rate_box"),
+        ({"param_box": ()}, "param_box"),
+        ({"zeta_min": 1.0}, "zeta_min"),
+    ],
+)
+def test_construction_errors_name_the_field(over, field):
+    with pytest.raises(CertificateError, match=rf"`{re.escape(field)}`"):
+        LyapunovCertificate(**_pdlf_kwargs(**over))
+
+
+def test_scaling_is_float_and_read_only():
+    cert = LyapunovCertificate(**_pdlf_kwargs(scaling=[1, 2]))
+    assert cert.scaling.dtype == np.float64 and not cert.scaling.flags.writeable
+    assert cert.scaling.tolist() == [1.0, 2.0]
