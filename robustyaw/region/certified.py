@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 
@@ -168,11 +169,30 @@ class CertifiedRegion:
                 not 0 <= i < self.cells.shape[0]:
             raise IndexError(f"`cell_index` must be in [0, {self.cells.shape[0]}), got {i!r}")
 
-    def verify(self, cell_index: int, *, rigorous: bool = False) -> bool:
-        """Re-check one cell from its stored certificate (no search)."""
-        self._check(cell_index)
-        sub = self.certificates.select([int(cell_index)])
-        return bool(verify_cells(self.oracle, sub, rigorous=rigorous)[0])
+    def verify(self, cell_index: int | None = None, *, rigorous: bool = False,
+               jobs: int = 1) -> VerificationReport:
+        """Re-check one cell (or, without ``cell_index``, every cell) from the stored
+        certificates, no search; the report is falsy when any cell fails."""
+        if cell_index is None:
+            ok = self.verify_all(rigorous=rigorous, jobs=jobs)
+            which = np.arange(ok.size)
+        else:
+            self._check(cell_index)
+            sub = self.certificates.select([int(cell_index)])
+            ok = verify_cells(self.oracle, sub, rigorous=rigorous)
+            which = np.array([int(cell_index)])
+        kind = "ball arithmetic" if rigorous else "floating point"
+        checks = tuple(Check(f"cell {int(i)}: zero exclusion re-checked in {kind}",
+                             0.0 if good else 1.0, 0.0, bool(good))
+                       for i, good in zip(which[:200], ok[:200], strict=True))
+        if ok.size and ok.all():
+            return VerificationReport(True, checks or (), "", rigorous)
+        if not ok.size:
+            return VerificationReport.failure("no certified cell to check", rigorous=rigorous)
+        bad = which[~ok]
+        return VerificationReport.failure(
+            f"{bad.size} of {ok.size} cell(s) failed the re-check (first: cell {int(bad[0])})",
+            rigorous=rigorous, checks=checks)
 
     def verify_all(self, *, rigorous: bool = False, jobs: int = 1) -> np.ndarray:
         """Re-check every cell; a bool per cell (``rigorous``: ball arithmetic;

@@ -81,7 +81,7 @@ class EngineSettings:
     iterations: int = 8
     max_boxes_per_cell: int = 3000
     max_param_splits: int = 14
-    cell_batch: int = 512
+    cell_batch: int = 128
     chunk: int = 60_000
 
     def __post_init__(self) -> None:
@@ -395,9 +395,19 @@ def cover_is_complete(cert: CellCertificates) -> np.ndarray:
     L = cert.length.astype(int)
     if L.max() > 60:
         return np.zeros(n, dtype=bool)
-    padded = np.where(np.arange(MAX_CODE)[None, :] < L[:, None], cert.code.astype(int), -1)
-    order = np.lexsort(tuple(padded[:, ::-1].T) + (cert.cell,))
-    c, p = cert.cell[order], padded[order]
+    # codes as bytes (code + 1, 0 after the end): byte order = lexicographic order with a
+    # prefix before its extensions; the cell index in front (big-endian) groups cells
+    R = cert.cell.size
+    padded = np.where(np.arange(MAX_CODE)[None, :] < L[:, None],
+                      cert.code.astype(np.uint16) + 1, 0)
+    if padded.max() > 255:
+        return np.zeros(n, dtype=bool)
+    key = np.empty((R, 4 + MAX_CODE), dtype=np.uint8)
+    key[:, :4] = cert.cell.astype(">u4").view(np.uint8).reshape(R, 4)
+    key[:, 4:] = padded.astype(np.uint8)
+    order = np.argsort(np.ascontiguousarray(key).view(f"V{4 + MAX_CODE}").ravel(),
+                       kind="stable")
+    c, p = cert.cell[order], key[order, 4:].astype(np.int16) - 1
     same = c[1:] == c[:-1]
     a, b = p[:-1][same], p[1:][same]
     diff = a != b
