@@ -37,7 +37,8 @@ from robustyaw.family.frozen import _check_actuator_arrays, closed_loop_matrix
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import finite_float, positive_float
 
-__all__ = ["SimulationResult", "simulate", "simulate_batch", "BatchSimulation"]
+__all__ = ["SimulationResult", "simulate", "simulate_batch", "BatchSimulation",
+           "simulate_extremes", "BatchExtremes"]
 
 STATES = ("z", "z_rate", "psi", "psi_rate", "delta", "delta_rate", "delta_acc")
 
@@ -299,6 +300,35 @@ def simulate_batch(
     (2, 7)
     """
     vehicle = vehicle or Vehicle.paper()
+    steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
+                             disturbances, x0, freeze_at)
+    n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
+    store = list(range(0, n_steps + 1, max(1, int(store_every))))
+    if store[-1] != n_steps:
+        store.append(n_steps)
+    out = np.empty((kp.shape[0], 7, len(store)))
+    j = 0
+    tick = max(1, n_steps // 100)
+    for k, x in steps:
+        if j < len(store) and k == store[j]:
+            out[:, :, j] = x
+            j += 1
+        if progress is not None and k > 0 and k % tick == 0:
+            progress(k / n_steps)
+    t_out = t0 + np.array(store) * h
+    params = np.stack([kp, kd, tau1, tau2, zeta], axis=1)
+    return BatchSimulation(t_out, out, params,
+                           {"integrator": "implicit trapezoidal", "dt": h,
+                            "disturbances": disturbances, "freeze_at": freeze_at})
+
+
+def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturbances, x0,
+                     freeze_at):
+    """Validate, then yield ``(n_steps, h, kp, kd, tau1, tau2, zeta)`` and every ``(k, x_k)``.
+
+    The implicit trapezoidal rule shared by :func:`simulate_batch` and
+    :func:`simulate_extremes` (one batched 7 x 7 solve per step for all runs).
+    """
     _, _, t_final, t0 = _check_common(0.0, 0.0, t_final, t0)
     h = positive_float(dt, "dt")
     kp, kd, tau1, tau2, zeta = np.broadcast_arrays(
@@ -309,18 +339,12 @@ def simulate_batch(
     n = kp.shape[0]
     n_steps = int(np.ceil((t_final - t0) / h - 1e-9))
     h = (t_final - t0) / n_steps
+    yield n_steps, h, kp, kd, tau1, tau2, zeta
     x = np.broadcast_to(_initial_state(vehicle, x0), (n, 7)).copy()
+    yield 0, x
     eye = np.eye(7)
-    store = list(range(0, n_steps + 1, max(1, int(store_every))))
-    if store[-1] != n_steps:
-        store.append(n_steps)
-    out = np.empty((n, 7, len(store)))
-    out[:, :, 0] = x
-    j = 1
-    t = t0
-    A_k = _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at)
-    f_k = _forcing(vehicle, t, freeze_at, disturbances)
-    tick = max(1, n_steps // 100)
+    A_k = _system(vehicle, tau1, tau2, zeta, kp, kd, t0, freeze_at)
+    f_k = _forcing(vehicle, t0, freeze_at, disturbances)
     for k in range(1, n_steps + 1):
         t_next = t0 + k * h
         A_n = _system(vehicle, tau1, tau2, zeta, kp, kd, t_next, freeze_at)
@@ -328,13 +352,134 @@ def simulate_batch(
         rhs = x + 0.5 * h * (np.einsum("nij,nj->ni", A_k, x) + f_k + f_n)
         x = np.linalg.solve(eye - 0.5 * h * A_n, rhs[..., None])[..., 0]
         A_k, f_k = A_n, f_n
-        if j < len(store) and k == store[j]:
-            out[:, :, j] = x
-            j += 1
-        if progress is not None and k % tick == 0:
-            progress(k / n_steps)
-    t_out = t0 + np.array(store) * h
-    params = np.stack([kp, kd, tau1, tau2, zeta], axis=1)
-    return BatchSimulation(t_out, out, params,
-                           {"integrator": "implicit trapezoidal", "dt": h,
-                            "disturbances": disturbances, "freeze_at": freeze_at})
+        yield k, x
+
+
+@dataclass(frozen=True)
+class BatchExtremes:
+    """Figures of many runs without their trajectories (for design searches).
+
+    Attributes
+    ----------
+    delta_abs_max : numpy.ndarray, shape (n_runs,)
+        max over every step of |delta| (rad).
+    psi_final : numpy.ndarray, shape (n_runs,)
+        psi at ``t_final`` (rad).
+    psi_abs_integral : numpy.ndarray, shape (n_runs,)
+        Integral of |psi| over the span (rad s), trapezoidal.
+    params : numpy.ndarray, shape (n_runs, 5)
+        kp, kd, tau1, tau2, zeta.
+    info : dict
+        Integrator, step and span.
+    """
+
+    delta_abs_max: np.ndarray
+    psi_final: np.ndarray
+    psi_abs_integral: np.ndarray
+    params: np.ndarray
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def _chain_rows(vehicle, tau1, tau2, zeta, kp, kd, t):
+    """Entries of the psi-delta loop matrix: super-diagonal (n, 4) and last row (n, 5).
+
+    Taken from :func:`robustyaw.family.frozen.closed_loop_matrix`; its chain structure
+    (row i < 4 has one entry, at column i + 1) is checked, not assumed.
+    """
+    A = closed_loop_matrix(tau1, tau2, zeta, vehicle.a_psidelta(t), kp, kd)
+    sup = np.stack([A[:, i, i + 1] for i in range(4)], axis=1)
+    mask = np.zeros((5, 5), bool)
+    mask[np.arange(4), np.arange(1, 5)] = True
+    mask[4] = True
+    if np.any(A[:, ~mask] != 0.0):
+        raise ModelError("internal: the closed-loop matrix lost its chain structure")
+    return sup, A[:, 4, :].copy()
+
+
+def simulate_extremes(
+    kp,
+    kd,
+    tau1,
+    tau2,
+    zeta,
+    *,
+    vehicle: Vehicle | None = None,
+    t0: float = 0.0,
+    t_final: float = 0.7,
+    dt: float = 2e-4,
+    disturbances: bool = True,
+    x0=None,
+) -> BatchExtremes:
+    """Peak |delta| (every step), final psi and integral of |psi| of many runs of eq. (20).
+
+    The same implicit trapezoidal rule as :func:`simulate_batch`, applied to the
+    (psi, psi', delta, delta', delta'') loop alone (z and z' do not feed back, so the
+    loop's trajectory is the same); the chain structure of the loop matrix turns each
+    step's linear solve into one back-substitution, ``O(n_runs)``. Only running figures
+    are kept, so tens of thousands of runs fit in memory. Arguments broadcast to
+    ``(n_runs,)``.
+
+    Examples
+    --------
+    >>> e = simulate_extremes(1.33, 0.2, 0.001, 0.02, 0.4)
+    >>> bool(0.079 < e.delta_abs_max[0] < 0.083)       # paper Fig. 16: max delta 0.081
+    True
+    """
+    vehicle = vehicle or Vehicle.paper()
+    _, _, t_final, t0 = _check_common(0.0, 0.0, t_final, t0)
+    h = positive_float(dt, "dt")
+    kp, kd, tau1, tau2, zeta = np.broadcast_arrays(
+        *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (kp, kd, tau1, tau2, zeta)))
+    if not (np.all(np.isfinite(kp)) and np.all(np.isfinite(kd))):
+        raise ModelError("`kp` and `kd` must be finite")
+    _check_actuator_arrays(tau1, tau2, zeta)
+    n_steps = int(np.ceil((t_final - t0) / h - 1e-9))
+    h = (t_final - t0) / n_steps
+    c = 0.5 * h
+    x = np.broadcast_to(_initial_state(vehicle, x0)[2:], (kp.shape[0], 5)).T.copy()
+    sup, last = _chain_rows(vehicle, tau1, tau2, zeta, kp, kd, t0)
+    sup, last = sup.T, last.T  # (4, n), (5, n); only sup[1] = a(t) varies in time
+    # back-substitution gains: y_i = R_i + G_i y4, G_i = prod_{j >= i} c sup_j (a enters G_0, G_1)
+    peak = np.abs(x[2])
+    psi_prev = np.abs(x[0])
+    integral = np.zeros_like(peak)
+    f_k = _forcing(vehicle, t0, None, disturbances)[2:]
+    a_k = vehicle.a_psidelta(t0)
+    for k in range(1, n_steps + 1):
+        t_next = t0 + k * h
+        a_n = vehicle.a_psidelta(t_next)
+        f_n = _forcing(vehicle, t_next, None, disturbances)[2:]
+        # explicit half: r = x + c (A_k x + f_k + f_n)
+        r = x + c * (f_k + f_n)[:, None]
+        r[0] += c * sup[0] * x[1]
+        r[1] += c * a_k * x[2]
+        r[2] += c * sup[2] * x[3]
+        r[3] += c * sup[3] * x[4]
+        r[4] += c * (last * x).sum(axis=0)
+        # implicit half: (I - c A_n) y = r by back-substitution along the chain
+        g = np.ones_like(peak)
+        R = np.zeros_like(peak)
+        num = r[4].copy()
+        den = 1.0 - c * last[4]
+        for i in (3, 2, 1, 0):
+            s = a_n if i == 1 else sup[i]
+            R = r[i] + c * s * R
+            g = c * s * g
+            num += c * last[i] * R
+            den -= c * last[i] * g
+        y4 = num / den
+        y3 = r[3] + c * sup[3] * y4
+        y2 = r[2] + c * sup[2] * y3
+        y1 = r[1] + c * a_n * y2
+        y0 = r[0] + c * sup[0] * y1
+        x = np.stack([y0, y1, y2, y3, y4])
+        a_k, f_k = a_n, f_n
+        np.maximum(peak, np.abs(x[2]), out=peak)
+        psi_now = np.abs(x[0])
+        integral += 0.5 * h * (psi_prev + psi_now)
+        psi_prev = psi_now
+    return BatchExtremes(peak, x[0].copy(), integral,
+                         np.stack([kp, kd, tau1, tau2, zeta], axis=1),
+                         {"integrator": "implicit trapezoidal (psi-delta loop)", "dt": h,
+                          "t0": float(t0), "t_final": float(t_final),
+                          "disturbances": disturbances})
