@@ -1,15 +1,18 @@
-"""Design help: a recommended gain pair inside the certified region.
+"""Design help: recommended gains from the attitude / engine-deflection trade-off.
 
-The recommendation maximises the worst-case closed-loop damping over a sample of the
-frozen-time family (box corners, an interior grid and a time grid across the burn)
-among gain pairs that are (i) inside the **certified** robust region and (ii) keep the
-engine deflection within its limit in a Monte Carlo of the time-varying model. The
-stability of the recommended pair is certified (region membership); its damping
-figure and the engine-limit check are **sampled evidence**, and are labelled so.
+The recommendation is the solution of the criterion of :mod:`robustyaw.design.pareto`:
+the smallest worst-case attitude-correction ratio ``|psi(t1)| / psi(0)`` among gain pairs
+of the **certified** region whose worst-case peak engine deflection stays within the
+limit and whose worst dominant yaw-mode damping reaches a floor (default 0.1), over the
+box corners and confirmed by a Monte Carlo of the time-varying model. Stability of the
+recommended pair is certified (region membership); every time-domain and damping figure
+is **sampled evidence**, and is labelled so.
 
 The trade-off is real: the PD command at ignition is about ``(Kp + Kd) * 0.044`` rad,
-and a lightly damped steering machine (zeta = 0.1) overshoots it by up to ~70 %, so
-the engine limit (0.0873 rad) bounds the gains, while damping wants larger gains.
+and a lightly damped steering machine (zeta = 0.1) overshoots it, so the engine limit
+(0.0873 rad) bounds the gains, while fast attitude correction wants larger gains.
+:func:`robustyaw.design.spec.zeta_spec` says which actuator damping would make the
+paper's gains fit the limit.
 """
 
 from __future__ import annotations
@@ -19,74 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from robustyaw.analyses.polynomials import roots
+from robustyaw.design.damping import damping_map, worst_case_damping
+from robustyaw.design.spec import zeta_spec as find_zeta_spec
+from robustyaw.design.tradeoff import pareto_design
 from robustyaw.errors import RegionError
-from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
-from robustyaw.sim.integrate import simulate_batch
-from robustyaw.sim.montecarlo import box_draws, monte_carlo
+from robustyaw.sim.montecarlo import monte_carlo
 
 __all__ = ["Design", "worst_case_damping", "recommend_gains", "damping_map"]
-
-
-def _family_polys(scenario, n_grid: int = 3, n_times: int = 9):
-    params = np.unique(np.vstack([
-        actuator_samples(scenario.tau1, scenario.tau2, scenario.zeta, "vertices"),
-        actuator_samples(scenario.tau1, scenario.tau2, scenario.zeta, "grid", n_grid),
-    ]), axis=0)
-    times = np.linspace(scenario.t[0], scenario.t[1], n_times)
-    a = np.asarray(scenario.vehicle.a_psidelta(times))
-    lo, hi = scenario.a_range
-    a = np.unique(np.concatenate([a, [lo, hi]]))  # the extremes of a over the window
-    p0, p1, p2 = characteristic_coefficients(params[None, :, 0], params[None, :, 1],
-                                             params[None, :, 2], a[:, None])
-    return p0, p1, p2
-
-
-def worst_case_damping(scenario, kp, kd, *, n_grid: int = 3, n_times: int = 9):
-    """Sampled worst-case dominant-mode damping and spectral abscissa for gains (vectorised).
-
-    Returns ``(zeta_min, abscissa_max)`` arrays shaped like ``broadcast(kp, kd)``.
-    For every sampled member (box corners, an ``n_grid``^3 grid, ``n_times`` instants
-    plus the extremes of a) the *dominant* mode is the root with the largest real part;
-    ``zeta_min`` is the smallest damping ratio ``-Re(s)/|s|`` of those dominant modes
-    (the yaw mode; the actuator's own fast modes are excluded, their damping is the
-    actuator's, not the controller's), ``abscissa_max`` the largest real part over all
-    roots. Sampled evidence, not a bound.
-
-    Examples
-    --------
-    >>> from robustyaw import Scenario
-    >>> z, a = worst_case_damping(Scenario.paper(), 1.33, 0.2)
-    >>> bool(0.0 < z < 0.1 and a < 0)
-    True
-    """
-    kp, kd = np.broadcast_arrays(np.asarray(kp, float), np.asarray(kd, float))
-    p0, p1, p2 = _family_polys(scenario, n_grid, n_times)
-    shape = kp.shape
-    flat_kp, flat_kd = kp.ravel(), kd.ravel()
-    zmin = np.empty(flat_kp.size)
-    amax = np.empty(flat_kp.size)
-    chunk = max(1, 200000 // max(1, p0[..., 0].size))
-    for s in range(0, flat_kp.size, chunk):
-        k1 = flat_kp[s:s + chunk, None, None, None]
-        k2 = flat_kd[s:s + chunk, None, None, None]
-        r = roots(p0 + k1 * p1 + k2 * p2)
-        i = np.argmax(r.real, axis=-1)[..., None]
-        dom = np.take_along_axis(r, i, axis=-1)[..., 0]
-        mag = np.abs(dom)
-        damp = np.where(mag > 0, -dom.real / np.where(mag > 0, mag, 1.0), 1.0)
-        zmin[s:s + chunk] = damp.min(axis=(1, 2))
-        amax[s:s + chunk] = r.real.max(axis=(1, 2, 3))
-    return zmin.reshape(shape), amax.reshape(shape)
-
-
-def damping_map(scenario, n: int = 81, kp_range=None, kd_range=None, **kw):
-    """Worst-case dominant damping and abscissa on an ``n`` x ``n`` grid of a gain window."""
-    kp = np.linspace(*(kp_range or scenario.kp_range), n)
-    kd = np.linspace(*(kd_range or scenario.kd_range), n)
-    KP, KD = np.meshgrid(kp, kd)
-    zmin, amax = worst_case_damping(scenario, KP, KD, **kw)
-    return KP, KD, zmin, amax
 
 
 @dataclass(frozen=True)
@@ -107,6 +49,10 @@ class Design:
         (KP, KD, zeta_min, abscissa_max) on a zoomed window around both pairs.
     monte_carlo_runs : dict
         The Monte Carlo results behind the table, keyed by (Kp, Kd), for reuse.
+    tradeoff : ParetoDesign
+        The Pareto front, criterion and marks behind the recommendation.
+    zeta_spec : ZetaSpec or None
+        The damping specification that would make the paper's gains meet the limit.
     """
 
     recommended: tuple[float, float]
@@ -116,25 +62,36 @@ class Design:
     damping_grid: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = field(repr=False)
     notes: list[str] = field(default_factory=list)
     monte_carlo_runs: dict[tuple[float, float], Any] = field(default_factory=dict, repr=False)
+    tradeoff: Any = field(default=None, repr=False)
+    zeta_spec: Any = field(default=None, repr=False)
 
     def summary(self) -> str:
         """The comparison table as text."""
         lines = ["gain pair           certified  worst zeta  worst Re(s)  max|delta| [rad]  "
-                 "fragility radius"]
+                 "|psi(t1)|/psi0  fragility radius"]
         for row in self.table:
             lines.append(
                 f"{row['label']:<18s}  {str(row['certified']):<9s}  {row['worst_damping']:10.3f}  "
                 f"{row['worst_abscissa']:11.3f}  {row['delta_abs_max']:16.4f}  "
-                f"{row['fragility_radius']:.3f}")
+                f"{row['worst_psi_ratio']:14.4f}  {row['fragility_radius']:.3f}")
+        if self.tradeoff is not None:
+            lines.append(self.tradeoff.criterion)
+        if self.zeta_spec is not None:
+            lines.append(self.zeta_spec.summary())
         return "\n".join(lines + self.notes)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready figures."""
         return {"recommended": list(self.recommended), "paper": list(self.paper),
                 "table": self.table, "notes": list(self.notes),
+                "criterion": None if self.tradeoff is None else self.tradeoff.criterion,
+                "tradeoff": None if self.tradeoff is None else self.tradeoff.to_dict(),
+                "zeta_spec": None if self.zeta_spec is None else self.zeta_spec.to_dict(),
                 "kind": {"certified": "region membership (certified)",
                          "worst_damping": "sampled evidence (dominant mode, frozen-time)",
                          "delta_abs_max":
+                         "sampled evidence (Monte Carlo of the time-varying model)",
+                         "worst_psi_ratio":
                          "sampled evidence (Monte Carlo of the time-varying model)"}}
 
     def plot(self, ax=None, region=None):
@@ -180,108 +137,65 @@ def _fragility(region, kp: float, kd: float) -> float:
     return float(geom.boundary.distance(Point(kp, kd)))
 
 
-def _candidates(region, scenario, n_grid: int):
-    """Certified grid points: a grid of the whole window plus a fine one at small gains."""
-    v = scenario.vehicle
-    (kp0, kp1), (kd0, kd1) = scenario.kp_range, scenario.kd_range
-    # the PD command at ignition is Kp psi0 + Kd psi0'; beyond 2x the limit no run can stay
-    # within it, so the fine grid covers that corner of the window.
-    cap_p = min(kp1, max(kp0, 2 * v.delta_limit / max(abs(v.psi0), 1e-12)))
-    cap_d = min(kd1, max(kd0, 2 * v.delta_limit / max(abs(v.psi_rate0), 1e-12)))
-    grids = [np.meshgrid(np.linspace(kp0, kp1, n_grid), np.linspace(kd0, kd1, n_grid)),
-             np.meshgrid(np.linspace(kp0, cap_p, n_grid), np.linspace(kd0, cap_d, n_grid))]
-    ckp = np.concatenate([g[0].ravel() for g in grids])
-    ckd = np.concatenate([g[1].ravel() for g in grids])
-    inside = np.asarray(region.certified.contains(ckp, ckd), bool)
-    return ckp[inside], ckd[inside], (cap_p, cap_d)
-
-
 def recommend_gains(
     region,
     scenario,
     *,
     paper_gains: tuple[float, float] = (1.33, 0.2),
-    n_grid: int = 41,
-    n_screen: int = 5,
+    n_grid: int = 25,
+    n_screen: int = 4,
     n_mc: int = 1000,
-    min_damping: float = 0.3,
+    min_damping: float = 0.1,
+    t_span: tuple[float, float] = (0.0, 0.7),
+    spec: bool = True,
     seed: int = 0,
     progress=None,
 ) -> Design:
-    """Recommend a gain pair inside ``region.certified`` (see the module docstring).
+    """Recommend a gain pair inside ``region.certified`` (criterion in the module docstring).
 
-    Candidates are certified grid points (a grid of the window and a finer one at small
-    gains, where the engine limit allows a solution). Those whose ignition command
-    ``Kp psi0 + Kd psi0'`` exceeds 1.2x the engine limit are skipped; the rest are
-    simulated (time-varying model) against the 8 corners of the actuator box in one
-    batch. Among those whose corner runs keep |delta| within the limit and whose
-    worst-case dominant-mode damping is at least ``min_damping`` (default 0.3: damping
-    alone favours sluggish, overdamped gains near Kp = 0, decay alone lightly damped
-    ones), the one with the largest worst-case decay rate ``-max Re(s)`` is confirmed by
-    a Monte Carlo of ``n_mc`` runs (corners included); up to ``n_screen`` candidates
-    are tried in order.
+    Parameters
+    ----------
+    n_grid : int
+        Coarse grid of the Pareto front (:func:`robustyaw.design.pareto.pareto_front`).
+    n_screen : int
+        Refinement levels of the front around its non-dominated pairs.
+    n_mc : int
+        Monte Carlo runs (the 8 box corners included) confirming the recommendation and
+        filling the table; also the size of the damping-specification check.
+    min_damping : float
+        Floor on the worst dominant yaw-mode damping (0 removes it; see
+        :func:`robustyaw.design.pareto.pareto_design`).
+    t_span : (float, float)
+        Simulated span from the paper's initial values (s).
+    spec : bool
+        Also compute the zeta specification that makes the paper's gains meet the limit.
 
     Raises
     ------
     RegionError
         When the certified region is empty (no gain pair can be recommended).
     """
-    ckp, ckd, (cap_p, cap_d) = _candidates(region, scenario, n_grid)
-    if ckp.size == 0:
-        raise RegionError("the certified region contains no candidate gain pair; "
-                          "no recommendation can be made")
+    cb = progress or (lambda fraction: None)
+    cb(0.0)
+    try:
+        trade = pareto_design(region, scenario, t_span=t_span, n_grid=n_grid, levels=n_screen,
+                              n_mc=n_mc, seed=seed, min_damping=min_damping,
+                              paper_gains=paper_gains)
+    except RegionError as exc:
+        raise RegionError(f"the certified region contains no candidate gain pair; no "
+                          f"recommendation can be made ({exc})") from None
+    cb(0.5)
+    rec = trade.recommended
+    zspec = find_zeta_spec(scenario, paper_gains, t_span=t_span, n_mc=n_mc, seed=seed) \
+        if spec else None
+    cb(0.7)
     v = scenario.vehicle
     limit = v.delta_limit
-    # Prefilter: the PD command at ignition, Kp psi0 + Kd psi0', is followed by the
-    # actuator (with overshoot); candidates commanding more than 1.2x the limit are skipped.
-    command = np.abs(ckp * v.psi0 + ckd * v.psi_rate0)
-    keep = command <= 1.2 * limit
-    if not keep.any():
-        keep = command <= command.min()
-    ckp, ckd = ckp[keep], ckd[keep]
-    zmin, amax = worst_case_damping(scenario, ckp, ckd)
-    # Screen every remaining candidate against the 8 box corners in one batch.
-    corners = box_draws(scenario.tau1, scenario.tau2, scenario.zeta, 8)
-    c = np.tile(corners, (ckp.size, 1))
-    batch = simulate_batch(np.repeat(ckp, 8), np.repeat(ckd, 8), c[:, 0], c[:, 1], c[:, 2],
-                           vehicle=v, t_final=0.7, dt=2e-4, store_every=5)
-    corner_max = np.abs(batch.x[:, 4, :]).max(axis=1).reshape(ckp.size, 8).max(axis=1)
-    # Objective: worst-case decay rate (-abscissa) among candidates whose worst dominant
-    # damping reaches `min_damping` and whose corner runs keep the limit.
-    feasible = corner_max <= limit
-    good = feasible & (zmin >= min_damping)
-    notes: list[str] = []
-    if good.any():
-        score = np.where(good, -amax, -np.inf)
-    elif feasible.any():
-        score = np.where(feasible, zmin, -np.inf)
-        notes.append(f"no candidate within the engine limit reaches worst-case damping "
-                     f"{min_damping}; ranked by damping")
-    else:
-        score = -corner_max
-        notes.append("no candidate keeps |delta| within the engine limit at the box corners; "
-                     "the one with the smallest deflection is shown")
-    order = np.argsort(-score)[:n_screen]
-    rec = None
-    rec_mc = None
-    for i in order[:5]:
-        if not np.isfinite(score[i]):
-            break
-        mc = monte_carlo(ckp[i], ckd[i], scenario, n=n_mc, seed=seed, progress=progress)
-        if mc.delta_abs_max <= limit or not feasible.any():
-            rec, rec_mc = (float(ckp[i]), float(ckd[i])), mc
-            break
-    if rec is None:
-        i = order[0]
-        rec = (float(ckp[i]), float(ckd[i]))
-        rec_mc = monte_carlo(rec[0], rec[1], scenario, n=n_mc, seed=seed, progress=progress)
-        notes.append("the Monte Carlo of the screened candidates exceeded the engine limit; "
-                     "the best-ranked candidate is shown")
     rows = []
     runs: dict[tuple[float, float], Any] = {}
-    for label, (gp, gd) in (("paper (1.33, 0.2)", paper_gains), ("recommended", rec)):
-        mc = rec_mc if (gp, gd) == rec else monte_carlo(gp, gd, scenario, n=n_mc, seed=seed,
-                                                         progress=progress)
+    for label, (gp, gd) in ((f"paper ({paper_gains[0]:g}, {paper_gains[1]:g})", paper_gains),
+                            ("recommended", rec)):
+        mc = monte_carlo(gp, gd, scenario, n=n_mc, seed=seed, t_final=t_span[1])
         runs[(float(gp), float(gd))] = mc
         z, a = worst_case_damping(scenario, gp, gd)
         rows.append({
@@ -290,14 +204,21 @@ def recommend_gains(
             "worst_damping": float(z), "worst_abscissa": float(a),
             "delta_abs_max": mc.delta_abs_max,
             "within_engine_limit": bool(mc.delta_abs_max <= limit),
+            "worst_psi_ratio": float(mc.psi_abs_final_per_run.max() / abs(v.psi0)),
             "monte_carlo_runs": int(len(mc.samples)),
             "fragility_radius": _fragility(region, gp, gd),
         })
+    cb(0.9)
+    cap_p = 2 * limit / max(abs(v.psi0), 1e-12)
+    cap_d = 2 * limit / max(abs(v.psi_rate0), 1e-12)
     zoom_p = (0.0, max(cap_p, 1.5 * max(paper_gains[0], rec[0])))
     zoom_d = (0.0, max(cap_d, 1.5 * max(paper_gains[1], rec[1])))
     grid = damping_map(scenario, n=61, kp_range=zoom_p, kd_range=zoom_d)
     line_kp = np.linspace(0.0, limit / max(abs(v.psi0), 1e-12), 2)
     line = (line_kp, (limit - line_kp * v.psi0) / max(abs(v.psi_rate0), 1e-12))
-    cand = {"kp": ckp, "kd": ckd, "worst_damping": zmin, "worst_abscissa": amax,
-            "corner_delta_abs_max": corner_max, "limit_line": line}
-    return Design(rec, tuple(paper_gains), rows, cand, grid, notes, runs)
+    c = trade.front.candidates
+    cand = {"kp": c.kp, "kd": c.kd, "worst_damping": trade.front.damping,
+            "corner_delta_abs_max": c.peak, "corner_psi_ratio": c.ratio, "limit_line": line}
+    notes = list(trade.notes)
+    cb(1.0)
+    return Design(rec, tuple(paper_gains), rows, cand, grid, notes, runs, trade, zspec)

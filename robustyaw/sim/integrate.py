@@ -15,7 +15,8 @@ underlying data are null). Two integrators:
 * :func:`simulate`: one run with SciPy's implicit Radau IIA (stiff-capable; the
   actuator pole at -1/tau1 reaches -1000 1/s) with tight tolerances;
 * :func:`simulate_batch`: many runs at once with the A-stable implicit trapezoidal
-  rule on a fixed step, one batched 7x7 linear solve per step for all runs (the
+  rule on a fixed step, all runs at once, each step's implicit solve done by
+  back-substitution along the loop matrix's chain structure (the
   Monte Carlo engine). Cross-checked against :func:`simulate` in the tests.
 
 References
@@ -281,7 +282,8 @@ def simulate_batch(
 
     The rule ``(I - h/2 A_{k+1}) x_{k+1} = (I + h/2 A_k) x_k + h/2 (f_k + f_{k+1})`` is
     A-stable, so the step is set by accuracy, not by the fast actuator pole; all runs
-    share one batched linear solve per step. Arguments broadcast to ``(n_runs,)``.
+    share each step, solved by back-substitution (see ``_trapezoid_steps``). Arguments
+    broadcast to ``(n_runs,)``.
 
     Parameters
     ----------
@@ -311,7 +313,7 @@ def simulate_batch(
     tick = max(1, n_steps // 100)
     for k, x in steps:
         if j < len(store) and k == store[j]:
-            out[:, :, j] = x
+            out[:, :, j] = x.T
             j += 1
         if progress is not None and k > 0 and k % tick == 0:
             progress(k / n_steps)
@@ -327,7 +329,13 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     """Validate, then yield ``(n_steps, h, kp, kd, tau1, tau2, zeta)`` and every ``(k, x_k)``.
 
     The implicit trapezoidal rule shared by :func:`simulate_batch` and
-    :func:`simulate_extremes` (one batched 7 x 7 solve per step for all runs).
+    :func:`simulate_extremes`; ``x_k`` has shape (7, n_runs). The psi-delta loop matrix
+    (from :func:`robustyaw.family.frozen.closed_loop_matrix`) is a chain: row i < 4 has
+    one entry, at column i + 1, and only ``a_psidelta(t)`` changes in time, so each step's
+    solve ``(I - h/2 A_{k+1}) x_{k+1} = r`` is one back-substitution along the chain,
+    O(n_runs). The z channel does not feed back and is the trapezoidal rule on
+    ``z'' = a_zpsi psi + a_zdelta delta + F_z``, explicit once psi and delta are known.
+    The result is the rule's exact solution (it equals the dense 7 x 7 solve to rounding).
     """
     _, _, t_final, t0 = _check_common(0.0, 0.0, t_final, t0)
     h = positive_float(dt, "dt")
@@ -336,22 +344,58 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     if not (np.all(np.isfinite(kp)) and np.all(np.isfinite(kd))):
         raise ModelError("`kp` and `kd` must be finite")
     _check_actuator_arrays(tau1, tau2, zeta)
-    n = kp.shape[0]
     n_steps = int(np.ceil((t_final - t0) / h - 1e-9))
     h = (t_final - t0) / n_steps
     yield n_steps, h, kp, kd, tau1, tau2, zeta
-    x = np.broadcast_to(_initial_state(vehicle, x0), (n, 7)).copy()
+    c = 0.5 * h
+    x = np.broadcast_to(_initial_state(vehicle, x0), (kp.shape[0], 7)).T.copy()
     yield 0, x
-    eye = np.eye(7)
-    A_k = _system(vehicle, tau1, tau2, zeta, kp, kd, t0, freeze_at)
-    f_k = _forcing(vehicle, t0, freeze_at, disturbances)
+    sup, last = _chain_rows(vehicle, tau1, tau2, zeta, kp, kd, t0 if freeze_at is None
+                            else freeze_at)
+    sup, last = sup.T, last.T  # (4, n), (5, n); only sup[1] = a(t) varies in time
+
+    ts = t0 + h * np.arange(n_steps + 1)
+    tt = ts if freeze_at is None else np.full_like(ts, freeze_at)
+    a_t, azp_t, azd_t = (np.broadcast_to(f(tt), ts.shape)
+                         for f in (vehicle.a_psidelta, vehicle.a_zpsi, vehicle.a_zdelta))
+    zero = np.zeros_like(ts)
+    fz_t = np.broadcast_to(vehicle.F_z(tt), ts.shape) if disturbances else zero
+    mz_t = np.broadcast_to(vehicle.M_z(tt), ts.shape) if disturbances else zero
     for k in range(1, n_steps + 1):
-        t_next = t0 + k * h
-        A_n = _system(vehicle, tau1, tau2, zeta, kp, kd, t_next, freeze_at)
-        f_n = _forcing(vehicle, t_next, freeze_at, disturbances)
-        rhs = x + 0.5 * h * (np.einsum("nij,nj->ni", A_k, x) + f_k + f_n)
-        x = np.linalg.solve(eye - 0.5 * h * A_n, rhs[..., None])[..., 0]
-        A_k, f_k = A_n, f_n
+        a_k, azp_k, azd_k, fz_k, mz_k = a_t[k - 1], azp_t[k - 1], azd_t[k - 1], fz_t[k - 1], \
+            mz_t[k - 1]
+        a_n, azp_n, azd_n, fz_n, mz_n = a_t[k], azp_t[k], azd_t[k], fz_t[k], mz_t[k]
+        lp = x[2:]
+        # explicit half of the loop: r = x + c (A_k x + f_k + f_n)
+        r = lp.copy()
+        r[0] += c * sup[0] * lp[1]
+        r[1] += c * (a_k * lp[2] + mz_k + mz_n)
+        r[2] += c * sup[2] * lp[3]
+        r[3] += c * sup[3] * lp[4]
+        r[4] += c * (last * lp).sum(axis=0)
+        # implicit half: y_i = R_i + G_i y_4 along the chain, then the last row gives y_4
+        g = np.ones(kp.shape[0])
+        R = np.zeros(kp.shape[0])
+        num = r[4].copy()
+        den = 1.0 - c * last[4]
+        for i in (3, 2, 1, 0):
+            s = a_n if i == 1 else sup[i]
+            R = r[i] + c * s * R
+            g = c * s * g
+            num += c * last[i] * R
+            den -= c * last[i] * g
+        y = np.empty_like(x)
+        y[6] = num / den
+        y[5] = r[3] + c * sup[3] * y[6]
+        y[4] = r[2] + c * sup[2] * y[5]
+        y[3] = r[1] + c * a_n * y[4]
+        y[2] = r[0] + c * sup[0] * y[3]
+        # z channel: z'' = a_zpsi psi + a_zdelta delta + F_z (trapezoidal, explicit)
+        acc_k = azp_k * x[2] + azd_k * x[4] + fz_k
+        acc_n = azp_n * y[2] + azd_n * y[4] + fz_n
+        y[1] = x[1] + c * (acc_k + acc_n)
+        y[0] = x[0] + c * (x[1] + y[1])
+        x = y
         yield k, x
 
 
@@ -412,12 +456,9 @@ def simulate_extremes(
 ) -> BatchExtremes:
     """Peak |delta| (every step), final psi and integral of |psi| of many runs of eq. (20).
 
-    The same implicit trapezoidal rule as :func:`simulate_batch`, applied to the
-    (psi, psi', delta, delta', delta'') loop alone (z and z' do not feed back, so the
-    loop's trajectory is the same); the chain structure of the loop matrix turns each
-    step's linear solve into one back-substitution, ``O(n_runs)``. Only running figures
-    are kept, so tens of thousands of runs fit in memory. Arguments broadcast to
-    ``(n_runs,)``.
+    The same integrator as :func:`simulate_batch` (the trajectories agree step by step),
+    but only running figures are kept, so tens of thousands of runs fit in memory.
+    Arguments broadcast to ``(n_runs,)``.
 
     Examples
     --------
@@ -426,60 +467,20 @@ def simulate_extremes(
     True
     """
     vehicle = vehicle or Vehicle.paper()
-    _, _, t_final, t0 = _check_common(0.0, 0.0, t_final, t0)
-    h = positive_float(dt, "dt")
-    kp, kd, tau1, tau2, zeta = np.broadcast_arrays(
-        *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (kp, kd, tau1, tau2, zeta)))
-    if not (np.all(np.isfinite(kp)) and np.all(np.isfinite(kd))):
-        raise ModelError("`kp` and `kd` must be finite")
-    _check_actuator_arrays(tau1, tau2, zeta)
-    n_steps = int(np.ceil((t_final - t0) / h - 1e-9))
-    h = (t_final - t0) / n_steps
-    c = 0.5 * h
-    x = np.broadcast_to(_initial_state(vehicle, x0)[2:], (kp.shape[0], 5)).T.copy()
-    sup, last = _chain_rows(vehicle, tau1, tau2, zeta, kp, kd, t0)
-    sup, last = sup.T, last.T  # (4, n), (5, n); only sup[1] = a(t) varies in time
-    # back-substitution gains: y_i = R_i + G_i y4, G_i = prod_{j >= i} c sup_j (a enters G_0, G_1)
-    peak = np.abs(x[2])
-    psi_prev = np.abs(x[0])
+    steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
+                             disturbances, x0, None)
+    n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
+    _, x = next(steps)
+    peak = np.abs(x[4])
+    psi_prev = np.abs(x[2])
     integral = np.zeros_like(peak)
-    f_k = _forcing(vehicle, t0, None, disturbances)[2:]
-    a_k = vehicle.a_psidelta(t0)
-    for k in range(1, n_steps + 1):
-        t_next = t0 + k * h
-        a_n = vehicle.a_psidelta(t_next)
-        f_n = _forcing(vehicle, t_next, None, disturbances)[2:]
-        # explicit half: r = x + c (A_k x + f_k + f_n)
-        r = x + c * (f_k + f_n)[:, None]
-        r[0] += c * sup[0] * x[1]
-        r[1] += c * a_k * x[2]
-        r[2] += c * sup[2] * x[3]
-        r[3] += c * sup[3] * x[4]
-        r[4] += c * (last * x).sum(axis=0)
-        # implicit half: (I - c A_n) y = r by back-substitution along the chain
-        g = np.ones_like(peak)
-        R = np.zeros_like(peak)
-        num = r[4].copy()
-        den = 1.0 - c * last[4]
-        for i in (3, 2, 1, 0):
-            s = a_n if i == 1 else sup[i]
-            R = r[i] + c * s * R
-            g = c * s * g
-            num += c * last[i] * R
-            den -= c * last[i] * g
-        y4 = num / den
-        y3 = r[3] + c * sup[3] * y4
-        y2 = r[2] + c * sup[2] * y3
-        y1 = r[1] + c * a_n * y2
-        y0 = r[0] + c * sup[0] * y1
-        x = np.stack([y0, y1, y2, y3, y4])
-        a_k, f_k = a_n, f_n
-        np.maximum(peak, np.abs(x[2]), out=peak)
-        psi_now = np.abs(x[0])
+    for _, x in steps:
+        np.maximum(peak, np.abs(x[4]), out=peak)
+        psi_now = np.abs(x[2])
         integral += 0.5 * h * (psi_prev + psi_now)
         psi_prev = psi_now
-    return BatchExtremes(peak, x[0].copy(), integral,
+    return BatchExtremes(peak, x[2].copy(), integral,
                          np.stack([kp, kd, tau1, tau2, zeta], axis=1),
-                         {"integrator": "implicit trapezoidal (psi-delta loop)", "dt": h,
+                         {"integrator": "implicit trapezoidal", "dt": h,
                           "t0": float(t0), "t_final": float(t_final),
                           "disturbances": disturbances})
