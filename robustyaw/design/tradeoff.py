@@ -170,7 +170,7 @@ class ParetoDesign:
 
 
 def _zoom(region, scenario, acts, start, step, *, bound, min_damping, t_span, dt, gain_tol,
-          n=7):
+          dt_coarse=None, n=7):
     """Shrinking-pattern search: min ratio s.t. peak <= bound (and the damping floor)."""
     kp, kd = start
     best = None
@@ -181,8 +181,14 @@ def _zoom(region, scenario, acts, start, step, *, bound, min_damping, t_span, dt
         p, d = P.ravel(), D.ravel()
         ok = (p >= scenario.kp_range[0]) & (d >= scenario.kd_range[0])
         ok &= np.asarray(region.certified.contains(p, d), bool)
+        coarse = dt_coarse is not None and max(sp, sd) > 16 * gain_tol
+        if not ok.any():
+            if best is None:
+                return None
+            sp, sd = sp / 2, sd / 2
+            continue
         w = worst_case_performance(p[ok], d[ok], acts, vehicle=scenario.vehicle,
-                                   t_span=t_span, dt=dt)
+                                   t_span=t_span, dt=dt_coarse if coarse else dt)
         feas = w.peak <= bound
         if min_damping > 0 and feas.any():
             feas &= screening_damping(scenario, w.kp, w.kd) >= min_damping
@@ -302,7 +308,8 @@ def pareto_design(
         best = None
         for c in cands:
             b = _zoom(region, scenario, acts, c, front.step, bound=limit - backoff,
-                      min_damping=min_damping, t_span=t_span, dt=dt_fine, gain_tol=gain_tol)
+                      min_damping=min_damping, t_span=t_span, dt=dt_fine, gain_tol=gain_tol,
+                      dt_coarse=dt_screen)
             if b is not None and (best is None or b.ratio[0] < best.ratio[0]):
                 best = b
         if best is None:
@@ -329,7 +336,7 @@ def pareto_design(
     if limit_only_mark and min_damping > 0 and j >= 0:
         b = _zoom(region, scenario, acts, (front.candidates.kp[j], front.candidates.kd[j]),
                   front.step, bound=limit - backoff, min_damping=0.0, t_span=t_span,
-                  dt=dt_fine, gain_tol=gain_tol)
+                  dt=dt_fine, gain_tol=gain_tol, dt_coarse=dt_screen)
         if b is not None:
             extra = {"limit-only optimum": (float(b.kp[0]), float(b.kd[0])), **extra}
     for label, (p, d) in extra.items():
