@@ -183,8 +183,8 @@ def _zoom(region, scenario, acts, start, step, *, bound, min_damping, t_span, dt
         ok &= np.asarray(region.certified.contains(p, d), bool)
         coarse = dt_coarse is not None and max(sp, sd) > 16 * gain_tol
         if not ok.any():
-            if best is None:
-                return None
+            if best is None or max(sp, sd) <= gain_tol:
+                return best
             sp, sd = sp / 2, sd / 2
             continue
         w = worst_case_performance(p[ok], d[ok], acts, vehicle=scenario.vehicle,
