@@ -133,6 +133,7 @@ def pareto_front(
     peak_cap: float = 3.0,
     dt: float = 1e-3,
     min_damping: float = 0.1,
+    max_refine: int = 200,
 ) -> ParetoFront:
     """Pareto front of (worst peak |delta|, worst |psi(t1)|/|psi(0)|) over certified pairs.
 
@@ -141,8 +142,10 @@ def pareto_front(
     every actuator overshoots the limit by that factor at ignition), keeps its certified
     points; then ``levels`` times the step is halved and the 8 neighbours of every front
     point (of both fronts: all pairs, and pairs whose worst dominant-mode damping over the
-    sampled frozen-time family is at least ``min_damping``) are evaluated. The fronts are
-    exact for the evaluated pairs; between them they are resolved to the final step.
+    sampled frozen-time family is at least ``min_damping``) are evaluated, at most
+    ``max_refine`` front points per level (evenly along the front). The fronts are exact
+    for the evaluated pairs; between them they are resolved to the final step where
+    every front point was refined.
 
     Examples
     --------
@@ -184,6 +187,9 @@ def pareto_front(
         pf = ParetoFront(cand, damp, float(min_damping), acts, tuple(t_span), (sp, sd), dt)
         front = np.union1d(pf.front, pf.front_damped)
         front = front[cand.peak[front] <= cap]
+        if front.size > max_refine:        # evenly along the front, by peak
+            front = front[np.argsort(cand.peak[front])]
+            front = front[np.linspace(0, front.size - 1, int(max_refine)).round().astype(int)]
         p, d = _neighbours(cand.kp[front], cand.kd[front], sp, sd)
         p, d = _fresh(p, d, seen, region.certified.contains, window)
         if p.size:

@@ -240,6 +240,7 @@ def pareto_design(
     extra_marks: dict[str, tuple[float, float]] | None = None,
     limit_only_mark: bool = True,
     max_rounds: int = 3,
+    ratio_tol: float = 1e-4,
 ) -> ParetoDesign:
     """Pareto front and the recommended gains (criterion in the module docstring).
 
@@ -273,7 +274,8 @@ def pareto_design(
     limit_only_mark : bool
         With a damping floor, also solve the problem without it and mark that optimum.
     max_rounds : int
-        Times the design set may grow by Monte Carlo actuators worse than it.
+        Times the design set may grow by Monte Carlo actuators worse than it (peak above
+        the limit, or ratio above the design set's by more than ``ratio_tol``).
 
     Raises
     ------
@@ -318,10 +320,12 @@ def pareto_design(
         rec = start = (float(best.kp[0]), float(best.kd[0]))
         peak, ratio = _per_actuator(rec[0], rec[1], draws, v, t_span, dt_check)
         add = []
-        if peak.max() > limit - backoff:
+        if peak.max() > limit:
             add.append(draws[np.argmax(peak)])
-        if ratio.max() > best.ratio[0] + 1e-9:
+        if ratio.max() > best.ratio[0] + ratio_tol:
             add.append(draws[np.argmax(ratio)])
+        known = {tuple(a) for a in acts}
+        add = [a for a in add if tuple(a) not in known]
         if not add:
             break
         acts = np.unique(np.vstack([acts, *add]), axis=0)
