@@ -1,22 +1,49 @@
-"""Design help: the recommended gains satisfy what they claim, checked independently."""
+"""Design help: the trade-off front and the recommended gains, checked independently."""
 
+import json
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
-from robustyaw import RegionError, Scenario, robust_gain_region
+from robustyaw import ModelError, RegionError, Scenario, robust_gain_region
+from robustyaw.design.pareto import nondominated
+from robustyaw.design.performance import worst_case_performance
 from robustyaw.design.recommend import recommend_gains, worst_case_damping
+from robustyaw.design.spec import zeta_spec
+from robustyaw.design.tradeoff import pareto_design
 from robustyaw.family.frozen import actuator_samples, closed_loop_matrix
-from robustyaw.sim.integrate import simulate
+from robustyaw.sim.integrate import simulate, simulate_batch
+from robustyaw.sim.montecarlo import box_draws, monte_carlo
+
+LIMIT = np.radians(5.0)          # engine limit, 0.0873 rad (paper section 6)
 
 
 @pytest.fixture(scope="module")
-def design():
+def paper():
     sc = Scenario.paper()
-    region = robust_gain_region(sc)
-    return sc, region, recommend_gains(region, sc, n_mc=200)
+    return sc, robust_gain_region(sc)
+
+
+@pytest.fixture(scope="module")
+def design(paper):
+    sc, region = paper
+    return recommend_gains(region, sc, n_mc=1000)
+
+
+def dominant_damping(sc, kp, kd, n_a=7):
+    """Worst dominant-mode damping by eigenvalues of the state matrix (3^3 grid, n_a values
+    of a over its range): an independent path from the design's polynomial roots."""
+    params = actuator_samples(sc.tau1, sc.tau2, sc.zeta, "grid", 3)
+    a = np.linspace(*sc.a_range, n_a)
+    A = closed_loop_matrix(params[None, :, 0], params[None, :, 1], params[None, :, 2],
+                           a[:, None], kp, kd)
+    eig = np.linalg.eigvals(A)
+    dom = np.take_along_axis(eig, np.argmax(eig.real, axis=-1)[..., None], -1)[..., 0]
+    return float((-dom.real / np.abs(dom)).min())
 
 
 def test_paper_gains_lightly_damped_at_t0_6():
@@ -30,39 +57,141 @@ def test_paper_gains_lightly_damped_at_t0_6():
     assert -dom.real / abs(dom) == pytest.approx(0.1, abs=0.01)
 
 
-def test_recommended_gains_are_certified_and_keep_the_engine_limit(design):
-    sc, region, d = design
-    kp, kd = d.recommended
+def test_recommended_meets_issue_10_requirements_by_monte_carlo(paper, design):
+    # Issue 10: over the box corners and a 1,000-run Monte Carlo (paper initial values,
+    # t from 0 to 0.7 s): max |delta| <= 0.0873 rad and worst |psi(0.7)| <= 0.70 psi(0).
+    # Re-checked with the Monte Carlo module (its own draws and storage), not the design's.
+    sc, region = paper
+    kp, kd = design.recommended
     assert region.certified.contains(kp, kd)
-    # independent re-check of the engine limit: Radau runs at the 8 box corners
+    mc = monte_carlo(kp, kd, sc, n=1000, seed=12345)
+    assert mc.delta_abs_max <= LIMIT
+    assert mc.psi_abs_final_per_run.max() <= 0.70 * sc.vehicle.psi0
+
+
+def test_recommended_corners_rechecked_with_radau(paper, design):
+    sc, _ = paper
+    kp, kd = design.recommended
     for t1, t2, z in actuator_samples(sc.tau1, sc.tau2, sc.zeta, "vertices"):
-        r = simulate(kp, kd, t1, t2, z, vehicle=sc.vehicle, n_out=701)
-        assert np.abs(r.delta).max() <= sc.vehicle.delta_limit
+        r = simulate(kp, kd, t1, t2, z, vehicle=sc.vehicle, n_out=7001)
+        assert np.abs(r.delta).max() <= LIMIT
+        assert abs(r.psi[-1]) <= 0.70 * sc.vehicle.psi0
 
 
-def test_recommended_damping_rechecked_by_eigenvalues(design):
-    sc, _, d = design
-    kp, kd = d.recommended
-    params = actuator_samples(sc.tau1, sc.tau2, sc.zeta, "grid", 3)
-    a = np.linspace(*sc.a_range, 7)
-    A = closed_loop_matrix(params[None, :, 0], params[None, :, 1], params[None, :, 2],
-                           a[:, None], kp, kd)
-    eig = np.linalg.eigvals(A)
-    dom = np.take_along_axis(eig, np.argmax(eig.real, axis=-1)[..., None], -1)[..., 0]
-    zeta_dom = (-dom.real / np.abs(dom)).min()
-    assert zeta_dom >= 0.3 - 1e-9          # the design's min_damping
-    assert eig.real.max() < 0
+def test_recommended_beats_the_issue_grid_reference(design):
+    # Issue 10: a Kp, Kd grid of step 0.1 over the corners finds (1.0, 0.1) with worst
+    # |psi(0.7)|/psi(0) = 0.63 within the limit; the limit-only optimum must do better, and
+    # the damped recommendation at least as well.
+    t = design.tradeoff
+    assert t.mark("limit-only optimum").ratio < 0.63 - 0.03
+    assert t.mark("recommended").ratio <= 0.63
+    assert t.mark("recommended").peak <= LIMIT
 
 
-def test_recommendation_is_a_real_tradeoff_against_the_paper(design):
-    sc, _, d = design
-    paper, rec = d.table
-    assert paper["kp"] == 1.33 and rec["kp"] == d.recommended[0]
-    assert rec["worst_damping"] > 3 * paper["worst_damping"]
-    # the paper's gains overshoot the 5 deg limit for some actuator in the box (zeta = 0.1)
-    assert paper["delta_abs_max"] > sc.vehicle.delta_limit
-    assert rec["within_engine_limit"]
-    assert rec["fragility_radius"] > 0
+def test_recommended_damping_rechecked_by_eigenvalues(paper, design):
+    sc, _ = paper
+    assert dominant_damping(sc, *design.recommended) >= 0.1 - 1e-6
+    # the limit-only optimum sits on the stability boundary: almost no damping
+    lo = design.tradeoff.mark("limit-only optimum")
+    assert dominant_damping(sc, lo.kp, lo.kd) < 0.02
+
+
+def test_no_certified_damped_pair_within_the_limit_corrects_better(paper, design):
+    # Independent search: 400 random certified pairs near the engine-limit line plus a
+    # local grid of step 0.004 around the recommendation, simulated by simulate_batch at
+    # the 8 corners; every one meeting the limit and the damping floor (eigenvalues)
+    # corrects no better than the recommendation (tolerance 2e-3 for the search step).
+    sc, region = paper
+    rng = np.random.default_rng(7)
+    kp = rng.uniform(0.0, 2.0, 3000)
+    kd = rng.uniform(0.0, 1.2, 3000)
+    near = np.abs((kp + kd) * 0.044 - 0.05) < 0.03
+    kp, kd = kp[near][:400], kd[near][:400]
+    r0, d0 = design.recommended
+    g = np.arange(-4, 5) * 0.004
+    KP, KD = np.meshgrid(r0 + g, d0 + g)
+    kp, kd = np.concatenate([kp, KP.ravel()]), np.concatenate([kd, KD.ravel()])
+    ok = region.certified.contains(kp, kd)
+    kp, kd = kp[ok], kd[ok]
+    c = box_draws(sc.tau1, sc.tau2, sc.zeta, 8)
+    b = simulate_batch(np.repeat(kp, 8), np.repeat(kd, 8), np.tile(c[:, 0], kp.size),
+                       np.tile(c[:, 1], kp.size), np.tile(c[:, 2], kp.size),
+                       vehicle=sc.vehicle, dt=2e-4, store_every=1)
+    peak = np.abs(b.x[:, 4]).max(axis=1).reshape(-1, 8).max(axis=1)
+    ratio = (np.abs(b.x[:, 2, -1]) / sc.vehicle.psi0).reshape(-1, 8).max(axis=1)
+    feas = np.flatnonzero(peak <= LIMIT)
+    damp = np.array([dominant_damping(sc, kp[i], kd[i], n_a=3) for i in feas])
+    feas = feas[damp >= 0.1]
+    assert feas.size > 20
+    assert ratio[feas].min() >= design.tradeoff.mark("recommended").ratio - 2e-3
+
+
+def test_paper_gains_tradeoff_and_zeta_spec(paper, design):
+    sc, _ = paper
+    paper_row, rec_row = design.table
+    assert paper_row["kp"] == 1.33 and rec_row["kp"] == design.recommended[0]
+    # the paper's gains correct better but overshoot the limit for zeta = 0.1 actuators
+    assert paper_row["delta_abs_max"] > LIMIT
+    assert paper_row["worst_psi_ratio"] < rec_row["worst_psi_ratio"]
+    assert rec_row["within_engine_limit"] and rec_row["fragility_radius"] > 0
+    spec = design.zeta_spec
+    assert not spec.already_feasible and 0.1 < spec.zeta_min < 0.4 and spec.monotone
+    # Radau re-check at the corners of the narrowed box: within the limit at zeta_min,
+    # over it 0.01 below
+    def worst(zlo):
+        return max(np.abs(simulate(1.33, 0.2, t1, t2, z, n_out=7001).delta).max()
+                   for t1, t2, z in actuator_samples(sc.tau1, sc.tau2, (zlo, 0.4), "vertices"))
+    assert worst(spec.zeta_min) <= LIMIT < worst(spec.zeta_min - 0.01)
+    assert spec.mc_peak <= LIMIT
+
+
+def test_front_is_nondominated_and_serialises(design):
+    t = design.tradeoff
+    c = t.front.candidates
+    f = t.front.front
+    # brute force: no candidate strictly dominates a front point
+    dom = ((c.peak[None, :] <= c.peak[f, None]) & (c.ratio[None, :] <= c.ratio[f, None])
+           & ((c.peak[None, :] < c.peak[f, None]) | (c.ratio[None, :] < c.ratio[f, None])))
+    assert not dom.any()
+    d = json.loads(json.dumps(design.to_dict()))
+    assert d["tradeoff"]["criterion"].startswith("minimise the worst |psi(0.7)|")
+    assert d["zeta_spec"]["zeta_min"] == pytest.approx(design.zeta_spec.zeta_min)
+    assert "criterion" in d and "recommended" in t.summary()
+
+
+def test_plots_return_axes(paper, design):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    ax = design.tradeoff.plot()
+    assert "psi" in ax.get_ylabel()
+    ax2 = design.plot(region=paper[1])
+    assert ax2.get_xlabel() == "Kp"
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 1), st.floats(0, 1)), min_size=1, max_size=40))
+def test_nondominated_property(points):
+    p = np.array(points)
+    idx = nondominated(p[:, 0], p[:, 1])
+    for i in range(len(p)):
+        dominated = np.any((p[:, 0] <= p[i, 0]) & (p[:, 1] <= p[i, 1])
+                           & ((p[:, 0] < p[i, 0]) | (p[:, 1] < p[i, 1])))
+        if i in idx:
+            assert not dominated
+        else:   # dropped points are dominated or duplicate a kept one
+            assert dominated or any((p[j] == p[i]).all() for j in idx)
+
+
+def test_non_paper_scenario_design():
+    # Another actuator box and burn window (the criterion over the window itself).
+    sc = Scenario(tau1=(0.002, 0.02), tau2=(0.01, 0.04), zeta=(0.2, 0.6), t=(0.35, 0.65))
+    region = robust_gain_region(sc)
+    t = pareto_design(region, sc, n_grid=13, levels=2, n_mc=200, t_span=(0.0, 0.7))
+    rec = t.mark("recommended")
+    assert rec.certified and rec.mc_peak <= LIMIT and rec.damping >= 0.1 - 1e-9
+    mc = monte_carlo(rec.kp, rec.kd, sc, n=200, seed=1)
+    assert mc.delta_abs_max <= LIMIT
 
 
 def test_worst_case_damping_matches_eigenvalues_on_one_member():
@@ -78,3 +207,13 @@ def test_empty_certified_region_raises_named_error():
         contains=lambda kp, kd: np.zeros(np.shape(kp), bool), geometry=Polygon()))
     with pytest.raises(RegionError, match="certified region"):
         recommend_gains(empty, Scenario.paper())
+
+
+def test_bad_inputs_are_named(paper):
+    sc, region = paper
+    with pytest.raises(RegionError, match="backoff"):
+        pareto_design(region, sc, backoff=-1.0)
+    with pytest.raises(ModelError, match="actuators"):
+        worst_case_performance(1.0, 0.1, [0.01, 0.02], vehicle=sc.vehicle)
+    with pytest.raises(ModelError, match="zeta_search_max"):
+        zeta_spec(sc, zeta_search_max=0.2)
