@@ -31,7 +31,7 @@ def paper():
 @pytest.fixture(scope="module")
 def design(paper):
     sc, region = paper
-    return recommend_gains(region, sc, n_mc=1000)
+    return recommend_gains(region, sc, n_grid=17, n_screen=3, n_mc=1000)
 
 
 def dominant_damping(sc, kp, kd, n_a=7):
@@ -69,6 +69,7 @@ def test_recommended_meets_issue_10_requirements_by_monte_carlo(paper, design):
     assert mc.psi_abs_final_per_run.max() <= 0.70 * sc.vehicle.psi0
 
 
+@pytest.mark.slow
 def test_recommended_corners_rechecked_with_radau(paper, design):
     sc, _ = paper
     kp, kd = design.recommended
@@ -136,13 +137,26 @@ def test_paper_gains_tradeoff_and_zeta_spec(paper, design):
     assert rec_row["within_engine_limit"] and rec_row["fragility_radius"] > 0
     spec = design.zeta_spec
     assert not spec.already_feasible and 0.1 < spec.zeta_min < 0.4 and spec.monotone
-    # Radau re-check at the corners of the narrowed box: within the limit at zeta_min,
-    # over it 0.01 below
+    assert spec.mc_peak <= LIMIT
+
+    # re-check at the corners of the narrowed box (simulate_batch, every 0.1 ms step):
+    # within the limit at zeta_min, over it 0.01 below
+    def worst(zlo):
+        c = actuator_samples(sc.tau1, sc.tau2, (zlo, 0.4), "vertices")
+        b = simulate_batch(1.33, 0.2, c[:, 0], c[:, 1], c[:, 2], dt=1e-4, store_every=1)
+        return np.abs(b.x[:, 4]).max()
+    assert worst(spec.zeta_min) <= LIMIT < worst(spec.zeta_min - 0.01)
+
+
+@pytest.mark.slow
+def test_zeta_spec_rechecked_with_radau(paper, design):
+    sc, _ = paper
+    spec = design.zeta_spec
+
     def worst(zlo):
         return max(np.abs(simulate(1.33, 0.2, t1, t2, z, n_out=7001).delta).max()
                    for t1, t2, z in actuator_samples(sc.tau1, sc.tau2, (zlo, 0.4), "vertices"))
     assert worst(spec.zeta_min) <= LIMIT < worst(spec.zeta_min - 0.01)
-    assert spec.mc_peak <= LIMIT
 
 
 def test_front_is_nondominated_and_serialises(design):
@@ -183,6 +197,7 @@ def test_nondominated_property(points):
             assert dominated or any((p[j] == p[i]).all() for j in idx)
 
 
+@pytest.mark.slow
 def test_non_paper_scenario_design():
     # Another actuator box and burn window (the criterion over the window itself).
     sc = Scenario(tau1=(0.002, 0.02), tau2=(0.01, 0.04), zeta=(0.2, 0.6), t=(0.35, 0.65))

@@ -361,38 +361,37 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     zero = np.zeros_like(ts)
     fz_t = np.broadcast_to(vehicle.F_z(tt), ts.shape) if disturbances else zero
     mz_t = np.broadcast_to(vehicle.M_z(tt), ts.shape) if disturbances else zero
+    # step-independent products: c * (chain entries), c * (last row), and the pivot
+    # 1 - c A44 - sum_i c A4i G_i with G_3 = c A34, G_2 = c A23 G_3, G_1 = c a G_2,
+    # G_0 = c A01 G_1 = pivot_const - a * pivot_a
+    s0, s2, s3 = c * sup[0], c * sup[2], c * sup[3]
+    l0, l1, l2, l3, l4 = c * last
+    g3 = s3
+    g2 = s2 * g3
+    pivot_const = 1.0 - l4 - l3 * g3 - l2 * g2
+    pivot_a = c * g2 * (l1 + l0 * s0)
     for k in range(1, n_steps + 1):
-        a_k, azp_k, azd_k, fz_k, mz_k = a_t[k - 1], azp_t[k - 1], azd_t[k - 1], fz_t[k - 1], \
-            mz_t[k - 1]
-        a_n, azp_n, azd_n, fz_n, mz_n = a_t[k], azp_t[k], azd_t[k], fz_t[k], mz_t[k]
-        lp = x[2:]
+        ca_k, ca_n = c * a_t[k - 1], c * a_t[k]
+        p, p_rate, d, d_rate, d_acc = x[2:]
         # explicit half of the loop: r = x + c (A_k x + f_k + f_n)
-        r = lp.copy()
-        r[0] += c * sup[0] * lp[1]
-        r[1] += c * (a_k * lp[2] + mz_k + mz_n)
-        r[2] += c * sup[2] * lp[3]
-        r[3] += c * sup[3] * lp[4]
-        r[4] += c * (last * lp).sum(axis=0)
-        # implicit half: y_i = R_i + G_i y_4 along the chain, then the last row gives y_4
-        g = np.ones(kp.shape[0])
-        R = np.zeros(kp.shape[0])
-        num = r[4].copy()
-        den = 1.0 - c * last[4]
-        for i in (3, 2, 1, 0):
-            s = a_n if i == 1 else sup[i]
-            R = r[i] + c * s * R
-            g = c * s * g
-            num += c * last[i] * R
-            den -= c * last[i] * g
+        r0 = p + s0 * p_rate
+        r1 = p_rate + ca_k * d + c * (mz_t[k - 1] + mz_t[k])
+        r2 = d + s2 * d_rate
+        r3 = d_rate + s3 * d_acc
+        r4 = d_acc + l0 * p + l1 * p_rate + l2 * d + l3 * d_rate + l4 * d_acc
+        # implicit half: y_i = R_i + G_i y_4 along the chain, the last row gives y_4
+        R2 = r2 + s2 * r3
+        R1 = r1 + ca_n * R2
+        R0 = r0 + s0 * R1
         y = np.empty_like(x)
-        y[6] = num / den
-        y[5] = r[3] + c * sup[3] * y[6]
-        y[4] = r[2] + c * sup[2] * y[5]
-        y[3] = r[1] + c * a_n * y[4]
-        y[2] = r[0] + c * sup[0] * y[3]
+        y[6] = (r4 + l3 * r3 + l2 * R2 + l1 * R1 + l0 * R0) / (pivot_const - a_t[k] * pivot_a)
+        y[5] = r3 + s3 * y[6]
+        y[4] = r2 + s2 * y[5]
+        y[3] = r1 + ca_n * y[4]
+        y[2] = r0 + s0 * y[3]
         # z channel: z'' = a_zpsi psi + a_zdelta delta + F_z (trapezoidal, explicit)
-        acc_k = azp_k * x[2] + azd_k * x[4] + fz_k
-        acc_n = azp_n * y[2] + azd_n * y[4] + fz_n
+        acc_k = azp_t[k - 1] * p + azd_t[k - 1] * d + fz_t[k - 1]
+        acc_n = azp_t[k] * y[2] + azd_t[k] * y[4] + fz_t[k]
         y[1] = x[1] + c * (acc_k + acc_n)
         y[0] = x[0] + c * (x[1] + y[1])
         x = y
