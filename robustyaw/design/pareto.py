@@ -139,7 +139,8 @@ def pareto_front(
 
     A ``n_grid`` x ``n_grid`` grid of the gain window, cut to where the ignition command
     ``|Kp psi0 + Kd psi0'|`` is at most ``peak_cap`` times the engine limit (beyond it
-    every actuator overshoots the limit by that factor at ignition), keeps its certified
+    every actuator overshoots the limit by that factor at ignition), plus one as fine over
+    the corner where the command is at most 1.5 times the limit, keeps its certified
     points; then ``levels`` times the step is halved and the 8 neighbours of every front
     point (of both fronts: all pairs, and pairs whose worst dominant-mode damping over the
     sampled frozen-time family is at least ``min_damping``) are evaluated, at most
@@ -166,8 +167,14 @@ def pareto_front(
     n = int(n_grid)
     if n < 3:
         raise RegionError(f"`n_grid` must be >= 3, got {n_grid}")
-    KP, KD = np.meshgrid(np.linspace(kp0, kp1, n), np.linspace(kd0, kd1, n))
-    kp, kd = KP.ravel(), KD.ravel()
+    # the window's grid, and one as fine over the corner where the ignition command is
+    # at most 1.5x the limit (where the engine limit is met or nearly)
+    zp = min(kp1, max(kp0, 1.5 * v.delta_limit / abs(v.psi0))) if v.psi0 else kp1
+    zd = min(kd1, max(kd0, 1.5 * v.delta_limit / abs(v.psi_rate0))) if v.psi_rate0 else kd1
+    grids = [np.meshgrid(np.linspace(kp0, kp1, n), np.linspace(kd0, kd1, n)),
+             np.meshgrid(np.linspace(kp0, zp, n), np.linspace(kd0, zd, n))]
+    kp = np.concatenate([g[0].ravel() for g in grids])
+    kd = np.concatenate([g[1].ravel() for g in grids])
     kp, kd = kp[np.abs(kp * v.psi0 + kd * v.psi_rate0) <= cap], kd[
         np.abs(kp * v.psi0 + kd * v.psi_rate0) <= cap]
     seen: set = set()

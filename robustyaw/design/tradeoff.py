@@ -351,7 +351,8 @@ def pareto_design(
             f"{min_damping:g} and (Kp, Kd) in the certified region; pattern search to "
             f"{gain_tol:g} in the gains from the best front point, "
             f"confirmed by a {int(n_mc)}-run Monte Carlo (seed {seed}, corners included)")
-    if marks[0].mc_peak > limit:
+    feasible_found = not any(n.startswith("no certified pair") for n in notes)
+    if feasible_found and marks[0].mc_peak > limit:
         notes.append(f"the Monte Carlo exceeds the engine limit at the recommended gains "
                      f"({marks[0].mc_peak:.5f} rad) after {max_rounds} rounds")
     return ParetoDesign(rec, limit, backoff, crit, front, tuple(marks), int(n_mc), int(seed),
