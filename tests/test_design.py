@@ -232,3 +232,13 @@ def test_bad_inputs_are_named(paper):
         worst_case_performance(1.0, 0.1, [0.01, 0.02], vehicle=sc.vehicle)
     with pytest.raises(ModelError, match="zeta_search_max"):
         zeta_spec(sc, zeta_search_max=0.2)
+
+
+def test_zeta_spec_edge_cases():
+    sc = Scenario.paper()
+    small = zeta_spec(sc, (0.5, 0.3), resolution=1e-2, n_mc=8)
+    assert small.already_feasible and small.zeta_min == sc.zeta[0]
+    big = zeta_spec(sc, (6.0, 1.0), resolution=1e-2, n_mc=8)
+    assert big.zeta_min is None and not big.already_feasible
+    assert "no zeta lower bound" in big.summary()
+    json.dumps(big.to_dict())
