@@ -56,6 +56,9 @@ _LAZY = {
     "simulate": "robustyaw.sim.integrate",
     "monte_carlo": "robustyaw.sim.montecarlo",
     "recommend_gains": "robustyaw.design.recommend",
+    "pareto_design": "robustyaw.design.tradeoff",
+    "box_margins": "robustyaw.design.margins",
+    "zeta_spec": "robustyaw.design.spec",
 }
 
 __all__ = [

@@ -135,6 +135,12 @@ def test_paper_gains_tradeoff_and_zeta_spec(paper, design):
     assert paper_row["delta_abs_max"] > LIMIT
     assert paper_row["worst_psi_ratio"] < rec_row["worst_psi_ratio"]
     assert rec_row["within_engine_limit"] and rec_row["fragility_radius"] > 0
+    # classical margins of both pairs over the box (sampled): the damped recommendation
+    # has more phase and delay margin than the paper's gains
+    assert rec_row["worst_pm"] > paper_row["worst_pm"] > 0
+    assert rec_row["worst_delay"] > paper_row["worst_delay"]
+    bm = design.margins[design.recommended]
+    assert bm.worst("pm")[0] == rec_row["worst_pm"]
     spec = design.zeta_spec
     assert not spec.already_feasible and 0.1 < spec.zeta_min < 0.4 and spec.monotone
     assert spec.mc_peak <= LIMIT

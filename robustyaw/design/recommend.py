@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.design.damping import damping_map, worst_case_damping
+from robustyaw.design.margins import box_margins
 from robustyaw.design.spec import zeta_spec as find_zeta_spec
 from robustyaw.design.tradeoff import pareto_design
 from robustyaw.errors import RegionError
@@ -53,6 +54,8 @@ class Design:
         The Pareto front, criterion and marks behind the recommendation.
     zeta_spec : ZetaSpec or None
         The damping specification that would make the paper's gains meet the limit.
+    margins : dict
+        :class:`~robustyaw.design.margins.BoxMargins` of both pairs, keyed by (Kp, Kd).
     """
 
     recommended: tuple[float, float]
@@ -64,6 +67,7 @@ class Design:
     monte_carlo_runs: dict[tuple[float, float], Any] = field(default_factory=dict, repr=False)
     tradeoff: Any = field(default=None, repr=False)
     zeta_spec: Any = field(default=None, repr=False)
+    margins: dict[tuple[float, float], Any] = field(default_factory=dict, repr=False)
 
     def summary(self) -> str:
         """The comparison table as text."""
@@ -74,6 +78,13 @@ class Design:
                 f"{row['label']:<18s}  {str(row['certified']):<9s}  {row['worst_damping']:10.3f}  "
                 f"{row['worst_abscissa']:11.3f}  {row['delta_abs_max']:16.4f}  "
                 f"{row['worst_psi_ratio']:14.4f}  {row['fragility_radius']:.3f}")
+        for row in self.table:
+            if "worst_pm" in row:
+                f = {k: "inf" if row[k] is None else f"{row[k]:.4g}"
+                     for k in ("worst_pm", "worst_gm_upper", "worst_delay", "worst_disk_alpha")}
+                lines.append(f"{row['label']}: worst margins over the box (sampled): phase "
+                             f"{f['worst_pm']} deg, upper gain {f['worst_gm_upper']}x, delay "
+                             f"{f['worst_delay']} s, disk {f['worst_disk_alpha']}")
         if self.tradeoff is not None:
             lines.append(self.tradeoff.criterion)
         if self.zeta_spec is not None:
@@ -87,12 +98,16 @@ class Design:
                 "criterion": None if self.tradeoff is None else self.tradeoff.criterion,
                 "tradeoff": None if self.tradeoff is None else self.tradeoff.to_dict(),
                 "zeta_spec": None if self.zeta_spec is None else self.zeta_spec.to_dict(),
+                "margins": [m.to_dict() for m in self.margins.values()],
                 "kind": {"certified": "region membership (certified)",
                          "worst_damping": "sampled evidence (dominant mode, frozen-time)",
                          "delta_abs_max":
                          "sampled evidence (Monte Carlo of the time-varying model)",
                          "worst_psi_ratio":
-                         "sampled evidence (Monte Carlo of the time-varying model)"}}
+                         "sampled evidence (Monte Carlo of the time-varying model)",
+                         "worst_gm_upper, worst_pm, worst_delay, worst_disk_alpha":
+                         "sampled evidence (margins over sampled members, loop broken at "
+                         "the actuator input)"}}
 
     def plot(self, ax=None, region=None):
         """Nested worst-case damping contours (Gamma-stability levels) with both gain pairs."""
@@ -126,6 +141,10 @@ class Design:
         ax.legend(fontsize=7, loc="upper right")
         ax.grid(alpha=0.3)
         return ax
+
+
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
 
 
 def _fragility(region, kp: float, kd: float) -> float:
@@ -193,11 +212,14 @@ def recommend_gains(
     limit = v.delta_limit
     rows = []
     runs: dict[tuple[float, float], Any] = {}
+    margins: dict[tuple[float, float], Any] = {}
     for label, (gp, gd) in ((f"paper ({paper_gains[0]:g}, {paper_gains[1]:g})", paper_gains),
                             ("recommended", rec)):
         mc = monte_carlo(gp, gd, scenario, n=n_mc, seed=seed, t_final=t_span[1])
         runs[(float(gp), float(gd))] = mc
         z, a = worst_case_damping(scenario, gp, gd)
+        bm = box_margins(scenario, gp, gd, n_grid=3, n_times=9)
+        margins[(float(gp), float(gd))] = bm
         rows.append({
             "label": label, "kp": float(gp), "kd": float(gd),
             "certified": bool(region.certified.contains(gp, gd)),
@@ -207,6 +229,8 @@ def recommend_gains(
             "worst_psi_ratio": float(mc.psi_abs_final_per_run.max() / abs(v.psi0)),
             "monte_carlo_runs": int(len(mc.samples)),
             "fragility_radius": _fragility(region, gp, gd),
+            **{f"worst_{k}": _finite_or_none(bm.worst(k)[0])
+               for k in ("gm_upper", "pm", "delay", "disk_alpha")},
         })
     cb(0.9)
     cap_p = 2 * limit / max(abs(v.psi0), 1e-12)
@@ -221,4 +245,4 @@ def recommend_gains(
             "corner_delta_abs_max": c.peak, "corner_psi_ratio": c.ratio, "limit_line": line}
     notes = list(trade.notes)
     cb(1.0)
-    return Design(rec, tuple(paper_gains), rows, cand, grid, notes, runs, trade, zspec)
+    return Design(rec, tuple(paper_gains), rows, cand, grid, notes, runs, trade, zspec, margins)

@@ -170,13 +170,17 @@ class ParetoDesign:
 
 
 def _zoom(region, scenario, acts, start, step, *, bound, min_damping, t_span, dt, gain_tol,
-          dt_coarse=None, n=7):
+          dt_coarse=None, n=7, n_dense=41):
     """Shrinking-pattern search: min ratio s.t. peak <= bound (and the damping floor)."""
     kp, kd = start
     best = None
-    sp, sd = step
+    # a dense first look (n_dense x n_dense at 1/8 of the front step, +-2.5 front steps),
+    # then n x n grids of halving spacing around the best feasible pair
+    sp, sd = step[0] / 8, step[1] / 8
+    size = n_dense
     while True:
-        off = np.arange(n) - n // 2
+        off = np.arange(size) - size // 2
+        size = n
         P, D = np.meshgrid(kp + sp * off, kd + sd * off)
         p, d = P.ravel(), D.ravel()
         ok = (p >= scenario.kp_range[0]) & (d >= scenario.kd_range[0])
@@ -201,6 +205,21 @@ def _zoom(region, scenario, acts, start, step, *, bound, min_damping, t_span, dt
         if max(sp, sd) <= gain_tol:
             return best
         sp, sd = sp / 2, sd / 2
+
+
+def _starts(front: ParetoFront, bound: float, min_damping: float, n: int):
+    """The ``n`` best feasible evaluated pairs, each at least 4 front steps from the others."""
+    c = front.candidates
+    ok = np.flatnonzero((c.peak <= bound) & (front.damping >= min_damping))
+    ok = ok[np.argsort(c.ratio[ok])]
+    sp, sd = front.step
+    out: list[tuple[float, float]] = []
+    for i in ok:
+        if all(abs(c.kp[i] - p) > 4 * sp or abs(c.kd[i] - d) > 4 * sd for p, d in out):
+            out.append((float(c.kp[i]), float(c.kd[i])))
+        if len(out) >= n:
+            break
+    return out
 
 
 def _per_actuator(kp, kd, acts, vehicle, t_span, dt):
@@ -241,6 +260,7 @@ def pareto_design(
     limit_only_mark: bool = True,
     max_rounds: int = 3,
     ratio_tol: float = 1e-4,
+    n_starts: int = 3,
 ) -> ParetoDesign:
     """Pareto front and the recommended gains (criterion in the module docstring).
 
@@ -273,6 +293,10 @@ def pareto_design(
         More named pairs to place on the plot (e.g. a previous recommendation).
     limit_only_mark : bool
         With a damping floor, also solve the problem without it and mark that optimum.
+    n_starts : int
+        Pattern searches started from the best feasible front pairs (mutually at least
+        4 front steps apart); the best result is kept (the feasible set can be a narrow
+        wedge where the limit and the damping floor are both active).
     max_rounds : int
         Times the design set may grow by Monte Carlo actuators worse than it (peak above
         the limit, or ratio above the design set's by more than ``ratio_tol``).
@@ -304,7 +328,7 @@ def pareto_design(
                          f"design set with worst damping >= {min_damping:g}; the pair with "
                          "the smallest peak is shown")
             break
-        cands = [(float(front.candidates.kp[i]), float(front.candidates.kd[i]))]
+        cands = _starts(front, limit - backoff, min_damping, n_starts)
         if start is not None:
             cands.append(start)
         best = None
@@ -349,7 +373,7 @@ def pareto_design(
     crit = (f"minimise the worst |psi({t_span[1]:g})|/psi(0) over the design set subject to "
             f"worst max|delta| <= {limit:.4f} - {backoff:g} rad, worst dominant damping >= "
             f"{min_damping:g} and (Kp, Kd) in the certified region; pattern search to "
-            f"{gain_tol:g} in the gains from the best front point, "
+            f"{gain_tol:g} in the gains from the {n_starts} best front pairs, "
             f"confirmed by a {int(n_mc)}-run Monte Carlo (seed {seed}, corners included)")
     feasible_found = not any(n.startswith("no certified pair") for n in notes)
     if feasible_found and marks[0].mc_peak > limit:
