@@ -376,6 +376,10 @@ def pareto_design(
             f"{gain_tol:g} in the gains from the {n_starts} best front pairs, "
             f"confirmed by a {int(n_mc)}-run Monte Carlo (seed {seed}, corners included)")
     feasible_found = not any(n.startswith("no certified pair") for n in notes)
+    if feasible_found and marks[0].ratio >= 1.0:
+        notes.append(f"within the engine limit no certified pair reduces the yaw error over "
+                     f"[{t_span[0]:g}, {t_span[1]:g}] s for every actuator: the best worst "
+                     f"|psi(t1)|/psi(0) is {marks[0].ratio:.3f}")
     if feasible_found and marks[0].mc_peak > limit:
         notes.append(f"the Monte Carlo exceeds the engine limit at the recommended gains "
                      f"({marks[0].mc_peak:.5f} rad) after {max_rounds} rounds")
