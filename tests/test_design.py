@@ -23,9 +23,8 @@ LIMIT = np.radians(5.0)          # engine limit, 0.0873 rad (paper section 6)
 
 
 @pytest.fixture(scope="module")
-def paper():
-    sc = Scenario.paper()
-    return sc, robust_gain_region(sc)
+def paper(paper_region):
+    return Scenario.paper(), paper_region
 
 
 @pytest.fixture(scope="module")
