@@ -101,7 +101,9 @@ class CellCertificates:
     covered. Box ``j`` belongs to cell ``cell[j]``; ``code[j, :length[j]]`` is its
     split code (byte ``2 * dim + half``, dim 0 = frequency, 1-2 = gains,
     3+ = parameters); ``direction[j]`` is the unit direction (0: Rouche test) and
-    ``margin[j]`` the normalised float margin ``lb / mag`` found.
+    ``margin[j]`` the normalised float margin ``lb / mag`` found. ``boxes`` (N, m, 2),
+    when given, are per-cell parameter boxes that replace the family's box (e.g. a
+    scaled actuator box per cell in a tolerance map).
     """
 
     cells: np.ndarray
@@ -112,6 +114,7 @@ class CellCertificates:
     direction: np.ndarray
     margin: np.ndarray
     stats: dict = field(default_factory=dict)
+    boxes: np.ndarray | None = None
 
     @property
     def n_boxes(self) -> int:
@@ -131,7 +134,8 @@ class CellCertificates:
         rows = remap[self.cell] >= 0
         return CellCertificates(self.cells[keep], self.cutoff[keep], remap[self.cell[rows]],
                                 self.code[rows], self.length[rows], self.direction[rows],
-                                self.margin[rows], dict(self.stats))
+                                self.margin[rows], dict(self.stats),
+                                None if self.boxes is None else self.boxes[keep])
 
     @staticmethod
     def concatenate(parts: list[CellCertificates]) -> CellCertificates:
@@ -141,23 +145,38 @@ class CellCertificates:
                                     np.zeros((0, MAX_CODE), np.uint8), np.zeros(0, np.uint8),
                                     np.zeros(0, complex), np.zeros(0))
         offs = np.cumsum([0] + [p.cells.shape[0] for p in parts[:-1]])
+        has = [p.boxes is not None for p in parts]
+        if any(has) and not all(has):
+            raise RegionError("cannot join certificates with and without per-cell boxes")
         return CellCertificates(
             np.concatenate([p.cells for p in parts]), np.concatenate([p.cutoff for p in parts]),
             np.concatenate([p.cell + o for p, o in zip(parts, offs, strict=True)]),
             np.concatenate([p.code for p in parts]), np.concatenate([p.length for p in parts]),
             np.concatenate([p.direction for p in parts]),
-            np.concatenate([p.margin for p in parts]))
+            np.concatenate([p.margin for p in parts]), {},
+            np.concatenate([p.boxes for p in parts]) if all(has) else None)
 
 
-def full_boxes(family, cells: np.ndarray):
-    """Root boxes ``(zlo, zhi)`` over ``(k1, k2, q...)`` (no frequency) per cell."""
+def full_boxes(family, cells: np.ndarray, boxes: np.ndarray | None = None):
+    """Root boxes ``(zlo, zhi)`` over ``(k1, k2, q...)`` (no frequency) per cell.
+
+    ``boxes`` (N, m, 2): per-cell parameter boxes (default: the family's box).
+    """
     cells = np.asarray(cells, dtype=float).reshape(-1, 4)
     n = cells.shape[0]
-    zlo = np.concatenate([cells[:, [0, 2]], np.broadcast_to(family.lower, (n, family.n_params))],
-                         axis=1)
-    zhi = np.concatenate([cells[:, [1, 3]], np.broadcast_to(family.upper, (n, family.n_params))],
-                         axis=1)
-    return zlo, zhi
+    m = family.n_params
+    if boxes is None:
+        plo = np.broadcast_to(family.lower, (n, m))
+        phi = np.broadcast_to(family.upper, (n, m))
+    else:
+        boxes = np.asarray(boxes, dtype=float)
+        if boxes.shape != (n, m, 2) or not np.all(np.isfinite(boxes)) \
+                or np.any(boxes[:, :, 0] > boxes[:, :, 1]):
+            raise RegionError(f"`boxes` must be finite intervals of shape ({n}, {m}, 2), "
+                              f"got shape {boxes.shape}")
+        plo, phi = boxes[:, :, 0], boxes[:, :, 1]
+    return (np.concatenate([cells[:, [0, 2]], plo], axis=1),
+            np.concatenate([cells[:, [1, 3]], phi], axis=1))
 
 
 def _degree_ok(family, vlo, vhi) -> np.ndarray:
@@ -245,10 +264,12 @@ def _child(zlo, zhi, dims, half):
 
 
 def certify_cells(oracle, cells, *, settings: EngineSettings | None = None,
-                  deadline: float | None = None) -> tuple[np.ndarray, CellCertificates]:
+                  deadline: float | None = None,
+                  boxes: np.ndarray | None = None) -> tuple[np.ndarray, CellCertificates]:
     """Certify gain cells ``(N, 4)``; returns ``(passed, certificates of passed cells)``.
 
     Cells still undecided at ``deadline`` (a ``time.perf_counter()`` value) fail.
+    ``boxes`` (N, m, 2) gives each cell its own parameter box (default: the family's).
 
     Examples
     --------
@@ -270,20 +291,21 @@ def certify_cells(oracle, cells, *, settings: EngineSettings | None = None,
         if deadline is not None and time.perf_counter() > deadline:
             stats["timed_out"] += sel.size
             continue
-        ok, cert, ev, to = _certify_batch(oracle, cells[sel], st, deadline)
+        ok, cert, ev, to = _certify_batch(oracle, cells[sel], st, deadline,
+                                          None if boxes is None else np.asarray(boxes)[sel])
         passed[sel] = ok
         stats["boxes_evaluated"] += ev
         stats["timed_out"] += to
         parts.append(cert)
     cert = CellCertificates.concatenate(parts)
     return passed, CellCertificates(cert.cells, cert.cutoff, cert.cell, cert.code, cert.length,
-                                    cert.direction, cert.margin, stats)
+                                    cert.direction, cert.margin, stats, cert.boxes)
 
 
-def _certify_batch(oracle, cells, st: EngineSettings, deadline):
+def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
     fam = oracle.family
     n = cells.shape[0]
-    vlo, vhi = full_boxes(fam, cells)
+    vlo, vhi = full_boxes(fam, cells, boxes)
     alive = _degree_ok(fam, vlo, vhi) & _centre_ok(fam, vlo, vhi)
     W = np.full(n, np.inf)
     if alive.any():
@@ -362,7 +384,8 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline):
     remap[ok_cells] = np.arange(ok_cells.size)
     keep = remap[cols[0]] >= 0
     cert = CellCertificates(cells[ok_cells], W[ok_cells], remap[cols[0][keep]],
-                            *(c[keep] for c in cols[1:]))
+                            *(c[keep] for c in cols[1:]), {},
+                            None if boxes is None else np.asarray(boxes, float)[ok_cells])
     return alive, cert, evaluated, timed_out
 
 
@@ -445,7 +468,7 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
         return np.zeros(0, dtype=bool)
     if jobs > 1 and n >= 2 * jobs:
         return _verify_parallel(oracle, cert, rigorous, jobs)
-    vlo, vhi = full_boxes(fam, cert.cells)
+    vlo, vhi = full_boxes(fam, cert.cells, cert.boxes)
     ok = cover_is_complete(cert)
     if rigorous:
         ok &= exact_centre_and_degree(fam, vlo, vhi)
