@@ -286,6 +286,7 @@ def certified_region(
     budget: RefinementBudget | None = None,
     settings: EngineSettings | None = None,
     progress: Callable[[dict], None] | None = None,
+    recheck: str = "float",
 ) -> CertifiedRegion:
     """Certify gain cells by adaptive quadtree refinement.
 
@@ -302,7 +303,13 @@ def certified_region(
     settings : EngineSettings
     progress : callable(dict), optional
         Called after each level with its counts and the undecided share so far.
+    recheck : {"float", "rigorous", "none"}
+        Re-verify every certificate from its stored data before the region is
+        returned (floats, or ball arithmetic); a cell that fails is dropped and
+        counted in ``details["dropped_by_recheck"]`` (never expected).
     """
+    if recheck not in ("float", "rigorous", "none"):
+        raise RegionError(f"`recheck` must be 'float', 'rigorous' or 'none', got {recheck!r}")
     budget = budget or RefinementBudget()
     t_start = time.perf_counter()
     deadline = t_start + budget.time_budget
@@ -375,9 +382,20 @@ def certified_region(
             break
         cells = _split4(failed)
     cert = CellCertificates.concatenate(parts)
+    dropped = 0
+    if recheck != "none" and cert.cells.shape[0]:
+        t_chk = time.perf_counter()
+        ok = verify_cells(oracle, cert, rigorous=recheck == "rigorous")
+        dropped = int((~ok).sum())
+        if dropped:
+            cert = cert.select(np.flatnonzero(ok))
+        recheck_s = time.perf_counter() - t_chk
+    else:
+        recheck_s = 0.0
     geometry = shapely.union_all(_boxes(cert.cells)) if cert.cells.shape[0] else \
         shapely.Polygon()
     details = {"levels": levels, "grid": list(budget.grid), "bounds": [list(b) for b in bounds],
                "target": budget.target, "time_budget_s": budget.time_budget,
-               "max_depth": budget.max_depth, "time_s": time.perf_counter() - t_start}
+               "max_depth": budget.max_depth, "time_s": time.perf_counter() - t_start,
+               "recheck": recheck, "recheck_s": recheck_s, "dropped_by_recheck": dropped}
     return CertifiedRegion(oracle, cert, geometry, tightness, share, details)

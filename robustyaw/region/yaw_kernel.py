@@ -60,11 +60,15 @@ def min_actuator(dr, di, w, q, exact: bool = True):
             bb = beta * zs
             with np.errstate(divide="ignore", invalid="ignore"):
                 ts = np.where(alpha > 0, np.clip(-bb / (2 * alpha), lo, hi), lo)
-            cands = np.stack([lo, hi, ts])
-            vals = alpha * cands**2 + bb * cands
-            k = np.argmin(vals, axis=0)
-            t2 = np.take_along_axis(cands, k[None], 0)[0]
-            val = np.take_along_axis(vals, k[None], 0)[0]
+            v_lo = (alpha * lo + bb) * lo
+            v_hi = (alpha * hi + bb) * hi
+            v_ts = (alpha * ts + bb) * ts
+            m1 = v_hi < v_lo
+            t2 = np.where(m1, hi, lo)
+            val = np.where(m1, v_hi, v_lo)
+            m2 = v_ts < val
+            t2 = np.where(m2, ts, t2)
+            val = np.where(m2, v_ts, val)
             s2, r = t2 * t2, zs * t2
         else:
             s2 = np.where(alpha >= 0, lo * lo, hi * hi)
