@@ -1,0 +1,312 @@
+"""The proven time-varying gain region: a union of gain cells, one LMI certificate each.
+
+Every cell ``[Kp_lo, Kp_hi] x [Kd_lo, Kd_hi]`` of :attr:`TimeVaryingRegion.cells` carries a
+:class:`~robustyaw.timevarying.gain_cell.CellCertificate`: one Lyapunov function,
+affine in the gains and the actuator parameters and piecewise affine in ``a``, that
+decreases along every trajectory of the burn for every gain pair of the cell, every
+actuator of the scenario box (constant during the burn) and every ``a(t)`` in the
+burn's range with ``|a'|`` at most the scenario's rate bound. Every certificate is
+re-checked from its numbers by :meth:`TimeVaryingRegion.verify_all`.
+
+Refinement (quadtree driven by the boundary): the gain window is cut into a start grid;
+a cell is
+
+1. discarded when its four corners and centre all have an unstable frozen member
+   (eigenvalues over the actuator corners and the a range: no certificate exists),
+   and split without a solve when only some do;
+2. otherwise tested by :func:`~robustyaw.timevarying.gain_cell.certify_cell`; a cell
+   that fails is split in four, down to ``max_depth`` or until ``time_budget`` runs
+   out. Untested and failed cells are listed; they prove nothing either way.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from robustyaw.errors import RegionError
+from robustyaw.model.scenario import Scenario
+from robustyaw.timevarying.embedding import cascade_matrix
+from robustyaw.timevarying.gain_cell import CellCertificate, CheckReport, certify_cell
+
+__all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
+
+
+@dataclass(frozen=True)
+class RegionSettings:
+    """Refinement budget of :func:`time_varying_gain_region`.
+
+    Attributes
+    ----------
+    grid : (int, int)
+        Start grid (Kp, Kd) over the window.
+    max_depth : int
+        Number of four-way splits below the start grid.
+    time_budget : float
+        Wall time (s) after which no further cell is solved.
+    n_pieces : int
+        Pieces of the Lyapunov function in a (0: quadratic, one P).
+    window : ((float, float), (float, float)) or None
+        Gain window; default the scenario's, clipped to the frozen-time region when
+        one is given.
+    """
+
+    grid: tuple[int, int] = (8, 6)
+    max_depth: int = 3
+    time_budget: float = 40.0
+    n_pieces: int = 1
+    window: tuple[tuple[float, float], tuple[float, float]] | None = None
+
+    def __post_init__(self) -> None:
+        if len(self.grid) != 2 or min(self.grid) < 1:
+            raise RegionError(f"`grid` must be two integers >= 1, got {self.grid!r}")
+        if self.max_depth < 0 or self.n_pieces < 0 or not self.time_budget > 0:
+            raise RegionError(f"`max_depth`, `n_pieces` must be >= 0 and `time_budget` > 0, "
+                              f"got {self.max_depth}, {self.n_pieces}, {self.time_budget}")
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays: identity equality
+class TimeVaryingRegion:
+    """Union of gain cells certified for the time-varying burn.
+
+    Attributes
+    ----------
+    certificates : tuple of CellCertificate
+        One per certified cell (proof).
+    failed : numpy.ndarray, shape (n, 4)
+        Cells (kp_lo, kp_hi, kd_lo, kd_hi) tested at the maximum depth without success.
+    untested : numpy.ndarray, shape (n, 4)
+        Cells left when the time budget ran out.
+    frozen_area : float or None
+        Area of the frozen-time certified region of the same scenario.
+    settings : RegionSettings
+    scenario_name : str
+    a_range : (float, float)
+    a_rate : float
+    n_solves : int
+    elapsed : float
+    evidence : dict or None
+        Optional labelled evidence (e.g. the ray estimate's to_dict()); not a proof.
+    """
+
+    certificates: tuple[CellCertificate, ...]
+    failed: np.ndarray
+    untested: np.ndarray
+    frozen_area: float | None
+    settings: RegionSettings
+    scenario_name: str
+    a_range: tuple[float, float]
+    a_rate: float
+    n_solves: int = 0
+    elapsed: float = 0.0
+    evidence: dict[str, Any] | None = field(default=None)
+
+    @property
+    def cells(self) -> np.ndarray:
+        """Certified cells, shape (n, 4): kp_lo, kp_hi, kd_lo, kd_hi."""
+        if not self.certificates:
+            return np.zeros((0, 4))
+        return np.array([[*c.kp, *c.kd] for c in self.certificates])
+
+    @property
+    def area(self) -> float:
+        """Total area of the (disjoint) certified cells."""
+        c = self.cells
+        return float(np.sum((c[:, 1] - c[:, 0]) * (c[:, 3] - c[:, 2])))
+
+    @property
+    def area_ratio(self) -> float:
+        """Certified time-varying area over the frozen-time certified area (nan if none)."""
+        if not self.frozen_area:
+            return math.nan
+        return self.area / self.frozen_area
+
+    def contains(self, kp, kd) -> np.ndarray:
+        """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast)."""
+        kp, kd = np.broadcast_arrays(np.asarray(kp, dtype=float), np.asarray(kd, dtype=float))
+        c = self.cells
+        if c.shape[0] == 0:
+            return np.zeros(kp.shape, dtype=bool)
+        inside = ((kp[..., None] >= c[:, 0]) & (kp[..., None] <= c[:, 1])
+                  & (kd[..., None] >= c[:, 2]) & (kd[..., None] <= c[:, 3]))
+        return inside.any(axis=-1)
+
+    def verify_all(self) -> CheckReport:
+        """Re-check every cell certificate (numpy only); truthy when all pass."""
+        checks = []
+        for i, c in enumerate(self.certificates):
+            report = c.verify()
+            worst = report.worst
+            if worst is None or not report.passed:
+                from robustyaw.analyses.certificate import LMICheck
+
+                checks.append(LMICheck(f"cell {i} Kp {c.kp} Kd {c.kd}: "
+                                       f"{worst.name if worst else 'no checks'}", 1.0, 0.0))
+            else:
+                checks.extend(report.checks)
+        return CheckReport(tuple(checks))
+
+    def summary(self) -> str:
+        """Readable account: area, frozen-time ratio, cells, budget."""
+        s = self.settings
+        ratio = self.area_ratio
+        lines = [
+            f"Time-varying gain region ({self.scenario_name}): certified area {self.area:.4g} "
+            f"in {len(self.certificates)} cells (proof)",
+            f"  a in [{self.a_range[0]:.4g}, {self.a_range[1]:.4g}] 1/s^2, "
+            f"|a'| <= {self.a_rate:.4g} 1/s^3; Lyapunov function "
+            f"{'quadratic' if s.n_pieces == 0 else f'piecewise affine in a ({s.n_pieces})'}",
+        ]
+        if self.frozen_area:
+            lines.append(f"  frozen-time certified area {self.frozen_area:.4g}; ratio "
+                         f"{100 * ratio:.1f} %")
+        lines.append(f"  {self.n_solves} LMI solves in {self.elapsed:.1f} s; "
+                     f"{len(self.failed)} cells failed at depth {s.max_depth}, "
+                     f"{len(self.untested)} left untested (budget {s.time_budget:g} s)")
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (every cell certificate in full)."""
+        s = self.settings
+        return {
+            "kind": "time-varying gain region (union of LMI-certified cells)",
+            "scenario": self.scenario_name,
+            "area": self.area,
+            "frozen_area": self.frozen_area,
+            "area_ratio": None if math.isnan(self.area_ratio) else self.area_ratio,
+            "a_range": list(self.a_range),
+            "a_rate": self.a_rate,
+            "settings": {"grid": list(s.grid), "max_depth": s.max_depth,
+                         "time_budget": s.time_budget, "n_pieces": s.n_pieces,
+                         "window": None if s.window is None else [list(w) for w in s.window]},
+            "n_solves": self.n_solves,
+            "elapsed": self.elapsed,
+            "cells": self.cells.tolist(),
+            "failed": self.failed.tolist(),
+            "untested": self.untested.tolist(),
+            "certificates": [c.to_dict() for c in self.certificates],
+            "evidence": self.evidence,
+        }
+
+    def plot(self, ax=None):
+        """Certified cells (green), failed (red outline), untested (grey); the Axes."""
+        import matplotlib.pyplot as plt
+        from matplotlib.patches import Rectangle
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 4))
+        for rows, style in ((self.cells, {"color": "tab:green", "alpha": 0.5}),
+                            (self.failed, {"fill": False, "ec": "tab:red", "lw": 0.5}),
+                            (self.untested, {"fill": False, "ec": "0.6", "lw": 0.5})):
+            for k0, k1, d0, d1 in rows:
+                ax.add_patch(Rectangle((k0, d0), k1 - k0, d1 - d0, **style))
+        allc = [r for r in (self.cells, self.failed, self.untested) if len(r)]
+        if allc:
+            c = np.vstack(allc)
+            ax.set_xlim(c[:, 0].min(), c[:, 1].max())
+            ax.set_ylim(c[:, 2].min(), c[:, 3].max())
+        ax.set_xlabel("Kp")
+        ax.set_ylabel("Kd (s)")
+        ax.set_title(f"time-varying certified area {self.area:.3g}"
+                     + ("" if math.isnan(self.area_ratio)
+                        else f" ({100 * self.area_ratio:.1f} % of frozen-time)"))
+        return ax
+
+
+def _frozen_unstable(kp, kd, box, a_range) -> np.ndarray:
+    """For gain points (n,), whether some frozen member (actuator corner, a end) is unstable."""
+    corners = np.array(np.meshgrid(*box, a_range, indexing="ij")).reshape(4, -1).T
+    A = cascade_matrix(*corners.T[:, None, :], np.asarray(kp)[:, None],
+                       np.asarray(kd)[:, None])
+    return np.linalg.eigvals(A).real.max(axis=(-1, -2)) >= 0
+
+
+def time_varying_gain_region(
+    scenario: Scenario,
+    settings: RegionSettings | None = None,
+    *,
+    frozen_area: float | None = None,
+    frozen_window: tuple[tuple[float, float], tuple[float, float]] | None = None,
+    progress: Callable[[int, float], None] | None = None,
+) -> TimeVaryingRegion:
+    """Certify gain cells for the time-varying burn of ``scenario``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Actuator box, burn window (range and rate bound of a_psidelta), gain window.
+    settings : RegionSettings, optional
+    frozen_area : float, optional
+        Frozen-time certified area (e.g. ``robust_gain_region(scenario).certified.area``)
+        for the ratio.
+    frozen_window : ((float, float), (float, float)), optional
+        Bounding box of the frozen-time region; the default window is clipped to it
+        (no gain outside it can be certified for the burn).
+    progress : callable(n_solves, elapsed), optional
+
+    Returns
+    -------
+    TimeVaryingRegion
+
+    Examples
+    --------
+    >>> sc = Scenario(tau1=(0.001, 0.002), tau2=(0.02, 0.021), zeta=(0.35, 0.4),
+    ...               t=(0.55, 0.6), kp_range=(1.0, 3.0), kd_range=(0.5, 1.5))
+    >>> reg = time_varying_gain_region(sc, RegionSettings(grid=(2, 2), max_depth=0))
+    >>> reg.area > 0, bool(reg.verify_all())
+    (True, True)
+    """
+    if not isinstance(scenario, Scenario):
+        raise RegionError(f"`scenario` must be a Scenario, got {type(scenario).__name__}")
+    s = settings or RegionSettings()
+    t0 = time.perf_counter()
+    box = scenario.actuator_box
+    a_range, a_rate = scenario.a_range, scenario.a_rate_bound
+    (k0, k1), (d0, d1) = s.window or (scenario.kp_range, scenario.kd_range)
+    if s.window is None and frozen_window is not None:
+        (f0, f1), (g0, g1) = frozen_window
+        k0, k1, d0, d1 = max(k0, f0), min(k1, f1), max(d0, g0), min(d1, g1)
+    if not (k1 > k0 and d1 > d0):
+        raise RegionError(f"empty gain window Kp [{k0}, {k1}], Kd [{d0}, {d1}]")
+    kpe = np.linspace(k0, k1, s.grid[0] + 1)
+    kde = np.linspace(d0, d1, s.grid[1] + 1)
+    queue = [(float(kpe[i]), float(kpe[i + 1]), float(kde[j]), float(kde[j + 1]), 0)
+             for i in range(s.grid[0]) for j in range(s.grid[1])]
+    certs: list[CellCertificate] = []
+    failed, untested = [], []
+    n_solves = 0
+    while queue:
+        cell = queue.pop(0)
+        kp0, kp1, kd0, kd1, depth = cell
+        pts_kp = np.array([kp0, kp1, kp0, kp1, 0.5 * (kp0 + kp1)])
+        pts_kd = np.array([kd0, kd0, kd1, kd1, 0.5 * (kd0 + kd1)])
+        bad = _frozen_unstable(pts_kp, pts_kd, box, a_range)
+        if bad.all():
+            continue
+        split = bool(bad.any())
+        if not split:
+            if time.perf_counter() - t0 > s.time_budget:
+                untested.append(cell[:4])
+                continue
+            cert = certify_cell((kp0, kp1), (kd0, kd1), box, a_range, a_rate,
+                                n_pieces=s.n_pieces)
+            n_solves += 1
+            if progress is not None:
+                progress(n_solves, time.perf_counter() - t0)
+            if cert.certified:
+                certs.append(cert)
+                continue
+        if depth < s.max_depth:
+            km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
+            queue += [(a, b, c, d, depth + 1) for a, b in ((kp0, km), (km, kp1))
+                      for c, d in ((kd0, dm), (dm, kd1))]
+        else:
+            failed.append(cell[:4])
+    return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),
+                             np.array(untested).reshape(-1, 4), frozen_area, s, scenario.name,
+                             a_range, a_rate, n_solves, time.perf_counter() - t0)

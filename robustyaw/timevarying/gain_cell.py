@@ -1,0 +1,545 @@
+"""One LMI certificate for a whole cell of gains, the actuator box and the burn's a(t).
+
+The cascade realisation of :mod:`robustyaw.timevarying.embedding` (state
+``x = (psi, psi', delta, delta', e)``) has the gains only in the last row,
+``e' = (Kp psi + Kd psi' - e) / tau1``, so its state matrix
+
+    A(q, a) = A0 + theta1 A1(Kp, Kd) + theta2 A2 + theta3 A3 + a A4,
+    q = (Kp, Kd, theta1 = 1/tau1, theta2 = 1/tau2^2, theta3 = 2 zeta/tau2),
+
+is *multi-affine* in q (``theta1 Kp`` and ``theta1 Kd`` are products of two different
+coordinates) and affine in a: the gains are parameters of the embedding with no
+over-bounding of the products ``Kp/tau1``, ``Kd/tau1``. The only over-bounding is that
+of :data:`robustyaw.timevarying.embedding.OVERBOUNDING` (``1/tau2^2`` and
+``2 zeta/tau2`` bounded independently).
+
+Lyapunov function (:data:`CellMethod`), in coordinates ``d_i in [-1, 1]`` of the box
+of q (``q_i = c_i + r_i d_i``)::
+
+    P(d, a) = Q0(a) + sum_{i in D} d_i Q_i(a),
+
+with the actuator coordinates ``D = (theta1, theta2, theta3)`` (constant during the
+burn, so their rate is zero) and every ``Q(a)`` continuous and piecewise affine on the
+nodes ``a_0 < ... < a_N`` of the a range, for ``|a'| <= rho``. ``"quadratic"`` is the
+special case of one constant P (any rate of a).
+
+The Lyapunov derivative ``F = A'P + PA + a' dP/da`` is affine in the gains and quadratic
+in each coordinate of D and in a, with curvature ``C_i = G_i'Q_i + Q_i G_i``
+(``G_i = dA/dd_i``, multi-affine in the other coordinates; ``C_a = A4'S + S A4`` with the
+slope ``S`` of the piece). Relaxed multi-convexity (Gahinet, Apkarian and Chilali 1996,
+with one slack per coordinate): with ``M_i >= 0``, ``M_i + C_i >= 0`` at the vertices of
+the coordinates ``C_i`` depends on, the function
+``F - sum_i (d_i - l_i)(u_i - d_i) M_i`` is convex in every coordinate, so its maximum
+over the cell is at a vertex, and ``F <= F(vertex) + sum_i (w_i^2 / 4) M_i``. The LMIs
+are therefore, on every piece, at every vertex of q, both nodes and ``a' = +-rho``::
+
+    P > 0,   F(vertex) + sum_i (w_i^2/4) M_i + (w_a^2/4) M_a < 0.
+
+``M = 0`` gives the multi-convexity conditions of Gahinet et al.; ``V = x'P(d, a)x`` is
+continuous in a (shared nodes), so the pieces join into one Lyapunov function.
+
+References
+----------
+P. Gahinet, P. Apkarian, M. Chilali, "Affine parameter-dependent Lyapunov functions
+and real parametric uncertainty", IEEE TAC 41(3), 436-442, 1996.
+S. Boyd, L. El Ghaoui, E. Feron, V. Balakrishnan, *Linear Matrix Inequalities in
+System and Control Theory*, SIAM, 1994, section 5.1.
+"""
+
+from __future__ import annotations
+
+import enum
+import itertools
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from robustyaw.analyses.certificate import LMICheck, SolverStatus
+from robustyaw.analyses.lmi import balancing_scaling
+from robustyaw.errors import CertificateError
+from robustyaw.timevarying.embedding import cascade_matrix, cascade_terms, theta_box
+from robustyaw.timevarying.sdp import SDP
+from robustyaw.validation import finite_float, interval
+
+__all__ = [
+    "COORDS",
+    "CellMethod",
+    "Coordinates",
+    "coordinate_change",
+    "CheckReport",
+    "CellGeometry",
+    "CellCertificate",
+    "certify_cell",
+    "SOLVER_OPTIONS",
+]
+
+N_STATES = 5
+COORDS = ("kp", "kd", "theta1", "theta2", "theta3")
+ACTUATOR_COORDS = (2, 3, 4)
+
+
+class CellMethod(enum.Enum):
+    """Lyapunov function of a cell certificate."""
+
+    QUADRATIC = "quadratic"
+    PIECEWISE = "piecewise"
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    """Outcome of a ``verify()``: every inequality re-checked; truthy when all pass."""
+
+    checks: tuple[LMICheck, ...]
+
+    @property
+    def passed(self) -> bool:
+        """True when there is at least one check and every check passed."""
+        return bool(self.checks) and all(c.passed for c in self.checks)
+
+    def __bool__(self) -> bool:
+        return self.passed
+
+    @property
+    def worst(self) -> LMICheck | None:
+        """The check with the largest violation (the tightest when all pass)."""
+        return max(self.checks, key=lambda c: c.violation) if self.checks else None
+
+    def summary(self) -> str:
+        """One line: passed or failed, and the tightest check."""
+        w = self.worst
+        head = f"verification {'passed' if self.passed else 'FAILED'} ({len(self.checks)} checks)"
+        return head if w is None else f"{head}; tightest: {w.name} ({w.value:.4g} <= {w.bound:.4g})"
+
+
+def _sym(m):
+    return 0.5 * (m + np.swapaxes(m, -1, -2))
+
+
+def _lmax(m) -> float:
+    return float(np.linalg.eigvalsh(_sym(np.asarray(m)))[..., -1].max())
+
+
+def _lmin(m) -> float:
+    return float(np.linalg.eigvalsh(_sym(np.asarray(m)))[..., 0].min())
+
+
+class Coordinates(enum.Enum):
+    """State coordinates of the cell LMIs.
+
+    ``CASCADE``: ``(psi, psi', delta, delta', e)`` of the embedding (the gains enter as
+    ``Kp/tau1``, ``Kd/tau1``, up to 1000 Kp). ``TRACKING``: the last state replaced by
+    the first-stage tracking error ``epsilon = e - Kp psi - Kd psi'`` (a similarity
+    that depends on the constant gains only), so that
+    ``epsilon' = -epsilon/tau1 - Kp psi' - Kd a delta`` and
+    ``tau2^2 delta'' + 2 zeta tau2 delta' + delta = epsilon + Kp psi + Kd psi'``:
+    still multi-affine in (gains, actuator, a), without the large ``Kp/tau1`` entries.
+    """
+
+    CASCADE = "cascade"
+    TRACKING = "tracking"
+
+
+def coordinate_change(kp: float, kd: float, coords: Coordinates) -> np.ndarray:
+    """The similarity ``z = T x`` from cascade to ``coords`` (identity for CASCADE)."""
+    T = np.eye(N_STATES)
+    if coords is Coordinates.TRACKING:
+        T[4, 0], T[4, 1] = -kp, -kd
+    return T
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays: identity equality
+class CellGeometry:
+    """Vertex data of a cell: everything the LMIs and their re-check need.
+
+    Built from ``kp``, ``kd`` (intervals), the actuator ``box``, the a nodes, the
+    coordinates and the ``scaling`` alone; degenerate coordinates (zero width)
+    contribute one value. ``A(q, a)`` is multi-affine in q and affine in a, so its
+    values at the vertices, and the differences below, are exact.
+
+    Attributes
+    ----------
+    signs : numpy.ndarray, shape (n_v, 5)
+        Normalised coordinates (-1, 0 or 1) of each vertex of the q box.
+    A : numpy.ndarray, shape (n_nodes, n_v, 5, 5)
+        Scaled ``A(q_v, a_node)``.
+    Aa : numpy.ndarray, shape (n_v, 5, 5)
+        ``dA/da`` at each vertex (depends on Kd in tracking coordinates).
+    grads : dict of int to numpy.ndarray
+        For each varying coordinate i: ``dA/dd_i`` at every node and vertex,
+        shape (n_nodes, n_v, 5, 5).
+    """
+
+    signs: np.ndarray
+    A: np.ndarray
+    Aa: np.ndarray
+    grads: dict[int, np.ndarray]
+
+    @classmethod
+    def build(cls, kp, kd, box, nodes, scaling, coords: Coordinates) -> CellGeometry:
+        """Vertex matrices of the cell (scaled by ``diag(scaling)``)."""
+        q_box = ((kp[0], kp[1]), (kd[0], kd[1])) + tuple(theta_box(*box, (0.0, 0.0))[:3])
+        t = np.asarray(scaling, dtype=float)
+
+        def mat(q, a):
+            A0, (A1, A2, A3, A4) = cascade_terms(q[0], q[1])
+            A = A0 + q[2] * A1 + q[3] * A2 + q[4] * A3 + a * A4
+            T = coordinate_change(q[0], q[1], coords)
+            A = T @ A @ np.linalg.solve(T, np.eye(N_STATES))
+            return A / t[:, None] * t[None, :]
+
+        axes = [(-1.0, 1.0) if hi > lo else (0.0,) for lo, hi in q_box]
+        signs = np.array(list(itertools.product(*axes)))
+        centre = np.array([0.5 * (lo + hi) for lo, hi in q_box])
+        radius = np.array([0.5 * (hi - lo) for lo, hi in q_box])
+        qs = centre + radius * signs
+        A = np.array([[mat(q, a) for q in qs] for a in nodes])
+        Aa = np.array([mat(q, 1.0) - mat(q, 0.0) for q in qs])
+        grads = {}
+        for i in np.flatnonzero(radius > 0):
+            e = np.zeros(5)
+            e[i] = radius[i]
+            grads[int(i)] = np.array([[0.5 * (mat(q + e * (1 - s[i]), a)
+                                              - mat(q - e * (1 + s[i]), a))
+                                       for q, s in zip(qs, signs, strict=True)] for a in nodes])
+        return cls(signs, A, Aa, grads)
+
+    def depends(self, gains: bool = True) -> tuple[int, ...]:
+        """Varying coordinates P depends on: the actuator's, and the gains' if ``gains``."""
+        coords = range(5) if gains else ACTUATOR_COORDS
+        return tuple(i for i in coords if i in self.grads)
+
+
+def _unique(mats: np.ndarray) -> np.ndarray:
+    out: list[np.ndarray] = []
+    for m in mats:
+        if not any(np.allclose(m, u, rtol=1e-12, atol=1e-12 * (1.0 + np.abs(u).max()))
+                   for u in out):
+            out.append(m)
+    return np.array(out)
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays: identity equality
+class CellCertificate:
+    """Lyapunov certificate of one gain cell over an actuator box and the a range.
+
+    Attributes
+    ----------
+    kp, kd : (float, float)
+        The gain cell.
+    box : ((float, float), (float, float), (float, float))
+        (tau1, tau2, zeta) intervals.
+    a_nodes : numpy.ndarray, shape (N + 1,)
+        Increasing nodes spanning the range of a.
+    a_rate : float
+        ``rho`` in ``|a'| <= rho`` (1/s^3); not used by ``"quadratic"``.
+    method : CellMethod
+    coordinates : Coordinates
+    depends : tuple of int
+        Coordinates of :data:`COORDS` that P depends on (empty for ``"quadratic"``).
+    Q0 : numpy.ndarray, shape (N + 1, 5, 5)
+        ``Q0`` at the nodes (scaled coordinates).
+    Q : numpy.ndarray, shape (N + 1, len(depends), 5, 5)
+        ``Q_i`` at the nodes; the gains' ``Q_i`` are the same at every node.
+    M : numpy.ndarray, shape (N, len(depends) + 1, 5, 5)
+        Curvature slacks of each piece (coordinates of ``depends``, then a).
+    scaling : numpy.ndarray, shape (5,)
+    eps : float
+        Margin (solved with eps, verified with eps/2).
+    status : SolverStatus
+    margin : float
+    solve_time : float
+    """
+
+    kp: tuple[float, float]
+    kd: tuple[float, float]
+    box: tuple[tuple[float, float], ...]
+    a_nodes: np.ndarray
+    a_rate: float
+    method: CellMethod
+    coordinates: Coordinates
+    depends: tuple[int, ...]
+    Q0: np.ndarray
+    Q: np.ndarray
+    M: np.ndarray
+    scaling: np.ndarray
+    eps: float
+    status: SolverStatus
+    margin: float = math.nan
+    solve_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("a_nodes", "Q0", "Q", "M", "scaling"):
+            a = np.array(getattr(self, name), dtype=float)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        n, k = self.a_nodes.shape[0], len(self.depends)
+        if n < 2 or np.any(np.diff(self.a_nodes) <= 0):
+            raise CertificateError("`a_nodes` must hold at least two increasing nodes")
+        shapes = {"Q0": (n, 5, 5), "Q": (n, k, 5, 5), "M": (n - 1, k + 1, 5, 5)}
+        for name, shape in shapes.items():
+            if getattr(self, name).shape != shape:
+                raise CertificateError(f"`{name}` must have shape {shape}, got "
+                                       f"{getattr(self, name).shape}")
+        if not isinstance(self.method, CellMethod):
+            raise CertificateError(f"`method` must be a CellMethod, got {self.method!r}")
+        if not isinstance(self.coordinates, Coordinates):
+            raise CertificateError(f"`coordinates` must be a Coordinates, got "
+                                   f"{self.coordinates!r}")
+
+    @property
+    def certified(self) -> bool:
+        """True when the stored numbers pass :meth:`verify`.
+
+        The re-check is a proof by itself (numpy eigenvalues of every LMI, with the
+        margin eps/2), so a solve reported ``inaccurate`` whose numbers pass is
+        certified too; the solver status is kept for information.
+        """
+        return bool(self.verify())
+
+    def P_at(self, node: int, signs: np.ndarray) -> np.ndarray:
+        """``P(d, a_node)`` for vertices ``signs`` (n_v, 5), scaled coordinates."""
+        d = signs[:, list(self.depends)] if self.depends else np.zeros((len(signs), 0))
+        return _sym(self.Q0[node][None] + np.einsum("vk,kij->vij", d, self.Q[node]))
+
+    def geometry(self) -> CellGeometry:
+        """Vertex matrices rebuilt from the cell's own parameters."""
+        return CellGeometry.build(self.kp, self.kd, self.box, self.a_nodes, self.scaling,
+                                  self.coordinates)
+
+    def verify(self) -> CheckReport:
+        """Re-check every inequality with numpy from the cell's own numbers (margin eps/2).
+
+        The vertex matrices are rebuilt from ``kp``, ``kd``, ``box`` and the nodes (not
+        stored), so a certificate whose cell was enlarged fails. The curvature bound
+        stays sound when the slack conditions hold only approximately: their
+        violations are added to the derivative bound.
+        """
+        arrays = (self.Q0, self.Q, self.M, self.scaling)
+        if not all(np.all(np.isfinite(a)) for a in arrays) or np.any(self.scaling <= 0):
+            return CheckReport((LMICheck("finite certificate numbers", 1.0, 0.0),))
+        geo = self.geometry()
+        quad = self.method is CellMethod.QUADRATIC
+        if not quad and not set(geo.depends(False)) <= set(self.depends) <= set(geo.depends()):
+            return CheckReport((LMICheck("P depends on every varying actuator coordinate",
+                                         1.0, 0.0),))
+        tol = -0.5 * self.eps
+        a = self.a_nodes
+        checks = []
+        gains = [k for k, i in enumerate(self.depends) if i in (0, 1)]
+        if quad:
+            same = max(float(np.abs(self.Q0 - self.Q0[0]).max()),
+                       float(np.abs(self.Q).max(initial=0.0)))
+            checks.append(LMICheck("quadratic: one constant P", same, 0.0))
+        elif gains:
+            same = float(np.abs(self.Q[:, gains] - self.Q[:1, gains]).max())
+            checks.append(LMICheck("gain terms of P constant in a", same, 0.0))
+        for j in range(len(a)):
+            checks.append(LMICheck(f"P > 0 at a={a[j]:.4g}", -_lmin(self.P_at(j, geo.signs)),
+                                   tol))
+        AaT = np.swapaxes(geo.Aa, 1, 2)
+        for j in range(len(a) - 1):
+            w = a[j + 1] - a[j]
+            dP = self.P_at(j + 1, geo.signs) - self.P_at(j, geo.signs)
+            extra, slack = 0.0, np.zeros((5, 5))
+            if not quad:
+                for k, i in enumerate(self.depends):
+                    Mi = _sym(self.M[j, k])
+                    G = geo.grads[i]
+                    curv = min(_lmin(Mi + _sym(np.swapaxes(G[node], 1, 2) @ self.Q[node, k]
+                                               + self.Q[node, k] @ G[node]))
+                               for node in (j, j + 1))
+                    extra += max(0.0, -curv) + max(0.0, -_lmin(Mi))
+                    slack = slack + Mi
+                Ma = _sym(self.M[j, -1])
+                curv = _lmin(w * Ma[None] + _sym(AaT @ dP + dP @ geo.Aa)) / w
+                extra += (w**2 / 4.0) * (max(0.0, -curv) + max(0.0, -_lmin(Ma)))
+                slack = slack + (w**2 / 4.0) * Ma
+            rates = (0.0,) if quad else (-self.a_rate, self.a_rate)
+            for node in (j, j + 1):
+                A = geo.A[node]
+                P = self.P_at(node, geo.signs)
+                F = np.swapaxes(A, 1, 2) @ P + P @ A + slack
+                worst = max(_lmax(F + (nu / w) * dP) for nu in rates) + extra
+                checks.append(LMICheck(f"piece {j}, a={a[node]:.4g}: dV/dt < 0", worst, tol))
+        return CheckReport(tuple(checks))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (every number :meth:`verify` needs)."""
+        return {
+            "kp": list(self.kp), "kd": list(self.kd), "box": [list(b) for b in self.box],
+            "a_nodes": self.a_nodes.tolist(), "a_rate": self.a_rate,
+            "method": self.method.value, "coordinates": self.coordinates.value,
+            "depends": [COORDS[i] for i in self.depends],
+            "Q0": self.Q0.tolist(), "Q": self.Q.tolist(), "M": self.M.tolist(),
+            "scaling": self.scaling.tolist(), "eps": self.eps, "status": self.status.value,
+            "margin": None if math.isnan(self.margin) else self.margin,
+            "solve_time": self.solve_time,
+        }
+
+
+def _assemble(geo: CellGeometry, nodes: np.ndarray, a_rate: float, depends: tuple[int, ...],
+              quadratic: bool, eps: float):
+    """The cell's SDP (maximise the margin m) and its matrix variables."""
+    n, eye = N_STATES, np.eye(N_STATES)
+    pieces = len(nodes) - 1
+    prog = SDP()
+    m = prog.scalar()
+    prog.minimise(m, -1.0)
+    n_q = 1 if quadratic else len(nodes)
+    Q0 = [prog.matrix(n) for _ in range(n_q)]
+    shared = {i: prog.matrix(n) for i in depends if i in (0, 1)}
+    Q = [[shared.get(i) or prog.matrix(n) for i in depends] for _ in range(n_q)]
+    p_signs = sorted({tuple(s[i] for i in depends) for s in geo.signs})
+    trace: dict[int, float] = {}
+    for X in Q0:
+        for k, v in prog.trace_coefs(X).items():
+            trace[k] = trace.get(k, 0.0) + v
+    prog.equal(trace, float(n * n_q))
+
+    def P(node, s_dep):
+        """``P(d, a_node)`` as (variable, coefficient) pairs."""
+        j = 0 if quadratic else node
+        return [(Q0[j], 1.0)] + [(Y, sk) for Y, sk in zip(Q[j], s_dep, strict=True) if sk]
+
+    def lin(parts, coef=1.0):      # coef * P
+        return [(Y, 0.5 * coef * c, eye, eye) for Y, c in parts]
+
+    def lyap(parts, B):            # B'P + PB
+        return [(Y, c, eye, B) for Y, c in parts]
+
+    def diff(j, sd):               # P(j + 1) - P(j)
+        return P(j + 1, sd) + [(Y, -c) for Y, c in P(j, sd)]
+
+    for j in range(n_q):
+        for sd in p_signs:
+            prog.lmi(lin(P(j, sd)), -eps * eye)
+    Ms: list[list] = []
+    for j in range(pieces):
+        w = nodes[j + 1] - nodes[j]
+        slack = []
+        Ms.append([None] * (len(depends) + 1))
+        if not quadratic:
+            for k, i in enumerate(depends):
+                Mk = Ms[j][k] = prog.matrix(n)
+                prog.lmi([(Mk, 0.5, eye, eye)])
+                for node in (j, j + 1):
+                    for G in _unique(geo.grads[i][node]):
+                        prog.lmi([(Mk, 0.5, eye, eye), (Q[node][k], 1.0, eye, G)])
+                slack.append((Mk, 0.5, eye, eye))
+            Ma = Ms[j][-1] = prog.matrix(n)
+            prog.lmi([(Ma, 0.5, eye, eye)])
+            for v, s in enumerate(geo.signs):
+                sd = tuple(s[i] for i in depends)
+                prog.lmi([(Ma, 0.5 * w, eye, eye)] + lyap(diff(j, sd), geo.Aa[v]))
+            slack.append((Ma, 0.5 * w**2 / 4.0, eye, eye))
+        for node in (j, j + 1):
+            for v, s in enumerate(geo.signs):
+                sd = tuple(s[i] for i in depends)
+                base = lyap(P(node, sd), geo.A[node][v]) + slack + [(m, eye)]
+                if quadratic:
+                    prog.lmi(base, sign=-1.0, N=n)
+                    continue
+                for sgn in (-1.0, 1.0):
+                    prog.lmi(base + lin(diff(j, sd), sgn * a_rate / w), sign=-1.0, N=n)
+    return prog, m, Q0, Q, Ms
+
+
+SOLVER_OPTIONS = {"tol_gap_abs": 1e-6, "tol_gap_rel": 1e-6, "tol_feas": 1e-7,
+                  "presolve_enable": False, "chordal_decomposition_enable": False}
+
+
+def certify_cell(
+    kp: tuple[float, float],
+    kd: tuple[float, float],
+    box: tuple[tuple[float, float], ...],
+    a_range: tuple[float, float],
+    a_rate: float,
+    *,
+    n_pieces: int = 1,
+    gain_dependent: bool = True,
+    coordinates: Coordinates = Coordinates.TRACKING,
+    eps: float = 1e-6,
+) -> CellCertificate:
+    """Search one Lyapunov function for the whole gain cell, actuator box and a range.
+
+    Parameters
+    ----------
+    kp, kd : (float, float)
+        Gain cell.
+    box : (tau1, tau2, zeta) intervals
+    a_range : (float, float)
+        Range of a_psidelta over the burn (1/s^2).
+    a_rate : float
+        Bound on ``|a'|`` (1/s^3), used by the piecewise function only.
+    n_pieces : int
+        0 for the quadratic test (one P, any rate of a); N >= 1 for ``P(d, a)`` affine
+        in the cell coordinates and piecewise affine in a on N equal pieces.
+    gain_dependent : bool
+        Let P depend affinely on the gains too (they are constant during the burn).
+    coordinates : Coordinates
+        State coordinates of the LMIs.
+    eps : float
+        Margin of the strict inequalities.
+
+    Returns
+    -------
+    CellCertificate
+        Check :attr:`CellCertificate.certified` (a numpy re-check of every LMI).
+
+    Examples
+    --------
+    >>> c = certify_cell((1.9, 2.1), (0.95, 1.05), ((0.001, 0.01), (0.01, 0.03),
+    ...                  (0.1, 0.4)), (-2.791, -1.003), 23.63)
+    >>> c.method.value, c.certified
+    ('piecewise', True)
+    """
+    kp = interval(kp, "kp", CertificateError)
+    kd = interval(kd, "kd", CertificateError)
+    box = tuple(interval(b, f"box[{i}]", CertificateError, positive=True)
+                for i, b in enumerate(box))
+    if len(box) != 3:
+        raise CertificateError(f"`box` must hold (tau1, tau2, zeta) intervals, got {len(box)}")
+    a_range = interval(a_range, "a_range", CertificateError, allow_degenerate=False)
+    a_rate = finite_float(a_rate, "a_rate", CertificateError)
+    if a_rate < 0 or isinstance(n_pieces, bool) or int(n_pieces) != n_pieces or n_pieces < 0:
+        raise CertificateError(f"`a_rate` must be >= 0 and `n_pieces` an integer >= 0, got "
+                               f"{a_rate!r}, {n_pieces!r}")
+    if not isinstance(coordinates, Coordinates):
+        raise CertificateError(f"`coordinates` must be one of {[c.value for c in Coordinates]}"
+                               f", got {coordinates!r}")
+    quad = n_pieces == 0
+    pieces = max(1, int(n_pieces))
+    nodes = np.linspace(a_range[0], a_range[1], pieces + 1)
+    centre = [0.5 * (lo + hi) for lo, hi in (kp, kd, *box, a_range)]
+    T = coordinate_change(centre[0], centre[1], coordinates)
+    A_c = cascade_matrix(*centre[2:], centre[0], centre[1])
+    t = balancing_scaling(T @ A_c @ np.linalg.inv(T))
+    geo = CellGeometry.build(kp, kd, box, nodes, t, coordinates)
+    depends = () if quad else geo.depends(gain_dependent)
+    prog, m, Q0, Q, Ms = _assemble(geo, nodes, a_rate, depends, quad, eps)
+    t0 = time.perf_counter()
+    status, x = prog.solve(SOLVER_OPTIONS)
+    elapsed = time.perf_counter() - t0
+    margin = SDP.value(x, m) if x is not None else math.nan
+    if status is SolverStatus.OPTIMAL and not margin >= eps:
+        status = SolverStatus.INFEASIBLE
+    k = len(depends)
+    q0 = np.full((pieces + 1, 5, 5), np.nan)
+    qd = np.full((pieces + 1, k, 5, 5), np.nan)
+    mv = np.zeros((pieces, k + 1, 5, 5))
+    if x is not None:
+        q0 = np.array([SDP.value(x, X) for X in Q0])
+        qd = np.array([[SDP.value(x, Y) for Y in row] for row in Q]).reshape(len(Q0), k, 5, 5)
+        if quad:
+            q0 = np.repeat(q0, pieces + 1, axis=0)
+            qd = np.zeros((pieces + 1, 0, 5, 5))
+        for j, row in enumerate(Ms):
+            for r, X in enumerate(row):
+                if X is not None:
+                    mv[j, r] = SDP.value(x, X)
+    method = CellMethod.QUADRATIC if quad else CellMethod.PIECEWISE
+    return CellCertificate(kp, kd, box, nodes, a_rate, method, coordinates, depends, q0, qd,
+                           mv, t, eps, status, margin, elapsed)
