@@ -21,6 +21,8 @@ a cell is
 
 from __future__ import annotations
 
+import heapq
+import itertools
 import math
 import time
 from collections.abc import Callable
@@ -30,8 +32,8 @@ from typing import Any
 import numpy as np
 
 from robustyaw.errors import RegionError
+from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
-from robustyaw.timevarying.embedding import cascade_matrix
 from robustyaw.timevarying.gain_cell import CellCertificate, CheckReport, certify_cell
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
@@ -221,8 +223,8 @@ class TimeVaryingRegion:
 def _frozen_unstable(kp, kd, box, a_range) -> np.ndarray:
     """For gain points (n,), whether some frozen member (actuator corner, a end) is unstable."""
     corners = np.array(np.meshgrid(*box, a_range, indexing="ij")).reshape(4, -1).T
-    A = cascade_matrix(*corners.T[:, None, :], np.asarray(kp)[:, None],
-                       np.asarray(kd)[:, None])
+    A = closed_loop_matrix(*corners.T[:, None, :], np.asarray(kp)[:, None],
+                           np.asarray(kd)[:, None])
     return np.linalg.eigvals(A).real.max(axis=(-1, -2)) >= 0
 
 
@@ -275,21 +277,27 @@ def time_varying_gain_region(
         raise RegionError(f"empty gain window Kp [{k0}, {k1}], Kd [{d0}, {d1}]")
     kpe = np.linspace(k0, k1, s.grid[0] + 1)
     kde = np.linspace(d0, d1, s.grid[1] + 1)
-    queue = [(float(kpe[i]), float(kpe[i + 1]), float(kde[j]), float(kde[j + 1]), 0)
-             for i in range(s.grid[0]) for j in range(s.grid[1])]
+    # best-first: a cell's priority is its parent's margin (children of the cells that
+    # came closest to passing are solved first); start cells first, in grid order
+    heap: list[tuple[float, int, tuple[float, float, float, float, int]]] = []
+    counter = itertools.count()
+    for i in range(s.grid[0]):
+        for j in range(s.grid[1]):
+            cell = (float(kpe[i]), float(kpe[i + 1]), float(kde[j]), float(kde[j + 1]), 0)
+            heapq.heappush(heap, (-math.inf, next(counter), cell))
     certs: list[CellCertificate] = []
     failed, untested = [], []
     n_solves = 0
-    while queue:
-        cell = queue.pop(0)
+    while heap:
+        _, _, cell = heapq.heappop(heap)
         kp0, kp1, kd0, kd1, depth = cell
         pts_kp = np.array([kp0, kp1, kp0, kp1, 0.5 * (kp0 + kp1)])
         pts_kd = np.array([kd0, kd0, kd1, kd1, 0.5 * (kd0 + kd1)])
         bad = _frozen_unstable(pts_kp, pts_kd, box, a_range)
         if bad.all():
             continue
-        split = bool(bad.any())
-        if not split:
+        margin = -math.inf if bad.any() else math.nan
+        if not bad.any():
             if time.perf_counter() - t0 > s.time_budget:
                 untested.append(cell[:4])
                 continue
@@ -301,10 +309,12 @@ def time_varying_gain_region(
             if cert.certified:
                 certs.append(cert)
                 continue
+            margin = cert.margin if math.isfinite(cert.margin) else -math.inf
         if depth < s.max_depth:
             km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
-            queue += [(a, b, c, d, depth + 1) for a, b in ((kp0, km), (km, kp1))
-                      for c, d in ((kd0, dm), (dm, kd1))]
+            for a, b in ((kp0, km), (km, kp1)):
+                for c, d in ((kd0, dm), (dm, kd1)):
+                    heapq.heappush(heap, (-margin, next(counter), (a, b, c, d, depth + 1)))
         else:
             failed.append(cell[:4])
     return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),

@@ -60,7 +60,7 @@ import numpy as np
 from robustyaw.analyses.certificate import LMICheck, SolverStatus
 from robustyaw.analyses.lmi import balancing_scaling
 from robustyaw.errors import CertificateError
-from robustyaw.timevarying.embedding import cascade_matrix, cascade_terms, theta_box
+from robustyaw.timevarying.embedding import cascade_terms, theta_box
 from robustyaw.timevarying.sdp import SDP
 from robustyaw.validation import finite_float, interval
 
@@ -68,7 +68,8 @@ __all__ = [
     "COORDS",
     "CellMethod",
     "Coordinates",
-    "coordinate_change",
+    "q_box",
+    "cell_matrix",
     "CheckReport",
     "CellGeometry",
     "CellCertificate",
@@ -127,27 +128,64 @@ def _lmin(m) -> float:
 
 
 class Coordinates(enum.Enum):
-    """State coordinates of the cell LMIs.
+    """State coordinates and cell parameters of the LMIs.
 
-    ``CASCADE``: ``(psi, psi', delta, delta', e)`` of the embedding (the gains enter as
-    ``Kp/tau1``, ``Kd/tau1``, up to 1000 Kp). ``TRACKING``: the last state replaced by
-    the first-stage tracking error ``epsilon = e - Kp psi - Kd psi'`` (a similarity
-    that depends on the constant gains only), so that
-    ``epsilon' = -epsilon/tau1 - Kp psi' - Kd a delta`` and
-    ``tau2^2 delta'' + 2 zeta tau2 delta' + delta = epsilon + Kp psi + Kd psi'``:
-    still multi-affine in (gains, actuator, a), without the large ``Kp/tau1`` entries.
+    ``CASCADE``: state ``(psi, psi', delta, delta', e)`` of the embedding, parameters
+    ``q = (Kp, Kd, 1/tau1, 1/tau2^2, 2 zeta/tau2)``: the gains enter as ``Kp/tau1``
+    (up to 1000 Kp) and the last two parameters are over-bounded by a box.
+    ``TRACKING``: the last state replaced by the first-stage tracking error
+    ``epsilon = e - Kp psi - Kd psi'`` (a similarity that depends on the constant gains
+    only): ``epsilon' = -epsilon/tau1 - Kp psi' - Kd a delta``; same parameters.
+    ``NATURAL``: tracking error and ``w = tau2 delta'`` (time-scaled by the actuator's
+    natural frequency ``omega = 1/tau2``), parameters ``q = (Kp, Kd, 1/tau1, omega,
+    zeta)``: ``delta' = omega w``, ``w' = omega (epsilon + Kp psi + Kd psi' - delta) -
+    2 zeta omega w``. Multi-affine in q, and the q box is exactly the image of the
+    actuator box: no over-bounding at all.
     """
 
     CASCADE = "cascade"
     TRACKING = "tracking"
+    NATURAL = "natural"
 
 
-def coordinate_change(kp: float, kd: float, coords: Coordinates) -> np.ndarray:
-    """The similarity ``z = T x`` from cascade to ``coords`` (identity for CASCADE)."""
-    T = np.eye(N_STATES)
+def q_box(kp, kd, box, coords: Coordinates) -> tuple[tuple[float, float], ...]:
+    """Box of the cell parameters ``q`` (see :class:`Coordinates`)."""
+    if coords is Coordinates.NATURAL:
+        (t1a, t1b), (t2a, t2b), z = box
+        act = ((1.0 / t1b, 1.0 / t1a), (1.0 / t2b, 1.0 / t2a), tuple(z))
+    else:
+        act = tuple(theta_box(*box, (0.0, 0.0))[:3])
+    return ((kp[0], kp[1]), (kd[0], kd[1])) + act
+
+
+def cell_matrix(q, a: float, coords: Coordinates) -> np.ndarray:
+    """Closed-loop matrix in ``coords`` at parameters ``q`` and ``a`` (unscaled).
+
+    Examples
+    --------
+    >>> q = (1.33, 0.2, 1000.0, 50.0, 0.4)          # tau1 = 0.001 s, tau2 = 0.02 s
+    >>> ev = np.sort_complex(np.linalg.eigvals(cell_matrix(q, -1.4, Coordinates.NATURAL)))
+    >>> ref = np.sort_complex(np.linalg.eigvals(cell_matrix(
+    ...     (1.33, 0.2, 1000.0, 2500.0, 40.0), -1.4, Coordinates.CASCADE)))
+    >>> bool(np.allclose(ev, ref))
+    True
+    """
+    kp, kd, t1, p2, p3 = (float(x) for x in q)
+    if coords is Coordinates.NATURAL:
+        A = np.zeros((N_STATES, N_STATES))
+        A[0, 1] = 1.0
+        A[1, 2] = a
+        A[2, 3] = p2
+        A[3, :] = (p2 * kp, p2 * kd, -p2, -2.0 * p3 * p2, p2)
+        A[4, :] = (0.0, -kp, -kd * a, 0.0, -t1)
+        return A
+    A0, (A1, A2, A3, A4) = cascade_terms(kp, kd)
+    A = A0 + t1 * A1 + p2 * A2 + p3 * A3 + a * A4
     if coords is Coordinates.TRACKING:
+        T = np.eye(N_STATES)
         T[4, 0], T[4, 1] = -kp, -kd
-    return T
+        A = T @ A @ np.linalg.inv(T)
+    return A
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: identity equality
@@ -180,20 +218,16 @@ class CellGeometry:
     @classmethod
     def build(cls, kp, kd, box, nodes, scaling, coords: Coordinates) -> CellGeometry:
         """Vertex matrices of the cell (scaled by ``diag(scaling)``)."""
-        q_box = ((kp[0], kp[1]), (kd[0], kd[1])) + tuple(theta_box(*box, (0.0, 0.0))[:3])
+        qb = q_box(kp, kd, box, coords)
         t = np.asarray(scaling, dtype=float)
 
         def mat(q, a):
-            A0, (A1, A2, A3, A4) = cascade_terms(q[0], q[1])
-            A = A0 + q[2] * A1 + q[3] * A2 + q[4] * A3 + a * A4
-            T = coordinate_change(q[0], q[1], coords)
-            A = T @ A @ np.linalg.solve(T, np.eye(N_STATES))
-            return A / t[:, None] * t[None, :]
+            return cell_matrix(q, a, coords) / t[:, None] * t[None, :]
 
-        axes = [(-1.0, 1.0) if hi > lo else (0.0,) for lo, hi in q_box]
+        axes = [(-1.0, 1.0) if hi > lo else (0.0,) for lo, hi in qb]
         signs = np.array(list(itertools.product(*axes)))
-        centre = np.array([0.5 * (lo + hi) for lo, hi in q_box])
-        radius = np.array([0.5 * (hi - lo) for lo, hi in q_box])
+        centre = np.array([0.5 * (lo + hi) for lo, hi in qb])
+        radius = np.array([0.5 * (hi - lo) for lo, hi in qb])
         qs = centre + radius * signs
         A = np.array([[mat(q, a) for q in qs] for a in nodes])
         Aa = np.array([mat(q, 1.0) - mat(q, 0.0) for q in qs])
@@ -336,9 +370,10 @@ class CellCertificate:
         elif gains:
             same = float(np.abs(self.Q[:, gains] - self.Q[:1, gains]).max())
             checks.append(LMICheck("gain terms of P constant in a", same, 0.0))
-        for j in range(len(a)):
-            checks.append(LMICheck(f"P > 0 at a={a[j]:.4g}", -_lmin(self.P_at(j, geo.signs)),
-                                   tol))
+        # P > 0 at the cell centre and a_0; with dV/dt < 0 on the whole connected cell,
+        # P(q, a) is nonsingular everywhere, so positive everywhere (inertia theorem)
+        checks.append(LMICheck(f"P > 0 at the cell centre, a={a[0]:.4g}", -_lmin(self.Q0[0]),
+                               tol))
         AaT = np.swapaxes(geo.Aa, 1, 2)
         for j in range(len(a) - 1):
             w = a[j + 1] - a[j]
@@ -392,7 +427,6 @@ def _assemble(geo: CellGeometry, nodes: np.ndarray, a_rate: float, depends: tupl
     Q0 = [prog.matrix(n) for _ in range(n_q)]
     shared = {i: prog.matrix(n) for i in depends if i in (0, 1)}
     Q = [[shared.get(i) or prog.matrix(n) for i in depends] for _ in range(n_q)]
-    p_signs = sorted({tuple(s[i] for i in depends) for s in geo.signs})
     trace: dict[int, float] = {}
     for X in Q0:
         for k, v in prog.trace_coefs(X).items():
@@ -413,28 +447,37 @@ def _assemble(geo: CellGeometry, nodes: np.ndarray, a_rate: float, depends: tupl
     def diff(j, sd):               # P(j + 1) - P(j)
         return P(j + 1, sd) + [(Y, -c) for Y, c in P(j, sd)]
 
-    for j in range(n_q):
-        for sd in p_signs:
-            prog.lmi(lin(P(j, sd)), -eps * eye)
+    # one positivity LMI: dV/dt < 0 on the whole (connected) cell makes P(q, a)
+    # nonsingular everywhere, so its inertia is constant (Ostrowski-Schneider)
+    prog.lmi(lin([(Q0[0], 1.0)]), -eps * eye)
     Ms: list[list] = []
     for j in range(pieces):
         w = nodes[j + 1] - nodes[j]
         slack = []
         Ms.append([None] * (len(depends) + 1))
         if not quadratic:
+            total = prog.matrix(n)   # sum_i M_i + (w^2/4) M_a
+            parts = [(total, -0.5, eye, eye)]
             for k, i in enumerate(depends):
                 Mk = Ms[j][k] = prog.matrix(n)
                 prog.lmi([(Mk, 0.5, eye, eye)])
                 for node in (j, j + 1):
                     for G in _unique(geo.grads[i][node]):
                         prog.lmi([(Mk, 0.5, eye, eye), (Q[node][k], 1.0, eye, G)])
-                slack.append((Mk, 0.5, eye, eye))
+                parts.append((Mk, 0.5, eye, eye))
             Ma = Ms[j][-1] = prog.matrix(n)
             prog.lmi([(Ma, 0.5, eye, eye)])
+            seen: set = set()
             for v, s in enumerate(geo.signs):
+                key = (tuple(s[i] for i in depends if i not in (0, 1)), geo.Aa[v].tobytes())
+                if key in seen:
+                    continue
+                seen.add(key)
                 sd = tuple(s[i] for i in depends)
                 prog.lmi([(Ma, 0.5 * w, eye, eye)] + lyap(diff(j, sd), geo.Aa[v]))
-            slack.append((Ma, 0.5 * w**2 / 4.0, eye, eye))
+            parts.append((Ma, 0.5 * w**2 / 4.0, eye, eye))
+            prog.lmi(parts, N=n, zero=True)
+            slack = [(total, 0.5, eye, eye)]
         for node in (j, j + 1):
             for v, s in enumerate(geo.signs):
                 sd = tuple(s[i] for i in depends)
@@ -460,7 +503,7 @@ def certify_cell(
     *,
     n_pieces: int = 1,
     gain_dependent: bool = True,
-    coordinates: Coordinates = Coordinates.TRACKING,
+    coordinates: Coordinates = Coordinates.NATURAL,
     eps: float = 1e-6,
 ) -> CellCertificate:
     """Search one Lyapunov function for the whole gain cell, actuator box and a range.
@@ -513,10 +556,8 @@ def certify_cell(
     quad = n_pieces == 0
     pieces = max(1, int(n_pieces))
     nodes = np.linspace(a_range[0], a_range[1], pieces + 1)
-    centre = [0.5 * (lo + hi) for lo, hi in (kp, kd, *box, a_range)]
-    T = coordinate_change(centre[0], centre[1], coordinates)
-    A_c = cascade_matrix(*centre[2:], centre[0], centre[1])
-    t = balancing_scaling(T @ A_c @ np.linalg.inv(T))
+    centre = [0.5 * (lo + hi) for lo, hi in q_box(kp, kd, box, coordinates)]
+    t = balancing_scaling(cell_matrix(centre, 0.5 * sum(a_range), coordinates))
     geo = CellGeometry.build(kp, kd, box, nodes, t, coordinates)
     depends = () if quad else geo.depends(gain_dependent)
     prog, m, Q0, Q, Ms = _assemble(geo, nodes, a_rate, depends, quad, eps)

@@ -115,11 +115,12 @@ class SDP:
                 cols[k] = cols.get(k, 0.0) + out[p]
         return cols
 
-    def lmi(self, terms, C0=None, *, N: int | None = None, sign: float = 1.0) -> None:
+    def lmi(self, terms, C0=None, *, N: int | None = None, sign: float = 1.0,
+            zero: bool = False) -> None:
         """Constraint ``sign * (C0 + sum(terms)) >= 0`` (``sign = -1`` for ``<= 0``).
 
         ``terms``: tuples ``(MatrixVar, coef, L, R)`` for ``coef (L'XR + R'XL)`` and
-        ``(ScalarVar, C)`` for ``s C``.
+        ``(ScalarVar, C)`` for ``s C``. With ``zero=True`` the matrix is set equal to 0.
         """
         if N is None:
             N = C0.shape[0] if C0 is not None else terms[0][2].shape[1]
@@ -129,7 +130,8 @@ class SDP:
         G = np.array([sign * cols[k][r, c] * w for k in keys]).T if keys else np.zeros((len(r),
                                                                                          0))
         b = np.zeros(len(r)) if C0 is None else sign * np.asarray(C0, dtype=float)[r, c] * w
-        self.blocks.append((np.array(keys, dtype=int), -G, b, clarabel.PSDTriangleConeT(N)))
+        cone = clarabel.ZeroConeT(len(r)) if zero else clarabel.PSDTriangleConeT(N)
+        self.blocks.append((np.array(keys, dtype=int), -G, b, cone))
 
     def equal(self, coefs: dict[int, float], rhs: float) -> None:
         """Linear equality ``sum coefs[k] x_k = rhs``."""
