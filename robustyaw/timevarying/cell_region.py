@@ -8,21 +8,18 @@ actuator of the scenario box (constant during the burn) and every ``a(t)`` in th
 burn's range with ``|a'|`` at most the scenario's rate bound. Every certificate is
 re-checked from its numbers by :meth:`TimeVaryingRegion.verify_all`.
 
-Refinement (quadtree driven by the boundary): the gain window is cut into a start grid;
-a cell is
-
-1. discarded when its four corners and centre all have an unstable frozen member
-   (eigenvalues over the actuator corners and the a range: no certificate exists),
-   and split without a solve when only some do;
-2. otherwise tested by :func:`~robustyaw.timevarying.gain_cell.certify_cell`; a cell
-   that fails is split in four, down to ``max_depth`` or until ``time_budget`` runs
-   out. Untested and failed cells are listed; they prove nothing either way.
+Refinement, driven by the boundary: the gain window is tiled by base cells. Single-point
+LMIs at a few seed gains find where to start; from their base cells a flood fill
+visits the neighbours of every base cell with a certified part. A visited base cell
+is tested whole by :func:`~robustyaw.timevarying.gain_cell.certify_cell`; when it fails,
+its quadrants are tested, recursively down to ``max_depth`` (the boundary gets small
+cells, the interior large ones). Cells with an unstable frozen member at a corner or
+the centre (eigenvalues over the actuator corners and the a range) are not solved.
+The fill stops at the time budget; failed and untested cells prove nothing either way.
 """
 
 from __future__ import annotations
 
-import heapq
-import itertools
 import math
 import time
 from collections.abc import Callable
@@ -45,28 +42,34 @@ class RegionSettings:
 
     Attributes
     ----------
-    grid : (int, int)
-        Start grid (Kp, Kd) over the window.
+    cell : (float, float)
+        Size (Kp, Kd) of the base cells, a lattice anchored at the window's corner.
     max_depth : int
-        Number of four-way splits below the start grid.
+        Four-way splits of a failing base cell next to the certified set.
     time_budget : float
         Wall time (s) after which no further cell is solved.
     n_pieces : int
         Pieces of the Lyapunov function in a (0: quadratic, one P).
     window : ((float, float), (float, float)) or None
         Gain window; default the scenario's, clipped to the frozen-time region when
-        one is given.
+        its bounding box is given.
+    seeds : tuple of (float, float)
+        Gain pairs tried as starting points (single-point LMIs); the default is a
+        logarithmic lattice ``Kp in {1/4, ..., 32}, Kd in {1/4, ..., 2}``.
     """
 
-    grid: tuple[int, int] = (8, 6)
-    max_depth: int = 3
+    cell: tuple[float, float] = (0.5, 0.25)
+    max_depth: int = 2
     time_budget: float = 40.0
     n_pieces: int = 1
     window: tuple[tuple[float, float], tuple[float, float]] | None = None
+    seeds: tuple[tuple[float, float], ...] = tuple(
+        (kp, kd) for kp in (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
+        for kd in (0.25, 0.5, 1.0, 2.0))
 
     def __post_init__(self) -> None:
-        if len(self.grid) != 2 or min(self.grid) < 1:
-            raise RegionError(f"`grid` must be two integers >= 1, got {self.grid!r}")
+        if len(self.cell) != 2 or not min(self.cell) > 0:
+            raise RegionError(f"`cell` must be two sizes > 0, got {self.cell!r}")
         if self.max_depth < 0 or self.n_pieces < 0 or not self.time_budget > 0:
             raise RegionError(f"`max_depth`, `n_pieces` must be >= 0 and `time_budget` > 0, "
                               f"got {self.max_depth}, {self.n_pieces}, {self.time_budget}")
@@ -183,7 +186,7 @@ class TimeVaryingRegion:
             "area_ratio": None if math.isnan(self.area_ratio) else self.area_ratio,
             "a_range": list(self.a_range),
             "a_rate": self.a_rate,
-            "settings": {"grid": list(s.grid), "max_depth": s.max_depth,
+            "settings": {"cell": list(s.cell), "max_depth": s.max_depth,
                          "time_budget": s.time_budget, "n_pieces": s.n_pieces,
                          "window": None if s.window is None else [list(w) for w in s.window]},
             "n_solves": self.n_solves,
@@ -259,7 +262,8 @@ def time_varying_gain_region(
     --------
     >>> sc = Scenario(tau1=(0.001, 0.002), tau2=(0.02, 0.021), zeta=(0.35, 0.4),
     ...               t=(0.55, 0.6), kp_range=(1.0, 3.0), kd_range=(0.5, 1.5))
-    >>> reg = time_varying_gain_region(sc, RegionSettings(grid=(2, 2), max_depth=0))
+    >>> reg = time_varying_gain_region(sc, RegionSettings(cell=(1.0, 0.5), max_depth=0,
+    ...                                                   seeds=((2.0, 1.0),)))
     >>> reg.area > 0, bool(reg.verify_all())
     (True, True)
     """
@@ -275,48 +279,81 @@ def time_varying_gain_region(
         k0, k1, d0, d1 = max(k0, f0), min(k1, f1), max(d0, g0), min(d1, g1)
     if not (k1 > k0 and d1 > d0):
         raise RegionError(f"empty gain window Kp [{k0}, {k1}], Kd [{d0}, {d1}]")
-    kpe = np.linspace(k0, k1, s.grid[0] + 1)
-    kde = np.linspace(d0, d1, s.grid[1] + 1)
-    # best-first: a cell's priority is its parent's margin (children of the cells that
-    # came closest to passing are solved first); start cells first, in grid order
-    heap: list[tuple[float, int, tuple[float, float, float, float, int]]] = []
-    counter = itertools.count()
-    for i in range(s.grid[0]):
-        for j in range(s.grid[1]):
-            cell = (float(kpe[i]), float(kpe[i + 1]), float(kde[j]), float(kde[j + 1]), 0)
-            heapq.heappush(heap, (-math.inf, next(counter), cell))
+    dk, dd = s.cell
+    n_kp, n_kd = max(1, math.ceil((k1 - k0) / dk - 1e-9)), max(1, math.ceil((d1 - d0) / dd - 1e-9))
     certs: list[CellCertificate] = []
     failed, untested = [], []
     n_solves = 0
-    while heap:
-        _, _, cell = heapq.heappop(heap)
-        kp0, kp1, kd0, kd1, depth = cell
+
+    def out_of_time() -> bool:
+        return time.perf_counter() - t0 > s.time_budget
+
+    def solve(cell) -> CellCertificate | None:
+        nonlocal n_solves
+        kp0, kp1, kd0, kd1 = cell
         pts_kp = np.array([kp0, kp1, kp0, kp1, 0.5 * (kp0 + kp1)])
         pts_kd = np.array([kd0, kd0, kd1, kd1, 0.5 * (kd0 + kd1)])
-        bad = _frozen_unstable(pts_kp, pts_kd, box, a_range)
-        if bad.all():
+        if _frozen_unstable(pts_kp, pts_kd, box, a_range).any():
+            return None
+        cert = certify_cell((kp0, kp1), (kd0, kd1), box, a_range, a_rate,
+                            n_pieces=s.n_pieces)
+        n_solves += 1
+        if progress is not None:
+            progress(n_solves, time.perf_counter() - t0)
+        return cert if cert.certified else None
+
+    def refine(cell, depth) -> bool:
+        """Certify ``cell`` or, failing that, its quadrants (recursively); any success?"""
+        if out_of_time():
+            untested.append(cell)
+            return False
+        cert = solve(cell)
+        if cert is not None:
+            certs.append(cert)
+            return True
+        if depth >= s.max_depth:
+            failed.append(cell)
+            return False
+        kp0, kp1, kd0, kd1 = cell
+        km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
+        return any([refine((a, b, c, d), depth + 1) for a, b in ((kp0, km), (km, kp1))
+                    for c, d in ((kd0, dm), (dm, kd1))])
+
+    def base(i, j):
+        return (k0 + i * dk, min(k1, k0 + (i + 1) * dk), d0 + j * dd, min(d1, d0 + (j + 1) * dd))
+
+    # seeds: base cells of the seed gains that a single-point LMI certifies, best first
+    ranked: list[tuple[float, tuple[int, int]]] = []
+    for kp, kd in s.seeds:
+        if not (k0 <= kp <= k1 and d0 <= kd <= d1):
             continue
-        margin = -math.inf if bad.any() else math.nan
-        if not bad.any():
-            if time.perf_counter() - t0 > s.time_budget:
-                untested.append(cell[:4])
+        ij = (min(int((kp - k0) // dk), n_kp - 1), min(int((kd - d0) // dd), n_kd - 1))
+        if _frozen_unstable(np.array([kp]), np.array([kd]), box, a_range)[0]:
+            continue
+        c = certify_cell((kp, kp), (kd, kd), box, a_range, a_rate, n_pieces=s.n_pieces)
+        if c.certified:
+            ranked.append((c.margin, ij))
+    seeds = [ij for _, ij in sorted(ranked, reverse=True)]
+    # flood fill from the best seed (then any seed not reached): breadth first over the
+    # neighbours of every base cell with a certified part
+    seen: set[tuple[int, int]] = set()
+    queue: list[tuple[int, int]] = []
+    while seeds or queue:
+        if not queue:
+            ij = seeds.pop(0)
+            if ij in seen:
                 continue
-            cert = certify_cell((kp0, kp1), (kd0, kd1), box, a_range, a_rate,
-                                n_pieces=s.n_pieces)
-            n_solves += 1
-            if progress is not None:
-                progress(n_solves, time.perf_counter() - t0)
-            if cert.certified:
-                certs.append(cert)
-                continue
-            margin = cert.margin if math.isfinite(cert.margin) else -math.inf
-        if depth < s.max_depth:
-            km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
-            for a, b in ((kp0, km), (km, kp1)):
-                for c, d in ((kd0, dm), (dm, kd1)):
-                    heapq.heappush(heap, (-margin, next(counter), (a, b, c, d, depth + 1)))
-        else:
-            failed.append(cell[:4])
+            seen.add(ij)
+            queue.append(ij)
+        i, j = queue.pop(0)
+        if out_of_time():
+            untested.append(base(i, j))
+            continue
+        if refine(base(i, j), 0):
+            for ni, nj in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
+                if 0 <= ni < n_kp and 0 <= nj < n_kd and (ni, nj) not in seen:
+                    seen.add((ni, nj))
+                    queue.append((ni, nj))
     return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),
                              np.array(untested).reshape(-1, 4), frozen_area, s, scenario.name,
                              a_range, a_rate, n_solves, time.perf_counter() - t0)
