@@ -333,11 +333,19 @@ def time_varying_gain_region(
         c = certify_cell((kp, kp), (kd, kd), box, a_range, a_rate, n_pieces=s.n_pieces)
         if c.certified:
             ranked.append((c.margin, ij))
-    seeds = [ij for _, ij in sorted(ranked, reverse=True)]
-    # flood fill from the best seed (then any seed not reached): breadth first over the
-    # neighbours of every base cell with a certified part
+    # start from the seed with most certified seeds around it (interior first)
+    pts = np.array([[kp, kd] for kp, kd in s.seeds])
+    good = {ij for _, ij in ranked}
+    seeds = sorted(good, key=lambda ij: -sum(
+        (i, j) in good for i in range(ij[0] - 2 * n_kp // 8 - 1, ij[0] + 2 * n_kp // 8 + 2)
+        for j in range(ij[1] - 2, ij[1] + 3)))
+    del pts
+    # phase 1: flood fill over whole base cells from the seeds (interior, large cells);
+    # phase 2: split the failed base cells next to certified ones (the boundary)
     seen: set[tuple[int, int]] = set()
     queue: list[tuple[int, int]] = []
+    boundary: list[tuple[int, int]] = []
+    passed: set[tuple[int, int]] = set()
     while seeds or queue:
         if not queue:
             ij = seeds.pop(0)
@@ -349,11 +357,25 @@ def time_varying_gain_region(
         if out_of_time():
             untested.append(base(i, j))
             continue
-        if refine(base(i, j), 0):
+        if refine(base(i, j), s.max_depth):
+            passed.add((i, j))
             for ni, nj in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
                 if 0 <= ni < n_kp and 0 <= nj < n_kd and (ni, nj) not in seen:
                     seen.add((ni, nj))
                     queue.append((ni, nj))
+        else:
+            failed.pop()
+            boundary.append((i, j))
+    for i, j in boundary:
+        cell = base(i, j)
+        if out_of_time():
+            untested.append(cell)
+            continue
+        kp0, kp1, kd0, kd1 = cell
+        km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
+        for a, b in ((kp0, km), (km, kp1)):
+            for c, d in ((kd0, dm), (dm, kd1)):
+                refine((a, b, c, d), 1)
     return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),
                              np.array(untested).reshape(-1, 4), frozen_area, s, scenario.name,
                              a_range, a_rate, n_solves, time.perf_counter() - t0)

@@ -123,7 +123,7 @@ class SDP:
         ``(ScalarVar, C)`` for ``s C``. With ``zero=True`` the matrix is set equal to 0.
         """
         if N is None:
-            N = C0.shape[0] if C0 is not None else terms[0][2].shape[1]
+            N = np.shape(C0)[0] if C0 is not None else terms[0][2].shape[1]
         r, c, w = _svec_index(N)
         cols = self._columns(terms, N)
         keys = sorted(cols)
