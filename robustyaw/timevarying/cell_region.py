@@ -58,8 +58,8 @@ class RegionSettings:
         logarithmic lattice ``Kp in {1/4, ..., 32}, Kd in {1/4, ..., 2}``.
     """
 
-    cell: tuple[float, float] = (0.5, 0.25)
-    max_depth: int = 2
+    cell: tuple[float, float] = (1.0, 0.5)
+    max_depth: int = 3
     time_budget: float = 40.0
     n_pieces: int = 1
     window: tuple[tuple[float, float], tuple[float, float]] | None = None
@@ -302,8 +302,9 @@ def time_varying_gain_region(
             progress(n_solves, time.perf_counter() - t0)
         return cert if cert.certified else None
 
-    def refine(cell, depth) -> bool:
-        """Certify ``cell`` or, failing that, its quadrants (recursively); any success?"""
+    def refine(cell, levels: int, leaves: list) -> bool:
+        """Certify ``cell`` or, failing that, its quadrants down ``levels`` more splits;
+        failing leaves go to ``leaves`` with the splits left. Any part certified?"""
         if out_of_time():
             untested.append(cell)
             return False
@@ -311,12 +312,12 @@ def time_varying_gain_region(
         if cert is not None:
             certs.append(cert)
             return True
-        if depth >= s.max_depth:
-            failed.append(cell)
+        if levels <= 0:
+            leaves.append(cell)
             return False
         kp0, kp1, kd0, kd1 = cell
         km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
-        return any([refine((a, b, c, d), depth + 1) for a, b in ((kp0, km), (km, kp1))
+        return any([refine((a, b, c, d), levels - 1, leaves) for a, b in ((kp0, km), (km, kp1))
                     for c, d in ((kd0, dm), (dm, kd1))])
 
     def base(i, j):
@@ -340,12 +341,13 @@ def time_varying_gain_region(
         (i, j) in good for i in range(ij[0] - 2 * n_kp // 8 - 1, ij[0] + 2 * n_kp // 8 + 2)
         for j in range(ij[1] - 2, ij[1] + 3)))
     del pts
-    # phase 1: flood fill over whole base cells from the seeds (interior, large cells);
-    # phase 2: split the failed base cells next to certified ones (the boundary)
+    # phase 1: flood fill from the seeds over base cells, each tested whole and, when it
+    # fails, as quadrants (large cells inside, the fill goes on wherever a part passes);
+    # phase 2: the failed quadrants, split down to max_depth (the boundary)
+    first = min(1, s.max_depth)
     seen: set[tuple[int, int]] = set()
     queue: list[tuple[int, int]] = []
-    boundary: list[tuple[int, int]] = []
-    passed: set[tuple[int, int]] = set()
+    pending: list = []
     while seeds or queue:
         if not queue:
             ij = seeds.pop(0)
@@ -357,25 +359,29 @@ def time_varying_gain_region(
         if out_of_time():
             untested.append(base(i, j))
             continue
-        if refine(base(i, j), s.max_depth):
-            passed.add((i, j))
+        leaves: list = []
+        if refine(base(i, j), first, leaves):
+            pending += leaves
             for ni, nj in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
                 if 0 <= ni < n_kp and 0 <= nj < n_kd and (ni, nj) not in seen:
                     seen.add((ni, nj))
                     queue.append((ni, nj))
         else:
-            failed.pop()
-            boundary.append((i, j))
-    for i, j in boundary:
-        cell = base(i, j)
+            failed.extend(leaves)
+    if s.max_depth <= first:
+        failed.extend(pending)
+        pending = []
+    for cell in pending:
         if out_of_time():
             untested.append(cell)
             continue
+        leaves = []
         kp0, kp1, kd0, kd1 = cell
         km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
         for a, b in ((kp0, km), (km, kp1)):
             for c, d in ((kd0, dm), (dm, kd1)):
-                refine((a, b, c, d), 1)
+                refine((a, b, c, d), s.max_depth - first - 1, leaves)
+        failed.extend(leaves)
     return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),
                              np.array(untested).reshape(-1, 4), frozen_area, s, scenario.name,
                              a_range, a_rate, n_solves, time.perf_counter() - t0)

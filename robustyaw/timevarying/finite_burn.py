@@ -279,7 +279,7 @@ class FiniteBurnCertificate:
 
 
 def _solve_part(kind: str, geo: CellGeometry, lam: float, a_range, a_rate, kd, z0, w_max,
-                T, scaling, eps):
+                T, scaling, eps, physical: bool = False):
     """One LMI solve for a fixed lambda; the BoundPart or None."""
     eye = np.eye(N)
     dep = [i for i in (2, 3, 4) if i in geo.grads]
@@ -331,14 +331,15 @@ def _solve_part(kind: str, geo: CellGeometry, lam: float, a_range, a_rate, kd, z
                          + [(Y, -0.5 * c, z0[:, None], z0[:, None]) for Y, c in P(j, s)],
                          N=1)
     else:
-        # I <= P <= kappa I in the balanced coordinates (well conditioned); gamma is then
-        # computed from the physical P_z = T^-1 P T^-1 by the re-check
+        # D <= P <= kappa D with D = T^2 (physical cond) or I (balanced coordinates,
+        # better conditioned); gamma is recomputed from P_z = T^-1 P T^-1 by the re-check
+        D = np.diag(scaling**2) if physical else eye
         kappa = prog.scalar()
         prog.minimise(kappa)
         for j in (0, 1):
             for s in geo.signs:
-                prog.lmi(lin(P(j, s)), -eye)                              # P >= I
-                prog.lmi([(kappa, eye)] + lin(P(j, s), -1.0), N=N)        # P <= kappa I
+                prog.lmi(lin(P(j, s)), -D)                                # P >= D
+                prog.lmi([(kappa, D)] + lin(P(j, s), -1.0), N=N)          # P <= kappa D
     for j in (0, 1):
         for v, s in enumerate(geo.signs):
             A = geo.A[j][v]
@@ -443,19 +444,18 @@ def finite_burn_certificate(
                                  BurnVerdict.NOT_CERTIFIED, "", None, None, scaling, eps,
                                  assumptions=assumptions)
     best: dict[str, BoundPart | None] = {"growth": None, "peak": None}
-    for kind in ("growth", "peak"):
-        for lam in lambdas:
-            part = _solve_part(kind, geo, float(lam), a_range, a_rate, kd, z0, w_max, T,
-                               scaling, eps)
-            if part is None:
-                continue
-            trial = _with(base, kind, part, math.inf)
-            cks, value = trial._check(part, geo)
-            if not all(c.passed for c in cks) or not math.isfinite(value):
-                continue
-            if best[kind] is None or value < best[kind].value:
-                best[kind] = BoundPart(kind, part.lam, part.mu, part.Q0, part.Q, part.M,
-                                       value)
+    trials = [("growth", lam, phys) for lam in lambdas for phys in (False, True)]
+    trials += [("peak", lam, False) for lam in lambdas]
+    for kind, lam, phys in trials:
+        part = _solve_part(kind, geo, float(lam), a_range, a_rate, kd, z0, w_max, T,
+                           scaling, eps, phys)
+        if part is None:
+            continue
+        cks, value = _with(base, kind, part, math.inf)._check(part, geo)
+        if not all(c.passed for c in cks) or not math.isfinite(value):
+            continue
+        if best[kind] is None or value < best[kind].value:
+            best[kind] = BoundPart(kind, part.lam, part.mu, part.Q0, part.Q, part.M, value)
     missing = [k for k, v in best.items() if v is None]
     reason = ""
     if missing:
