@@ -1,4 +1,8 @@
-"""Gain region that keeps the time-varying guarantee, estimated by ray bisection.
+"""Gain region that keeps the time-varying guarantee, *estimated* by ray bisection.
+
+Labelled evidence, not a proof of the region: the proven time-varying region is
+:func:`robustyaw.timevarying.cell_region.time_varying_gain_region` (a union of cells,
+one LMI certificate each).
 
 From a certified interior gain point, rays in the gain window; on each, bisection for
 the farthest gain pair that :func:`robustyaw.timevarying.certify.time_varying_certificate`
@@ -21,11 +25,11 @@ from robustyaw.model.vehicle import Vehicle
 from robustyaw.timevarying.certify import DEFAULT_BOX, DEFAULT_T, Progress, time_varying_certificate
 from robustyaw.validation import finite_float, interval
 
-__all__ = ["TimeVaryingRegion", "time_varying_region"]
+__all__ = ["RayRegionEstimate", "time_varying_region"]
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: identity equality
-class TimeVaryingRegion:
+class RayRegionEstimate:
     """Gain region keeping the time-varying guarantee, estimated along rays.
 
     Only the points in ``certified_points`` are proven (each by a
@@ -81,7 +85,8 @@ class TimeVaryingRegion:
     def summary(self) -> str:
         """Readable account."""
         lines = [
-            f"Time-varying gain region from centre Kp={self.centre[0]:g}, Kd={self.centre[1]:g}: "
+            f"Ray estimate (evidence, not proof) of the time-varying gain region from "
+            f"centre Kp={self.centre[0]:g}, Kd={self.centre[1]:g}: "
             f"{len(self.angles)} rays, {len(self.certified_points)} certified and "
             f"{len(self.rejected_points)} rejected gain pairs in {self.elapsed:.3g} s",
             f"  estimated area (monotone along rays, not proven) {self.estimated_area:.4g}",
@@ -165,7 +170,7 @@ def time_varying_region(
     max_boxes: int = 8,
     eps: float = 1e-6,
     progress: Progress = None,
-) -> TimeVaryingRegion:
+) -> RayRegionEstimate:
     """Estimate the gain region certified for the time-varying burn, by ray bisection.
 
     From ``centre`` (which must itself be certified), ``n_rays`` rays in the gain
@@ -196,7 +201,7 @@ def time_varying_region(
 
     Returns
     -------
-    TimeVaryingRegion
+    RayRegionEstimate
 
     Examples
     --------
@@ -265,7 +270,7 @@ def time_varying_region(
             frozen_area = float(frozen_region.area)
     for arr in (angles, ends):
         arr.setflags(write=False)
-    return TimeVaryingRegion(
+    return RayRegionEstimate(
         (ckp, ckd), angles, ends, tuple(good), tuple(bad), ((klo, khi), (dlo, dhi)),
         frozen_area, est_area, inside, time.perf_counter() - t0,
     )
