@@ -10,7 +10,7 @@ bounds for the recommended gains. Deterministic (no randomness).
 
 Usage::
 
-    python benchmarks/bench_tvregion.py                  # 45 s budget per scenario
+    python benchmarks/bench_tvregion.py                  # 45 s CPU budget per scenario
     python benchmarks/bench_tvregion.py --budget 120 --pieces 1
 """
 
@@ -48,7 +48,7 @@ def timed(fn):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--budget", type=float, default=45.0, help="wall-time budget (s)")
+    ap.add_argument("--budget", type=float, default=45.0, help="CPU-time budget (s)")
     ap.add_argument("--pieces", type=int, default=1, help="pieces of P in a")
     ap.add_argument("--cell", type=float, nargs=2, default=(1.0, 0.5), help="base cell")
     ap.add_argument("--depth", type=int, default=3)

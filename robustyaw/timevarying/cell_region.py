@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.analyses.certificate import LMICheck
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
@@ -47,15 +48,16 @@ class RegionSettings:
     max_depth : int
         Four-way splits of a failing base cell next to the certified set.
     time_budget : float
-        Wall time (s) after which no further cell is solved.
+        CPU time (s) of this process after which no further cell is solved (CPU, not
+        wall time, so that the result does not depend on the machine's load).
     n_pieces : int
         Pieces of the Lyapunov function in a (0: quadratic, one P).
     window : ((float, float), (float, float)) or None
         Gain window; default the scenario's, clipped to the frozen-time region when
         its bounding box is given.
     seeds : tuple of (float, float)
-        Gain pairs tried as starting points (single-point LMIs); the default is a
-        logarithmic lattice ``Kp in {1/4, ..., 32}, Kd in {1/4, ..., 2}``.
+        Gain pairs tried in order as starting points (single-point LMIs), the next one
+        only when the fill from the previous ones has stopped.
     """
 
     cell: tuple[float, float] = (1.0, 0.5)
@@ -63,9 +65,9 @@ class RegionSettings:
     time_budget: float = 40.0
     n_pieces: int = 1
     window: tuple[tuple[float, float], tuple[float, float]] | None = None
-    seeds: tuple[tuple[float, float], ...] = tuple(
-        (kp, kd) for kp in (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
-        for kd in (0.25, 0.5, 1.0, 2.0))
+    seeds: tuple[tuple[float, float], ...] = (
+        (2.0, 1.0), (1.0, 1.0), (4.0, 1.5), (1.0, 0.5), (0.5, 0.5), (8.0, 2.0), (0.5, 1.5),
+        (16.0, 2.0), (0.25, 0.25), (32.0, 2.5))
 
     def __post_init__(self) -> None:
         if len(self.cell) != 2 or not min(self.cell) > 0:
@@ -95,6 +97,9 @@ class TimeVaryingRegion:
     a_rate : float
     n_solves : int
     elapsed : float
+        Wall time (s).
+    cpu_time : float
+        CPU time (s) of this process.
     evidence : dict or None
         Optional labelled evidence (e.g. the ray estimate's to_dict()); not a proof.
     """
@@ -109,6 +114,7 @@ class TimeVaryingRegion:
     a_rate: float
     n_solves: int = 0
     elapsed: float = 0.0
+    cpu_time: float = 0.0
     evidence: dict[str, Any] | None = field(default=None)
 
     @property
@@ -148,8 +154,6 @@ class TimeVaryingRegion:
             report = c.verify()
             worst = report.worst
             if worst is None or not report.passed:
-                from robustyaw.analyses.certificate import LMICheck
-
                 checks.append(LMICheck(f"cell {i} Kp {c.kp} Kd {c.kd}: "
                                        f"{worst.name if worst else 'no checks'}", 1.0, 0.0))
             else:
@@ -170,9 +174,10 @@ class TimeVaryingRegion:
         if self.frozen_area:
             lines.append(f"  frozen-time certified area {self.frozen_area:.4g}; ratio "
                          f"{100 * ratio:.1f} %")
-        lines.append(f"  {self.n_solves} LMI solves in {self.elapsed:.1f} s; "
+        lines.append(f"  {self.n_solves} LMI solves in {self.cpu_time:.1f} s CPU "
+                     f"({self.elapsed:.1f} s wall); "
                      f"{len(self.failed)} cells failed at depth {s.max_depth}, "
-                     f"{len(self.untested)} left untested (budget {s.time_budget:g} s)")
+                     f"{len(self.untested)} left untested (budget {s.time_budget:g} s CPU)")
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -191,6 +196,7 @@ class TimeVaryingRegion:
                          "window": None if s.window is None else [list(w) for w in s.window]},
             "n_solves": self.n_solves,
             "elapsed": self.elapsed,
+            "cpu_time": self.cpu_time,
             "cells": self.cells.tolist(),
             "failed": self.failed.tolist(),
             "untested": self.untested.tolist(),
@@ -285,8 +291,10 @@ def time_varying_gain_region(
     failed, untested = [], []
     n_solves = 0
 
+    c0 = time.process_time()
+
     def out_of_time() -> bool:
-        return time.perf_counter() - t0 > s.time_budget
+        return time.process_time() - c0 > s.time_budget
 
     def solve(cell) -> CellCertificate | None:
         nonlocal n_solves
@@ -323,35 +331,31 @@ def time_varying_gain_region(
     def base(i, j):
         return (k0 + i * dk, min(k1, k0 + (i + 1) * dk), d0 + j * dd, min(d1, d0 + (j + 1) * dd))
 
-    # seeds: base cells of the seed gains that a single-point LMI certifies, best first
-    ranked: list[tuple[float, tuple[int, int]]] = []
-    for kp, kd in s.seeds:
+    seen: set[tuple[int, int]] = set()
+
+    def seed_cell(kp: float, kd: float) -> tuple[int, int] | None:
+        """Base cell of a seed gain that a single-point LMI certifies (else None)."""
+        nonlocal n_solves
         if not (k0 <= kp <= k1 and d0 <= kd <= d1):
-            continue
+            return None
         ij = (min(int((kp - k0) // dk), n_kp - 1), min(int((kd - d0) // dd), n_kd - 1))
-        if _frozen_unstable(np.array([kp]), np.array([kd]), box, a_range)[0]:
-            continue
-        c = certify_cell((kp, kp), (kd, kd), box, a_range, a_rate, n_pieces=s.n_pieces)
-        if c.certified:
-            ranked.append((c.margin, ij))
-    # start from the seed with most certified seeds around it (interior first)
-    pts = np.array([[kp, kd] for kp, kd in s.seeds])
-    good = {ij for _, ij in ranked}
-    seeds = sorted(good, key=lambda ij: -sum(
-        (i, j) in good for i in range(ij[0] - 2 * n_kp // 8 - 1, ij[0] + 2 * n_kp // 8 + 2)
-        for j in range(ij[1] - 2, ij[1] + 3)))
-    del pts
+        if ij in seen or _frozen_unstable(np.array([kp]), np.array([kd]), box, a_range)[0]:
+            return None
+        point = certify_cell((kp, kp), (kd, kd), box, a_range, a_rate, n_pieces=s.n_pieces)
+        n_solves += 1
+        return ij if point.certified else None
+
+    seeds = list(s.seeds)
     # phase 1: flood fill from the seeds over base cells, each tested whole and, when it
     # fails, as quadrants (large cells inside, the fill goes on wherever a part passes);
     # phase 2: the failed quadrants, split down to max_depth (the boundary)
     first = min(1, s.max_depth)
-    seen: set[tuple[int, int]] = set()
     queue: list[tuple[int, int]] = []
     pending: list = []
-    while seeds or queue:
+    while (seeds and not out_of_time()) or queue:
         if not queue:
-            ij = seeds.pop(0)
-            if ij in seen:
+            ij = seed_cell(*seeds.pop(0))      # seeds are tried lazily, in order
+            if ij is None:
                 continue
             seen.add(ij)
             queue.append(ij)
@@ -384,4 +388,5 @@ def time_varying_gain_region(
         failed.extend(leaves)
     return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),
                              np.array(untested).reshape(-1, 4), frozen_area, s, scenario.name,
-                             a_range, a_rate, n_solves, time.perf_counter() - t0)
+                             a_range, a_rate, n_solves, time.perf_counter() - t0,
+                             time.process_time() - c0)
