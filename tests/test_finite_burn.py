@@ -94,3 +94,12 @@ def test_recommended_gains_summary_states_degrees(certs):
     text = certs["paper"].summary()
     assert "deg" in text and "|delta(t)| <=" in text
     assert math.isfinite(certs["paper"].gamma)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["paper", "other"])
+def test_peak_bound_against_thousand_run_monte_carlo(certs, name):
+    # the check: box corners + 1,000-run Monte Carlo, paper initial values
+    sc = PAPER if name == "paper" else OTHER
+    _, sim = _simulated(*RECOMMENDED, sc, n=1000, seed=1)
+    assert float(np.abs(sim.x[:, 4, :]).max()) <= certs[name].delta_bound

@@ -401,8 +401,8 @@ def finite_burn_certificate(
     --------
     >>> sc = Scenario(tau1=(0.001, 0.002), tau2=(0.02, 0.021), zeta=(0.35, 0.4),
     ...               t=(0.55, 0.6))
-    >>> cert = finite_burn_certificate(2.0, 1.0, sc, lambdas=(0.0, 1.0))
-    >>> cert.verdict.value, bool(cert.verify()), cert.delta_bound < 0.1
+    >>> cert = finite_burn_certificate(0.2975, 0.825, sc, lambdas=(0.0, 1.0))
+    >>> cert.verdict.value, bool(cert.verify()), cert.delta_bound < sc.vehicle.delta_limit
     ('certified', True, True)
     """
     if not isinstance(scenario, Scenario):
