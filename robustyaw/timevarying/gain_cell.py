@@ -247,12 +247,11 @@ class CellGeometry:
 
 
 def _unique(mats: np.ndarray) -> np.ndarray:
-    out: list[np.ndarray] = []
-    for m in mats:
-        if not any(np.allclose(m, u, rtol=1e-12, atol=1e-12 * (1.0 + np.abs(u).max()))
-                   for u in out):
-            out.append(m)
-    return np.array(out)
+    """Distinct matrices (up to rounding at 1e-12 of the largest entry)."""
+    scale = 1.0 + float(np.abs(mats).max(initial=0.0))
+    _, idx = np.unique(np.round(mats.reshape(len(mats), -1) / scale, 12), axis=0,
+                       return_index=True)
+    return mats[np.sort(idx)]
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: identity equality

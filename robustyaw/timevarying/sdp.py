@@ -97,24 +97,6 @@ class SDP:
         """Add ``coef * var`` to the objective."""
         self.objective[var.offset] = self.objective.get(var.offset, 0.0) + coef
 
-    def _columns(self, terms, N: int) -> dict[int, np.ndarray]:
-        """Output matrices (N, N) of each variable column."""
-        cols: dict[int, np.ndarray] = {}
-        for term in terms:
-            if isinstance(term[0], ScalarVar):
-                var, C = term
-                cols.setdefault(var.offset, np.zeros((N, N)))
-                cols[var.offset] = cols[var.offset] + np.asarray(C, dtype=float)
-                continue
-            var, coef, L, R = term
-            E = _basis(var.n)
-            out = coef * (np.swapaxes(L, 0, 1)[None] @ E @ R[None])
-            out = out + np.swapaxes(out, 1, 2)
-            for p in range(E.shape[0]):
-                k = var.offset + p
-                cols[k] = cols.get(k, 0.0) + out[p]
-        return cols
-
     def lmi(self, terms, C0=None, *, N: int | None = None, sign: float = 1.0,
             zero: bool = False) -> None:
         """Constraint ``sign * (C0 + sum(terms)) >= 0`` (``sign = -1`` for ``<= 0``).
@@ -125,13 +107,24 @@ class SDP:
         if N is None:
             N = np.shape(C0)[0] if C0 is not None else terms[0][2].shape[1]
         r, c, w = _svec_index(N)
-        cols = self._columns(terms, N)
-        keys = sorted(cols)
-        G = np.array([sign * cols[k][r, c] * w for k in keys]).T if keys else np.zeros((len(r),
-                                                                                         0))
+        blocks: dict[int, np.ndarray] = {}
+        for term in terms:
+            if isinstance(term[0], ScalarVar):
+                var, C = term
+                vec = (np.asarray(C, dtype=float)[r, c] * w)[None, :]
+            else:
+                var, coef, L, R = term
+                out = coef * (np.swapaxes(L, 0, 1)[None] @ _basis(var.n) @ R[None])
+                vec = (out + np.swapaxes(out, 1, 2))[:, r, c] * w
+            if var.offset in blocks:
+                blocks[var.offset] = blocks[var.offset] + vec
+            else:
+                blocks[var.offset] = vec
+        keys = np.concatenate([k + np.arange(v.shape[0]) for k, v in blocks.items()])
+        G = sign * np.vstack(list(blocks.values())).T
         b = np.zeros(len(r)) if C0 is None else sign * np.asarray(C0, dtype=float)[r, c] * w
         cone = clarabel.ZeroConeT(len(r)) if zero else clarabel.PSDTriangleConeT(N)
-        self.blocks.append((np.array(keys, dtype=int), -G, b, cone))
+        self.blocks.append((keys, -G, b, cone))
 
     def equal(self, coefs: dict[int, float], rhs: float) -> None:
         """Linear equality ``sum coefs[k] x_k = rhs``."""
