@@ -12,6 +12,7 @@ Usage::
 
     python benchmarks/bench_tvregion.py                  # 45 s CPU budget per scenario
     python benchmarks/bench_tvregion.py --budget 120 --pieces 1
+    python benchmarks/bench_tvregion.py --ladder         # conservatism steps, measured
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from robustyaw.timevarying.cell_region import (  # noqa: E402
 )
 from robustyaw.timevarying.certify import time_varying_certificate  # noqa: E402
 from robustyaw.timevarying.finite_burn import finite_burn_certificate  # noqa: E402
-from robustyaw.timevarying.gain_cell import certify_cell  # noqa: E402
+from robustyaw.timevarying.gain_cell import Coordinates, certify_cell  # noqa: E402
 
 PAIR = (2.0, 1.0)
 OTHER = Scenario(tau1=(0.002, 0.005), tau2=(0.015, 0.025), zeta=(0.2, 0.4), t=(0.4, 0.6),
@@ -46,6 +47,31 @@ def timed(fn):
     return out, time.perf_counter() - w, time.process_time() - c
 
 
+LADDER = (
+    ("cascade coordinates, P(theta, a) affine", Coordinates.CASCADE, 1),
+    ("tracking coordinates, P affine", Coordinates.TRACKING, 1),
+    ("natural coordinates, quadratic (one P)", Coordinates.NATURAL, 0),
+    ("natural coordinates, P affine in a", Coordinates.NATURAL, 1),
+    ("natural coordinates, P piecewise in a (2)", Coordinates.NATURAL, 2),
+    ("natural coordinates, P piecewise in a (3)", Coordinates.NATURAL, 3),
+)
+
+
+def ladder(sc: Scenario) -> None:
+    """Conservatism steps on a fixed set of 1.0 x 0.5 gain cells: certified area, CPU."""
+    cells = [((kp, kp + 1.0), (kd, kd + 0.5)) for kp in (0.5, 1.5, 2.5, 3.5)
+             for kd in (0.5, 1.0, 1.5)]
+    print(f"conservatism ladder: {len(cells)} cells of 1.0 x 0.5 in Kp [0.5, 4.5], "
+          f"Kd [0.5, 2.0] (area {0.5 * len(cells):g})")
+    for label, coords, pieces in LADDER:
+        c0 = time.process_time()
+        ok = sum(certify_cell(kp, kd, sc.actuator_box, sc.a_range, sc.a_rate_bound,
+                              n_pieces=pieces, coordinates=coords).certified
+                 for kp, kd in cells)
+        print(f"  {label:45s}: {ok:2d} cells certified (area {0.5 * ok:g}), "
+              f"{time.process_time() - c0:.1f} s CPU")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=float, default=45.0, help="CPU-time budget (s)")
@@ -53,7 +79,12 @@ def main(argv=None) -> int:
     ap.add_argument("--cell", type=float, nargs=2, default=(1.0, 0.5), help="base cell")
     ap.add_argument("--depth", type=int, default=3)
     ap.add_argument("--no-burn", action="store_true", help="skip the finite-burn bounds")
+    ap.add_argument("--ladder", action="store_true",
+                    help="only the conservatism ladder on the paper scenario")
     args = ap.parse_args(argv)
+    if args.ladder:
+        ladder(Scenario.paper())
+        return 0
     for sc in (Scenario.paper(), OTHER):
         print(f"== {sc.name}")
         frozen, w_f, c_f = timed(lambda sc=sc: robust_gain_region(sc))
