@@ -89,8 +89,6 @@ def main(argv=None) -> int:
         print(f"== {sc.name}")
         frozen, w_f, c_f = timed(lambda sc=sc: robust_gain_region(sc))
         cert = frozen.certified
-        box = ((float(cert.cells[:, 0].min()), float(cert.cells[:, 1].max())),
-               (float(cert.cells[:, 2].min()), float(cert.cells[:, 3].max())))
         print(f"frozen-time certified area {cert.area:.4g} ({cert.cells.shape[0]} cells) in "
               f"{w_f:.1f} s wall, {c_f:.1f} s CPU")
         kp, kd = PAIR
@@ -103,8 +101,8 @@ def main(argv=None) -> int:
               f"{c_o:.2f} s CPU ({old.verdict.value}, {len(old.sub_boxes)} sub-boxes)")
         settings = RegionSettings(cell=tuple(args.cell), max_depth=args.depth,
                                   time_budget=args.budget, n_pieces=args.pieces)
-        reg, w_r, c_r = timed(lambda sc=sc, s=settings, b=box, a=cert.area:
-                              time_varying_gain_region(sc, s, frozen_area=a, frozen_window=b))
+        reg, w_r, c_r = timed(lambda sc=sc, s=settings, f=frozen:
+                              time_varying_gain_region(sc, s, frozen=f))
         print(reg.summary())
         ok, w_v, _ = timed(reg.verify_all)
         print(f"time-varying area {reg.area:.4g} / frozen-time area {cert.area:.4g} = "

@@ -22,6 +22,7 @@ from robustyaw.analyses.polynomials import roots
 from robustyaw.errors import CertificateError, RegionError
 from robustyaw.family.frozen import characteristic_coefficients
 from robustyaw.model.scenario import Scenario
+from robustyaw.region.gain_region import RegionResolution, robust_gain_region
 from robustyaw.timevarying.cell_region import RegionSettings, time_varying_gain_region
 from robustyaw.timevarying.gain_cell import (
     CellMethod,
@@ -210,12 +211,20 @@ def test_tampered_region_fails(region):
     assert not bad.verify_all()
 
 
-def test_frozen_area_ratio():
-    reg = dataclasses.replace(time_varying_gain_region(
-        OTHER, RegionSettings(cell=(1.0, 0.5), max_depth=0, time_budget=30.0,
-                              window=((1.5, 2.5), (0.5, 1.0)), seeds=((2.0, 0.75),))),
-        frozen_area=10.0)
-    assert reg.area_ratio == pytest.approx(reg.area / 10.0)
+def test_frozen_area_ratio_and_cells_inside_frozen_region():
+    small = Scenario(tau1=(0.001, 0.002), tau2=(0.02, 0.021), zeta=(0.35, 0.4),
+                     t=(0.55, 0.6), kp_range=(0.0, 4.0), kd_range=(0.0, 1.0))
+    frozen = robust_gain_region(small, resolution=RegionResolution(
+        n_actuator=2, n_times=3, grid=(8, 8), max_depth=2))
+    reg = time_varying_gain_region(small, RegionSettings(
+        cell=(1.0, 0.5), max_depth=0, time_budget=3.0, seeds=((2.0, 0.5),)), frozen=frozen)
+    assert reg.area > 0
+    assert reg.area_ratio == pytest.approx(reg.area / frozen.certified.area)
+    # a constant a is a legal variation: certified cells lie in the frozen-time region
+    # (sampled D-partition evidence, an independent method)
+    kp0, kp1, kd0, kd1 = reg.cells.T
+    for u, v in ((0.1, 0.1), (0.5, 0.5), (0.9, 0.9), (0.1, 0.9), (0.9, 0.1)):
+        assert frozen.sampled.contains(kp0 + u * (kp1 - kp0), kd0 + v * (kd1 - kd0)).all()
 
 
 def test_validation():

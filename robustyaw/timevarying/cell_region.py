@@ -32,6 +32,7 @@ from robustyaw.analyses.certificate import LMICheck
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
+from robustyaw.region.gain_region import GainRegion
 from robustyaw.timevarying.gain_cell import CellCertificate, CheckReport, certify_cell
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
@@ -241,8 +242,7 @@ def time_varying_gain_region(
     scenario: Scenario,
     settings: RegionSettings | None = None,
     *,
-    frozen_area: float | None = None,
-    frozen_window: tuple[tuple[float, float], tuple[float, float]] | None = None,
+    frozen: GainRegion | None = None,
     progress: Callable[[int, float], None] | None = None,
 ) -> TimeVaryingRegion:
     """Certify gain cells for the time-varying burn of ``scenario``.
@@ -252,12 +252,11 @@ def time_varying_gain_region(
     scenario : Scenario
         Actuator box, burn window (range and rate bound of a_psidelta), gain window.
     settings : RegionSettings, optional
-    frozen_area : float, optional
-        Frozen-time certified area (e.g. ``robust_gain_region(scenario).certified.area``)
-        for the ratio.
-    frozen_window : ((float, float), (float, float)), optional
-        Bounding box of the frozen-time region; the default window is clipped to it
-        (no gain outside it can be certified for the burn).
+    frozen : GainRegion, optional
+        The frozen-time region of the same scenario
+        (:func:`robustyaw.region.gain_region.robust_gain_region`): its certified area
+        gives :attr:`TimeVaryingRegion.area_ratio`, and the default window is clipped to
+        its bounding box (a gain with an unstable frozen member cannot be certified).
     progress : callable(n_solves, elapsed), optional
 
     Returns
@@ -280,9 +279,15 @@ def time_varying_gain_region(
     box = scenario.actuator_box
     a_range, a_rate = scenario.a_range, scenario.a_rate_bound
     (k0, k1), (d0, d1) = s.window or (scenario.kp_range, scenario.kd_range)
-    if s.window is None and frozen_window is not None:
-        (f0, f1), (g0, g1) = frozen_window
-        k0, k1, d0, d1 = max(k0, f0), min(k1, f1), max(d0, g0), min(d1, g1)
+    frozen_area = None
+    if frozen is not None:
+        if not isinstance(frozen, GainRegion):
+            raise RegionError(f"`frozen` must be a GainRegion, got {type(frozen).__name__}")
+        fc = frozen.certified.cells
+        frozen_area = float(frozen.certified.area)
+        if s.window is None and fc.shape[0]:
+            k0, k1 = max(k0, float(fc[:, 0].min())), min(k1, float(fc[:, 1].max()))
+            d0, d1 = max(d0, float(fc[:, 2].min())), min(d1, float(fc[:, 3].max()))
     if not (k1 > k0 and d1 > d0):
         raise RegionError(f"empty gain window Kp [{k0}, {k1}], Kd [{d0}, {d1}]")
     dk, dd = s.cell
