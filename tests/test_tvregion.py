@@ -217,7 +217,7 @@ def test_frozen_area_ratio_and_cells_inside_frozen_region():
     frozen = robust_gain_region(small, resolution=RegionResolution(
         n_actuator=2, n_times=3, grid=(8, 8), max_depth=2))
     reg = time_varying_gain_region(small, RegionSettings(
-        cell=(1.0, 0.5), max_depth=0, time_budget=3.0, seeds=((2.0, 0.5),)), frozen=frozen)
+        cell=(1.0, 0.5), max_depth=1, time_budget=4.0, seeds=((2.0, 0.75),)), frozen=frozen)
     assert reg.area > 0
     assert reg.area_ratio == pytest.approx(reg.area / frozen.certified.area)
     # a constant a is a legal variation: certified cells lie in the frozen-time region
