@@ -27,13 +27,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robustyaw.model.scenario import Scenario  # noqa: E402
 from robustyaw.region.gain_region import robust_gain_region  # noqa: E402
+from robustyaw.timevarying.cell_geometry import Coordinates  # noqa: E402
 from robustyaw.timevarying.cell_region import (  # noqa: E402
     RegionSettings,
     time_varying_gain_region,
 )
 from robustyaw.timevarying.certify import time_varying_certificate  # noqa: E402
 from robustyaw.timevarying.finite_burn import finite_burn_certificate  # noqa: E402
-from robustyaw.timevarying.gain_cell import Coordinates, certify_cell  # noqa: E402
+from robustyaw.timevarying.gain_cell import certify_cell  # noqa: E402
 
 PAIR = (2.0, 1.0)
 OTHER = Scenario(tau1=(0.002, 0.005), tau2=(0.015, 0.025), zeta=(0.2, 0.4), t=(0.4, 0.6),

@@ -23,14 +23,9 @@ from robustyaw.errors import CertificateError, RegionError
 from robustyaw.family.frozen import characteristic_coefficients
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import RegionResolution, robust_gain_region
+from robustyaw.timevarying.cell_geometry import Coordinates, cell_matrix, q_box
 from robustyaw.timevarying.cell_region import RegionSettings, time_varying_gain_region
-from robustyaw.timevarying.gain_cell import (
-    CellMethod,
-    Coordinates,
-    cell_matrix,
-    certify_cell,
-    q_box,
-)
+from robustyaw.timevarying.gain_cell import CellMethod, certify_cell
 
 PAPER = Scenario.paper()
 BOX = PAPER.actuator_box

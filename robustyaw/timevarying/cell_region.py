@@ -33,7 +33,8 @@ from robustyaw.errors import RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import GainRegion
-from robustyaw.timevarying.gain_cell import CellCertificate, CheckReport, certify_cell
+from robustyaw.timevarying.cell_geometry import CheckReport
+from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
 

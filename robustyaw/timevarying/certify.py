@@ -18,8 +18,10 @@ Sub-boxes that fail both are split in two along their longest edge (normalised b
 the scenario's box) until a depth or time budget runs out; the rest are reported as
 uncovered. Only the sub-boxes listed as certified are proven.
 
-:func:`robustyaw.timevarying.ray_region.time_varying_region` estimates the gain region
-that keeps this guarantee by bisection along rays from a certified interior point.
+:func:`robustyaw.timevarying.cell_region.time_varying_gain_region` proves a gain region
+for this guarantee (a union of gain cells, one LMI each, with the gains as parameters);
+:func:`robustyaw.timevarying.ray_region.time_varying_region` only estimates one, by
+bisection along rays (labelled evidence).
 """
 
 from __future__ import annotations

@@ -43,7 +43,7 @@ from robustyaw.analyses.certificate import LMICheck, SolverStatus
 from robustyaw.analyses.lmi import balancing_scaling
 from robustyaw.errors import CertificateError
 from robustyaw.model.scenario import Scenario
-from robustyaw.timevarying.gain_cell import (
+from robustyaw.timevarying.cell_geometry import (
     CellGeometry,
     CheckReport,
     Coordinates,
