@@ -25,7 +25,7 @@ from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import RegionResolution, robust_gain_region
 from robustyaw.timevarying.cell_geometry import Coordinates, cell_matrix, q_box
 from robustyaw.timevarying.cell_region import RegionSettings, time_varying_gain_region
-from robustyaw.timevarying.gain_cell import CellMethod, certify_cell
+from robustyaw.timevarying.gain_cell import CellCertificate, CellMethod, certify_cell
 
 PAPER = Scenario.paper()
 BOX = PAPER.actuator_box
@@ -89,7 +89,10 @@ def test_cell_certified_and_reverified(cell):
     assert cell.method is CellMethod.PIECEWISE and cell.coordinates is Coordinates.NATURAL
     report = cell.verify()
     assert report and report.passed and cell.certified
-    json.dumps(cell.to_dict())
+    again = CellCertificate.from_dict(json.loads(json.dumps(cell.to_dict())))
+    assert again.verify() and again.kp == cell.kp
+    with pytest.raises(CertificateError, match="Q0"):
+        CellCertificate.from_dict({k: v for k, v in cell.to_dict().items() if k != "Q0"})
 
 
 def test_tampered_cell_fails_verification(cell):

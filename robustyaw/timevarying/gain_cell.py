@@ -253,6 +253,42 @@ class CellCertificate:
             "solve_time": self.solve_time,
         }
 
+    @classmethod
+    def from_dict(cls, data: Any) -> CellCertificate:
+        """Rebuild from :meth:`to_dict` data (plain JSON; nothing is executed).
+
+        Raises
+        ------
+        CertificateError
+            Naming the field that is missing or malformed.
+        """
+        if not isinstance(data, dict):
+            raise CertificateError(f"cell certificate must be a JSON object, got "
+                                   f"{type(data).__name__}")
+        for key in ("kp", "kd", "box", "a_nodes", "a_rate", "method", "coordinates",
+                    "depends", "Q0", "Q", "M", "scaling", "eps", "status"):
+            if key not in data:
+                raise CertificateError(f"cell certificate field `{key}` is missing")
+        try:
+            coords = Coordinates(data["coordinates"])
+            method = CellMethod(data["method"])
+            status = SolverStatus(data["status"])
+            depends = tuple(coords.parameters.index(name) for name in data["depends"])
+            arrays = {k: np.array(data[k], dtype=float) for k in ("a_nodes", "Q0", "Q", "M",
+                                                                   "scaling")}
+        except (ValueError, TypeError) as exc:
+            raise CertificateError(f"cell certificate is malformed: {exc}") from None
+        margin = data.get("margin")
+        return cls(interval(data["kp"], "kp", CertificateError),
+                   interval(data["kd"], "kd", CertificateError),
+                   tuple(interval(b, f"box[{i}]", CertificateError, positive=True)
+                         for i, b in enumerate(data["box"])),
+                   arrays["a_nodes"], finite_float(data["a_rate"], "a_rate", CertificateError),
+                   method, coords, depends, arrays["Q0"], arrays["Q"], arrays["M"],
+                   arrays["scaling"], finite_float(data["eps"], "eps", CertificateError),
+                   status, math.nan if margin is None else float(margin),
+                   float(data.get("solve_time", 0.0)))
+
 
 def _assemble(geo: CellGeometry, nodes: np.ndarray, a_rate: float, depends: tuple[int, ...],
               quadratic: bool, eps: float):
