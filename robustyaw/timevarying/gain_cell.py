@@ -1,41 +1,40 @@
 """One LMI certificate for a whole cell of gains, the actuator box and the burn's a(t).
 
-The cascade realisation of :mod:`robustyaw.timevarying.embedding` (state
-``x = (psi, psi', delta, delta', e)``) has the gains only in the last row,
-``e' = (Kp psi + Kd psi' - e) / tau1``, so its state matrix
+A cell is ``[Kp_lo, Kp_hi] x [Kd_lo, Kd_hi]`` times the scenario's actuator box, with
+``a = a_psidelta(t)`` anywhere in the burn's range and ``|a'| <= rho``. In the
+coordinates of :class:`~robustyaw.timevarying.cell_geometry.Coordinates` the closed-loop
+matrix ``A(q, a)`` is multi-affine in the cell parameters q (gains and actuator) and
+affine in a: the gains are polytopic parameters of the embedding, their products with
+the actuator parameters are exact (no over-bounding). The default ``NATURAL``
+coordinates, ``z = (psi, psi', delta, tau2 delta', e - Kp psi - Kd psi')`` with
+``q = (Kp, Kd, 1/tau1, 1/tau2, zeta)``, cover the actuator box exactly; ``CASCADE`` and
+``TRACKING`` bound ``(1/tau2^2, 2 zeta/tau2)`` by a box (kept to measure the step).
 
-    A(q, a) = A0 + theta1 A1(Kp, Kd) + theta2 A2 + theta3 A3 + a A4,
-    q = (Kp, Kd, theta1 = 1/tau1, theta2 = 1/tau2^2, theta3 = 2 zeta/tau2),
+Lyapunov function (:class:`CellMethod`), in coordinates ``d_i in [-1, 1]`` of the q box
+(``q_i = c_i + r_i d_i``)::
 
-is *multi-affine* in q (``theta1 Kp`` and ``theta1 Kd`` are products of two different
-coordinates) and affine in a: the gains are parameters of the embedding with no
-over-bounding of the products ``Kp/tau1``, ``Kd/tau1``. The only over-bounding is that
-of :data:`robustyaw.timevarying.embedding.OVERBOUNDING` (``1/tau2^2`` and
-``2 zeta/tau2`` bounded independently).
+    V = z'P(d, a)z,   P(d, a) = Q0(a) + sum_{i in D} d_i Q_i(a),
 
-Lyapunov function (:data:`CellMethod`), in coordinates ``d_i in [-1, 1]`` of the box
-of q (``q_i = c_i + r_i d_i``)::
+D = the varying gains and actuator parameters (all constant during the burn, so
+their rate is zero); every ``Q(a)`` is continuous and piecewise affine on the nodes
+``a_0 < ... < a_N`` of the a range (the gains' ``Q_i`` constant in a). ``"quadratic"``
+is one constant P (any rate of a).
 
-    P(d, a) = Q0(a) + sum_{i in D} d_i Q_i(a),
+The derivative ``F = A'P + PA + a' dP/da`` is quadratic in each coordinate of D and in
+a, with curvature ``C_i = G_i'Q_i + Q_i G_i`` (``G_i = dA/dd_i``, multi-affine in the
+other coordinates and affine in the piece's a, so checked at their vertices and both
+nodes) and ``C_a = A_a'S + S A_a`` (``S`` the slope of the piece). Relaxed
+multi-convexity (Gahinet, Apkarian and Chilali 1996, one slack per coordinate): with
+``M_i >= 0`` and ``M_i + C_i >= 0``, ``F - sum_i (d_i - l_i)(u_i - d_i) M_i`` is convex in
+every coordinate, so its maximum over the cell is at a vertex and
+``F <= F(vertex) + sum_i (w_i^2/4) M_i``. The LMIs, on every piece, at every vertex of
+q, both nodes and ``a' = +-rho``::
 
-with the actuator coordinates ``D = (theta1, theta2, theta3)`` (constant during the
-burn, so their rate is zero) and every ``Q(a)`` continuous and piecewise affine on the
-nodes ``a_0 < ... < a_N`` of the a range, for ``|a'| <= rho``. ``"quadratic"`` is the
-special case of one constant P (any rate of a).
+    F(vertex) + nu S + sum_i (w_i^2/4) M_i + (w_a^2/4) M_a < 0,
 
-The Lyapunov derivative ``F = A'P + PA + a' dP/da`` is affine in the gains and quadratic
-in each coordinate of D and in a, with curvature ``C_i = G_i'Q_i + Q_i G_i``
-(``G_i = dA/dd_i``, multi-affine in the other coordinates; ``C_a = A4'S + S A4`` with the
-slope ``S`` of the piece). Relaxed multi-convexity (Gahinet, Apkarian and Chilali 1996,
-with one slack per coordinate): with ``M_i >= 0``, ``M_i + C_i >= 0`` at the vertices of
-the coordinates ``C_i`` depends on, the function
-``F - sum_i (d_i - l_i)(u_i - d_i) M_i`` is convex in every coordinate, so its maximum
-over the cell is at a vertex, and ``F <= F(vertex) + sum_i (w_i^2 / 4) M_i``. The LMIs
-are therefore, on every piece, at every vertex of q, both nodes and ``a' = +-rho``::
-
-    P > 0,   F(vertex) + sum_i (w_i^2/4) M_i + (w_a^2/4) M_a < 0.
-
-``M = 0`` gives the multi-convexity conditions of Gahinet et al.; ``V = x'P(d, a)x`` is
+and ``P > 0`` at one point: with ``dV/dt < 0`` on the whole (connected) cell, ``P`` is
+nonsingular everywhere, so its inertia is constant (Ostrowski-Schneider) and ``P > 0``
+everywhere. ``M = 0`` gives the multi-convexity conditions of Gahinet et al.; ``V`` is
 continuous in a (shared nodes), so the pieces join into one Lyapunov function.
 
 References
