@@ -39,6 +39,8 @@ continuous in a (shared nodes), so the pieces join into one Lyapunov function.
 
 References
 ----------
+A. Ostrowski, H. Schneider, "Some theorems on the inertia of general matrices",
+J. Math. Anal. Appl. 4, 72-84, 1962.
 P. Gahinet, P. Apkarian, M. Chilali, "Affine parameter-dependent Lyapunov functions
 and real parametric uncertainty", IEEE TAC 41(3), 436-442, 1996.
 S. Boyd, L. El Ghaoui, E. Feron, V. Balakrishnan, *Linear Matrix Inequalities in
