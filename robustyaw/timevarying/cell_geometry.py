@@ -16,41 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robustyaw.analyses.certificate import LMICheck
 from robustyaw.timevarying.embedding import cascade_terms, theta_box
 
-__all__ = ["Coordinates", "CheckReport", "CellGeometry", "q_box", "cell_matrix", "unique",
+__all__ = ["Coordinates", "CellGeometry", "q_box", "cell_matrix", "unique",
            "N_STATES", "ACTUATOR_COORDS"]
 
 N_STATES = 5
 ACTUATOR_COORDS = (2, 3, 4)
-
-
-@dataclass(frozen=True)
-class CheckReport:
-    """Outcome of a ``verify()``: every inequality re-checked; truthy when all pass."""
-
-    checks: tuple[LMICheck, ...]
-
-    @property
-    def passed(self) -> bool:
-        """True when there is at least one check and every check passed."""
-        return bool(self.checks) and all(c.passed for c in self.checks)
-
-    def __bool__(self) -> bool:
-        return self.passed
-
-    @property
-    def worst(self) -> LMICheck | None:
-        """The check with the largest violation (the tightest when all pass)."""
-        return max(self.checks, key=lambda c: c.violation) if self.checks else None
-
-    def summary(self) -> str:
-        """One line: passed or failed, and the tightest check."""
-        w = self.worst
-        head = f"verification {'passed' if self.passed else 'FAILED'} ({len(self.checks)} checks)"
-        return head if w is None else f"{head}; tightest: {w.name} ({w.value:.4g} <= {w.bound:.4g})"
-
 
 
 class Coordinates(enum.Enum):

@@ -28,12 +28,11 @@ from typing import Any
 
 import numpy as np
 
-from robustyaw.analyses.certificate import LMICheck
+from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import GainRegion
-from robustyaw.timevarying.cell_geometry import CheckReport
 from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
@@ -149,18 +148,18 @@ class TimeVaryingRegion:
                   & (kd[..., None] >= c[:, 2]) & (kd[..., None] <= c[:, 3]))
         return inside.any(axis=-1)
 
-    def verify_all(self) -> CheckReport:
+    def verify_all(self) -> VerificationReport:
         """Re-check every cell certificate (numpy only); truthy when all pass."""
         checks = []
         for i, c in enumerate(self.certificates):
             report = c.verify()
             worst = report.worst
             if worst is None or not report.passed:
-                checks.append(LMICheck(f"cell {i} Kp {c.kp} Kd {c.kd}: "
+                checks.append(Check.at_most(f"cell {i} Kp {c.kp} Kd {c.kd}: "
                                        f"{worst.name if worst else 'no checks'}", 1.0, 0.0))
             else:
                 checks.extend(report.checks)
-        return CheckReport(tuple(checks))
+        return VerificationReport.from_checks(tuple(checks))
 
     def summary(self) -> str:
         """Readable account: area, frozen-time ratio, cells, budget."""

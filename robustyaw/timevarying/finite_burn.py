@@ -39,13 +39,13 @@ from typing import Any
 
 import numpy as np
 
-from robustyaw.analyses.certificate import LMICheck, SolverStatus
+from robustyaw.analyses.certificate import SolverStatus
 from robustyaw.analyses.lmi import balancing_scaling
+from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError
 from robustyaw.model.scenario import Scenario
 from robustyaw.timevarying.cell_geometry import (
     CellGeometry,
-    CheckReport,
     Coordinates,
     cell_matrix,
     q_box,
@@ -159,7 +159,7 @@ class FiniteBurnCertificate:
         z[4] -= self.kp * z[0] + self.kd * z[1]      # epsilon = e - Kp psi - Kd psi'
         return z / self.scaling
 
-    def _check(self, part: BoundPart, geo: CellGeometry) -> tuple[list[LMICheck], float]:
+    def _check(self, part: BoundPart, geo: CellGeometry) -> tuple[list[Check], float]:
         """Derivative checks of one part, and the bound recomputed from its numbers."""
         t = self.scaling
         dep = [i for i in (2, 3, 4) if i in geo.grads]
@@ -195,12 +195,12 @@ class FiniteBurnCertificate:
                     blk = np.block([[blk, PB[..., None]],
                                     [PB[:, None, :], -part.mu * np.ones((len(P), 1, 1))]])
                 worst = max(worst, float(np.linalg.eigvalsh(_sym(blk))[..., -1].max()) + extra)
-        checks = [LMICheck(f"{part.kind}: dV/dt <= 2 lambda V"
+        checks = [Check.at_most(f"{part.kind}: dV/dt <= 2 lambda V"
                            + (" + mu w^2" if part.kind == "peak" else ""), worst,
                            -0.5 * self.eps)]
         Ps = np.concatenate(Pn)
         lmin = float(np.linalg.eigvalsh(Ps)[:, 0].min())
-        checks.append(LMICheck(f"{part.kind}: P > 0 at the vertices", -lmin, 0.0))
+        checks.append(Check.at_most(f"{part.kind}: P > 0 at the vertices", -lmin, 0.0))
         if lmin <= 0:
             return checks, math.inf
         T = self.window[1] - self.window[0]
@@ -218,27 +218,27 @@ class FiniteBurnCertificate:
                    + part.mu * self.w_max**2 * _growth_factor(part.lam, T))
         return checks, math.sqrt(r * vmax)
 
-    def verify(self) -> CheckReport:
+    def verify(self) -> VerificationReport:
         """Re-check both bounds from the stored numbers (numpy only); truthy when they hold.
 
         Each stored bound must be at least the one recomputed from its matrices.
         """
         if self.growth is None and self.peak is None:
-            return CheckReport((LMICheck("no bound to check", 1.0, 0.0),))
+            return VerificationReport.failure("no bound to check")
         geo = self._geometry()
-        checks: list[LMICheck] = []
+        checks: list[Check] = []
         for part in (self.growth, self.peak):
             if part is None:
                 continue
             arrays = (part.Q0, part.Q, part.M)
             if not all(np.all(np.isfinite(a)) for a in arrays):
-                checks.append(LMICheck(f"{part.kind}: finite numbers", 1.0, 0.0))
+                checks.append(Check.at_most(f"{part.kind}: finite numbers", 1.0, 0.0))
                 continue
             cks, value = self._check(part, geo)
             checks += cks
-            checks.append(LMICheck(f"{part.kind}: recomputed bound <= stated bound", value,
+            checks.append(Check.at_most(f"{part.kind}: recomputed bound <= stated bound", value,
                                    part.value * (1.0 + 1e-9)))
-        return CheckReport(tuple(checks))
+        return VerificationReport.from_checks(tuple(checks))
 
     def summary(self) -> str:
         """Readable account of both bounds (or the reason they are missing)."""

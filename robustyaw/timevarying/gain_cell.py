@@ -57,13 +57,13 @@ from typing import Any
 
 import numpy as np
 
-from robustyaw.analyses.certificate import LMICheck, SolverStatus
+from robustyaw.analyses.certificate import SolverStatus
 from robustyaw.analyses.lmi import balancing_scaling
+from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError
 from robustyaw.timevarying.cell_geometry import (
     N_STATES,
     CellGeometry,
-    CheckReport,
     Coordinates,
     cell_matrix,
     q_box,
@@ -183,7 +183,7 @@ class CellCertificate:
         return CellGeometry.build(self.kp, self.kd, self.box, self.a_nodes, self.scaling,
                                   self.coordinates)
 
-    def verify(self) -> CheckReport:
+    def verify(self) -> VerificationReport:
         """Re-check every inequality with numpy from the cell's own numbers (margin eps/2).
 
         The vertex matrices are rebuilt from ``kp``, ``kd``, ``box`` and the nodes (not
@@ -193,12 +193,12 @@ class CellCertificate:
         """
         arrays = (self.Q0, self.Q, self.M, self.scaling)
         if not all(np.all(np.isfinite(a)) for a in arrays) or np.any(self.scaling <= 0):
-            return CheckReport((LMICheck("finite certificate numbers", 1.0, 0.0),))
+            return VerificationReport.failure("the certificate holds non-finite numbers")
         geo = self.geometry()
         quad = self.method is CellMethod.QUADRATIC
         if not quad and not set(geo.depends(False)) <= set(self.depends) <= set(geo.depends()):
-            return CheckReport((LMICheck("P depends on every varying actuator coordinate",
-                                         1.0, 0.0),))
+            return VerificationReport.failure(
+                "P must depend on every varying actuator coordinate")
         tol = -0.5 * self.eps
         a = self.a_nodes
         checks = []
@@ -206,13 +206,13 @@ class CellCertificate:
         if quad:
             same = max(float(np.abs(self.Q0 - self.Q0[0]).max()),
                        float(np.abs(self.Q).max(initial=0.0)))
-            checks.append(LMICheck("quadratic: one constant P", same, 0.0))
+            checks.append(Check.at_most("quadratic: one constant P", same, 0.0))
         elif gains:
             same = float(np.abs(self.Q[:, gains] - self.Q[:1, gains]).max())
-            checks.append(LMICheck("gain terms of P constant in a", same, 0.0))
+            checks.append(Check.at_most("gain terms of P constant in a", same, 0.0))
         # P > 0 at the cell centre and a_0; with dV/dt < 0 on the whole connected cell,
         # P(q, a) is nonsingular everywhere, so positive everywhere (inertia theorem)
-        checks.append(LMICheck(f"P > 0 at the cell centre, a={a[0]:.4g}", -_lmin(self.Q0[0]),
+        checks.append(Check.at_most(f"P > 0 at the cell centre, a={a[0]:.4g}", -_lmin(self.Q0[0]),
                                tol))
         AaT = np.swapaxes(geo.Aa, 1, 2)
         for j in range(len(a) - 1):
@@ -238,8 +238,8 @@ class CellCertificate:
                 P = self.P_at(node, geo.signs)
                 F = np.swapaxes(A, 1, 2) @ P + P @ A + slack
                 worst = max(_lmax(F + (nu / w) * dP) for nu in rates) + extra
-                checks.append(LMICheck(f"piece {j}, a={a[node]:.4g}: dV/dt < 0", worst, tol))
-        return CheckReport(tuple(checks))
+                checks.append(Check.at_most(f"piece {j}, a={a[node]:.4g}: dV/dt < 0", worst, tol))
+        return VerificationReport.from_checks(tuple(checks))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (every number :meth:`verify` needs)."""
