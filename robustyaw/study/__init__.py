@@ -1,0 +1,297 @@
+"""The study: every analysis of a scenario, run once, as one results object.
+
+:func:`run_study` calls the pipeline's stages (gain region, design, robustness checks,
+time-varying certificates, simulation, Monte Carlo, the witness and, for the paper's
+scenario only, the reproduction of the paper) and returns a :class:`StudyResults`.
+The report renders that object; it computes nothing itself.
+
+Optional results (``time_varying_region``, ``design``) are plain fields: a stage that
+returns another result type with ``to_dict()`` (certified time-varying gain cells, a
+Pareto front of designs) plugs in by replacing the task that fills the field.
+
+Examples
+--------
+>>> from robustyaw.study import StudySettings
+>>> StudySettings.make(fast=True).design_options["n_mc"]
+40
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from robustyaw.model.scenario import Scenario
+from robustyaw.reproduction.paper import PAPER_GAINS
+from robustyaw.study.results import (
+    SCHEMA_VERSION,
+    gain_pair_data,
+    jsonable,
+    paper_data,
+    region_data,
+    simulation_data,
+    tv_region_data,
+    witness_data,
+)
+from robustyaw.study.runner import ProgressEvents, Task, TaskOutcome, run_tasks
+from robustyaw.study.tasks import (
+    CHECKS,
+    PaperReproduction,
+    StudySettings,
+    Witness,
+    is_paper_scenario,
+    task_checks,
+    task_design,
+    task_monte_carlo,
+    task_paper,
+    task_region,
+    task_simulations,
+    task_time_varying,
+    task_time_varying_region,
+    task_witness,
+)
+
+__all__ = ["StudyResults", "StudySettings", "run_study", "TASK_WEIGHTS", "TASKS",
+           "PaperReproduction", "Witness", "is_paper_scenario", "ProgressEvents",
+           "SCHEMA_VERSION"]
+
+#: Task names in dependency order.
+TASKS = ("region", "paper", "design", "witness", "monte_carlo", "checks", "time_varying",
+         "time_varying_region", "simulation")
+
+#: Measured wall time (s) of each task in a default run of the paper scenario on a 2-core
+#: machine (``robustyaw report``, manifest ``step_times_s``); used to weight progress.
+TASK_WEIGHTS = {"region": 3.5, "paper": 4.0, "design": 22.0, "witness": 1.5,
+                "monte_carlo": 0.1, "checks": 0.2, "time_varying": 6.0,
+                "time_varying_region": 10.0, "simulation": 0.4}
+
+
+@dataclass(frozen=True, eq=False)
+class StudyResults:
+    """Everything computed for one scenario; ``None`` where a task has no result.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    settings : StudySettings
+    is_paper : bool
+        True for the source paper's scenario (its gains are compared and its results
+        reproduced only then).
+    region : GainRegion or None
+    design : Design or None
+        Recommended gains and the comparison table.
+    checks : dict or None
+        Robustness-check results per gain-pair label.
+    time_varying : dict or None
+        Time-varying certificates per gain-pair label.
+    time_varying_region : object with ``to_dict()`` or None
+        Gain region of the time-varying burn (a ray estimate, or certified cells).
+    monte_carlo : dict or None
+        Monte Carlo results per gain-pair label.
+    simulations : dict or None
+        Runs of the recommended gains by actuator case.
+    witness : Witness or None
+    paper : PaperReproduction or None
+    reasons : dict
+        Why a field is ``None`` (task name -> reason).
+    timings : dict
+        Wall and CPU seconds by task, and totals.
+    """
+
+    scenario: Scenario
+    settings: StudySettings
+    is_paper: bool
+    region: Any = None
+    design: Any = None
+    checks: dict[str, list] | None = None
+    time_varying: dict[str, Any] | None = None
+    time_varying_region: Any = None
+    monte_carlo: dict[str, Any] | None = None
+    simulations: dict[str, Any] | None = None
+    witness: Witness | None = None
+    paper: PaperReproduction | None = None
+    reasons: dict[str, str] = field(default_factory=dict)
+    timings: dict[str, Any] = field(default_factory=dict)
+    jobs: int = 1
+
+    @property
+    def recommended(self) -> tuple[float, float] | None:
+        """Recommended (Kp, Kd), or ``None`` without a design."""
+        if self.design is None:
+            return None
+        return (float(self.design.recommended[0]), float(self.design.recommended[1]))
+
+    @property
+    def gain_pairs(self) -> dict[str, tuple[float, float]]:
+        """Named gain pairs of the study: recommended, and the paper's for its scenario."""
+        pairs = {}
+        if self.recommended is not None:
+            pairs["recommended"] = self.recommended
+        if self.is_paper:
+            pairs["paper"] = PAPER_GAINS
+        return pairs
+
+    def reason(self, name: str) -> str | None:
+        """Why ``name`` has no result (None when it has one)."""
+        return self.reasons.get(name)
+
+    def to_dict(self, full: bool = False) -> dict[str, Any]:
+        """``results.json`` data (see the JSON Schema ``robustyaw/report/schema``).
+
+        Parameters
+        ----------
+        full : bool
+            Include bulky data: single-member polygons, boundary stretches, sub-box
+            certificates, the raw ``to_dict()`` of each result.
+        """
+        sc = self.scenario
+
+        def missing(name: str) -> dict[str, Any]:
+            return {"available": False, "reason": self.reasons.get(name, "not computed")}
+
+        data: dict[str, Any] = {
+            "schema_version": SCHEMA_VERSION,
+            "scenario": {**sc.to_dict(), "digest": sc.digest(), "is_paper": self.is_paper,
+                         "a_psidelta_range_per_s2": list(sc.a_range),
+                         "a_psidelta_rate_bound_per_s3": sc.a_rate_bound},
+            "recommended": None if self.recommended is None else
+            {"kp": self.recommended[0], "kd_s": self.recommended[1]},
+            "region": missing("region") if self.region is None else
+            region_data(self.region, self.recommended, sc, full),
+        }
+        rows = {} if self.design is None else {
+            ("paper" if str(r["label"]).startswith("paper") else r["label"]): r
+            for r in self.design.table}
+        pairs = []
+        for label, g in self.gain_pairs.items():
+            pairs.append(gain_pair_data(
+                label, g, design_row=rows.get(label),
+                mc=(self.monte_carlo or {}).get(label), tv=(self.time_varying or {}).get(label),
+                checks=(self.checks or {}).get(label), check_names=CHECKS, full=full))
+        data["gain_pairs"] = pairs
+        data["design"] = missing("design") if self.design is None else {
+            "available": True, "reason": None,
+            "notes": [n for n in self.design.notes if self.is_paper or "paper" not in n],
+            "method": "certified grid candidates screened against the box corners, worst-case "
+                      "damping >= 0.3, largest worst-case decay rate, confirmed by Monte Carlo"}
+        if self.time_varying_region is not None:
+            data["time_varying_region"] = tv_region_data(self.time_varying_region, full)
+        else:
+            data["time_varying_region"] = missing("time_varying_region")
+        data["simulations"] = missing("simulation") if not self.simulations else {
+            "available": True, "reason": None,
+            "runs": [simulation_data(s, label) for label, s in self.simulations.items()]}
+        data["witness"] = missing("witness") if self.witness is None else witness_data(
+            self.witness)
+        if self.is_paper:
+            data["paper_reproduction"] = missing("paper") if self.paper is None else \
+                paper_data(self.paper, full)
+        else:
+            data["paper_reproduction"] = None
+        data["unavailable"] = dict(self.reasons)
+        data["timings_s"] = jsonable(self.timings)
+        return jsonable(data)
+
+
+def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
+           skip: tuple[str, ...]) -> list[Task]:
+    sc, st = scenario, settings
+
+    def pairs(design) -> dict[str, tuple[float, float]]:
+        out = {"recommended": (float(design.recommended[0]), float(design.recommended[1]))}
+        if is_paper:
+            out["paper"] = PAPER_GAINS
+        return out
+
+    def centre(r):
+        tv = r["time_varying"].get("recommended")
+        if tv is None or not tv.certified:
+            return None
+        return (sc, st, (tv.kp, tv.kd), r["region"])
+
+    def worst(r):
+        mc = r["monte_carlo"].get("recommended")
+        return (sc, st, r["design"].recommended, None if mc is None else mc.worst_params)
+
+    tasks = [
+        Task("region", task_region, (), lambda r: (sc, st)),
+        Task("paper", task_paper, (), lambda r: (sc, st) if is_paper else None,
+             "the paper reproduction applies to the paper scenario only"),
+        Task("design", task_design, ("region",), lambda r: (sc, st, r["region"])),
+        Task("witness", task_witness, ("region",), lambda r: (sc, st, r["region"])),
+        Task("monte_carlo", task_monte_carlo, ("design",),
+             lambda r: (sc, st, pairs(r["design"]), r["design"].monte_carlo_runs)),
+        Task("checks", task_checks, ("design",), lambda r: (sc, st, pairs(r["design"]))),
+        Task("time_varying", task_time_varying, ("design",),
+             lambda r: (sc, st, pairs(r["design"]))),
+        Task("time_varying_region", task_time_varying_region, ("time_varying", "region"),
+             centre if settings.time_varying_region else (lambda r: None),
+             "needs recommended gains certified for the time-varying burn as the centre of "
+             "the rays" if settings.time_varying_region else "not computed in fast mode"),
+        Task("simulation", task_simulations, ("design", "monte_carlo"), worst),
+    ]
+    out = []
+    for t in tasks:
+        if t.name in skip:
+            t = Task(t.name, t.fn, t.deps, lambda r: None, f"skipped on request ({t.name!r})")
+        out.append(t)
+    return out
+
+
+_FIELDS = {"region": "region", "paper": "paper", "design": "design", "witness": "witness",
+           "monte_carlo": "monte_carlo", "checks": "checks", "time_varying": "time_varying",
+           "time_varying_region": "time_varying_region", "simulation": "simulations"}
+
+
+def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = False,
+              seed: int = 0, progress: ProgressEvents | None = None, strict: bool = False,
+              skip: tuple[str, ...] = ()) -> StudyResults:
+    """Run every analysis for ``scenario``.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        Default :meth:`Scenario.paper`.
+    jobs : int
+        Worker processes for the independent analyses (1: all in this process).
+    fast : bool
+        Coarse resolutions and few Monte Carlo runs (smoke tests).
+    seed : int
+        Seed of every random draw.
+    progress : ProgressEvents, optional
+        Receives task start/finish events.
+    strict : bool
+        Re-raise a failing analysis instead of recording its reason.
+    skip : tuple of str
+        Task names (:data:`TASKS`) not to run.
+
+    Raises
+    ------
+    ValueError
+        For ``jobs < 1`` or an unknown name in ``skip``.
+    """
+    scenario = Scenario.paper() if scenario is None else scenario
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"`jobs` must be an integer >= 1, got {jobs!r}")
+    bad = sorted(set(skip) - set(TASKS))
+    if bad:
+        raise ValueError(f"`skip` has unknown task name(s) {bad}; allowed: {list(TASKS)}")
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"`scenario` must be a Scenario, got {type(scenario).__name__}")
+    settings = StudySettings.make(fast=fast, seed=int(seed))
+    is_paper = is_paper_scenario(scenario)
+    w0, c0 = time.perf_counter(), time.process_time()
+    outcomes: dict[str, TaskOutcome] = run_tasks(
+        _tasks(scenario, settings, is_paper, tuple(skip)), jobs=jobs, events=progress,
+        strict=strict)
+    fields = {_FIELDS[n]: o.result for n, o in outcomes.items() if o.ok}
+    reasons = {n: o.reason for n, o in outcomes.items()
+               if not o.ok and (is_paper or n != "paper")}
+    worker_cpu = sum(o.cpu_s for o in outcomes.values()) if jobs > 1 else 0.0
+    timings = {"tasks_wall_s": {n: round(o.wall_s, 3) for n, o in outcomes.items() if o.ok},
+               "tasks_cpu_s": {n: round(o.cpu_s, 3) for n, o in outcomes.items() if o.ok},
+               "wall_s": round(time.perf_counter() - w0, 3),
+               "cpu_s": round(time.process_time() - c0 + worker_cpu, 3)}
+    return StudyResults(scenario, settings, is_paper, reasons=reasons, timings=timings,
+                        jobs=jobs, **fields)

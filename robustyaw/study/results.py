@@ -1,0 +1,263 @@
+"""The study's results as plain data (``results.json``), shaped by a JSON Schema.
+
+Numbers stay numbers; a key's suffix gives its unit (``_s`` seconds, ``_rad`` radians,
+``_per_s`` 1/s, ``_per_s2`` 1/s^2, ``_per_s3`` 1/s^3; Kp is dimensionless and Kd is in
+s, so gain-plane areas are in s). Bulky data (single-member polygons, boundary
+stretches, sub-box certificates) appear only with ``full=True``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "interval_at",
+           "witness_data", "paper_data", "simulation_data", "tv_region_data"]
+
+#: Version of the ``results.json`` layout (see ``robustyaw/report/schema/``).
+SCHEMA_VERSION = "1.0"
+
+
+def jsonable(x: Any) -> Any:
+    """Convert numpy types, tuples, complex numbers and enums to strict-JSON values.
+
+    Non-finite floats become ``None``.
+
+    Examples
+    --------
+    >>> jsonable({"a": np.float64(1.5), "b": (1, np.int64(2)), "c": float("nan"), "d": 1j})
+    {'a': 1.5, 'b': [1, 2], 'c': None, 'd': [0.0, 1.0]}
+    """
+    import enum
+
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, (np.integer, int)):
+        return int(x)
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, (complex, np.complexfloating)):
+        return [jsonable(float(x.real)), jsonable(float(x.imag))]
+    if isinstance(x, enum.Enum):
+        return jsonable(x.value)
+    if x is None or isinstance(x, str):
+        return x
+    if hasattr(x, "to_dict"):
+        return jsonable(x.to_dict())
+    return str(x)
+
+
+def _rounded(poly, digits: int = 6) -> list[list[float]]:
+    """A ring without collinear vertices, rounded to ``digits`` significant digits."""
+    import shapely
+    from shapely.geometry import Polygon
+
+    ring = np.asarray(poly, float)
+    if len(ring) >= 4:
+        simple = shapely.simplify(Polygon(ring), 0.0)
+        if not simple.is_empty and simple.geom_type == "Polygon":
+            ring = np.asarray(simple.exterior.coords)
+    return [[float(f"{v:.{digits}g}") for v in p] for p in ring.tolist()]
+
+
+def interval_at(geometry, kp: float, kd: float, kp_window) -> list[float] | None:
+    """The Kp interval of ``geometry`` on the line Kd = ``kd`` that contains ``kp``.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> interval_at(box(1, 0, 3, 1).union(box(4, 0, 5, 1)), 4.5, 0.5, (0, 10))
+    [4.0, 5.0]
+    """
+    import shapely
+    from shapely.geometry import LineString
+
+    if geometry is None or geometry.is_empty:
+        return None
+    line = LineString([(kp_window[0] - 1.0, kd), (kp_window[1] + 1.0, kd)])
+    cut = geometry.intersection(line)
+    best = None
+    for part in shapely.get_parts(cut):
+        if part.is_empty or part.geom_type not in ("LineString", "Point"):
+            continue
+        x0, _, x1, _ = part.bounds
+        if x0 - 1e-12 <= kp <= x1 + 1e-12:
+            best = [float(x0), float(x1)]
+    return best
+
+
+def region_data(region, recommended, scenario, full: bool) -> dict[str, Any]:
+    """Certified and sampled region: areas, extents, pieces (polygons of the union)."""
+    cert, samp = region.certified, region.sampled
+    cg = cert.geometry
+    c_area, s_area = float(cert.area), float(samp.area)
+    cb = None if cg.is_empty else cg.bounds
+    sb = samp.geometry.bounds
+    rec_iv = None
+    if recommended is not None:
+        rec_iv = interval_at(cg, recommended[0], recommended[1], scenario.kp_range)
+    shaping = []
+    for w in list(getattr(region, "worst_members", []))[:6]:
+        m = w["member"]
+        shaping.append({"t_s": m["t"], "tau1_s": m["tau1"], "tau2_s": m["tau2"],
+                        "zeta": m["zeta"], "box_vertex": bool(w.get("actuator_vertex")),
+                        "boundary_share": w.get("boundary_share")})
+    cdict = cert.to_dict() if hasattr(cert, "to_dict") else {}
+    sdict = samp.to_dict() if hasattr(samp, "to_dict") else {}
+    out = {
+        "available": True, "reason": None,
+        "certified": {
+            "area_s": c_area,
+            "kp_extent": None if cb is None else [cb[0], cb[2]],
+            "kd_extent_s": None if cb is None else [cb[1], cb[3]],
+            "kp_interval_at_recommended_kd": rec_iv,
+            "n_cells": cdict.get("n_cells"),
+            "min_normalised_margin": cdict.get("min_normalised_margin"),
+            "polygons": [_rounded(p) for p in cert.polygons],
+        },
+        "sampled": {
+            "area_s": s_area,
+            "kp_extent": [sb[0], sb[2]],
+            "kd_extent_s": [sb[1], sb[3]],
+            "n_members": sdict.get("n_members"),
+            "polygons": [_rounded(p) for p in samp.polygons],
+            "shaping_members": shaping,
+        },
+        "certified_fraction": c_area / s_area if s_area > 0 else None,
+        "resolution": jsonable(getattr(region, "resolution", None)),
+        "timings_s": jsonable(getattr(region, "timings", {})),
+    }
+    if full:
+        out["full"] = jsonable({"certified": cdict, "sampled": sdict})
+    return out
+
+
+def _check_evidence(name: str, verdict: str) -> str:
+    if verdict == "certified stable":
+        return "certified"
+    if verdict == "unstable member found":
+        return "counter-example"
+    return "sampled evidence" if name == "worst_member_search" else "not certified"
+
+
+def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, checks=None,
+                   check_names=(), full: bool = False) -> dict[str, Any]:
+    """Everything known about one gain pair (recommended, or the paper's)."""
+    row = design_row or {}
+    out: dict[str, Any] = {
+        "label": label, "kp": float(gains[0]), "kd_s": float(gains[1]),
+        "certified_frozen_time": row.get("certified"),
+        "worst_damping": row.get("worst_damping"),
+        "worst_real_part_per_s": row.get("worst_abscissa"),
+        "fragility_radius": row.get("fragility_radius"),
+        "monte_carlo": None, "time_varying": None, "checks": None,
+    }
+    if mc is not None:
+        wp = mc.worst_params
+        out["monte_carlo"] = {
+            "n_runs": int(len(mc.samples)), "seed": int(mc.seed),
+            "delta_abs_max_rad": mc.delta_abs_max, "delta_limit_rad": mc.delta_limit,
+            "fraction_within_limit": mc.fraction_within_limit,
+            "within_engine_limit": bool(mc.delta_abs_max <= mc.delta_limit),
+            "worst_actuator": {"tau1_s": wp["tau1"], "tau2_s": wp["tau2"], "zeta": wp["zeta"]}}
+    if tv is not None:
+        tests: dict[str, int] = {}
+        for b in tv.sub_boxes:
+            key = "none" if b.test is None else str(b.test)
+            tests[key] = tests.get(key, 0) + 1
+        out["time_varying"] = {
+            "verdict": tv.verdict.value, "certified": bool(tv.certified),
+            "certified_fraction": tv.certified_fraction,
+            "decay_rate_per_s": None if math.isnan(tv.decay_rate) else tv.decay_rate,
+            "a_rate_bound_per_s3": tv.a_rate, "n_sub_boxes": len(tv.sub_boxes),
+            "tests": tests, "obstructions": [list(o) for o in tv.obstructions],
+            "budget_exhausted": bool(tv.budget_exhausted), "elapsed_s": tv.elapsed}
+        if full:
+            out["time_varying"]["full"] = jsonable(tv.to_dict())
+    if checks is not None:
+        rows = []
+        for (name, short), r in zip(check_names, checks, strict=True):
+            rows.append({"test": short, "theorem": r.theorem, "verdict": r.verdict.value,
+                         "evidence": _check_evidence(name, r.verdict.value),
+                         "assumptions_held": bool(r.assumptions_held),
+                         "min_normalised_margin": r.details.get("min_normalised_margin"),
+                         "worst_real_part_per_s": r.worst_member.get("spectral_abscissa"),
+                         "reason": r.details.get("reason")})
+        out["checks"] = rows
+    return jsonable(out)
+
+
+def simulation_data(sim, label: str) -> dict[str, Any]:
+    """Summary numbers of one time-varying run."""
+    p = sim.params
+    return jsonable({"label": label, "kp": p["kp"], "kd_s": p["kd"],
+                     "actuator": {"tau1_s": p["tau1"], "tau2_s": p["tau2"], "zeta": p["zeta"]},
+                     "delta_min_rad": sim.delta_min, "delta_max_rad": sim.delta_max,
+                     "delta_limit_rad": sim.delta_limit, "within_limit": sim.within_limit,
+                     "psi_final_rad": float(sim.x[2, -1]),
+                     "psi_rate_final_rad_per_s": float(sim.x[3, -1])})
+
+
+def witness_data(w) -> dict[str, Any]:
+    """The counter-example: gains, the unstable member, its roots and its divergence."""
+    m = w.member
+    return jsonable({
+        "available": True, "reason": None, "kp": m["kp"], "kd_s": m["kd"],
+        "member": {"t_s": m["t"], "tau1_s": m["tau1"], "tau2_s": m["tau2"], "zeta": m["zeta"],
+                   "a_psidelta_per_s2": m["a_psidelta"]},
+        "abscissa_per_s": m["abscissa"], "roots_per_s": list(m["roots"]),
+        "inside_certified_region": w.inside_certified, "t_final_s": w.t_final,
+        "psi_growth": w.psi_growth, "grid": w.grid})
+
+
+def tv_region_data(tvr, full: bool) -> dict[str, Any]:
+    """A time-varying region: the ray estimate here, or any object with ``to_dict()``.
+
+    A ray estimate (``certified_points``, ``endpoints``) is summarised; any other
+    time-varying region object (e.g. certified gain cells) is passed through its own
+    ``to_dict()`` under ``data``.
+    """
+    if hasattr(tvr, "certified_points") and hasattr(tvr, "endpoints"):
+        out = {"available": True, "reason": None, "kind": "ray estimate",
+               "centre": list(tvr.centre),
+               "certified_points": [list(p) for p in tvr.certified_points],
+               "rejected_points": [list(p) for p in tvr.rejected_points],
+               "estimated_boundary": np.asarray(tvr.endpoints).tolist(),
+               "estimated_area_s": tvr.estimated_area, "frozen_area_s": tvr.frozen_area,
+               "area_ratio": tvr.area_ratio, "elapsed_s": tvr.elapsed}
+        if full:
+            out["full"] = tvr.to_dict()
+        return jsonable(out)
+    return jsonable({"available": True, "reason": None,
+                     "kind": type(tvr).__name__, "data": tvr.to_dict()})
+
+
+def paper_data(p, full: bool) -> dict[str, Any]:
+    """The paper's published numbers against ours."""
+    areas = []
+    for a in p.areas:
+        d = {k: v for k, v in a.items() if k != "polygons" or full}
+        areas.append(d)
+    sim = simulation_data(p.simulation, "paper")
+    sim["published_delta_range_rad"] = list(p.published["delta_range_rad"])
+    return jsonable({
+        "available": True, "reason": None,
+        "roots": [{"model": r["model"], "published_per_s": r["published"],
+                   "computed_per_s": r["computed"], "abs_error_per_s": r["abs_error"],
+                   "rel_error": r["rel_error"]} for r in p.roots],
+        "reduced_model": p.reduced_model,
+        "reduction_error": [{"bandwidth_rad_per_s": e["bandwidth"],
+                             "max_relative_error": e["max_relative_error"],
+                             "max_phase_error_deg": e["max_phase_error_deg"]}
+                            for e in p.reduction_error],
+        "loop_gain": p.loop_gain, "k4": p.k4, "cross_check_grid": p.grid,
+        "stability_areas": areas, "simulation": sim, "published": p.published})

@@ -1,0 +1,177 @@
+"""Run the study's tasks in dependency order, optionally in worker processes.
+
+The tasks form a small graph (region -> design -> certificates, time-varying,
+simulation; the witness and the paper reproduction beside them). With ``jobs > 1``
+independent tasks run concurrently in a :class:`concurrent.futures.ProcessPoolExecutor`
+(the analyses are numpy/solver bound, so threads would not help); with ``jobs = 1``
+they run one after the other in this process. A task that fails is recorded with its
+reason and the tasks that need it are skipped, with a reason naming it.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = ["Task", "TaskOutcome", "run_tasks", "ProgressEvents"]
+
+
+@dataclass(frozen=True)
+class Task:
+    """One node of the graph.
+
+    ``args(results)`` builds the positional arguments of ``fn`` from the results of
+    ``deps`` (a dict by task name), or returns ``None`` when the task does not apply
+    (it is then skipped with ``skip_reason``).
+    """
+
+    name: str
+    fn: Callable[..., Any]
+    deps: tuple[str, ...]
+    args: Callable[[dict[str, Any]], tuple | None]
+    skip_reason: str = "not applicable to this scenario"
+
+
+@dataclass(frozen=True)
+class TaskOutcome:
+    """What happened to a task: its result or the reason it has none, and its cost."""
+
+    name: str
+    result: Any = None
+    reason: str | None = None
+    wall_s: float = 0.0
+    cpu_s: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        """True when the task ran and returned."""
+        return self.reason is None
+
+
+class ProgressEvents:
+    """Callbacks of a run (default: do nothing); see :mod:`robustyaw.report.progress`."""
+
+    def started(self, name: str) -> None:
+        """Task ``name`` started."""
+
+    def finished(self, outcome: TaskOutcome) -> None:
+        """Task finished (or failed, or was skipped)."""
+
+    def tick(self) -> None:
+        """Called about once a second while tasks run (refresh elapsed time)."""
+
+
+def reason_of(exc: BaseException) -> str:
+    """One-line reason for a failed task.
+
+    Examples
+    --------
+    >>> reason_of(ValueError("bad\\nthing"))
+    'computation failed: ValueError: bad thing'
+    """
+    return f"computation failed: {type(exc).__name__}: {' '.join(str(exc).split())}"
+
+
+def _call(fn: Callable[..., Any], args: tuple) -> tuple[Any, float, float]:
+    w0, c0 = time.perf_counter(), time.process_time()
+    out = fn(*args)
+    return out, time.perf_counter() - w0, time.process_time() - c0
+
+
+def _context():
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+
+
+def run_tasks(tasks: list[Task], *, jobs: int = 1, events: ProgressEvents | None = None,
+              strict: bool = False) -> dict[str, TaskOutcome]:
+    """Run ``tasks`` (listed in a valid dependency order) and return their outcomes.
+
+    Parameters
+    ----------
+    tasks : list of Task
+    jobs : int
+        Worker processes (1: everything in this process).
+    events : ProgressEvents, optional
+    strict : bool
+        Re-raise the first failure instead of recording it.
+    """
+    events = events or ProgressEvents()
+    by_name = {t.name: t for t in tasks}
+    done: dict[str, TaskOutcome] = {}
+    pending = list(tasks)
+
+    def ready() -> list[Task]:
+        return [t for t in pending if all(d in done for d in t.deps)]
+
+    def prepare(t: Task) -> tuple | None:
+        """Arguments, or None after recording a skip."""
+        pending.remove(t)
+        failed = [d for d in t.deps if not done[d].ok]
+        if failed:
+            done[t.name] = TaskOutcome(t.name, reason=f"needs {failed[0]}, which has no result "
+                                                      f"({done[failed[0]].reason})")
+            events.finished(done[t.name])
+            return None
+        args = t.args({d: done[d].result for d in t.deps})
+        if args is None:
+            done[t.name] = TaskOutcome(t.name, reason=t.skip_reason)
+            events.finished(done[t.name])
+        return args
+
+    def record(name: str, fut_result: Callable[[], tuple[Any, float, float]]) -> None:
+        try:
+            out, wall, cpu = fut_result()
+            done[name] = TaskOutcome(name, out, None, wall, cpu)
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:  # noqa: BLE001 - every failure becomes an explicit reason
+            if strict:
+                raise
+            done[name] = TaskOutcome(name, reason=reason_of(exc))
+        events.finished(done[name])
+
+    if jobs <= 1:
+        while pending:
+            batch = ready()
+            if not batch:  # pragma: no cover - a cycle in the graph
+                break
+            for t in batch:
+                args = prepare(t)
+                if args is not None:
+                    events.started(t.name)
+                    record(t.name, lambda t=t, args=args: _call(t.fn, args))
+        return {t.name: done[t.name] for t in tasks}
+
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context())
+    running: dict[Future, str] = {}
+    try:
+        while pending or running:
+            for t in ready():
+                if len(running) >= jobs:
+                    break
+                args = prepare(t)
+                if args is not None:
+                    events.started(t.name)
+                    running[pool.submit(_call, t.fn, args)] = t.name
+            if not running:
+                if pending and not ready():  # pragma: no cover - a cycle in the graph
+                    break
+                continue
+            finished, _ = wait(list(running), timeout=1.0, return_when=FIRST_COMPLETED)
+            events.tick()
+            for fut in finished:
+                record(running.pop(fut), fut.result)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+    missing = set(by_name) - set(done)
+    if missing:  # pragma: no cover - a cycle in the graph
+        print(f"robustyaw: internal error: tasks never ran: {sorted(missing)}", file=sys.stderr)
+    return {t.name: done[t.name] for t in tasks}

@@ -1,0 +1,346 @@
+"""The analyses of a study, one top-level function each (picklable for worker processes).
+
+Every task takes the scenario, the :class:`StudySettings` and the results of the tasks
+it depends on, and returns a result object of the stage it calls (region, design,
+checks, time-varying certificates, simulation, Monte Carlo). Nothing here draws or
+formats: the report renders what these functions return.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from robustyaw.analyses.polynomials import hurwitz_stable
+from robustyaw.design.recommend import recommend_gains
+from robustyaw.errors import RegionError
+from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.model.actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
+from robustyaw.model.scenario import Scenario
+from robustyaw.region import checks as checks_mod
+from robustyaw.region.gain_region import GainRegion, RegionResolution, robust_gain_region
+from robustyaw.reproduction import paper as paper_mod
+from robustyaw.sim.integrate import SimulationResult, simulate
+from robustyaw.sim.montecarlo import MonteCarloResult, monte_carlo
+from robustyaw.study.witness import find_witness
+from robustyaw.timevarying.certify import TimeVaryingResult, time_varying_certificate
+from robustyaw.timevarying.ray_region import time_varying_region
+
+__all__ = ["StudySettings", "PaperReproduction", "Witness", "is_paper_scenario",
+           "task_region", "task_design", "task_checks", "task_time_varying",
+           "task_time_varying_region", "task_simulations", "task_monte_carlo",
+           "task_witness", "task_paper", "CHECKS", "PUBLISHED_DELTA_RANGE"]
+
+#: Robustness checks applied to each gain pair: (function name, short name).
+CHECKS = (
+    ("kharitonov_check", "Kharitonov"),
+    ("vertex_check", "vertices"),
+    ("edge_check", "edge theorem"),
+    ("valueset_check", "value set"),
+    ("worst_member_search", "worst-member search"),
+)
+
+#: Published engine-angle range of the source paper's simulation (section 6, Fig. 16), rad.
+PUBLISHED_DELTA_RANGE = (-0.015, 0.081)
+
+
+@dataclass(frozen=True)
+class StudySettings:
+    """Resolutions and budgets of a study (recorded in the manifest).
+
+    ``fast`` selects coarse resolutions for smoke tests; ``seed`` seeds every random
+    draw; the other fields bound the time-varying computations.
+    """
+
+    fast: bool = False
+    seed: int = 0
+    tv_time_budget_s: float = 15.0
+    tv_decay_tol_per_s: float | None = 0.01
+    tv_region_rays: int = 8
+    tv_region_bisections: int = 3
+    time_varying_region: bool = True
+
+    @classmethod
+    def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
+        """Default settings, or the coarse ones when ``fast``."""
+        if fast:
+            return cls(fast=True, seed=seed, tv_time_budget_s=2.0, tv_decay_tol_per_s=None,
+                       time_varying_region=False)
+        return cls(fast=False, seed=seed)
+
+    @property
+    def region_resolution(self) -> RegionResolution:
+        """Resolution of the gain region."""
+        if self.fast:
+            return RegionResolution(n_actuator=3, n_times=5, grid=(16, 16), max_depth=2)
+        return RegionResolution()
+
+    @property
+    def design_options(self) -> dict[str, int]:
+        """Grid, screening and Monte Carlo sizes of the design step."""
+        return ({"n_grid": 21, "n_screen": 3, "n_mc": 40} if self.fast
+                else {"n_grid": 41, "n_screen": 5, "n_mc": 1000})
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready settings, with the resolutions actually used."""
+        return {"fast": self.fast, "seed": self.seed,
+                "region_resolution": self.region_resolution.to_dict(),
+                "design": self.design_options,
+                "time_varying": {"time_budget_s": self.tv_time_budget_s,
+                                 "decay_tol_per_s": self.tv_decay_tol_per_s, "eps": 1e-6,
+                                 "region": self.time_varying_region,
+                                 "region_rays": self.tv_region_rays,
+                                 "region_bisections": self.tv_region_bisections}}
+
+
+def is_paper_scenario(scenario: Scenario) -> bool:
+    """True when ``scenario`` has the source paper's data (its name may differ).
+
+    Examples
+    --------
+    >>> is_paper_scenario(Scenario.paper())
+    True
+    >>> is_paper_scenario(Scenario(tau1=(0.002, 0.02), tau2=(0.01, 0.03), zeta=(0.2, 0.5),
+    ...                            t=(0.3, 0.7)))
+    False
+    """
+    mine, ref = scenario.to_dict(), Scenario.paper().to_dict()
+    mine.pop("name")
+    ref.pop("name")
+    return mine == ref
+
+
+# ----------------------------------------------------------------------------- region
+def task_region(scenario: Scenario, settings: StudySettings) -> GainRegion:
+    """Sampled and certified robust gain region (frozen time, whole box)."""
+    return robust_gain_region(scenario, resolution=settings.region_resolution)
+
+
+def task_design(scenario: Scenario, settings: StudySettings, region: GainRegion):
+    """Recommended gains inside the certified region (with its Monte Carlo runs)."""
+    return recommend_gains(region, scenario, paper_gains=paper_mod.PAPER_GAINS,
+                           seed=settings.seed, **settings.design_options)
+
+
+def task_checks(scenario: Scenario, settings: StudySettings,
+                pairs: dict[str, tuple[float, float]]) -> dict[str, list[Any]]:
+    """The robustness checks of :data:`CHECKS` for each named gain pair."""
+    out: dict[str, list[Any]] = {}
+    for label, (kp, kd) in pairs.items():
+        rows = []
+        for name, _ in CHECKS:
+            kw = {"seed": settings.seed} if name == "worst_member_search" else {}
+            rows.append(getattr(checks_mod, name)(kp, kd, scenario.tau1, scenario.tau2,
+                                                  scenario.zeta, window=scenario.t,
+                                                  vehicle=scenario.vehicle, **kw))
+        out[label] = rows
+    return out
+
+
+# ----------------------------------------------------------------------------- time-varying
+def task_time_varying(scenario: Scenario, settings: StudySettings,
+                      pairs: dict[str, tuple[float, float]]) -> dict[str, TimeVaryingResult]:
+    """Time-varying LMI guarantee (with bounded budget) for each named gain pair.
+
+    The decay rate is bisected for the recommended gains only.
+    """
+    out = {}
+    for label, (kp, kd) in pairs.items():
+        tol = settings.tv_decay_tol_per_s if label == "recommended" else None
+        out[label] = time_varying_certificate(
+            kp, kd, scenario=scenario, vehicle=scenario.vehicle,
+            time_budget=settings.tv_time_budget_s, eps=1e-6, decay_tol=tol)
+    return out
+
+
+def task_time_varying_region(scenario: Scenario, settings: StudySettings,
+                             centre: tuple[float, float], region: GainRegion):
+    """Ray-bisection estimate of the time-varying region around a certified centre.
+
+    Returns ``None`` when disabled in the settings. Bounded: at most
+    ``1 + rays * (bisections + 1)`` gain pairs are tested.
+    """
+    if not settings.time_varying_region:
+        return None
+    return time_varying_region(
+        scenario=scenario, vehicle=scenario.vehicle, centre=centre,
+        n_rays=settings.tv_region_rays, n_bisect=settings.tv_region_bisections,
+        gain_window=(scenario.kp_range, scenario.kd_range),
+        frozen_region=region.certified.geometry)
+
+
+# ----------------------------------------------------------------------------- time domain
+def task_monte_carlo(scenario: Scenario, settings: StudySettings,
+                     pairs: dict[str, tuple[float, float]],
+                     reuse: dict | None = None) -> dict[str, MonteCarloResult]:
+    """Monte Carlo of the time-varying model over the box, reusing runs of the design."""
+    n = settings.design_options["n_mc"]
+    out = {}
+    for label, (kp, kd) in pairs.items():
+        mc = (reuse or {}).get((float(kp), float(kd)))
+        if mc is None or len(mc.samples) != n or mc.seed != settings.seed:
+            mc = monte_carlo(kp, kd, scenario, n=n, seed=settings.seed)
+        out[label] = mc
+    return out
+
+
+def task_simulations(scenario: Scenario, settings: StudySettings, gains: tuple[float, float],
+                     worst: dict[str, float] | None) -> dict[str, SimulationResult]:
+    """Simulations of the recommended gains: box-centre actuator and the Monte Carlo worst."""
+    centre = {k: 0.5 * (lo + hi) for k, (lo, hi) in
+              zip(("tau1", "tau2", "zeta"), scenario.actuator_box, strict=True)}
+    cases = {"box centre": centre}
+    if worst is not None:
+        cases["Monte Carlo worst actuator"] = worst
+    return {label: simulate(gains[0], gains[1], a["tau1"], a["tau2"], a["zeta"],
+                            vehicle=scenario.vehicle) for label, a in cases.items()}
+
+
+@dataclass(frozen=True)
+class Witness:
+    """A gain pair outside the certified region with an unstable frozen member.
+
+    ``member`` holds kp, kd, t, tau1, tau2, zeta, a_psidelta, abscissa and roots;
+    ``simulation`` is the frozen-time run of that member; ``inside_certified`` must be
+    False (a True value is a contradiction the report states).
+    """
+
+    member: dict[str, Any]
+    simulation: SimulationResult
+    inside_certified: bool | None
+    t_final: float
+    psi_growth: float
+    grid: int
+
+
+#: Thresholds (1/s) tried in turn for the witness's largest real part.
+WITNESS_ABSCISSAE = (1.0, 0.3, 1e-3)
+
+
+def task_witness(scenario: Scenario, settings: StudySettings,
+                 region: GainRegion) -> Witness | None:
+    """Nearest clearly unstable gain pair to the certified region's centroid, simulated."""
+    n = 21 if settings.fast else 41
+    geom = region.certified.geometry
+    if geom.is_empty:
+        geom = region.sampled.geometry
+    c = geom.centroid
+    ref = (float(c.x), float(c.y))
+    w = None
+    for bound in WITNESS_ABSCISSAE:
+        w = find_witness(scenario, np.linspace(*scenario.kp_range, n),
+                         np.linspace(*scenario.kd_range, n), reference=ref, min_abscissa=bound)
+        if w is not None:
+            break
+    if w is None:
+        return None
+    inside = bool(region.certified.contains(w["kp"], w["kd"]))
+    t_final = float(min(20.0, max(0.7, 4.0 / w["abscissa"])))  # about e^4 growth
+    r = simulate(w["kp"], w["kd"], w["tau1"], w["tau2"], w["zeta"], vehicle=scenario.vehicle,
+                 freeze_at=w["t"], t_final=t_final, disturbances=False)
+    psi = np.abs(r.x[2])
+    growth = float(psi[-1] / max(psi[0], 1e-300))
+    return Witness(w, r, inside, t_final, growth, n)
+
+
+# ----------------------------------------------------------------------------- paper
+@dataclass(frozen=True)
+class PaperReproduction:
+    """The source paper's published numbers against this package's (paper scenario only).
+
+    Attributes
+    ----------
+    roots : list of dict
+        Steering-machine characteristic roots, published vs computed.
+    computed_roots : dict
+        All computed roots by model (open loop, closed loop).
+    reduction_error : list of dict
+        Reduced (eq. 11) vs detailed model frequency-response errors.
+    reduced_model : dict
+        tau1, tau2, zeta of the reduced detailed model.
+    areas : list of dict
+        Single-member stability areas (Figs. 12-14), with a Hurwitz-grid cross-check;
+        ``polygons`` hold the D-partition boundaries.
+    simulation : SimulationResult
+        The paper's simulation (section 6) of its gains and actuator.
+    """
+
+    roots: list[dict[str, Any]]
+    computed_roots: dict[str, Any]
+    reduction_error: list[dict[str, Any]]
+    reduced_model: dict[str, float]
+    loop_gain: float
+    k4: float
+    areas: list[dict[str, Any]]
+    grid: int
+    simulation: SimulationResult
+    published: dict[str, Any] = field(default_factory=dict)
+
+
+def _match_roots(ref, got) -> list[tuple[complex, complex]]:
+    left = list(got)
+    pairs = []
+    for r in ref:
+        i = int(np.argmin([abs(r - g) for g in left]))
+        pairs.append((r, left.pop(i)))
+    return pairs
+
+
+def _grid_area(tau1, tau2, zeta, a, bounds, n) -> float:
+    """Hurwitz test on an n x n gain grid (cell centres): area of one member's stable set."""
+    (k0, k1), (d0, d1) = bounds
+    kp = k0 + (np.arange(n) + 0.5) * (k1 - k0) / n
+    kd = d0 + (np.arange(n) + 0.5) * (d1 - d0) / n
+    KP, KD = np.meshgrid(kp, kd, indexing="ij")
+    p0, p1, p2 = characteristic_coefficients(tau1, tau2, zeta, a)
+    ok = hurwitz_stable(p0 + KP[..., None] * p1 + KD[..., None] * p2)
+    return float(ok.mean() * (k1 - k0) * (d1 - d0))
+
+
+def task_paper(scenario: Scenario, settings: StudySettings) -> PaperReproduction:
+    """Reproduce the paper's published numbers (only meaningful for the paper scenario)."""
+    if not is_paper_scenario(scenario):
+        raise RegionError("the paper reproduction applies to the paper scenario only")
+    sm = DetailedSteeringMachine()
+    computed = {"open_loop": sm.open_loop_roots(), "closed_loop": sm.closed_loop_roots()}
+    rows = []
+    for model, ref in PUBLISHED_ROOTS.items():
+        for pub, com in _match_roots(ref, computed[model]):
+            err = abs(pub - com)
+            rows.append({"model": model, "published": pub, "computed": com,
+                         "abs_error": err, "rel_error": err / abs(pub)})
+    errs = [sm.approximation_error(bw) for bw in (1.0, 10.0, 30.0, 100.0)]
+    red = sm.reduced()
+    vehicle = scenario.vehicle
+    n_grid = 81 if settings.fast else 201
+    taus = paper_mod.FIG12_TAUS[::2] if settings.fast else paper_mod.FIG12_TAUS
+    t12, z12 = paper_mod.FIG12_T, paper_mod.FIG12_ZETA
+    cases = []
+    for fig, vary in (("Fig. 12", "tau1"), ("Fig. 13", "tau2")):
+        members = [((tau, 0.01) if vary == "tau1" else (0.01, tau), tau) for tau in taus]
+        wins = [paper_mod.gain_window(a1, a2, z12, vehicle.a_psidelta(t12))
+                for (a1, a2), _ in members]
+        bounds = ((0.0, max(w[0][1] for w in wins)), (0.0, max(w[1][1] for w in wins)))
+        for (a1, a2), tau in members:
+            cases.append((fig, t12, a1, a2, z12, bounds, f"{vary} = {tau:.2f} s"))
+    t1, t2, z = paper_mod.PAPER_ACTUATOR
+    cases.append(("Fig. 14", 0.6, t1, t2, z, ((0.0, 400.0), (0.0, 25.0)), "t = 0.6 s"))
+    areas = []
+    for fig, t, a1, a2, zz, bounds, label in cases:
+        reg = paper_mod.member_region(a1, a2, zz, t, vehicle, bounds=bounds)
+        areas.append({"figure": fig, "label": label, "t_s": t, "tau1_s": a1, "tau2_s": a2,
+                      "zeta": zz, "bounds": [list(b) for b in bounds], "area_s": reg.area,
+                      "grid_area_s": _grid_area(a1, a2, zz, vehicle.a_psidelta(t), bounds,
+                                                n_grid),
+                      "kp_max": reg.max_k1, "kd_max_s": reg.max_k2,
+                      "polygons": [np.asarray(p).tolist() for p in reg.polygons]})
+    kp, kd = paper_mod.PAPER_GAINS
+    sim = simulate(kp, kd, t1, t2, z, vehicle=vehicle)
+    published = {"delta_range_rad": list(PUBLISHED_DELTA_RANGE),
+                 "fig14": {"kp_max": 340.0, "kd_max_s": 22.0},
+                 "fig12_t_s": t12, "fig12_zeta": z12}
+    return PaperReproduction(rows, computed, errs,
+                             {"tau1_s": red.tau1, "tau2_s": red.tau2, "zeta": red.zeta},
+                             float(sm.loop_gain), float(sm.k4), areas, n_grid, sim, published)
