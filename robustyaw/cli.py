@@ -2,7 +2,9 @@
 
 One function per subcommand over the public API; :func:`main` parses the arguments
 and returns the exit status (0 success, 2 bad input, 1 an analysis error), printing a
-one-line reason on stderr for any failure.
+one-line reason on stderr for any failure. File-system problems (an ``--out`` that
+cannot be created or written, a read-only target of ``scenario --write``) are bad
+input: exit status 2, checked before any analysis runs.
 
 Examples
 --------
@@ -13,11 +15,14 @@ robustyaw 0.1.0
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["main", "build_parser", "cmd_report", "cmd_paper", "cmd_scenario"]
+__all__ = ["main", "build_parser", "cmd_report", "cmd_paper", "cmd_scenario",
+           "check_output_dir"]
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -60,11 +65,14 @@ def build_parser() -> argparse.ArgumentParser:
                           "'robustyaw scenario --write')")
     rep.add_argument("--out", metavar="DIR", type=Path, default=Path("robustyaw-report"),
                      help="output directory (default: ./robustyaw-report)")
-    rep.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
+    rep.add_argument("--quiet", action="store_true", help="no progress, no summary")
     rep.add_argument("--jobs", metavar="N", type=_positive_int, default=1,
-                     help="independent analyses computed concurrently (default 1)")
+                     help="worker processes for the independent analyses (default 1)")
     rep.add_argument("--json", action="store_true",
-                     help="also print results.json on stdout")
+                     help="print results.json on stdout (instead of the summary)")
+    rep.add_argument("--full", action="store_true",
+                     help="put the bulky data (single-member polygons, sub-box certificates, "
+                          "raw results) into results.json too")
     rep.add_argument("--seed", metavar="N", type=int, default=0,
                      help="seed of the Monte Carlo draws (default 0)")
     rep.add_argument("--fast", action="store_true",
@@ -102,16 +110,70 @@ def _load_scenario(path: Path | None):
         raise _UsageError(f"`--scenario` {str(path)!r}: cannot read: {exc}") from None
 
 
-def cmd_report(args: argparse.Namespace) -> int:
-    """``robustyaw report``: compute, then write all three files together."""
-    from robustyaw.report import build_report
+def _fs_error(flag: str, path: Path, exc: OSError, what: str) -> _UsageError:
+    reason = exc.strerror or type(exc).__name__
+    return _UsageError(f"{flag} {str(path)!r}: {what}: {reason}")
 
+
+def check_output_dir(path: Path, flag: str = "`--out`") -> None:
+    """Fail early (before any analysis) unless ``path`` is, or can be made, a writable directory.
+
+    Raises
+    ------
+    _UsageError
+        With a one-line reason: a file in the way, a missing permission, a read-only or
+        pseudo file system.
+    """
+    probe = path
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        if probe == path:
+            raise _UsageError(f"{flag} {str(path)!r} exists and is not a directory")
+        raise _UsageError(f"{flag} {str(path)!r}: {str(probe)!r} is a file, not a directory")
+    try:  # a real write test: permission bits do not tell read-only mounts (or root) apart
+        tmp = tempfile.mkdtemp(prefix=".robustyaw-probe-", dir=probe)
+        os.rmdir(tmp)
+    except OSError as exc:
+        what = "cannot write there" if probe == path else f"cannot create it in {str(probe)!r}"
+        raise _fs_error(flag, path, exc, what) from None
+
+
+def _progress(quiet: bool):
+    if quiet:
+        return None
+    from robustyaw.report.progress import TerminalProgress
+
+    return TerminalProgress()
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """``robustyaw report``: check the output, compute, then write all three files together."""
     scenario = _load_scenario(args.scenario)
-    if args.out.exists() and not args.out.is_dir():
-        raise _UsageError(f"`--out` {str(args.out)!r} exists and is not a directory")
-    report = build_report(scenario, fast=args.fast, jobs=args.jobs, quiet=args.quiet,
-                          seed=args.seed)
-    paths = report.write(args.out)
+    check_output_dir(args.out)
+    from robustyaw.report import render_report  # heavy imports only once the input is good
+    from robustyaw.study import run_study
+
+    progress = _progress(args.quiet)
+    try:
+        study = run_study(scenario, jobs=args.jobs, fast=args.fast, seed=args.seed,
+                          progress=progress)
+        if progress is not None:
+            progress.phase("rendering report.html, report.pdf and results.json")
+        report = render_report(study, full=args.full, command=["robustyaw", *args.argv])
+        try:
+            paths = report.write(args.out)
+        except OSError as exc:
+            raise _fs_error("`--out`", args.out, exc, "cannot write the report") from None
+    except KeyboardInterrupt:
+        if progress is not None:
+            progress.interrupted()
+        raise
+    finally:
+        if progress is not None:
+            progress.close()
     if args.json:
         print(report.to_json())
     elif not args.quiet:
@@ -125,9 +187,11 @@ def cmd_paper(args: argparse.Namespace) -> int:
     """``robustyaw paper``: the paper's figures (PNG, SVG) and paper.json."""
     import robustyaw.reproduction.paper as paper
 
-    if args.out.exists() and not args.out.is_dir():
-        raise _UsageError(f"`--out` {str(args.out)!r} exists and is not a directory")
-    out = paper.reproduce(args.out)
+    check_output_dir(args.out)
+    try:
+        out = paper.reproduce(args.out)
+    except OSError as exc:
+        raise _fs_error("`--out`", args.out, exc, "cannot write") from None
     if not args.quiet:
         for name in out.get("figures", []):
             print(f"wrote {args.out / name}")
@@ -143,7 +207,7 @@ _TEMPLATE_HEADER = """\
 #   t            burn window (s), inside vehicle.fit_window
 #   kp_range, kd_range   gain window to map (positive width)
 #   a_rel_error  relative error on a_psidelta, in [0, 1)
-#   [vehicle]    the paper's yaw-plane data (eq. 15), ascending powers of t
+#   [vehicle]    yaw-plane coefficients (docs/model.md), ascending powers of t
 """
 
 
@@ -165,13 +229,27 @@ def cmd_scenario(args: argparse.Namespace) -> int:
     from robustyaw.model.scenario import Scenario
 
     path: Path = args.write
+    if path.is_dir():
+        raise _UsageError(f"`--write` {str(path)!r} is a directory")
     if path.exists() and not args.force:
         raise _UsageError(f"`--write` {str(path)!r} exists; use --force to overwrite")
-    if path.parent and not path.parent.is_dir():
-        raise _UsageError(f"`--write` {str(path)!r}: directory {str(path.parent)!r} "
+    parent = path.parent
+    if not parent.is_dir():
+        raise _UsageError(f"`--write` {str(path)!r}: directory {str(parent)!r} "
                           "does not exist")
     text = _TEMPLATE_HEADER + _inline_arrays(tomli_w.dumps(Scenario.paper().to_dict()))
-    path.write_text(text, encoding="utf-8")
+    tmp = None
+    try:  # atomic: a complete file or none
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", dir=parent)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+        tmp = None
+    except OSError as exc:
+        raise _fs_error("`--write`", path, exc, "cannot write") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
     return EXIT_OK
 
 
@@ -190,10 +268,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(None if argv is None else list(argv))
     except SystemExit as exc:  # argparse: --help/--version (0) or a usage error (2)
         return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_USAGE
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         return args.func(args)
     except _UsageError as exc:
         _error(str(exc))
+        return EXIT_USAGE
+    except OSError as exc:  # any other file-system error: one line, no traceback
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        _error(f"file system error{where}: {exc.strerror or exc}")
         return EXIT_USAGE
     except RobustYawError as exc:
         _error(str(exc))

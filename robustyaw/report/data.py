@@ -1,14 +1,9 @@
-"""Report data: one JSON-ready dictionary assembled from the analyses' ``to_dict()``.
+"""Display building blocks of the report: evidence labels, tables, sections, formatting.
 
-The HTML and PDF renderers both read the same dictionary (and the same rendered
-figures), so the two documents cannot disagree. Its top level holds the machine-
-readable results (``scenario``, ``actuator``, ``stability_areas``, ``region``,
-``recommended_gains``, ``paper_gains``, ``certificates``, ``time_varying``,
-``simulation``, ``monte_carlo``, ``witness``, ``manifest``) and, under ``sections``,
-the display content (paragraphs, tables, figure keys) in reading order.
-
-A section whose analysis is missing or failed is kept, with ``available: false`` and
-the reason: the report never shows a number it did not compute.
+The report renders the study's ``results.json`` data (:meth:`StudyResults.to_dict`);
+this module holds the display vocabulary. Every status word comes from
+:class:`Evidence`, so a section, a table and a figure cannot label the same statement
+differently.
 """
 
 from __future__ import annotations
@@ -21,14 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from robustyaw.report.figures import FigureAsset
+from robustyaw.study.results import jsonable
 
-__all__ = ["Evidence", "Section", "Table", "Unavailable", "jsonable", "fmt",
-           "unavailable_reason"]
-
-
-class Unavailable(ImportError):
-    """Raised by a section whose inputs are missing; the message is shown verbatim."""
+__all__ = ["Evidence", "Section", "Table", "fmt", "gain_text", "pct", "interval_text", "dumps",
+           "jsonable"]
 
 
 class Evidence(enum.Enum):
@@ -95,18 +86,17 @@ class Table:
 
 @dataclass
 class Section:
-    """One report section: machine-readable results plus display content.
+    """One report section's display content, built from ``results.json`` data.
 
     Attributes
     ----------
     key : str
-        Top-level key of its results in ``results.json``.
+        Anchor of the section (and the ``results.json`` key it renders, where one exists).
     title : str
         Section title (numbered by the renderer's order).
     evidence : Evidence
-        What the section's headline statement is.
-    results : dict
-        JSON-ready results (the analyses' ``to_dict()`` and the required keys).
+        What the section's headline statement is; ``evidence_scope`` says what it is
+        about (e.g. "for the recommended gains") when a section covers several cases.
     paragraphs, tables, figures
         Display content; ``figures`` holds :class:`FigureAsset` objects.
     available : bool
@@ -116,88 +106,36 @@ class Section:
     key: str
     title: str
     evidence: Evidence
-    results: dict[str, Any] = field(default_factory=dict)
     paragraphs: list[str] = field(default_factory=list)
     tables: list[Table] = field(default_factory=list)
-    figures: list[FigureAsset] = field(default_factory=list)
+    figures: list[Any] = field(default_factory=list)
     available: bool = True
     reason: str | None = None
+    evidence_scope: str = ""
 
-    def mark_unavailable(self, reason: str) -> Section:
-        """Record that the section could not be computed (keeps what it already has)."""
+    def mark_unavailable(self, reason: str | None) -> Section:
+        """Record that the section could not be computed."""
         self.available = False
-        self.reason = reason
+        self.reason = reason or "not computed"
         self.evidence = Evidence.UNAVAILABLE
-        self.results["available"] = False
-        self.results["reason"] = reason
         return self
 
     def display(self) -> dict[str, Any]:
         """JSON-ready display content (figures by key)."""
+        label = self.evidence.label
+        if self.evidence_scope and self.evidence is not Evidence.UNAVAILABLE:
+            label = f"{label.split(' - ')[0]} {self.evidence_scope}"
         return {
             "key": self.key,
             "title": self.title,
             "evidence": self.evidence.value,
-            "evidence_label": self.evidence.label,
+            "evidence_label": label,
             "available": self.available,
             "reason": self.reason,
             "paragraphs": list(self.paragraphs),
             "tables": [t.to_dict() for t in self.tables],
             "figures": [f.key for f in self.figures],
         }
-
-
-def unavailable_reason(exc: BaseException) -> str:
-    """One-line reason for a missing or failed analysis.
-
-    Examples
-    --------
-    >>> unavailable_reason(ModuleNotFoundError("x", name="robustyaw.region.gain_region"))
-    'module robustyaw.region.gain_region is not available in this installation'
-    >>> unavailable_reason(ValueError("bad\\nthing"))
-    'computation failed: ValueError: bad thing'
-    """
-    if isinstance(exc, Unavailable):
-        return " ".join(str(exc).split())
-    if isinstance(exc, ModuleNotFoundError) and (exc.name or "").startswith("robustyaw"):
-        return f"module {exc.name} is not available in this installation"
-    if isinstance(exc, ImportError):
-        return f"required interface missing: {' '.join(str(exc).split())}"
-    return f"computation failed: {type(exc).__name__}: {' '.join(str(exc).split())}"
-
-
-def jsonable(x: Any) -> Any:
-    """Convert numpy types, tuples, complex numbers and enums to JSON-ready values.
-
-    Non-finite floats become ``None`` (strict JSON has no NaN).
-
-    Examples
-    --------
-    >>> jsonable({"a": np.float64(1.5), "b": (1, np.int64(2)), "c": float("nan"), "d": 1j})
-    {'a': 1.5, 'b': [1, 2], 'c': None, 'd': [0.0, 1.0]}
-    """
-    if isinstance(x, dict):
-        return {str(k): jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return jsonable(x.tolist())
-    if isinstance(x, (np.bool_, bool)):
-        return bool(x)
-    if isinstance(x, (np.integer, int)):
-        return int(x)
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    if isinstance(x, (complex, np.complexfloating)):
-        return [jsonable(float(x.real)), jsonable(float(x.imag))]
-    if isinstance(x, enum.Enum):
-        return jsonable(x.value)
-    if x is None or isinstance(x, str):
-        return x
-    if hasattr(x, "to_dict"):
-        return jsonable(x.to_dict())
-    return str(x)
 
 
 def fmt(x: Any, digits: int = 4) -> str:
@@ -223,6 +161,42 @@ def fmt(x: Any, digits: int = 4) -> str:
             isinstance(v, (int, float, np.floating, np.integer)) for v in x):
         return f"[{fmt(x[0], digits)}, {fmt(x[1], digits)}]"
     return str(x)
+
+
+def gain_text(x: float | None) -> str:
+    """A gain as printed everywhere in the report: 4 significant digits.
+
+    Examples
+    --------
+    >>> gain_text(0.2974993043172153), gain_text(1.33), gain_text(None)
+    ('0.2975', '1.33', '-')
+    """
+    return "-" if x is None else f"{float(x):.4g}"
+
+
+def pct(x: float | None, digits: int = 1) -> str:
+    """A fraction as a percentage (``-`` when missing).
+
+    Examples
+    --------
+    >>> pct(0.98745), pct(None)
+    ('98.7 %', '-')
+    """
+    return "-" if x is None else f"{100 * float(x):.{digits}f} %"
+
+
+def interval_text(iv, unit: str = "", digits: int = 4) -> str:
+    """``[lo, hi] unit`` (``-`` when missing).
+
+    Examples
+    --------
+    >>> interval_text([1.09375, 49.21875]), interval_text([0.1, 2.3], "s")
+    ('[1.094, 49.22]', '[0.1, 2.3] s')
+    """
+    if iv is None:
+        return "-"
+    text = f"[{fmt(iv[0], digits)}, {fmt(iv[1], digits)}]"
+    return f"{text} {unit}" if unit else text
 
 
 def dumps(data: dict[str, Any]) -> str:

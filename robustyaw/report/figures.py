@@ -2,58 +2,52 @@
 
 Every figure is a :class:`FigureAsset` (key, title, caption, evidence label, PNG
 bytes). The HTML report embeds the PNG as a base64 data URI and the PDF report
-draws the same bytes, so both show identical pictures.
+draws the same bytes, so both show identical pictures. Figures are drawn from the
+``results.json`` data (polygons, points) or with a result object's own ``plot``;
+fonts are at least 8 pt at the size the figure is shown.
 
-Figures are drawn on :class:`matplotlib.figure.Figure` objects (no pyplot state);
-a result object's own ``plot(ax=...)`` is used where the analysis provides one.
+Examples
+--------
+>>> fig, ax = new_figure(2, 1)
+>>> _ = ax.plot([0, 1], [0, 1])
+>>> a = render(fig, key="k", title="t", caption="c", evidence="model", dpi=50)
+>>> a.png[:8] == b"\\x89PNG\\r\\n\\x1a\\n", a.size_px()
+(True, (100, 50))
 """
 
 from __future__ import annotations
 
 import base64
 import io
-import sys
-import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = [
-    "FigureAsset",
-    "new_figure",
-    "render",
-    "render_callable",
-    "roots_figure",
-    "stability_areas_figure",
-    "mark_gains",
-]
+from robustyaw.report.data import gain_text
 
-_RENDER_LOCK = threading.Lock()
+__all__ = ["FigureAsset", "new_figure", "render", "region_figure", "roots_figure",
+           "stability_areas_figure", "witness_figure", "tv_region_figure", "damping_figure", "DPI",
+           "MIN_FONT_PT", "pdf_scale", "PDF_BOX_IN"]
 
-#: Default raster resolution of embedded figures (dots per inch).
+#: Raster resolution of embedded figures (dots per inch).
 DPI = 110
+#: Smallest font size used in any figure (points, at the size the figure is shown).
+MIN_FONT_PT = 8.0
+
+_RC = {"font.size": 10.0, "axes.titlesize": 10.5, "axes.labelsize": 10.0,
+       "xtick.labelsize": 9.0, "ytick.labelsize": 9.0, "legend.fontsize": 8.5}
+
+_COLOURS = {"certified": "#2e8b3e", "sampled": "#d9822b", "time_varying": "#6a3d9a",
+            "recommended": "#1f4fd1", "paper": "#c0392b"}
 
 
 @dataclass(frozen=True)
 class FigureAsset:
-    """One rendered figure.
-
-    Attributes
-    ----------
-    key : str
-        Identifier used by the report sections to place the figure.
-    title : str
-        Short title shown above the figure.
-    caption : str
-        Caption; states whether the content is certified or sampled evidence.
-    evidence : str
-        Evidence label of the content (see :class:`robustyaw.report.data.Evidence`).
-    png : bytes
-        The PNG image.
-    """
+    """One rendered figure: ``key`` (placement), ``title``, ``caption``, ``evidence``
+    label of its content, and the ``png`` bytes."""
 
     key: str
     title: str
@@ -62,7 +56,7 @@ class FigureAsset:
     png: bytes
 
     def data_uri(self) -> str:
-        """The PNG as a ``data:image/png;base64,...`` URI (for a self-contained HTML file)."""
+        """The PNG as a ``data:image/png;base64,...`` URI (self-contained HTML)."""
         return "data:image/png;base64," + base64.b64encode(self.png).decode("ascii")
 
     def size_px(self) -> tuple[int, int]:
@@ -75,28 +69,53 @@ class FigureAsset:
                 "evidence": self.evidence}
 
 
-def new_figure(width: float = 7.5, height: float = 4.2, ncols: int = 1) -> tuple[Figure, Any]:
-    """A pyplot-free figure with ``ncols`` axes, readable fonts and a constrained layout."""
-    fig = Figure(figsize=(width, height), layout="constrained")
-    axes = fig.subplots(1, ncols)
+def new_figure(width: float = 7.5, height: float = 4.2, ncols: int = 1,
+               nrows: int = 1) -> tuple[Figure, Any]:
+    """A pyplot-free figure with readable fonts and a constrained layout."""
+    import matplotlib
+
+    with matplotlib.rc_context(_RC):
+        fig = Figure(figsize=(width, height), layout="constrained")
+        axes = fig.subplots(nrows, ncols, squeeze=True)
     return fig, axes
+
+
+#: Largest width and height (inches) of a figure on a PDF page (A4, 1.6 cm margins).
+PDF_BOX_IN = (17.8 / 2.54, 17.0 / 2.54)
+
+
+def pdf_scale(width_in: float, height_in: float) -> float:
+    """Scale factor of a figure of that size on a PDF page (never enlarged).
+
+    Examples
+    --------
+    >>> round(pdf_scale(14.0, 3.0), 3)
+    0.501
+    """
+    return min(1.0, PDF_BOX_IN[0] / width_in, PDF_BOX_IN[1] / height_in)
+
+
+def _fonts(fig: Figure) -> None:
+    """Raise every text of ``fig`` so that it is >= MIN_FONT_PT once scaled onto a PDF page."""
+    w, h = fig.get_size_inches()
+    floor = MIN_FONT_PT / pdf_scale(w, h)
+    fig.canvas.draw()  # creates the tick labels
+    for t in fig.findobj(lambda o: hasattr(o, "get_fontsize") and hasattr(o, "set_fontsize")):
+        try:
+            if float(t.get_fontsize()) < floor:
+                t.set_fontsize(floor)
+        except (TypeError, ValueError):
+            continue
 
 
 def render(fig: Any, *, key: str, title: str, caption: str, evidence: str,
            dpi: int = DPI) -> FigureAsset:
-    """Render ``fig`` (a matplotlib Figure) to PNG bytes and release it.
+    """Render ``fig`` (a matplotlib Figure) to PNG bytes and release it."""
+    import sys
 
-    Examples
-    --------
-    >>> fig, ax = new_figure(2, 1)
-    >>> _ = ax.plot([0, 1], [0, 1])
-    >>> a = render(fig, key="k", title="t", caption="c", evidence="model", dpi=50)
-    >>> a.png[:8] == b"\\x89PNG\\r\\n\\x1a\\n", a.size_px()
-    (True, (100, 50))
-    """
+    _fonts(fig)
     buf = io.BytesIO()
-    with _RENDER_LOCK:  # sections may run in worker threads (--jobs)
-        fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format="png", dpi=dpi)
     plt = sys.modules.get("matplotlib.pyplot")
     if plt is not None and getattr(fig, "number", None) is not None:
         plt.close(fig)  # a figure made by pyplot (e.g. a result's own plot()) is released
@@ -104,31 +123,115 @@ def render(fig: Any, *, key: str, title: str, caption: str, evidence: str,
                        png=buf.getvalue())
 
 
-def render_callable(draw: Callable[[Any], Any], *, key: str, title: str, caption: str,
-                    evidence: str, size: tuple[float, float] = (7.5, 4.2)) -> FigureAsset:
-    """Create an axes, call ``draw(ax)`` (e.g. a result's ``plot``), then render."""
-    fig, ax = new_figure(*size)
-    draw(ax)
-    return render(fig, key=key, title=title, caption=caption, evidence=evidence)
+def _fill(ax, polys, **kw) -> None:
+    label = kw.pop("label", None)
+    for i, p in enumerate(polys):
+        p = np.asarray(p, float)
+        ax.fill(p[:, 0], p[:, 1], label=label if i == 0 else None, **kw)
 
 
-def _match_roots(ref: Sequence[complex], got: Sequence[complex]) -> list[tuple[complex, complex]]:
-    """Pair each reference root with the nearest unused computed root (greedy)."""
-    left = list(got)
-    pairs = []
-    for r in ref:
-        i = int(np.argmin([abs(r - g) for g in left]))
-        pairs.append((r, left.pop(i)))
-    return pairs
+def _outline(ax, polys, **kw) -> None:
+    label = kw.pop("label", None)
+    for i, p in enumerate(polys):
+        p = np.asarray(p, float)
+        ax.plot(p[:, 0], p[:, 1], label=label if i == 0 else None, **kw)
+
+
+def _draw_region(ax, region: dict, tvr: dict | None, gains: dict[str, tuple[float, float]],
+                 legend: bool) -> None:
+    samp, cert = region["sampled"], region["certified"]
+    _fill(ax, samp["polygons"], color=_COLOURS["sampled"], alpha=0.18, lw=0)
+    _fill(ax, cert["polygons"], color=_COLOURS["certified"], alpha=0.55, lw=0,
+          label="certified (proof)")
+    _outline(ax, samp["polygons"], color=_COLOURS["sampled"], lw=1.8, ls="--",
+             label="sampled (evidence)")
+    if tvr and tvr.get("available") and tvr.get("certified_points"):
+        pts = np.asarray(tvr["certified_points"], float)
+        ax.plot(pts[:, 0], pts[:, 1], "o", ms=3.5, color=_COLOURS["time_varying"],
+                label="time-varying certified points")
+        ring = np.asarray(tvr["estimated_boundary"] + tvr["estimated_boundary"][:1], float)
+        ax.plot(ring[:, 0], ring[:, 1], ":", lw=1.4, color=_COLOURS["time_varying"],
+                label="time-varying estimate (not a proof)")
+    styles = {"recommended": ("D", 8), "paper": ("*", 13)}
+    for label, g in gains.items():
+        marker, size = styles.get(label, ("s", 8))
+        ax.plot([g[0]], [g[1]], marker=marker, ms=size, color=_COLOURS.get(label, "k"),
+                mec="k", ls="none", zorder=6,
+                label=f"{label} gains ({gain_text(g[0])}, {gain_text(g[1])})")
+    if legend:
+        ax.legend(loc="upper right", framealpha=0.92)
+
+
+def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, float]],
+                  gains: dict[str, tuple[float, float]], tvr: dict | None = None) -> Figure:
+    """The robust gain region from ``results.json`` data, with a zoom on the gain pairs.
+
+    Certified part filled, sampled region outlined on top (so neither hides the other),
+    time-varying points where available, and the named gain pairs marked.
+    """
+    fig, (ax, zoom) = new_figure(7.2, 6.2, nrows=2)
+    _draw_region(ax, region, tvr, gains, legend=False)
+    (k0, k1), (d0, d1) = window
+    ax.set_xlim(k0, k1)
+    ax.set_ylim(d0, d1)
+    ax.set_xlabel("Kp (-)")
+    ax.set_ylabel("Kd (s)")
+    ax.set_title("whole gain window")
+    ax.grid(alpha=0.3)
+    _draw_region(zoom, region, tvr, gains, legend=False)
+    pts = np.array(list(gains.values()) or [[0.5 * (k0 + k1), 0.5 * (d0 + d1)]], float)
+    zk = max(3.0 * pts[:, 0].max(), 0.05 * (k1 - k0))
+    zd = max(2.0 * pts[:, 1].max(), 0.1 * (d1 - d0))
+    zoom.set_xlim(k0, min(k1, k0 + zk))
+    zoom.set_ylim(d0, min(d1, d0 + zd))
+    zoom.set_xlabel("Kp (-)")
+    zoom.set_ylabel("Kd (s)")
+    zoom.set_title("zoom on the marked gains")
+    zoom.grid(alpha=0.3)
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, framealpha=0.92)
+    return fig
+
+
+def tv_region_figure(region: dict, tvr: dict, window) -> Figure:
+    """Time-varying certified points against the frozen-time certified region (zoomed)."""
+    fig, ax = new_figure(7.0, 4.0)
+    _outline(ax, region["certified"]["polygons"], color=_COLOURS["certified"], lw=1.4,
+             label="frozen-time certified region")
+    good = np.asarray(tvr["certified_points"] or np.zeros((0, 2)), float)
+    bad = np.asarray(tvr["rejected_points"] or np.zeros((0, 2)), float)
+    if len(good):
+        ax.plot(good[:, 0], good[:, 1], "o", ms=4, color=_COLOURS["time_varying"],
+                label="certified for the time-varying burn")
+    if len(bad):
+        ax.plot(bad[:, 0], bad[:, 1], "x", ms=5, color="#b03a2e", label="not certified")
+    ring = np.asarray(tvr["estimated_boundary"] + tvr["estimated_boundary"][:1], float)
+    ax.plot(ring[:, 0], ring[:, 1], ":", lw=1.4, color=_COLOURS["time_varying"],
+            label="estimated boundary (not a proof)")
+    allp = np.vstack([good, bad, ring])
+    ax.set_xlim(window[0][0], min(window[0][1], 1.15 * allp[:, 0].max() + 1e-9))
+    ax.set_ylim(window[1][0], min(window[1][1], 1.15 * allp[:, 1].max() + 1e-9))
+    ax.set_xlabel("Kp (-)")
+    ax.set_ylabel("Kd (s)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", framealpha=0.92)
+    return fig
+
+
+def witness_figure(t: np.ndarray, psi: np.ndarray, title: str) -> Figure:
+    """|psi(t)| of the divergent frozen member on a log axis (growth is a straight line)."""
+    fig, ax = new_figure(7.0, 3.2)
+    ax.semilogy(t, np.maximum(np.abs(psi), 1e-300), lw=1.6)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("|psi| (rad)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    return fig
 
 
 def roots_figure(published: dict[str, Sequence[complex]],
                  computed: dict[str, Sequence[complex]]) -> Figure:
-    """Root maps of the detailed steering machine: published (x) against computed (o).
-
-    One panel per model (open loop, closed loop); the left half-plane is shown with a
-    symmetric-log imaginary axis so the pairs near -10 and -388 are both visible.
-    """
+    """Steering-machine root maps: published (x) against computed (o), per model."""
     fig, axes = new_figure(8.0, 3.6, ncols=len(published))
     axes = np.atleast_1d(axes)
     for ax, name in zip(axes, published, strict=True):
@@ -136,48 +239,65 @@ def roots_figure(published: dict[str, Sequence[complex]],
         com = np.asarray(computed[name], dtype=complex)
         ax.scatter(com.real, com.imag, s=70, facecolors="none", edgecolors="C0",
                    label="computed (this package)")
-        ax.scatter(pub.real, pub.imag, s=40, marker="x", color="C3", label="published (paper)")
+        ax.scatter(pub.real, pub.imag, s=40, marker="x", color="C3", label="published")
         ax.set_yscale("symlog", linthresh=10.0)
         ax.axvline(0.0, color="0.6", lw=0.8)
         ax.set_xlabel("Re s (1/s)")
         ax.set_ylabel("Im s (1/s)")
         ax.set_title(name.replace("_", " "))
         ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="lower left", fontsize=8)
+    axes[0].legend(loc="lower left")
     return fig
 
 
-def stability_areas_figure(panels: Sequence[dict[str, Any]]) -> Figure:
-    """Stability areas of single members, one panel per paper figure (Figs. 12-14).
-
-    Each panel dict has ``title``, ``bounds`` ((kp_lo, kp_hi), (kd_lo, kd_hi)) and
-    ``curves``: a list of ``{label, draw}`` where ``draw(ax, color)`` draws one member's
-    area (a region's ``plot`` or a grid contour).
-    """
-    fig, axes = new_figure(11.0, 3.8, ncols=len(panels))
+def stability_areas_figure(areas: list[dict[str, Any]], mark: tuple[float, float]) -> Figure:
+    """Single-member stability areas, one panel per figure of the paper (Figs. 12-14)."""
+    panels: dict[str, list[dict]] = {}
+    for a in areas:
+        panels.setdefault(a["figure"], []).append(a)
+    fig, axes = new_figure(11.0, 4.0, ncols=len(panels))
     axes = np.atleast_1d(axes)
-    for ax, panel in zip(axes, panels, strict=True):
-        for i, curve in enumerate(panel["curves"]):
-            curve["draw"](ax, f"C{i}")
-        (kp0, kp1), (kd0, kd1) = panel["bounds"]
+    for ax, (name, cases) in zip(axes, panels.items(), strict=True):
+        for i, c in enumerate(cases):
+            col = f"C{i}"
+            _fill(ax, c["polygons"], color=col, alpha=0.1, lw=0)
+            _outline(ax, c["polygons"], color=col, lw=1.2, label=c["label"])
+        (kp0, kp1), (kd0, kd1) = cases[0]["bounds"]
         ax.set_xlim(kp0, kp1)
         ax.set_ylim(kd0, kd1)
-        ax.set_xlabel("Kp")
-        ax.set_ylabel("Kd")
-        ax.set_title(panel["title"], fontsize=10)
+        ax.set_xlabel("Kp (-)")
+        ax.set_ylabel("Kd (s)")
+        c0 = cases[0]
+        sub = (f"t = {c0['t_s']:g} s, zeta = {c0['zeta']:g}" if name != "Fig. 14" else
+               f"tau1 = {c0['tau1_s']:g} s, tau2 = {c0['tau2_s']:g} s, zeta = {c0['zeta']:g}")
+        ax.set_title(f"{name}\n{sub}")
         ax.grid(True, alpha=0.3)
-        handles = [h for h in ax.get_legend_handles_labels()[0]]
-        if handles:
-            ax.legend(fontsize=7, loc="upper right")
+        if name == "Fig. 14":
+            ax.plot(*mark, "*", ms=12, color=_COLOURS["paper"], mec="k",
+                    label=f"paper gains ({gain_text(mark[0])}, {gain_text(mark[1])})")
+        ax.legend(loc="upper right", fontsize=8)
     return fig
 
 
-def mark_gains(ax: Any, gains: dict[str, tuple[float, float] | None]) -> None:
-    """Mark named gain pairs (e.g. paper and recommended gains) on a (Kp, Kd) axes."""
-    styles = {"paper gains": ("*", "red", 13), "recommended gains": ("D", "blue", 8)}
-    for i, (label, g) in enumerate(gains.items()):
-        if g is None:
-            continue
-        marker, colour, size = styles.get(label, ("s^v"[i % 3], f"C{4 + i}", 9))
-        ax.plot([g[0]], [g[1]], marker=marker, ms=size, color=colour, mec="k", ls="none",
-                label=f"{label} ({g[0]:.3g}, {g[1]:.3g})", zorder=5)
+def damping_figure(grid, certified_polygons, gains: dict[str, tuple[float, float]]) -> Figure:
+    """Worst-case dominant damping contours (sampled) with the certified boundary and gains."""
+    KP, KD, zmin = (np.asarray(g, float) for g in grid[:3])
+    fig, ax = new_figure(7.0, 4.4)
+    levels = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0]
+    cf = ax.contourf(KP, KD, np.clip(zmin, 0.0, 1.0), levels=levels, cmap="RdYlGn", alpha=0.6)
+    fig.colorbar(cf, ax=ax, label="worst dominant damping ratio")
+    cs = ax.contour(KP, KD, zmin, levels=[0.1, 0.3], colors="k", linewidths=0.8)
+    ax.clabel(cs, fmt="%.1f", fontsize=9)
+    _outline(ax, certified_polygons, color=_COLOURS["certified"], lw=1.8,
+             label="certified region boundary")
+    styles = {"recommended": ("D", 8), "paper": ("*", 13)}
+    for label, g in gains.items():
+        marker, size = styles.get(label, ("s", 8))
+        ax.plot([g[0]], [g[1]], marker=marker, ms=size, color=_COLOURS.get(label, "k"),
+                mec="k", ls="none", label=f"{label} gains ({gain_text(g[0])}, {gain_text(g[1])})")
+    ax.set_xlim(KP.min(), KP.max())
+    ax.set_ylim(KD.min(), KD.max())
+    ax.set_xlabel("Kp (-)")
+    ax.set_ylabel("Kd (s)")
+    ax.legend(loc="upper right", framealpha=0.92)
+    return fig

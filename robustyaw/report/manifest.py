@@ -11,11 +11,10 @@ import hashlib
 import json
 import platform
 import sys
-from dataclasses import dataclass, field
 from importlib import metadata
 from typing import Any
 
-__all__ = ["DEPENDENCIES", "package_versions", "digest_of", "RunClock", "build_manifest"]
+__all__ = ["DEPENDENCIES", "package_versions", "digest_of", "build_manifest"]
 
 #: Distributions whose versions are recorded (the package first, then its dependencies).
 DEPENDENCIES: tuple[str, ...] = (
@@ -72,100 +71,30 @@ def _utc_now() -> _dt.datetime:
     return _dt.datetime.now(_dt.timezone.utc)
 
 
-@dataclass
-class RunClock:
-    """Wall-clock record of a run: start time and the duration of each named step.
-
-    Examples
-    --------
-    >>> clock = RunClock()
-    >>> with clock.step("nothing"):
-    ...     pass
-    >>> list(clock.steps), clock.steps["nothing"] >= 0.0
-    (['nothing'], True)
-    """
-
-    started: _dt.datetime = field(default_factory=_utc_now)
-    steps: dict[str, float] = field(default_factory=dict)
-    cpu_started: float = field(default_factory=lambda: __import__("time").process_time())
-
-    def step(self, name: str):
-        """Context manager timing one step (seconds, monotonic clock)."""
-        import contextlib
-        import time
-
-        @contextlib.contextmanager
-        def _timer():
-            t0 = time.perf_counter()
-            try:
-                yield
-            finally:
-                self.steps[name] = self.steps.get(name, 0.0) + time.perf_counter() - t0
-
-        return _timer()
-
-    def elapsed(self) -> float:
-        """Seconds since :attr:`started`."""
-        return (_utc_now() - self.started).total_seconds()
-
-    def cpu(self) -> float:
-        """CPU seconds of this process (all threads) since the clock started."""
-        import time
-
-        return time.process_time() - self.cpu_started
-
-
-def build_manifest(
-    *,
-    scenario: dict[str, Any],
-    scenario_digest: str,
-    tolerances: dict[str, Any],
-    seeds: dict[str, int],
-    clock: RunClock,
-    settings: dict[str, Any],
-    issues: list[str],
-) -> dict[str, Any]:
-    """Assemble the manifest dictionary.
+def build_manifest(study: Any, *, command: list[str] | None = None) -> dict[str, Any]:
+    """The reproducibility manifest of a study (the scenario itself is not repeated).
 
     Parameters
     ----------
-    scenario : dict
-        The scenario's ``to_dict()``.
-    scenario_digest : str
-        Its digest (``Scenario.digest()``).
-    tolerances : dict
-        Numerical tolerances and resolutions used by the analyses (by name).
-    seeds : dict
-        Every random seed used, by the step that used it.
-    clock : RunClock
-        Start time and step durations.
-    settings : dict
-        Report options (``fast``, ``jobs``...).
-    issues : list of str
-        Sections that could not be computed, with the reason.
-
-    Examples
-    --------
-    >>> m = build_manifest(scenario={"name": "x"}, scenario_digest="abc", tolerances={},
-    ...                    seeds={"monte_carlo": 0}, clock=RunClock(), settings={}, issues=[])
-    >>> m["seeds"], m["scenario_digest"], "numpy" in m["versions"]
-    ({'monte_carlo': 0}, 'abc', True)
+    study : StudyResults
+    command : list of str, optional
+        The command line (default ``sys.argv``).
     """
-    finished = _utc_now()
+    t = study.timings
     return {
-        "scenario_name": scenario.get("name"),
-        "scenario_digest": scenario_digest,
+        "scenario_name": study.scenario.name,
+        "scenario_digest": study.scenario.digest(),
         "versions": package_versions(),
         "python": sys.version.split()[0],
         "platform": platform.platform(),
-        "command": list(sys.argv),
-        "tolerances": dict(tolerances),
-        "seeds": dict(seeds),
-        "settings": dict(settings),
-        "started_utc": clock.started.isoformat(timespec="seconds"),
-        "finished_utc": finished.isoformat(timespec="seconds"),
-        "run_time_s": round((finished - clock.started).total_seconds(), 3),
-        "cpu_time_s": round(clock.cpu(), 3),
-        "step_times_s": {k: round(v, 3) for k, v in clock.steps.items()},
-        "unavailable_sections": list(issues),
+        "command": list(sys.argv if command is None else command),
+        "settings": {**study.settings.to_dict(), "jobs": study.jobs},
+        "seeds": {"monte_carlo": study.settings.seed, "design": study.settings.seed,
+                  "worst_member_search": study.settings.seed},
+        "finished_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "run_time_s": t.get("wall_s"),
+        "cpu_time_s": t.get("cpu_s"),
+        "step_times_s": dict(t.get("tasks_wall_s", {})),
+        "step_cpu_times_s": dict(t.get("tasks_cpu_s", {})),
+        "unavailable_sections": [f"{k}: {v}" for k, v in study.reasons.items()],
     }

@@ -1,7 +1,9 @@
 """PDF report built with reportlab from the same data and figures as the HTML report.
 
-Text is real text (selectable, extractable with pypdf); every string is XML-escaped
-before it reaches reportlab's paragraph markup.
+Page 1 holds the answer (region figure, recommended gains, certified ranges, legend),
+then a contents page; every section heading is a PDF bookmark and is kept with what
+follows it. Text is real text (extractable); every string is XML-escaped before it
+reaches reportlab's paragraph markup.
 """
 
 from __future__ import annotations
@@ -15,16 +17,20 @@ from reportlab.lib.pagesizes import A4
 from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
 from reportlab.lib.units import cm
 from reportlab.platypus import (
+    BaseDocTemplate,
+    Frame,
     Image,
     KeepTogether,
+    PageBreak,
+    PageTemplate,
     Paragraph,
-    SimpleDocTemplate,
     Spacer,
     Table,
     TableStyle,
 )
+from reportlab.platypus.tableofcontents import TableOfContents
 
-from robustyaw.report.figures import FigureAsset
+from robustyaw.report.figures import PDF_BOX_IN, FigureAsset
 from robustyaw.report.html import manifest_tables
 
 __all__ = ["render_pdf"]
@@ -35,54 +41,98 @@ _EVIDENCE_COLOURS = {
     "sampled evidence": "#6b4a00",
     "simulation": "#173f7a",
     "single member": "#4c2a6b",
+    "counter-example": "#4c2a6b",
     "model check": "#333333",
     "not available": "#7a1712",
 }
+_MARGIN = 1.6 * cm
+#: Tables with at most this many rows are never split across pages.
+_KEEP_ROWS = 24
 
 
 def _styles() -> dict[str, ParagraphStyle]:
     base = getSampleStyleSheet()
     return {
-        "title": ParagraphStyle("t", parent=base["Title"], fontSize=20, leading=24),
-        "h2": ParagraphStyle("h2", parent=base["Heading2"], fontSize=14, leading=17,
-                             spaceBefore=14, spaceAfter=4),
+        "title": ParagraphStyle("title", parent=base["Title"], fontSize=18, leading=22,
+                                spaceAfter=2),
+        "h1": ParagraphStyle("h1", parent=base["Heading2"], fontSize=14, leading=17,
+                             spaceBefore=12, spaceAfter=4, keepWithNext=1),
+        "h2": ParagraphStyle("h2", parent=base["Heading3"], fontSize=11.5, leading=14,
+                             spaceBefore=6, spaceAfter=3, keepWithNext=1),
         "body": ParagraphStyle("b", parent=base["BodyText"], fontSize=9.5, leading=12.5),
         "small": ParagraphStyle("s", parent=base["BodyText"], fontSize=8, leading=10),
-        "cell": ParagraphStyle("c", parent=base["BodyText"], fontSize=7.5, leading=9),
-        "head": ParagraphStyle("h", parent=base["BodyText"], fontSize=7.5, leading=9,
-                               fontName="Helvetica-Bold"),
-        "badge": ParagraphStyle("e", parent=base["BodyText"], fontSize=8.5, leading=11,
+        "cell": ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=9.5),
+        "value": ParagraphStyle("v", parent=base["BodyText"], fontSize=8.5, leading=10.5,
                                 fontName="Helvetica-Bold"),
+        "head": ParagraphStyle("h", parent=base["BodyText"], fontSize=8, leading=9.5,
+                               fontName="Helvetica-Bold"),
+        "caption": ParagraphStyle("cap", parent=base["BodyText"], fontSize=8.5, leading=11,
+                                  fontName="Helvetica-Bold", keepWithNext=1),
+        "badge": ParagraphStyle("e", parent=base["BodyText"], fontSize=8.5, leading=11,
+                                fontName="Helvetica-Bold", keepWithNext=1),
         "warn": ParagraphStyle("w", parent=base["BodyText"], fontSize=9.5, leading=12.5,
                                textColor=colors.HexColor("#7a1712"), backColor="#fff5f4",
                                borderPadding=4),
+        "toc1": ParagraphStyle("toc1", parent=base["BodyText"], fontSize=10.5, leading=15),
     }
+
+
+class _Doc(BaseDocTemplate):
+    """A4 document whose headings become bookmarks and contents entries."""
+
+    def __init__(self, buf, **kw):
+        super().__init__(buf, pagesize=A4, leftMargin=_MARGIN, rightMargin=_MARGIN,
+                         topMargin=1.4 * cm, bottomMargin=1.5 * cm, **kw)
+        frame = Frame(self.leftMargin, self.bottomMargin, self.width, self.height, id="f")
+        self.addPageTemplates([PageTemplate(id="page", frames=[frame], onPage=_footer)])
+        self._heading = 0
+
+    def beforeDocument(self) -> None:  # noqa: N802 - reportlab hook name (once per pass)
+        self._heading = 0
+
+    def afterFlowable(self, flowable) -> None:  # noqa: N802 - reportlab hook name
+        levels = {"title": 0, "h1": 0, "h2": 1}
+        if isinstance(flowable, Paragraph) and flowable.style.name in levels:
+            level = levels[flowable.style.name]
+            text = flowable.getPlainText()
+            key = f"h{self._heading}"
+            self._heading += 1
+            self.canv.bookmarkPage(key)
+            self.canv.addOutlineEntry(text, key, level=level, closed=level > 0)
+            if flowable.style.name == "h1":
+                self.notify("TOCEntry", (level, text, self.page, key))
 
 
 def _p(text: Any, style: ParagraphStyle) -> Paragraph:
     return Paragraph(escape(str(text)), style)
 
 
-def _badge(evidence: str, label: str, st) -> Paragraph:
+def _tag(evidence: str, label: str, st, style: str = "badge") -> Paragraph:
     colour = _EVIDENCE_COLOURS.get(evidence, "#333333")
-    return Paragraph(f'<font color="{colour}">[{escape(label)}]</font>', st["badge"])
+    return Paragraph(f'<font color="{colour}">[{escape(label)}]</font>', st[style])
+
+
+def _grid(data, widths, repeat: int = 1) -> Table:
+    tbl = Table(data, colWidths=widths, repeatRows=repeat, hAlign="LEFT")
+    tbl.setStyle(TableStyle([
+        ("GRID", (0, 0), (-1, -1), 0.4, colors.HexColor("#b8bec5")),
+        ("BACKGROUND", (0, 0), (-1, repeat - 1), colors.HexColor("#eef0f2")),
+        ("VALIGN", (0, 0), (-1, -1), "TOP"),
+        ("LEFTPADDING", (0, 0), (-1, -1), 3),
+        ("RIGHTPADDING", (0, 0), (-1, -1), 3),
+    ]))
+    return tbl
 
 
 def _table(caption: str, columns, rows, width: float, st, evidence=None, label=None):
     data = [[_p(c, st["head"]) for c in columns]]
     data += [[_p(c, st["cell"]) for c in row] for row in rows]
-    tbl = Table(data, colWidths=_column_widths(columns, rows, width), repeatRows=1,
-                hAlign="LEFT")
-    tbl.setStyle(TableStyle([
-        ("GRID", (0, 0), (-1, -1), 0.4, colors.HexColor("#b8bec5")),
-        ("BACKGROUND", (0, 0), (-1, 0), colors.HexColor("#eef0f2")),
-        ("VALIGN", (0, 0), (-1, -1), "TOP"),
-        ("LEFTPADDING", (0, 0), (-1, -1), 3),
-        ("RIGHTPADDING", (0, 0), (-1, -1), 3),
-    ]))
-    head = [_p(caption, st["badge"])]
+    head = [_p(caption, st["caption"])]
     if evidence:
-        head.append(_badge(evidence, label, st))
+        head.append(_tag(evidence, label, st))
+    tbl = _grid(data, _column_widths(columns, rows, width))
+    if len(rows) <= _KEEP_ROWS:
+        return [KeepTogether([*head, tbl]), Spacer(1, 6)]
     return [*head, tbl, Spacer(1, 6)]
 
 
@@ -98,49 +148,70 @@ def _column_widths(columns, rows, width: float) -> list[float]:
     return [width * w / total for w in weights]
 
 
-def _image(fig: FigureAsset, width: float) -> Image:
+def _image(fig: FigureAsset, width: float, max_height: float = PDF_BOX_IN[1] * 72) -> Image:
     w, h = fig.size_px()
-    scale = min(width / w, 11.5 * cm / h)
-    return Image(io.BytesIO(fig.png), width=w * scale, height=h * scale)
+    dpi_w, dpi_h = w / 110 * 72, h / 110 * 72  # natural size in points (figures at 110 dpi)
+    scale = min(1.0, width / dpi_w, max_height / dpi_h)
+    return Image(io.BytesIO(fig.png), width=dpi_w * scale, height=dpi_h * scale)
 
 
-def render_pdf(data: dict[str, Any], figures: tuple[FigureAsset, ...]) -> bytes:
-    """Render the report data to PDF bytes (A4, numbered sections, figures and tables).
+def _answer(display: dict, figs: dict, width: float, st) -> list[Any]:
+    out: list[Any] = []
+    key = display.get("region_figure")
+    if key:
+        i, f = figs[key]
+        out += [_image(f, width, max_height=13.8 * cm),
+                _p(f"Figure {i}. {f.title}. {f.caption}", st["small"]), Spacer(1, 4)]
+    a = display["answer"]
+    for title, block in (("Recommended gains", "recommended"),
+                         ("Certified gain ranges", "ranges")):
+        data = [[_p(r["item"], st["cell"]), _p(r["value"], st["value"]),
+                 _tag(r["evidence"], r["tag"], st, "cell") if r["evidence"] else ""]
+                for r in a[block]]
+        tbl = _grid(data, [0.3 * width, 0.56 * width, 0.14 * width], repeat=0)
+        out.append(KeepTogether([_p(title, st["h2"]), tbl]))
+    legend = " &nbsp; ".join(
+        f'<font color="{_EVIDENCE_COLOURS.get(x["evidence"], "#333")}"><b>{escape(x["tag"])}'
+        f'</b></font> {escape(x["meaning"])}' for x in a["legend"])
+    out += [Spacer(1, 4), Paragraph(legend, st["small"])]
+    return out
+
+
+def render_pdf(data: dict[str, Any], display: dict[str, Any],
+               figures: tuple[FigureAsset, ...]) -> bytes:
+    """Render the report to PDF bytes (A4, bookmarks, contents page, numbered sections).
 
     Parameters
     ----------
     data : dict
-        The report data (``Report.data``).
+        ``results.json`` data (``Report.data``).
+    display : dict
+        Display content (``Report.display``).
     figures : tuple of FigureAsset
-        The figures referred to by the sections.
+        The figures referred to by ``display``.
     """
     st = _styles()
     buf = io.BytesIO()
-    doc = SimpleDocTemplate(buf, pagesize=A4, leftMargin=1.6 * cm, rightMargin=1.6 * cm,
-                            topMargin=1.5 * cm, bottomMargin=1.5 * cm,
-                            title=str(data["title"]), author="robustyaw",
-                            subject=str(data["scenario"].get("name")))
+    doc = _Doc(buf, title=str(data["title"]), author="robustyaw",
+               subject=str(data["scenario"].get("name")))
     width = doc.width
     man = data["manifest"]
     figs = {f.key: (i, f) for i, f in enumerate(figures, start=1)}
     story: list[Any] = [
         _p(data["title"], st["title"]),
         _p(f"Scenario: {data['scenario'].get('name')} - digest {man['scenario_digest'][:16]} - "
-           f"generated {man['finished_utc']} in {man['run_time_s']:.1f} s", st["body"]),
-        Spacer(1, 6),
-        _p("Labels: CERTIFIED = a proof for the whole uncertainty box; NOT CERTIFIED = the "
-           "sufficient tests ran but proved nothing (no claim either way); SAMPLED EVIDENCE = "
-           "finitely many samples, never a proof; SIMULATION, SINGLE MEMBER and MODEL CHECK "
-           "= statements about the listed cases only.", st["small"]),
+           f"generated {man['finished_utc']} in {man['run_time_s'] or 0:.0f} s", st["small"]),
     ]
     if man.get("settings", {}).get("fast"):
         story.append(_p("Fast mode: coarse resolutions and few Monte Carlo runs (a smoke "
                         "test). Do not quote these numbers.", st["warn"]))
-    k = data["key_findings"]
-    story += [Spacer(1, 6), *_table(k["caption"], k["columns"], k["rows"], width, st)]
-    for n, s in enumerate(data["sections"], start=1):
-        story += [_p(f"{n}. {s['title']}", st["h2"]),
-                  _badge(s["evidence"], s["evidence_label"], st)]
+    story += [Spacer(1, 4), *_answer(display, figs, width, st), PageBreak()]
+    toc = TableOfContents()
+    toc.levelStyles = [st["toc1"]]
+    story += [_p("Contents", st["title"]), toc, PageBreak()]
+    for n, s in enumerate(display["sections"], start=1):
+        story += [_p(f"{n}. {s['title']}", st["h1"]),
+                  _tag(s["evidence"], s["evidence_label"], st)]
         if not s["available"]:
             story.append(_p(f"Not available: {s['reason']}", st["warn"]))
         story += [_p(p, st["body"]) for p in s["paragraphs"]]
@@ -154,15 +225,15 @@ def render_pdf(data: dict[str, Any], figures: tuple[FigureAsset, ...]) -> bytes:
                 _image(f, width),
                 _p(f"Figure {i}. {f.title}. {f.caption} [{f.evidence}]", st["small"]),
                 Spacer(1, 8)]))
-    story.append(_p(f"{len(data['sections']) + 1}. Reproducibility manifest", st["h2"]))
+    story.append(_p(f"{len(display['sections']) + 1}. Reproducibility manifest", st["h1"]))
     for t in manifest_tables(man):
         story += _table(t["caption"], t["columns"], t["rows"], width, st)
-    doc.build(story, onFirstPage=_footer, onLaterPages=_footer)
+    doc.multiBuild(story)
     return buf.getvalue()
 
 
 def _footer(canvas, doc) -> None:
     canvas.saveState()
     canvas.setFont("Helvetica", 7.5)
-    canvas.drawRightString(A4[0] - 1.6 * cm, 0.9 * cm, f"robustyaw report - page {doc.page}")
+    canvas.drawRightString(A4[0] - _MARGIN, 0.9 * cm, f"robustyaw report - page {doc.page}")
     canvas.restoreState()

@@ -1,262 +1,244 @@
-"""The report's sections, one function each, in reading order.
+"""Report sections on the frozen-time and time-varying robustness, from ``results.json``.
 
-Each function takes the :class:`Context` and returns a :class:`~.data.Section`. It
-imports the analysis it needs when it runs, so a missing or failing analysis turns
-into a section marked "not available: <reason>" (see :func:`run_section`) instead of
-a crash or an invented number.
+Each function takes the report data ``d`` (``StudyResults.to_dict()``), and where a
+figure needs arrays the :class:`~robustyaw.study.StudyResults` object, and returns a
+:class:`~robustyaw.report.data.Section`. Nothing here computes an analysis.
 """
 
 from __future__ import annotations
 
-import importlib
-from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from robustyaw.analyses.polynomials import hurwitz_stable
-from robustyaw.family.frozen import characteristic_coefficients
-from robustyaw.model.actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
-from robustyaw.report.data import Evidence, Section, Table, fmt, jsonable, unavailable_reason
-from robustyaw.report.figures import (
-    _match_roots,
-    mark_gains,
-    render,
-    roots_figure,
-    stability_areas_figure,
-)
+from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, interval_text, pct
+from robustyaw.report.figures import damping_figure, render, tv_region_figure
 
-__all__ = ["Context", "PAPER_GAINS", "PAPER_ACTUATOR", "run_section"]
-
-#: Section 6 of the paper: the chosen gains and the actuator they were chosen for.
-PAPER_GAINS = (1.33, 0.2)
-PAPER_ACTUATOR = (0.001, 0.02, 0.4)
+__all__ = ["scenario_section", "region_section", "design_section", "certificates_section",
+           "time_varying_section", "pair_name"]
 
 
-@dataclass
-class Context:
-    """Shared state of one report run.
-
-    ``store`` passes result objects between sections (region -> design -> checks);
-    ``progress(desc)`` returns a callback ``f(fraction_done)`` (a no-op when quiet).
-    """
-
-    scenario: Any
-    fast: bool = False
-    seed: int = 0
-    progress: Callable[[str], Callable[[float], None]] = lambda desc: (lambda f: None)
-    store: dict[str, Any] = field(default_factory=dict)
-    seeds: dict[str, int] = field(default_factory=dict)
-    tolerances: dict[str, Any] = field(default_factory=dict)
-    strict: bool = False
-
-    @property
-    def gains(self) -> dict[str, tuple[float, float] | None]:
-        """Paper gains and (when the design step ran) recommended gains."""
-        return {"paper gains": PAPER_GAINS, "recommended gains": self.store.get("recommended")}
+def pair_name(p: dict) -> str:
+    """``recommended (Kp = 0.2975, Kd = 0.825 s)``."""
+    return f"{p['label']} (Kp = {gain_text(p['kp'])}, Kd = {gain_text(p['kd_s'])} s)"
 
 
-def run_section(fn: Callable[[Context], Section], ctx: Context, key: str, title: str,
-                required: dict[str, Any] | None = None) -> Section:
-    """Run one section function; on failure keep the section with the reason.
-
-    ``required`` holds the keys the section's results must always have (``None``
-    values when the analysis did not run), so ``results.json`` has a fixed shape.
-    """
-    try:
-        sec = fn(ctx)
-    except Exception as exc:  # noqa: BLE001 - every failure becomes an explicit "not available"
-        if ctx.strict and not isinstance(exc, ImportError):
-            raise
-        sec = Section(key=key, title=title, evidence=Evidence.UNAVAILABLE)
-        sec.mark_unavailable(unavailable_reason(exc))
-    base = jsonable(required or {})
-    sec.results = _merge(base, jsonable(sec.results))
-    sec.results.setdefault("available", sec.available)
-    return sec
-
-
-def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for k, v in extra.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _merge(out[k], v)
-        else:
-            out[k] = v
-    return out
-
-
-def _module(name: str):
-    return importlib.import_module(_STAGES[name])
-
-
-_STAGES = {"paper": "robustyaw.reproduction.paper", "region": "robustyaw.region.gain_region",
-           "design": "robustyaw.design.recommend", "checks": "robustyaw.region.checks",
-           "timevarying": "robustyaw.timevarying.certify",
-           "timevarying_region": "robustyaw.timevarying.ray_region",
-           "sim": "robustyaw.sim.integrate", "montecarlo": "robustyaw.sim.montecarlo"}
-
-
-# ----------------------------------------------------------------------------- scenario
-def scenario_section(ctx: Context) -> Section:
+def scenario_section(d: dict[str, Any]) -> Section:
     """The scenario and the modelling assumptions behind every later statement."""
-    sc = ctx.scenario
-    d = sc.to_dict()
-    a0, a1 = sc.a_range
+    sc = d["scenario"]
+    a0, a1 = sc["a_psidelta_range_per_s2"]
+    rows = (
+        ("name", str(sc["name"]), ""),
+        ("tau1", interval_text(sc["tau1"], "s"), "steering-machine time constant"),
+        ("tau2", interval_text(sc["tau2"], "s"), "steering-machine time constant"),
+        ("zeta", interval_text(sc["zeta"]), "steering-machine damping ratio (-)"),
+        ("t", interval_text(sc["t"], "s"), "burn window (a continuous interval)"),
+        ("a_psidelta", f"[{a0:.4g}, {a1:.4g}] 1/s^2", "exact range over the window"),
+        ("|a_psidelta'|", f"<= {fmt(sc['a_psidelta_rate_bound_per_s3'])} 1/s^3",
+         "rate bound over the window (time-varying tests)"),
+        ("a_rel_error", fmt(sc["a_rel_error"]), "relative error on a_psidelta"),
+        ("Kp window", interval_text(sc["kp_range"]), "gain window mapped (-)"),
+        ("Kd window", interval_text(sc["kd_range"], "s"), "gain window mapped"),
+        ("engine limit", f"{fmt(sc['vehicle']['delta_limit'])} rad "
+         f"({np.degrees(sc['vehicle']['delta_limit']):.3g} deg)", "|delta| limit"),
+        ("initial yaw", f"psi = {fmt(sc['vehicle']['psi0'])} rad, psi' = "
+         f"{fmt(sc['vehicle']['psi_rate0'])} rad/s", "simulations"),
+        ("digest", sc["digest"][:16], "SHA-256 of the scenario data (first 16 hex digits)"),
+    )
+    sec = Section("scenario", "Scenario and assumptions", Evidence.MODEL)
+    sec.paragraphs = [
+        "Model (docs/model.md): the steering machine is the reduced third-order model "
+        "(tau1 s + 1)(tau2^2 s^2 + 2 zeta tau2 s + 1) delta = u_c with tau1, tau2, zeta "
+        "anywhere in their intervals; the yaw dynamics are psi'' = a_psidelta(t) delta + "
+        "M_z(t), aerodynamic terms neglected; the lateral displacement z is simulated, not "
+        "controlled; the PD law is u_c = Kp psi + Kd psi'.",
+        "Frozen-time statements (gain region, robustness tests) treat a_psidelta as an "
+        "uncertain constant in its range over the window; the time-varying guarantee also "
+        "lets it vary with bounded rate.",
+    ]
+    sec.tables = [Table("Scenario", ("key", "value", "meaning"), rows)]
+    return sec
+
+
+def region_section(d: dict[str, Any]) -> Section:
+    """The robust gain region in detail: areas, pieces, members shaping the boundary."""
+    reg = d["region"]
+    sec = Section("region", "Robust gain region", Evidence.CERTIFIED)
+    if not reg.get("available"):
+        return sec.mark_unavailable(reg.get("reason"))
+    c, s = reg["certified"], reg["sampled"]
+    if not c["area_s"]:
+        sec.evidence = Evidence.NOT_CERTIFIED
     rows = [
-        ("name", str(sc.name), ""),
-        ("tau1", fmt(list(sc.tau1)), "s, steering-machine time constant (eq. 11)"),
-        ("tau2", fmt(list(sc.tau2)), "s, steering-machine time constant (eq. 11)"),
-        ("zeta", fmt(list(sc.zeta)), "steering-machine damping ratio (eq. 11)"),
-        ("t", fmt(list(sc.t)), "s, burn window (continuous interval)"),
-        ("a_psidelta", f"[{a0:.4g}, {a1:.4g}]", "1/s^2, exact range over the window (eq. 15)"),
-        ("a_rel_error", fmt(sc.a_rel_error), "relative error on a_psidelta"),
-        ("kp_range", fmt(list(sc.kp_range)), "gain window, Kp"),
-        ("kd_range", fmt(list(sc.kd_range)), "s, gain window, Kd"),
-        ("delta_limit", fmt(sc.vehicle.delta_limit), "rad, engine deflection limit (5 deg)"),
-        ("digest", sc.digest(), "SHA-256 of the scenario data"),
+        ("certified area", f"{fmt(c['area_s'])} s", Evidence.CERTIFIED.value),
+        ("certified Kp extent", interval_text(c["kp_extent"]), Evidence.CERTIFIED.value),
+        ("certified Kd extent", interval_text(c["kd_extent_s"], "s"), Evidence.CERTIFIED.value),
+        ("certified cells / pieces", f"{c['n_cells']} / {len(c['polygons'])}",
+         Evidence.CERTIFIED.value),
+        ("smallest normalised zero-exclusion margin", fmt(c["min_normalised_margin"], 3),
+         Evidence.CERTIFIED.value),
+        ("sampled area", f"{fmt(s['area_s'])} s", Evidence.SAMPLED.value),
+        ("sampled Kp / Kd extents", f"{interval_text(s['kp_extent'])} / "
+         f"{interval_text(s['kd_extent_s'], 's')}", Evidence.SAMPLED.value),
+        ("sampled members", fmt(s["n_members"]), Evidence.SAMPLED.value),
+        ("certified / sampled area", pct(reg["certified_fraction"]), ""),
     ]
-    sec = Section("scenario", "Scenario and assumptions", Evidence.MODEL,
-                  results={**d, "digest": sc.digest(), "a_range": [a0, a1]})
     sec.paragraphs = [
-        "Assumptions used throughout: the steering machine is the reduced 3rd-order model "
-        "(eq. 11) with tau1, tau2, zeta anywhere in their intervals; the yaw dynamics are "
-        "psi'' = a_psidelta(t) delta + M_z(t) with aerodynamic terms neglected (third stage); "
-        "a_psidelta is the paper's polynomial fit (eq. 15), negative over the window; the "
-        "lateral displacement z is not controlled (it is simulated and reported only); the PD "
-        "law is u_c = Kp psi + Kd psi'.",
-        "Frozen-time statements (stability areas, robust gain region, vertex and Kharitonov "
-        "checks) treat a_psidelta as an uncertain constant in its range; the time-varying "
-        "guarantee, where available, also bounds its rate of change.",
+        "The certified region is proven: every gain pair in it stabilises every member of the "
+        "scenario (every actuator in the box, every a_psidelta of the window, frozen time), "
+        "by value-set zero exclusion on gain cells whose certificates are re-checked. The "
+        "sampled region is where every sampled member is stable: a candidate, not a proof; "
+        "the certified region lies inside it. Areas are in the (Kp, Kd) plane (unit s).",
     ]
-    sec.tables = [Table("Scenario", ("key", "value", "meaning"), tuple(rows))]
+    sec.tables = [Table("Gain region (Kp, Kd)", ("quantity", "value", "evidence"),
+                        tuple(rows))]
+    shaping = [(f"{m['t_s']:.3g}", f"{m['tau1_s']:.4g}", f"{m['tau2_s']:.4g}",
+                f"{m['zeta']:.3g}", fmt(m["box_vertex"]), pct(m["boundary_share"], 0))
+               for m in s["shaping_members"]]
+    if shaping:
+        sec.tables.append(Table(
+            "Members that shape the sampled boundary",
+            ("t (s)", "tau1 (s)", "tau2 (s)", "zeta", "box vertex", "share of boundary"),
+            tuple(shaping), Evidence.SAMPLED))
     return sec
 
 
-# ----------------------------------------------------------------------------- actuator
-def actuator_section(ctx: Context) -> Section:
-    """Detailed steering machine: computed characteristic roots against the paper's."""
-    sm = DetailedSteeringMachine()
-    computed = {"open_loop": sm.open_loop_roots(), "closed_loop": sm.closed_loop_roots()}
+def _pair_rows(d: dict) -> list[dict]:
+    return list(d.get("gain_pairs") or [])
+
+
+def design_section(d: dict[str, Any], study: Any) -> Section:
+    """Recommended gains and, for the paper scenario, the comparison with the paper's."""
+    sec = Section("design", "Recommended gains", Evidence.CERTIFIED,
+                  evidence_scope="(region membership); performance figures are sampled")
+    if d.get("recommended") is None:
+        return sec.mark_unavailable(d["design"].get("reason"))
     rows = []
-    res_rows = []
-    for model, ref in PUBLISHED_ROOTS.items():
-        for pub, com in _match_roots(ref, computed[model]):
-            err = abs(pub - com)
-            rows.append((model.replace("_", " "), fmt(pub, 6), fmt(com, 6), fmt(err, 3),
-                         f"{100 * err / abs(pub):.3f}"))
-            res_rows.append({"model": model, "published": pub, "computed": com,
-                             "abs_error": err, "rel_error": err / abs(pub)})
-    errs = [sm.approximation_error(bw) for bw in (1.0, 10.0, 30.0, 100.0)]
-    red = sm.reduced()
-    sec = Section("actuator", "Steering-machine models", Evidence.MODEL)
-    sec.results = {"roots": res_rows,
-                   "reduced_model": {"tau1": red.tau1, "tau2": red.tau2, "zeta": red.zeta},
-                   "reduction_error": errs, "loop_gain": sm.loop_gain, "k4": sm.k4,
-                   "feedback_sign": sm.feedback_sign}
+    for p in _pair_rows(d):
+        mc = p.get("monte_carlo") or {}
+        rows.append((pair_name(p), fmt(p["certified_frozen_time"]),
+                     fmt(p["worst_damping"], 3), fmt(p["worst_real_part_per_s"], 3),
+                     fmt(mc.get("delta_abs_max_rad"), 3), fmt(mc.get("within_engine_limit")),
+                     fmt(p["fragility_radius"], 3)))
+    rec = d["recommended"]
     sec.paragraphs = [
-        "Detailed 6th-order electro-hydraulic model (eqs. 1-6, Table 1 as decoded in "
-        "MODEL.md). Inferred values: m1 = 4.5e-3 kg, T3 = 0.01 s, b4 = 20 kg/s, and the loop "
-        f"gain k1 ks K2 K4 = {abs(sm.loop_gain):.3g} (k4 = {sm.k4:.3g}) with the scan's "
-        "positive-at-DC feedback sign; these reproduce the published roots' structure. The "
-        "remaining differences (about 0.03 % of the root magnitude) are reported, not tuned "
-        "away.",
-        f"Dropping the fast rod and spool stages gives the reduced model tau1 = {red.tau1:g} s, "
-        f"tau2 = {red.tau2:g} s, zeta = {red.zeta:g}: a corner of the default box.",
+        f"Recommended gains Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s. "
+        f"Method: {d['design']['method']}. Membership of the certified region is a proof of "
+        "robust frozen-time stability; worst damping and worst real part are over a sample of "
+        "the family and max |delta| comes from the Monte Carlo of the time-varying model: both "
+        "are sampled evidence. The margin is the distance to the certified region's boundary "
+        "in the gain plane.",
+        *d["design"]["notes"],
     ]
-    sec.tables = [
-        Table("Characteristic roots (1/s): published (paper, after eq. 9) vs computed",
-              ("model", "published", "computed", "|difference|", "relative %"), tuple(rows),
-              Evidence.MODEL),
-        Table("Reduced (eq. 11) vs detailed model, unit-DC-gain frequency responses",
-              ("bandwidth (rad/s)", "max relative error", "max phase error (deg)"),
-              tuple((fmt(e["bandwidth"]), fmt(e["max_relative_error"], 3),
-                     fmt(e["max_phase_error_deg"], 3)) for e in errs), Evidence.MODEL),
-    ]
-    sec.figures = [render(roots_figure(PUBLISHED_ROOTS, computed), key="actuator_roots",
-                          title="Steering-machine roots, published vs computed",
-                          caption="Crosses: roots printed in the paper; circles: roots of "
-                                  "this package's detailed model. Model check.",
-                          evidence=Evidence.MODEL.label)]
+    sec.tables = [Table("Gain pairs", (
+        "gain pair", "in the certified region", "worst damping (sampled)",
+        "worst Re s, 1/s (sampled)", "max |delta|, rad (Monte Carlo)",
+        "within the engine limit (sampled)", "margin to the boundary"), tuple(rows))]
+    grid = getattr(study.design, "damping_grid", None) if study is not None else None
+    if grid is not None and d["region"].get("available"):
+        gains = {p["label"]: (p["kp"], p["kd_s"]) for p in _pair_rows(d)}
+        fig = damping_figure(grid, d["region"]["certified"]["polygons"], gains)
+        sec.figures = [render(fig, key="design", title="Worst-case damping around the gains",
+                              caption="Filled contours: worst dominant-mode damping ratio over "
+                                      "a sample of the family (sampled evidence); green line: "
+                                      "certified region boundary.",
+                              evidence=Evidence.SAMPLED.label)]
     return sec
 
 
-# ----------------------------------------------------------------------------- areas
-def _grid_area(tau1, tau2, zeta, a, bounds, n):
-    """Hurwitz test on an n x n gain grid: area estimate of one member (cell centres)."""
-    (k0, k1), (d0, d1) = bounds
-    kp = k0 + (np.arange(n) + 0.5) * (k1 - k0) / n
-    kd = d0 + (np.arange(n) + 0.5) * (d1 - d0) / n
-    KP, KD = np.meshgrid(kp, kd, indexing="ij")
-    p0, p1, p2 = characteristic_coefficients(tau1, tau2, zeta, a)
-    ok = hurwitz_stable(p0 + KP[..., None] * p1 + KD[..., None] * p2)
-    return float(ok.mean() * (k1 - k0) * (d1 - d0))
-
-
-def stability_areas_section(ctx: Context) -> Section:
-    """Single-member stability areas (paper Figs. 12-14) by D-partition, grid cross-check."""
-    paper = _module("paper")
-    vehicle = ctx.scenario.vehicle
-    n_grid = 81 if ctx.fast else 201
-    ctx.tolerances["stability_areas.cross_check_grid"] = f"{n_grid} x {n_grid}"
-    taus = paper.FIG12_TAUS[::2] if ctx.fast else paper.FIG12_TAUS
-    t12, z12 = paper.FIG12_T, paper.FIG12_ZETA
-    cases = []
-    for fig, vary in (("Fig. 12", "tau1"), ("Fig. 13", "tau2")):
-        members = [((tau, 0.01) if vary == "tau1" else (0.01, tau), tau) for tau in taus]
-        # one window per panel that holds every member's whole area (paper.gain_window)
-        wins = [paper.gain_window(a1, a2, z12, vehicle.a_psidelta(t12)) for (a1, a2), _ in members]
-        bounds = ((0.0, max(w[0][1] for w in wins)), (0.0, max(w[1][1] for w in wins)))
-        for (a1, a2), tau in members:
-            cases.append((fig, t12, a1, a2, z12, bounds, f"{vary} = {tau:.2f} s"))
-    t1, t2, z = PAPER_ACTUATOR
-    cases.append(("Fig. 14", 0.6, t1, t2, z, ((0.0, 400.0), (0.0, 25.0)), "t = 0.6 s"))
-    rows, res, panels = [], [], {}
-    for fig, t, t1, t2, z, bounds, label in cases:
-        reg = paper.member_region(t1, t2, z, t, vehicle, bounds=bounds)
-        a = vehicle.a_psidelta(t)
-        grid = _grid_area(t1, t2, z, a, bounds, n_grid)
-        published = "Kp to ~340, Kd to ~22" if fig == "Fig. 14" else "-"
-        rows.append((fig, fmt(t), fmt(t1), fmt(t2), fmt(z), fmt(reg.area), fmt(grid),
-                     fmt(reg.max_k1), fmt(reg.max_k2), published))
-        res.append({"figure": fig, "t": t, "tau1": t1, "tau2": t2, "zeta": z,
-                    "bounds": bounds, "area": reg.area, "grid_area": grid,
-                    "kp_max": reg.max_k1, "kd_max": reg.max_k2,
-                    "polygons": [np.asarray(p).tolist() for p in reg.polygons]})
-        panels.setdefault(fig, {"bounds": bounds, "curves": [], "t": t, "z": z})
-
-        def draw(ax, color, reg=reg, label=label):
-            for i, poly in enumerate(reg.polygons):
-                poly = np.asarray(poly)
-                ax.fill(poly[:, 0], poly[:, 1], color=color, alpha=0.12)
-                ax.plot(poly[:, 0], poly[:, 1], color=color, lw=1.2,
-                        label=label if i == 0 else None)
-
-        panels[fig]["curves"].append({"label": label, "draw": draw})
-    titles = {"Fig. 12": f"Fig. 12: tau1 varied, tau2 = 0.01 s\nt = {t12} s, zeta = {z12}",
-              "Fig. 13": f"Fig. 13: tau2 varied, tau1 = 0.01 s\nt = {t12} s, zeta = {z12}",
-              "Fig. 14": f"Fig. 14: tau1 = {t1} s, tau2 = {t2} s\nt = 0.6 s, zeta = {z}"}
-    fig = stability_areas_figure([{**p, "title": titles[k]} for k, p in panels.items()])
-    ax14 = fig.axes[-1]
-    mark_gains(ax14, {"paper gains": PAPER_GAINS})
-    ax14.legend(fontsize=7, loc="upper right")
-    sec = Section("stability_areas", "Stability areas of single members (paper Figs. 12-14)",
-                  Evidence.MEMBER, results={"cases": res, "grid": n_grid})
+def certificates_section(d: dict[str, Any]) -> Section:
+    """Robustness tests (Kharitonov, vertices, edges, value set, worst member) per pair."""
+    pairs = [p for p in _pair_rows(d) if p.get("checks")]
+    sec = Section("certificates", "Robustness tests for the gain pairs", Evidence.CERTIFIED,
+                  evidence_scope="for the recommended gains")
+    if not pairs:
+        return sec.mark_unavailable(d["unavailable"].get("checks", "no gain pairs"))
+    rows, verdicts = [], {}
+    for p in pairs:
+        proved = any(c["verdict"] == "certified stable" for c in p["checks"])
+        verdicts[p["label"]] = proved
+        for c in p["checks"]:
+            rows.append((pair_name(p), c["test"], c["verdict"], c["evidence"],
+                         fmt(c["assumptions_held"]), fmt(c["min_normalised_margin"], 3),
+                         fmt(c["worst_real_part_per_s"], 4)))
+    if not verdicts.get("recommended", all(verdicts.values())):
+        sec.evidence = Evidence.NOT_CERTIFIED
     sec.paragraphs = [
-        "Each area is the exact stable set of one frozen member (D-partition, eq. 19) in the "
-        "gain window of its panel (large enough to hold the whole area); the Hurwitz-grid "
-        f"column is an independent sampled cross-check ({n_grid} x {n_grid} cell centres). "
-        "These areas are NOT robust: they hold for the listed parameter values only. "
-        "The paper's instant and damping for Figs. 12-13 are "
-        f"read as t = {t12} s and zeta = {z12} (inferred from the text).",
+        "Each test is applied to the whole frozen-time family of the scenario. Only the verdict "
+        "'certified stable' is a proof; 'not certified' means a sufficient test was "
+        "inconclusive (its over-bound of the correlated coefficients contains unstable "
+        "polynomials that are not members); the worst-member search is sampled evidence.",
+        "Summary: " + "; ".join(f"{lab} gains {'certified by at least one test' if ok else 'not certified by any test'}"
+                                for lab, ok in verdicts.items()) + ".",
     ]
-    sec.tables = [Table("Single-member stability areas",
-                        ("figure", "t (s)", "tau1 (s)", "tau2 (s)", "zeta", "area (D-partition)",
-                         "area (Hurwitz grid)", "Kp max", "Kd max", "published"),
-                        tuple(rows), Evidence.MEMBER)]
-    sec.figures = [render(fig, key="stability_areas", title="Stability areas (Figs. 12-14)",
-                          caption="Stable gain sets of single frozen members (D-partition). "
-                                  "Single member, not a robust result.",
-                          evidence=Evidence.MEMBER.label)]
+    if d["scenario"]["a_rel_error"]:
+        sec.paragraphs.append(
+            "Note: these tests use the exact range of a_psidelta over the window; the "
+            f"scenario's relative error a_rel_error = {d['scenario']['a_rel_error']:g} is not "
+            "included in them (it is in the gain region).")
+    sec.tables = [Table("Robustness tests", (
+        "gain pair", "test", "verdict", "evidence", "assumptions held",
+        "zero-exclusion margin", "worst Re s (1/s)"), tuple(rows))]
+    return sec
+
+
+def time_varying_section(d: dict[str, Any]) -> Section:
+    """The time-varying LMI guarantee per gain pair, and the time-varying region."""
+    pairs = [p for p in _pair_rows(d) if p.get("time_varying")]
+    sec = Section("time_varying", "Time-varying guarantee", Evidence.CERTIFIED,
+                  evidence_scope="for the recommended gains")
+    if not pairs:
+        return sec.mark_unavailable(d["unavailable"].get("time_varying", "no gain pairs"))
+    rows = []
+    for p in pairs:
+        tv = p["time_varying"]
+        tests = ", ".join(f"{k}: {v}" for k, v in tv["tests"].items())
+        rows.append((pair_name(p), tv["verdict"], pct(tv["certified_fraction"]),
+                     str(tv["n_sub_boxes"]), tests, fmt(tv["decay_rate_per_s"], 3),
+                     f"{tv['elapsed_s']:.1f}"))
+    rec = next((p for p in pairs if p["label"] == "recommended"), pairs[0])
+    if not rec["time_varying"]["certified"]:
+        sec.evidence = Evidence.NOT_CERTIFIED
+    sec.paragraphs = [
+        "The guarantee covers the real burn: a_psidelta varies with time in its range (with "
+        "|a'| bounded for the rate-bounded parameter-dependent test) while the actuator "
+        "parameters are constant but unknown in the box. A sub-box of the box counts only when "
+        "its Lyapunov certificate was re-verified from its own numbers; a gain pair is certified "
+        "when every sub-box is.",
+    ]
+    for p in pairs:
+        obs = p["time_varying"]["obstructions"]
+        if obs:
+            sec.paragraphs.append(
+                f"{pair_name(p)}: neither LMI test certifies the burn even for single actuators "
+                "of the box, e.g. (tau1, tau2, zeta) = "
+                + "; ".join("(" + ", ".join(f"{x:.4g}" for x in o) + ")" for o in obs[:3])
+                + ", so no subdivision can complete the cover. This is not a proof of "
+                "instability (both tests are only sufficient).")
+    sec.tables = [Table("Time-varying guarantee per gain pair", (
+        "gain pair", "verdict", "certified share of the box", "sub-boxes", "tests used",
+        "certified decay rate (1/s)", "time (s)"), tuple(rows))]
+    tvr = d.get("time_varying_region") or {}
+    if tvr.get("available") and tvr.get("kind") == "ray estimate" and d["region"].get(
+            "available"):
+        sec.paragraphs.append(
+            f"Time-varying gain region (estimate): rays from {gain_text(tvr['centre'][0])}, "
+            f"{gain_text(tvr['centre'][1])} bisected with the same test; "
+            f"{len(tvr['certified_points'])} gain pairs are certified for the time-varying burn "
+            f"(each a re-verified certificate), {len(tvr['rejected_points'])} are not. The "
+            "polygon through the farthest certified point of each ray is an estimate, not a "
+            f"proof: area {fmt(tvr['estimated_area_s'], 3)} s against "
+            f"{fmt(tvr['frozen_area_s'])} s for the frozen-time certified region.")
+        sc = d["scenario"]
+        fig = tv_region_figure(d["region"], tvr, (sc["kp_range"], sc["kd_range"]))
+        sec.figures = [render(fig, key="time_varying_region",
+                              title="Gain pairs certified for the time-varying burn",
+                              caption="Dots: certified for the time-varying burn (re-verified "
+                                      "LMI certificates); crosses: not certified; dotted: "
+                                      "estimated boundary; green: frozen-time certified region.",
+                              evidence=f"{Evidence.CERTIFIED.label} (dots only)")]
+    elif tvr.get("available"):
+        sec.paragraphs.append(f"Time-varying gain region: {tvr.get('kind')} (see results.json).")
+    else:
+        sec.paragraphs.append(f"Time-varying gain region: not computed ({tvr.get('reason')}).")
     return sec

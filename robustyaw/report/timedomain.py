@@ -1,229 +1,135 @@
-"""Report sections in the time domain: simulations, Monte Carlo envelope, the witness.
+"""Report sections in the time domain: Monte Carlo envelope, simulations, the witness.
 
 Simulations are evidence for the simulated cases only; the Monte Carlo envelope is
-sampled evidence over the actuator box. The witness is a gain pair outside the
-certified region together with a frozen member that is unstable for it (a
-counter-example, checked by its roots), simulated to show the divergence.
+sampled evidence over the scenario's actuator box; the witness is a counter-example
+(a gain pair outside the certified region with an unstable member, checked by its
+roots). Numbers come from ``results.json`` data, time series from the result objects.
 """
 
 from __future__ import annotations
 
-import numpy as np
+from typing import Any
 
-from robustyaw.analyses.polynomials import roots
-from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
-from robustyaw.report.data import Evidence, Section, Table, fmt
-from robustyaw.report.figures import render
-from robustyaw.report.sections import PAPER_ACTUATOR, PAPER_GAINS, Context, _module
+from matplotlib.figure import Figure
 
-__all__ = ["simulation_section", "monte_carlo_section", "witness_section", "find_witness"]
+from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, pct
+from robustyaw.report.figures import render, witness_figure
+from robustyaw.report.sections import pair_name
 
-def _figure(width: float, height: float):
-    """A pyplot-free Figure (safe in worker threads and without a display)."""
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=(width, height))
+__all__ = ["monte_carlo_section", "simulation_section", "witness_section"]
 
 
-#: Published engine-angle range of the paper's simulation (section 6, Fig. 16), rad.
-PUBLISHED_DELTA_RANGE = (-0.015, 0.081)
+def _actuator(a: dict) -> str:
+    return (f"tau1 = {a['tau1_s']:.4g} s, tau2 = {a['tau2_s']:.4g} s, "
+            f"zeta = {a['zeta']:.3g}")
 
 
-def _gain_label(label: str, g: tuple[float, float]) -> str:
-    return f"{label} (Kp = {g[0]:.4g}, Kd = {g[1]:.4g})"
-
-
-def simulation_section(ctx: Context) -> Section:
-    """Time-varying simulation (eq. 20) of the paper's case and of the recommended gains."""
-    sim = _module("sim")
-    vehicle = ctx.scenario.vehicle
-    t1, t2, z = PAPER_ACTUATOR
-    runs = {"paper gains": PAPER_GAINS}
-    if ctx.store.get("recommended") is not None:
-        runs["recommended gains"] = ctx.store["recommended"]
-    sec = Section("simulation", "Time-varying simulation", Evidence.SIMULATION)
-    rows, res = [], {}
-    for label, (kp, kd) in runs.items():
-        r = sim.simulate(kp, kd, t1, t2, z, vehicle=vehicle)
-        d = r.to_dict()
-        res[label.replace(" ", "_")] = d
-        pub = PUBLISHED_DELTA_RANGE if label == "paper gains" else (None, None)
-        rows.append((_gain_label(label, (kp, kd)), fmt(r.delta_min), fmt(pub[0]),
-                     fmt(r.delta_max), fmt(pub[1]), fmt(d["psi_final"], 3),
-                     fmt(d["within_limit"])))
-        sec.figures.append(render(
-            r.plot(_figure(9.0, 6.5)), key=f"simulation_{label.split()[0]}",
-            title=f"Simulation, {_gain_label(label, (kp, kd))}",
-            caption=f"Time-varying model (eq. 20) with disturbances, tau1 = {t1} s, "
-                    f"tau2 = {t2} s, zeta = {z}. Simulation of this one case, not a proof.",
-            evidence=Evidence.SIMULATION.label))
-    sec.results = res
-    sec.paragraphs = [
-        f"Paper's case (section 6): tau1 = {t1} s, tau2 = {t2} s, zeta = {z}, initial yaw "
-        "0.044 rad and 0.044 rad/s, disturbances F_z(t), M_z(t), t from 0 to 0.7 s. The paper "
-        f"publishes delta in [{PUBLISHED_DELTA_RANGE[0]}, {PUBLISHED_DELTA_RANGE[1]}] rad.",
-    ]
-    sec.tables = [Table("Engine deflection delta (rad) in the simulations",
-                        ("gains", "delta min", "published min", "delta max", "published max",
-                         "psi(0.7 s) (rad)", "within 5 deg"), tuple(rows),
-                        Evidence.SIMULATION)]
-    return sec
-
-
-def monte_carlo_section(ctx: Context) -> Section:
-    """Monte Carlo of the time-varying model over the actuator box (sampled evidence)."""
-    mcm = _module("montecarlo")
-    n = 40 if ctx.fast else 1000
-    ctx.seeds["monte_carlo"] = ctx.seed
-    runs = {"paper gains": PAPER_GAINS}
-    if ctx.store.get("recommended") is not None:
-        runs = {"recommended gains": ctx.store["recommended"], **runs}
+def monte_carlo_section(d: dict[str, Any], study: Any) -> Section:
+    """Monte Carlo of the time-varying model over the box (sampled evidence)."""
+    pairs = [p for p in d.get("gain_pairs") or [] if p.get("monte_carlo")]
     sec = Section("monte_carlo", "Monte Carlo over the actuator box", Evidence.SAMPLED)
-    rows, res = [], {}
-    design = ctx.store.get("design")
-    reuse = getattr(design, "monte_carlo_runs", {}) or {}
-    for label, (kp, kd) in runs.items():
-        mc = reuse.get((float(kp), float(kd)))
-        if mc is None or len(mc.samples) != n or mc.seed != ctx.seed:
-            mc = mcm.monte_carlo(kp, kd, ctx.scenario, n=n, seed=ctx.seed,
-                                 progress=ctx.progress(f"Monte Carlo, {label}"))
-        d = mc.to_dict()
-        res[label.replace(" ", "_")] = d
-        rows.append((_gain_label(label, (kp, kd)), str(d["n_runs"]), fmt(mc.delta_abs_max),
-                     fmt(mc.delta_limit), f"{100 * mc.fraction_within_limit:.1f}",
-                     ", ".join(f"{k} = {v:.4g}" for k, v in mc.worst_params.items())))
-        sec.figures.append(render(
-            mc.plot(_figure(10.0, 3.6)), key=f"monte_carlo_{label.split()[0]}",
-            title=f"Monte Carlo envelope, {_gain_label(label, (kp, kd))}",
-            caption=f"Pointwise envelope of {d['n_runs']} time-varying runs (box corners plus "
-                    f"uniform draws, seed {ctx.seed}). Sampled evidence, not a proof.",
-            evidence=Evidence.SAMPLED.label))
-    first = next(iter(runs))
-    head = res[first.replace(" ", "_")]
-    sec.results = {"delta_abs_max": head["delta_abs_max"], "gains": first,
-                   "kp": head["kp"], "kd": head["kd"], "n_runs": head["n_runs"],
-                   "seed": ctx.seed, "runs": res}
+    if not pairs:
+        return sec.mark_unavailable(d["unavailable"].get("monte_carlo", "no gain pairs"))
+    rows = []
+    for p in pairs:
+        mc = p["monte_carlo"]
+        rows.append((pair_name(p), str(mc["n_runs"]), fmt(mc["delta_abs_max_rad"], 4),
+                     fmt(mc["delta_limit_rad"], 4), pct(mc["fraction_within_limit"]),
+                     _actuator(mc["worst_actuator"])))
+        obj = (study.monte_carlo or {}).get(p["label"]) if study is not None else None
+        if obj is not None:
+            fig = obj.plot(Figure(figsize=(7.2, 3.4)))
+            fig.suptitle(f"{pair_name(p)}: envelope of {mc['n_runs']} runs", fontsize=10)
+            sec.figures.append(render(
+                fig, key=f"monte_carlo_{p['label']}",
+                title=f"Monte Carlo envelope, {pair_name(p)}",
+                caption=f"Pointwise envelope of {mc['n_runs']} time-varying runs (box corners "
+                        f"plus uniform draws, seed {mc['seed']}); dashed: engine limit.",
+                evidence=Evidence.SAMPLED.label))
+    n = pairs[0]["monte_carlo"]["n_runs"]
     sec.paragraphs = [
-        f"{n} runs per gain pair (the 8 box corners and uniform draws, seed {ctx.seed}) of the "
-        "time-varying model with disturbances. The largest |delta| over the runs is sampled "
+        f"{n} runs per gain pair (the 8 corners of the actuator box and uniform draws) of the "
+        "time-varying model with its disturbances. The largest |delta| over the runs is sampled "
         "evidence about the engine limit, not a bound: an untried actuator could deflect more.",
     ]
     sec.tables = [Table("Monte Carlo, engine deflection", (
-        "gains", "runs", "max |delta| (rad)", "limit (rad)", "% runs within limit",
-        "worst actuator"), tuple(rows), Evidence.SAMPLED)]
+        "gain pair", "runs", "max |delta| (rad)", "limit (rad)", "runs within the limit",
+        "worst actuator of the runs"), tuple(rows), Evidence.SAMPLED)]
     return sec
 
 
-def find_witness(scenario, kp_grid: np.ndarray, kd_grid: np.ndarray, *,
-                 reference: tuple[float, float], min_abscissa: float = 1.0,
-                 n_times: int = 9) -> dict | None:
-    """Nearest gain pair to ``reference`` with a frozen member of spectral abscissa >= bound.
-
-    Members: the actuator box corners and a 3-point grid, at ``n_times`` instants of the
-    burn window. Gains on the window's lower edges are skipped (for the paper's window,
-    Kp = 0 puts a root at s = 0 and Kd = 0 removes the rate feedback: trivial
-    witnesses). Returns the gains, the member (t, tau1, tau2, zeta, a) and its roots, or
-    ``None`` when every grid gain is stable for every member examined.
-
-    Examples
-    --------
-    >>> from robustyaw.model.scenario import Scenario
-    >>> w = find_witness(Scenario.paper(), np.linspace(0, 70, 15), np.linspace(0, 3, 7),
-    ...                  reference=(1.33, 0.2))
-    >>> w["abscissa"] >= 1.0
-    True
-    """
-    params = np.unique(np.vstack([
-        actuator_samples(*scenario.actuator_box, kind="vertices"),
-        actuator_samples(*scenario.actuator_box, kind="grid", n=3)]), axis=0)
-    times = np.linspace(scenario.t[0], scenario.t[1], n_times)
-    a = np.asarray(scenario.vehicle.a_psidelta(times), dtype=float)
-    p0, p1, p2 = characteristic_coefficients(params[None, :, 0], params[None, :, 1],
-                                             params[None, :, 2], a[:, None])
-    KP, KD = (x.ravel() for x in np.meshgrid(kp_grid, kd_grid, indexing="ij"))
-    polys = p0 + KP[:, None, None, None] * p1 + KD[:, None, None, None] * p2
-    absc = roots(polys).real.max(axis=-1)  # (n_gain, n_t, n_p)
-    worst = absc.reshape(len(KP), -1).max(axis=1)
-    # the window's lower edges (Kp = 0 or Kd = 0 for the paper) are trivially unstable
-    # (a root at s = 0, or no rate feedback): look for a witness inside the window
-    interior = (KP > kp_grid.min()) & (KD > kd_grid.min())
-    cand = np.flatnonzero((worst >= min_abscissa) & interior)
-    if cand.size == 0:
-        return None
-    span = np.array([np.ptp(kp_grid) or 1.0, np.ptp(kd_grid) or 1.0])
-    dist = np.hypot((KP[cand] - reference[0]) / span[0], (KD[cand] - reference[1]) / span[1])
-    g = int(cand[np.argmin(dist)])
-    i_t, i_p = np.unravel_index(int(np.argmax(absc[g])), absc[g].shape)
-    r = roots(polys[g, i_t, i_p])
-    return {"kp": float(KP[g]), "kd": float(KD[g]), "t": float(times[i_t]),
-            "tau1": float(params[i_p, 0]), "tau2": float(params[i_p, 1]),
-            "zeta": float(params[i_p, 2]), "a_psidelta": float(a[i_t]),
-            "abscissa": float(r.real.max()), "roots": np.sort_complex(r)}
+def simulation_section(d: dict[str, Any], study: Any) -> Section:
+    """Time-varying simulations of the recommended gains (box centre and worst actuator)."""
+    sims = d.get("simulations") or {}
+    sec = Section("simulation", "Time-varying simulation of the recommended gains",
+                  Evidence.SIMULATION)
+    if not sims.get("available"):
+        return sec.mark_unavailable(sims.get("reason"))
+    rows = []
+    objs = (study.simulations or {}) if study is not None else {}
+    for r in sims["runs"]:
+        rows.append((r["label"], _actuator(r["actuator"]), fmt(r["delta_min_rad"], 4),
+                     fmt(r["delta_max_rad"], 4), fmt(r["psi_final_rad"], 3),
+                     fmt(r["within_limit"])))
+        obj = objs.get(r["label"])
+        if obj is not None:
+            fig = obj.plot(Figure(figsize=(7.2, 5.0)))
+            fig.suptitle(f"Kp = {gain_text(r['kp'])}, Kd = {gain_text(r['kd_s'])} s; "
+                         f"{r['label']}: {_actuator(r['actuator'])}", fontsize=10)
+            sec.figures.append(render(
+                fig, key=f"simulation_{r['label'].replace(' ', '_')}",
+                title=f"Simulation, {r['label']} actuator",
+                caption="Time-varying model with disturbances from the scenario's initial yaw "
+                        "state; dashed: engine limit. One simulated case, not a proof.",
+                evidence=Evidence.SIMULATION.label))
+    sec.paragraphs = [
+        "The recommended gains simulated over the burn with the coefficients varying in time "
+        "and the disturbances F_z(t), M_z(t): with the actuator at the centre of the box, and "
+        "with the actuator that gave the largest |delta| in the Monte Carlo.",
+    ]
+    sec.tables = [Table("Engine deflection delta in the simulations", (
+        "actuator", "parameters", "delta min (rad)", "delta max (rad)", "psi at the end (rad)",
+        "within the engine limit"), tuple(rows), Evidence.SIMULATION)]
+    return sec
 
 
-#: Thresholds (1/s) tried in turn for the witness's largest real part.
-_WITNESS_ABSCISSAE = (1.0, 0.3, 1e-3)
-
-
-def witness_section(ctx: Context) -> Section:
+def witness_section(d: dict[str, Any], study: Any) -> Section:
     """A gain pair outside the certified region and the divergence of its unstable member."""
-    sim = _module("sim")
-    sc = ctx.scenario
-    n = 21 if ctx.fast else 41
-    ref = ctx.store.get("recommended") or PAPER_GAINS
-    w = None
-    for bound in _WITNESS_ABSCISSAE:  # prefer a clearly divergent member
-        w = find_witness(sc, np.linspace(*sc.kp_range, n), np.linspace(*sc.kd_range, n),
-                         reference=ref, min_abscissa=bound)
-        if w is not None:
-            break
+    w = d.get("witness") or {}
     sec = Section("witness", "Witness: a destabilising member outside the region",
                   Evidence.MEMBER)
-    if w is None:
-        sec.mark_unavailable(
-            f"no gain pair of the {n} x {n} window grid (lower edges excluded) has an examined "
-            f"member with a root of real part >= {_WITNESS_ABSCISSAE[-1]:g} 1/s")
-        return sec
-    region = ctx.store.get("region")
-    inside = None if region is None else bool(region.certified.contains(w["kp"], w["kd"]))
-    t_final = float(min(20.0, max(0.7, 4.0 / w["abscissa"])))  # about e^4 growth
-    r = sim.simulate(w["kp"], w["kd"], w["tau1"], w["tau2"], w["zeta"], vehicle=sc.vehicle,
-                     freeze_at=w["t"], t_final=t_final, disturbances=False)
-    psi = np.abs(r.x[2])
-    growth = float(psi[-1] / max(psi[0], 1e-300))
-    sec.results = {**w, "inside_certified_region": inside, "simulation": r.to_dict(),
-                   "t_final": t_final, "psi_growth": growth}
-    rows = [("gains", f"Kp = {w['kp']:.4g}, Kd = {w['kd']:.4g}"),
-            ("inside the certified region", "-" if inside is None else fmt(inside)),
-            ("destabilising member", f"t = {w['t']:.3g} s (a_psidelta = {w['a_psidelta']:.4g}),"
-                                     f" tau1 = {w['tau1']:.4g} s, tau2 = {w['tau2']:.4g} s, "
-                                     f"zeta = {w['zeta']:.3g}"),
-            ("largest real part of its roots", f"{w['abscissa']:.4g} 1/s"),
-            ("roots", "; ".join(fmt(z, 4) for z in w["roots"])),
-            (f"|psi| growth over {t_final:.2g} s", f"x {growth:.3g}")]
+    if not w.get("available"):
+        return sec.mark_unavailable(w.get("reason"))
+    m = w["member"]
+    inside = w["inside_certified_region"]
+    rows = (("gains", f"Kp = {gain_text(w['kp'])}, Kd = {gain_text(w['kd_s'])} s"),
+            ("inside the certified region", fmt(inside)),
+            ("unstable member", f"t = {m['t_s']:.3g} s (a_psidelta = "
+                                f"{m['a_psidelta_per_s2']:.4g} 1/s^2), {_actuator(m)}"),
+            ("largest real part of its roots", f"{w['abscissa_per_s']:.4g} 1/s"),
+            (f"|psi| growth over {w['t_final_s']:.2g} s", f"x {w['psi_growth']:.3g}"))
     sec.paragraphs = [
         "A counter-example, checked by its roots: the gain pair below lies outside the "
-        "certified region, and a member of the frozen family (box corner or grid point at one "
-        "instant) has a root with positive real part, so this gain pair is NOT robustly "
-        "stable. It is simulated with the coefficients frozen at that instant (LTI, no "
-        "disturbances) from the paper's initial yaw state. Choice: among the gain pairs of a "
-        f"{n} x {n} grid of the window (its lower edges excluded), the one nearest to the "
-        f"{'recommended' if ctx.store.get('recommended') else 'paper'} gains whose worst "
-        "examined member has a root with real part >= 1 1/s (so the divergence is visible; "
-        "0.3 and then 0.001 1/s when no grid pair reaches it).",
+        "certified region and one member of the frozen family (a box corner or grid point at "
+        "one instant) has a root in the right half-plane, so this pair is not robustly stable. "
+        f"It is the pair of a {w['grid']} x {w['grid']} grid of the gain window nearest to the "
+        "certified region's centroid whose worst member has a real part of at least 1 1/s "
+        "(0.3, then 0.001 1/s when none does), simulated with the coefficients frozen at that "
+        "instant and no disturbances.",
     ]
     if inside:
-        sec.paragraphs.append("CONTRADICTION: the witness lies inside the certified region; "
-                              "the certification must be investigated.")
-    sec.tables = [Table("Witness", ("item", "value"), tuple(rows), Evidence.MEMBER)]
-    fig = r.plot(_figure(9.0, 6.5))
-    fig.suptitle(f"Frozen-time simulation (coefficients frozen at t = {w['t']:.3g} s, no "
-                 f"disturbances), Kp={w['kp']:.4g}, Kd={w['kd']:.4g}, tau1={w['tau1']:.3g} s, "
-                 f"tau2={w['tau2']:.3g} s, zeta={w['zeta']:.3g}", fontsize=9)
-    sec.figures = [render(
-        fig, key="witness_simulation",
-        title=f"Witness: divergent frozen member, Kp = {w['kp']:.4g}, Kd = {w['kd']:.4g}",
-        caption="Frozen-time simulation of the destabilising member (coefficients at "
-                f"t = {w['t']:.3g} s). A counter-example for this gain pair.",
-        evidence=Evidence.MEMBER.label)]
+        sec.paragraphs.append("CONTRADICTION: the witness lies inside the certified region; the "
+                              "certification must be investigated.")
+    sec.tables = [Table("Witness", ("item", "value"), rows, Evidence.MEMBER)]
+    obj = getattr(study, "witness", None) if study is not None else None
+    if obj is not None:
+        fig = witness_figure(obj.simulation.t, obj.simulation.x[2],
+                             f"frozen member at t = {m['t_s']:.3g} s, {_actuator(m)}")
+        sec.figures = [render(
+            fig, key="witness_simulation",
+            title=f"Witness: divergence for Kp = {gain_text(w['kp'])}, "
+                  f"Kd = {gain_text(w['kd_s'])} s",
+            caption="|psi(t)| of the unstable frozen member on a log scale (exponential growth "
+                    "is a straight line). A counter-example for this gain pair.",
+            evidence=Evidence.MEMBER.label)]
     return sec

@@ -190,7 +190,6 @@ class StudyResults:
         else:
             data["paper_reproduction"] = None
         data["unavailable"] = dict(self.reasons)
-        data["timings_s"] = jsonable(self.timings)
         return jsonable(data)
 
 

@@ -57,9 +57,9 @@ class StudySettings:
     fast: bool = False
     seed: int = 0
     tv_time_budget_s: float = 15.0
-    tv_decay_tol_per_s: float | None = 0.01
+    tv_decay_tol_per_s: float | None = 0.02
     tv_region_rays: int = 8
-    tv_region_bisections: int = 3
+    tv_region_bisections: int = 2
     time_varying_region: bool = True
 
     @classmethod
