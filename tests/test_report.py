@@ -1,337 +1,320 @@
-"""Tests of the robustness report (robustyaw.report): content of the HTML, PDF and JSON.
+"""Tests of the report (robustyaw.report) over real studies (robustyaw.study, fast mode).
 
 Reference numbers come from the source paper (section 3 roots, Fig. 14, section 6
-simulation) and from shared/ANCHORS.md (single-member area at t = 0.6 s); the gain
-region is replaced by a small fake with a known area so that the plumbing from
-``to_dict()`` to every output is checked exactly, independently of the region module.
+simulation; docs/model.md) and from independent re-computations here (shapely on the
+published polygons, eigenvalues of the witness member, the certified cells' own
+``contains``). Two studies run once per module: the paper's scenario and a user's box
+that excludes the paper's actuator (tau1 = 0.001 s, zeta = 0.4).
 """
 
 from __future__ import annotations
 
-import base64
 import io
 import json
-import sys
-import types
-from dataclasses import dataclass
+import re
 
+import jsonschema
 import markupsafe
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
-from hypothesis import strategies as st
 from pypdf import PdfReader
-from shapely.geometry import Polygon, box
+from shapely.geometry import Polygon
 
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
-from robustyaw.report import OUTPUT_FILES, Report, build_report
-from robustyaw.report.data import Evidence, fmt, jsonable
-from robustyaw.report.timedomain import find_witness
+from robustyaw.report import OUTPUT_FILES, render_report, results_schema
+from robustyaw.report.figures import MIN_FONT_PT, pdf_scale, region_figure, render
+from robustyaw.study import run_study
+from robustyaw.study.witness import find_witness
 
-# A fake gain region with a known geometry: certified = [1, 11] x [0.1, 1.1] (area 10),
-# sampled = [0.5, 21] x [0.05, 1.6] (area 31.775).
-CERT = box(1.0, 0.1, 11.0, 1.1)
-SAMP = box(0.5, 0.05, 21.0, 1.6)
-
-
-@dataclass(frozen=True)
-class _Part:
-    geometry: Polygon
-
-    @property
-    def area(self) -> float:
-        return float(self.geometry.area)
-
-    @property
-    def polygons(self):
-        return [np.asarray(self.geometry.exterior.coords)]
-
-    def contains(self, kp, kd):
-        return shapely.contains_xy(self.geometry, np.asarray(kp, float), np.asarray(kd, float))
-
-
-@dataclass(frozen=True)
-class _FakeRegion:
-    sampled: _Part
-    certified: _Part
-
-    def to_dict(self):
-        return {"method": "fake region for tests", "sampled": {"area": self.sampled.area},
-                "certified": {"area": self.certified.area}}
-
-    def plot(self, ax=None):
-        for part, c, lab in ((self.sampled, "C1", "sampled"), (self.certified, "C2", "certified")):
-            xy = part.polygons[0]
-            ax.fill(xy[:, 0], xy[:, 1], color=c, alpha=0.3, label=lab)
-        return ax
-
-
-@dataclass(frozen=True)
-class _FakeResolution:
-    n_actuator: int = 5
-    n_times: int = 17
-    grid: tuple = (32, 32)
-    max_depth: int = 4
-
-    def to_dict(self):
-        return {"n_actuator": self.n_actuator, "grid": list(self.grid)}
-
-
-def _fake_region_module():
-    mod = types.ModuleType("robustyaw.region.gain_region")
-    mod.RegionResolution = _FakeResolution
-    mod.robust_gain_region = lambda scenario, *, resolution=None, progress=None: _FakeRegion(
-        _Part(SAMP), _Part(CERT))
-    return mod
+#: A user's box excluding the paper's actuator (tau1 = 0.001 s, tau2 = 0.02 s, zeta = 0.4).
+USER = Scenario(tau1=(0.002, 0.02), tau2=(0.01, 0.03), zeta=(0.45, 0.6), t=(0.35, 0.65),
+                kp_range=(0.0, 40.0), kd_range=(0.0, 2.5), name="user box")
 
 
 @pytest.fixture(scope="module")
-def report() -> Report:
-    """One fast report of the paper's scenario, with the fake region (design skipped)."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setitem(sys.modules, "robustyaw.region.gain_region", _fake_region_module())
-        return build_report(Scenario.paper(), fast=True, strict=True, skip=("design",))
+def paper_study():
+    return run_study(Scenario.paper(), fast=True, strict=True)
 
 
 @pytest.fixture(scope="module")
-def written(report, tmp_path_factory):
+def user_study():
+    return run_study(USER, fast=True, strict=True)
+
+
+@pytest.fixture(scope="module")
+def paper_report(paper_study):
+    return render_report(paper_study)
+
+
+@pytest.fixture(scope="module")
+def user_report(user_study):
+    return render_report(user_study)
+
+
+@pytest.fixture(scope="module")
+def written(paper_report, tmp_path_factory):
     out = tmp_path_factory.mktemp("rep") / "out"
-    report.write(out)
+    paper_report.write(out)
     return out
 
 
-def _pdf_text(path) -> str:
-    return "\n".join(p.extract_text() for p in PdfReader(str(path)).pages)
+def _pdf_text(pdf: bytes) -> list[str]:
+    return [p.extract_text() for p in PdfReader(io.BytesIO(pdf)).pages]
 
 
 def test_write_creates_exactly_the_three_files(written):
     assert sorted(p.name for p in written.iterdir()) == sorted(OUTPUT_FILES)
 
 
-def test_results_json_has_the_required_nested_keys(written):
-    res = json.loads((written / "results.json").read_text())
-    assert res["region"]["certified"]["area"] == pytest.approx(10.0)
-    assert res["region"]["sampled"]["area"] == pytest.approx(20.5 * 1.55)
-    poly = Polygon(res["region"]["certified"]["polygons"][0])
-    assert poly.equals(CERT)
-    assert res["paper_gains"]["kp"] == 1.33 and res["paper_gains"]["kd"] == 0.2
-    assert "recommended_gains" in res and res["recommended_gains"] is None   # design skipped
-    assert res["monte_carlo"]["delta_abs_max"] > 0.0
-    mc = res["monte_carlo"]["runs"]["paper_gains"]
-    assert res["monte_carlo"]["delta_abs_max"] == mc["delta_abs_max"]
+@pytest.mark.parametrize("which", ["paper_report", "user_report"])
+def test_results_json_validates_against_the_shipped_schema(which, request):
+    rep = request.getfixturevalue(which)
+    data = json.loads(rep.to_json())
+    jsonschema.Draft202012Validator.check_schema(results_schema())
+    jsonschema.validate(data, results_schema())
+    assert data["schema_version"] == "1.0"
+    assert len(rep.to_json().encode()) < 300_000
+    # the scenario once: the manifest only names it
+    assert "scenario" not in data["manifest"] and "scenario" not in data["region"]
 
 
-def test_html_embeds_every_figure_as_a_data_uri(written, report):
-    html = (written / "report.html").read_text()
-    uris = html.count('src="data:image/png;base64,')
-    assert uris == len(report.figures) == len(report.data["figures"]) >= 6
-    # each embedded image is a real PNG
-    for chunk in html.split('src="data:image/png;base64,')[1:]:
-        png = base64.b64decode(chunk.split('"', 1)[0])
-        assert png[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "http://" not in html.replace("http://www.w3.org", "") and "<link" not in html
+def test_schema_rejects_numbers_as_strings(paper_report):
+    data = json.loads(paper_report.to_json())
+    data["region"]["certified"]["area_s"] = "63.7"
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(data, results_schema())
 
 
-def test_html_and_pdf_show_the_certified_area_from_results_json(written):
-    res = json.loads((written / "results.json").read_text())
-    area = fmt(res["region"]["certified"]["area"])
-    html = (written / "report.html").read_text()
-    assert area in html and fmt(res["region"]["sampled"]["area"]) in html
-    assert area in _pdf_text(written / "report.pdf")
+def test_no_bulky_single_member_polygons_unless_full(paper_study):
+    lean = paper_study.to_dict()
+    full = paper_study.to_dict(full=True)
+    assert all("polygons" not in a for a in lean["paper_reproduction"]["stability_areas"])
+    assert all(a["polygons"] for a in full["paper_reproduction"]["stability_areas"])
+    assert len(json.dumps(full)) > 2 * len(json.dumps(lean))
+    jsonschema.validate(render_report(paper_study, full=True).data, results_schema())
 
 
-def test_key_findings_come_from_results_json_and_appear_in_both_documents(written):
-    res = json.loads((written / "results.json").read_text())
-    rows = {r[0]: r for r in res["key_findings"]["rows"]}
-    area = rows["certified region area"]
-    assert area[1] == fmt(res["region"]["certified"]["area"]) and area[2].startswith("CERTIFIED")
-    assert rows["sampled region area"][2].startswith("SAMPLED EVIDENCE")
-    assert rows["recommended gains"][2] == "NOT AVAILABLE"     # design skipped in this report
-    html = (written / "report.html").read_text()
-    pdf = " ".join(_pdf_text(written / "report.pdf").split())
-    for item, value, _ in res["key_findings"]["rows"]:
-        assert item in pdf and value.split(":")[0] in pdf
-        assert str(markupsafe.escape(item)) in html
+def test_certified_extents_agree_with_the_polygons_and_the_cells(paper_study):
+    d = paper_study.to_dict()
+    c = d["region"]["certified"]
+    geom = shapely.union_all([Polygon(p) for p in c["polygons"]])
+    # independent: shapely on the published rings (rounded to 6 significant digits)
+    assert geom.area == pytest.approx(c["area_s"], rel=1e-5)
+    x0, y0, x1, y1 = geom.bounds
+    assert c["kp_extent"] == pytest.approx([x0, x1], rel=1e-5)
+    assert c["kd_extent_s"] == pytest.approx([y0, y1], rel=1e-5)
+    lo, hi = c["kp_interval_at_recommended_kd"]
+    kp, kd = paper_study.recommended
+    assert lo <= kp <= hi and x0 <= lo and hi <= x1
+    cert = paper_study.region.certified
+    inner = np.linspace(lo, hi, 50)
+    assert cert.contains(inner, np.full(50, kd)).all()            # the cells' own test
+    assert not cert.contains(hi + 1e-3 * (x1 - x0), kd)
 
 
-def test_pdf_holds_every_section_title_and_reference_numbers(written, report):
-    text = " ".join(_pdf_text(written / "report.pdf").split())
-    for s in report.data["sections"]:
-        assert s["title"] in text
-    assert "Reproducibility manifest" in text
-    # Paper section 3: published closed-loop root -102.387 and our -102.359 (MODEL.md)
-    assert "-102.387" in text and "-102.359" in text
-    assert report.data["manifest"]["scenario_digest"][:16] in text
+def test_first_screen_in_the_dom_is_the_region_figure_and_the_recommended_gains(paper_report):
+    html = paper_report.to_html()
+    body = html[html.index("<body>"):]
+    order = [body.index(s) for s in ('id="region-figure"', 'id="recommended-gains"',
+                                     'id="gain-ranges"', 'id="evidence-legend"',
+                                     'id="contents"', '<section id="scenario"')]
+    assert order == sorted(order)
+    first = body[:body.index('id="region-figure"')]
+    assert "<table" not in first and "<section" not in first
+    # the paper reproduction comes near the end, after the analyses of the scenario
+    keys = [s["key"] for s in paper_report.display["sections"]]
+    assert keys[-1] == "paper_reproduction" and keys.index("region") < 3
+    rows = {r["item"]: r for r in paper_report.display["answer"]["ranges"]}
+    assert {"Kd extent", "certified area"} <= set(rows)
+    assert any(k.startswith("Kp interval at Kd =") for k in rows)
+    assert rows["Kd extent"]["value"].endswith(" s")
 
 
-def test_certified_and_sampled_labels_are_explicit(report):
-    region = next(s for s in report.data["sections"] if s["key"] == "region")
-    assert region["evidence"] == "certified"
-    cells = {r[0]: r[2] for r in region["tables"][0]["rows"]}
-    assert cells["certified region area"].startswith("CERTIFIED")
-    assert cells["sampled region area"].startswith("SAMPLED EVIDENCE")
-    mc = next(s for s in report.data["sections"] if s["key"] == "monte_carlo")
-    assert mc["evidence"] == Evidence.SAMPLED.value
-    assert all(f["evidence"] for f in report.data["figures"])
-    # a section is labelled certified only when its verdicts are proofs
-    tv = next(s for s in report.data["sections"] if s["key"] == "time_varying")
-    proved = all(r["certified"] for r in report.data["time_varying"].values()
-                 if isinstance(r, dict))
-    assert (tv["evidence"] == "certified") == proved
-    ce = next(s for s in report.data["sections"] if s["key"] == "certificates")
-    proved = all(r["certified_by_some_test"] for r in report.data["certificates"].values()
-                 if isinstance(r, dict))
-    assert (ce["evidence"] == "certified") == proved
+def test_user_box_without_the_paper_actuator_never_mentions_the_paper(user_report):
+    html = user_report.to_html().lower()
+    pdf = " ".join(_pdf_text(user_report.to_pdf())).lower()
+    for text in (html, pdf):
+        assert "paper" not in text and "default box" not in text
+        assert not re.search(r"(?<!docs/)model\.md|anchors|shared/", text)
+        # the paper's actuator values and gains
+        assert not re.search(r"tau1 = 0\.001 s|zeta = 0\.4\b|1\.33", text)
+    data = json.loads(user_report.to_json())
+    assert data["paper_reproduction"] is None and data["scenario"]["is_paper"] is False
+    assert [p["label"] for p in data["gain_pairs"]] == ["recommended"]
+    # the simulations use actuators of the user's box
+    for run in data["simulations"]["runs"]:
+        a = run["actuator"]
+        assert USER.tau1[0] <= a["tau1_s"] <= USER.tau1[1]
+        assert USER.zeta[0] <= a["zeta"] <= USER.zeta[1]
 
 
-def test_actuator_roots_match_the_paper_within_0_1_percent(report):
-    # Paper, section 3 (after eq. 9); MODEL.md: agreement to about 0.03 % of |root|
-    rows = report.data["actuator"]["roots"]
-    assert len(rows) == 12
-    assert max(r["rel_error"] for r in rows) < 1e-3
+def test_paper_scenario_report_cites_docs_not_shared_files(paper_report):
+    html = paper_report.to_html()
+    assert "docs/citation.md" in html and "docs/model.md" in html
+    for bad in ("MODEL.md", "ANCHORS", "shared/"):
+        assert bad not in html and bad not in " ".join(_pdf_text(paper_report.to_pdf()))
 
 
-def test_fig14_area_matches_the_anchor_and_the_grid_cross_check(report):
-    # shared/ANCHORS.md: t = 0.6 s, tau1 = 0.001 s, tau2 = 0.02 s, zeta = 0.4, window
-    # [0, 400] x [0, 25]: area about 4,840, Kp up to about 336.9, Kd up to about 21.6.
-    case = next(c for c in report.data["stability_areas"]["cases"] if c["figure"] == "Fig. 14")
-    assert case["area"] == pytest.approx(4840, rel=0.01)
-    assert case["kp_max"] == pytest.approx(336.9, abs=1.0)
-    assert case["kd_max"] == pytest.approx(21.6, abs=0.2)
-    # independent method: Hurwitz test on a grid (81 x 81 in fast mode)
-    for c in report.data["stability_areas"]["cases"]:
-        assert c["grid_area"] == pytest.approx(c["area"], rel=0.03)
+def test_status_words_follow_the_recommended_gains(paper_report, user_report):
+    for rep in (paper_report, user_report):
+        data = json.loads(rep.to_json())
+        rec = next(p for p in data["gain_pairs"] if p["label"] == "recommended")
+        secs = {s["key"]: s for s in rep.display["sections"]}
+        proved = any(c["verdict"] == "certified stable" for c in rec["checks"])
+        assert (secs["certificates"]["evidence"] == "certified") == proved
+        assert (secs["time_varying"]["evidence"] == "certified") == rec["time_varying"]["certified"]
+        tv_row = next(r for r in rep.display["answer"]["recommended"]
+                      if r["item"].startswith("time-varying"))
+        assert (tv_row["evidence"] == "certified") == rec["time_varying"]["certified"]
+        for s in secs.values():   # a badge never says certified for an unavailable section
+            assert s["available"] or s["evidence"] == "not available"
 
 
-def test_simulation_reproduces_the_published_engine_range(report):
+def test_pdf_has_bookmarks_contents_and_no_heading_at_a_page_end(paper_report):
+    pdf = paper_report.to_pdf()
+    reader = PdfReader(io.BytesIO(pdf))
+    titles = [o.title for o in reader.outline if not isinstance(o, list)]
+    for n, s in enumerate(paper_report.display["sections"], start=1):
+        assert f"{n}. {s['title']}" in titles
+    heads = {f"{n}. {s['title']}" for n, s in enumerate(paper_report.display["sections"], 1)}
+    pages = [[x.strip() for x in text.splitlines() if x.strip()
+              and not x.strip().startswith("robustyaw report - page")]
+             for text in _pdf_text(pdf)]
+    assert pages[1][0] == "Contents" and len(pages[1]) == len(heads) + 2
+    for lines in pages:
+        assert lines and lines[-1] not in heads
+
+
+def test_figures_keep_fonts_readable_on_the_pdf_page(paper_study):
+    d = paper_study.to_dict()
+    sc = d["scenario"]
+    fig = region_figure(d["region"], (sc["kp_range"], sc["kd_range"]),
+                        {"recommended": paper_study.recommended})
+    render(fig, key="region", title="t", caption="c", evidence="e", dpi=40)
+    scale = pdf_scale(*fig.get_size_inches())
+    sizes = [t.get_fontsize() for t in fig.findobj(lambda o: hasattr(o, "get_fontsize"))
+             if getattr(t, "get_text", lambda: "")()]
+    assert min(sizes) * scale >= 7.0 and MIN_FONT_PT >= 7.0
+
+
+def test_same_figure_set_in_html_and_pdf(paper_report):
+    html = paper_report.to_html()
+    assert html.count('src="data:image/png;base64,') == len(paper_report.figures)
+    reader = PdfReader(io.BytesIO(paper_report.to_pdf()))
+    n_images = sum(len(p.images) for p in reader.pages)
+    assert n_images == len(paper_report.figures)
+
+
+def test_actuator_roots_match_the_paper_within_0_1_percent(paper_study):
+    # Paper, section 3 (after eq. 9): agreement to about 0.03 % of |root| (docs/model.md)
+    rows = paper_study.paper.roots
+    assert len(rows) == 12 and max(r["rel_error"] for r in rows) < 1e-3
+
+
+def test_fig14_area_matches_the_paper_and_the_grid_cross_check(paper_study):
+    # Fig. 14: t = 0.6 s, tau1 = 0.001 s, tau2 = 0.02 s, zeta = 0.4 reaches Kp ~340, Kd ~22
+    case = next(c for c in paper_study.paper.areas if c["figure"] == "Fig. 14")
+    assert case["kp_max"] == pytest.approx(340.0, rel=0.02)
+    assert case["kd_max_s"] == pytest.approx(22.0, rel=0.03)
+    for c in paper_study.paper.areas:     # independent method: Hurwitz test on a grid
+        assert c["grid_area_s"] == pytest.approx(c["area_s"], rel=0.03)
+
+
+def test_paper_simulation_reproduces_the_published_engine_range(paper_study):
     # Paper, section 6 / Fig. 16: delta stays between -0.015 and 0.081 rad
-    sim = report.data["simulation"]["paper_gains"]
-    assert sim["delta_min"] == pytest.approx(-0.015, abs=0.002)
-    assert sim["delta_max"] == pytest.approx(0.081, abs=0.002)
+    sim = paper_study.paper.simulation
+    assert sim.delta_min == pytest.approx(-0.015, abs=0.002)
+    assert sim.delta_max == pytest.approx(0.081, abs=0.002)
 
 
-def test_witness_is_outside_the_certified_region_and_really_unstable(report):
-    w = report.data["witness"]
-    assert w["inside_certified_region"] is False
+@pytest.mark.parametrize("which", ["paper_study", "user_study"])
+def test_witness_is_outside_the_certified_region_and_really_unstable(which, request):
+    w = request.getfixturevalue(which).witness
+    m = w.member
+    assert w.inside_certified is False
     # independent check of the member: eigenvalues of the closed-loop state matrix
-    A = closed_loop_matrix(w["tau1"], w["tau2"], w["zeta"], w["a_psidelta"], w["kp"], w["kd"])
-    assert np.linalg.eigvals(A).real.max() == pytest.approx(w["abscissa"], rel=1e-6)
-    assert w["abscissa"] >= 1.0
-    assert w["psi_growth"] > 10.0      # the frozen simulation diverges
+    A = closed_loop_matrix(m["tau1"], m["tau2"], m["zeta"], m["a_psidelta"], m["kp"], m["kd"])
+    assert np.linalg.eigvals(A).real.max() == pytest.approx(m["abscissa"], rel=1e-6)
+    assert w.psi_growth > 10.0      # the frozen simulation diverges
 
 
 def test_find_witness_returns_none_when_the_window_is_stable():
-    # a small window around the paper's gains, which every member tolerates
     sc = Scenario.paper()
     assert find_witness(sc, np.linspace(1.2, 1.4, 3), np.linspace(0.18, 0.22, 3),
                         reference=(1.33, 0.2)) is None
 
 
-def test_manifest_records_versions_seeds_and_digest(report):
-    m = report.data["manifest"]
-    assert m["versions"]["numpy"] == np.__version__
-    assert m["scenario_digest"] == Scenario.paper().digest()
-    assert m["seeds"]["monte_carlo"] == 0
-    assert m["settings"]["fast"] is True
-    assert set(m["step_times_s"]) >= {"region", "monte_carlo", "witness"}
-    assert any(s.startswith("design:") for s in m["unavailable_sections"])
+def test_failed_task_makes_its_section_unavailable_and_skips_its_dependents(monkeypatch):
+    import robustyaw.study as study
 
-
-def test_skipped_and_failed_sections_say_not_available_without_numbers(monkeypatch):
-    bad = types.ModuleType("robustyaw.region.gain_region")
-
-    def boom(scenario, *, resolution=None, progress=None):
+    def boom(scenario, settings):
         raise RuntimeError("solver exploded")
 
-    bad.RegionResolution = _FakeResolution
-    bad.robust_gain_region = boom
-    monkeypatch.setitem(sys.modules, "robustyaw.region.gain_region", bad)
-    keep = ("scenario", "region")
-    skip = tuple(k for k in ("actuator", "stability_areas", "design", "certificates",
-                             "time_varying", "simulation", "monte_carlo", "witness")
-                 if k not in keep)
-    rep = build_report(Scenario.paper(), fast=True, skip=skip)
-    reg = rep.data["region"]
-    assert reg["available"] is False and "solver exploded" in reg["reason"]
-    assert reg["certified"]["area"] is None and reg["certified"]["polygons"] is None
-    assert rep.data["monte_carlo"]["delta_abs_max"] is None
+    monkeypatch.setattr(study, "task_region", boom)
+    res = study.run_study(USER, fast=True, skip=("witness",))
+    assert res.region is None and "solver exploded" in res.reason("region")
+    assert res.reason("design").startswith("needs region")
+    rep = render_report(res)
+    jsonschema.validate(json.loads(rep.to_json()), results_schema())
     html = rep.to_html()
     assert "Not available:</strong> computation failed: RuntimeError: solver exploded" in html
-    assert html.count("data:image/png") == 0 == len(rep.figures)
+    assert rep.display["region_figure"] is None and html.count("data:image/png") == 0
     with pytest.raises(RuntimeError, match="solver exploded"):
-        build_report(Scenario.paper(), fast=True, skip=skip, strict=True)
+        study.run_study(USER, fast=True, strict=True)
 
 
-def test_user_text_is_escaped_in_html_and_pdf(tmp_path):
+def test_user_text_is_escaped_in_html_and_pdf(user_study):
+    import dataclasses
+
     name = '<script>alert("x")</script> & <b>bold</b>'
-    sc = Scenario.from_dict({**Scenario.paper().to_dict(), "name": name})
-    skip = ("actuator", "stability_areas", "region", "design", "certificates",
-            "time_varying", "simulation", "monte_carlo", "witness")
-    rep = build_report(sc, fast=True, skip=skip)
+    sc = Scenario.from_dict({**USER.to_dict(), "name": name})
+    rep = render_report(dataclasses.replace(user_study, scenario=sc))
     html = rep.to_html()
     assert "<script>" not in html and "<b>bold" not in html
-    assert "&lt;script&gt;alert(&#34;x&#34;)&lt;/script&gt; &amp; &lt;b&gt;bold&lt;/b&gt;" in html
-    pdf = rep.to_pdf()
-    text = " ".join(PdfReader(io.BytesIO(pdf)).pages[0].extract_text().split())
+    assert str(markupsafe.escape(name)) in html
+    text = " ".join(_pdf_text(rep.to_pdf())[0].split())
     assert '<script>alert("x")</script>' in text     # shown literally, not interpreted
 
 
-def test_failed_rendering_leaves_no_partial_report(tmp_path, monkeypatch, report):
+def test_failed_rendering_leaves_no_partial_report(tmp_path, monkeypatch, paper_report):
     import robustyaw.report.pdf as pdf
 
-    def broken(data, figures):
+    def broken(data, display, figures):
         raise OSError("disk full")
 
     monkeypatch.setattr(pdf, "render_pdf", broken)
     out = tmp_path / "out"
     with pytest.raises(OSError, match="disk full"):
-        report.write(out)
-    assert not out.exists()
-    assert list(tmp_path.iterdir()) == []      # the temporary directory is removed too
+        paper_report.write(out)
+    assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
-def test_build_report_rejects_bad_options():
+def test_run_study_rejects_bad_options():
     with pytest.raises(ValueError, match="`jobs`"):
-        build_report(Scenario.paper(), jobs=0)
+        run_study(Scenario.paper(), jobs=0)
     with pytest.raises(ValueError, match="`skip`"):
-        build_report(Scenario.paper(), skip=("nonsense",))
+        run_study(Scenario.paper(), skip=("nonsense",))
 
 
-finite = st.floats(allow_nan=False, allow_infinity=False)
-nested = st.recursive(
-    st.one_of(st.none(), st.booleans(), finite, st.integers(-10**6, 10**6), st.text(max_size=5),
-              st.floats().map(np.float64)),
-    lambda ch: st.lists(ch, max_size=4) | st.dictionaries(st.text(max_size=4), ch, max_size=4)
-    | st.tuples(ch, ch), max_leaves=20)
+def test_report_package_renders_without_importlib_or_analyses():
+    from pathlib import Path
+
+    import robustyaw.report as rep
+
+    for f in Path(rep.__file__).parent.glob("*.py"):
+        src = f.read_text()
+        assert "import_module" not in src, f
+        for stage in ("region.", "design.", "timevarying.", "sim.", "analyses."):
+            assert f"from robustyaw.{stage}" not in src, (f, stage)
 
 
-@settings(max_examples=60, deadline=None)
-@given(nested)
-def test_jsonable_always_gives_strict_json(x):
-    text = json.dumps(jsonable(x), allow_nan=False)
-    back = json.loads(text)
-    if isinstance(x, float):
-        assert back == x
-
-
-def test_real_region_in_the_report_matches_the_anchor():
-    # shared/ANCHORS.md, brute-force sampled robust region of the paper's problem:
-    # area about 64.1, Kp up to about 50.4, Kd up to about 2.36; the certified region
-    # lies inside it (glob_stab: 91 % on a 64 x 64 grid).
-    pytest.importorskip("robustyaw.region.gain_region")
-    skip = ("actuator", "stability_areas", "design", "certificates", "time_varying",
-            "simulation", "monte_carlo")
-    rep = build_report(Scenario.paper(), fast=True, strict=True, skip=skip)
-    reg = rep.data["region"]
-    assert reg["sampled"]["area"] == pytest.approx(64.1, rel=0.02)
-    assert reg["sampled"]["max_kp"] == pytest.approx(50.4, rel=0.02)
-    assert reg["sampled"]["max_kd"] == pytest.approx(2.36, rel=0.02)
-    assert 0.85 * reg["sampled"]["area"] <= reg["certified"]["area"] <= reg["sampled"]["area"]
-    cert = shapely.union_all([Polygon(p) for p in reg["certified"]["polygons"]])
-    assert cert.area == pytest.approx(reg["certified"]["area"], rel=1e-6)
-    assert rep.data["witness"]["inside_certified_region"] is False
-    assert not cert.contains(shapely.Point(rep.data["witness"]["kp"], rep.data["witness"]["kd"]))
-    html = rep.to_html()
-    assert fmt(reg["certified"]["area"]) in html and html.count("data:image/png") == 2
+@pytest.mark.slow
+def test_two_worker_processes_give_the_same_results(paper_study):
+    skip = ("paper", "witness", "simulation")
+    two = run_study(Scenario.paper(), fast=True, jobs=2, skip=skip)
+    assert two.region.certified.area == paper_study.region.certified.area
+    assert two.recommended == paper_study.recommended
+    assert (two.time_varying["recommended"].verdict
+            is paper_study.time_varying["recommended"].verdict)

@@ -4,7 +4,7 @@ References
 ----------
 Source paper, section 3: eqs. (1)-(6) and Table 1 (detailed model), eqs. (8)-(9)
 (characteristic equation), eqs. (10)-(11) (reduced model);
-``shared/paper/MODEL.md`` section 1 for the decoding of the damaged Table 1.
+docs/model.md section 4 for the decoding of the damaged Table 1.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ wrong types raise :class:`~robustyaw.errors.ScenarioError` naming the key.
 References
 ----------
 Source paper, sections 3-5 (reduced steering machine eq. 11, eq. 15 fit on
-[0.3, 0.7] s); ``shared/paper/MODEL.md``.
+[0.3, 0.7] s); docs/model.md.
 """
 
 from __future__ import annotations
@@ -100,7 +100,7 @@ class Scenario:
     Examples
     --------
     >>> sc = Scenario.paper()
-    >>> [round(x, 3) for x in sc.a_range]      # ANCHORS.md: [-2.791, -1.003]
+    >>> [round(x, 3) for x in sc.a_range]      # docs/model.md: [-2.791, -1.003]
     [-2.791, -1.003]
     >>> Scenario.from_dict(sc.to_dict()) == sc
     True
@@ -149,7 +149,7 @@ class Scenario:
     # ------------------------------------------------------------------ constructors
     @classmethod
     def paper(cls) -> Scenario:
-        """The embedded default problem (MODEL.md section 1, ANCHORS.md).
+        """The embedded default problem: the source paper's box (docs/model.md).
 
         tau1 in [0.001, 0.01] s, tau2 in [0.01, 0.03] s, zeta in [0.1, 0.4],
         t in [0.3, 0.7] s (continuous), Kp in [0, 70], Kd in [0, 3].
@@ -161,7 +161,7 @@ class Scenario:
             t=(0.3, 0.7),
             kp_range=(0.0, 70.0),
             kd_range=(0.0, 3.0),
-            name="paper: Cyclone-4-like third stage, SM box of MODEL.md",
+            name="paper: Cyclone-4-like third stage (docs/citation.md)",
         )
 
     @classmethod

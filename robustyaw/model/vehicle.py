@@ -5,7 +5,7 @@ All numbers live here, each with its source. SI units: seconds, radians.
 References
 ----------
 Source paper, section 4, eqs. (12)-(17) and the fitted polynomials eq. (15);
-``shared/paper/MODEL.md`` section 2 for the cleaned-up reading of the scan.
+docs/model.md section 1 for the reading of the scan.
 """
 
 from __future__ import annotations

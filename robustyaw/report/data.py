@@ -30,7 +30,7 @@ class Evidence(enum.Enum):
     finitely many samples (grids, vertices, random draws); not a proof. ``SIMULATION``:
     time-domain runs of the listed cases only. ``MEMBER``: an exact result for one
     listed member, not a robust statement. ``MODEL``: a model check against published
-    numbers. ``NOT_CERTIFIED``: the sufficient tests ran but proved nothing (no claim).
+    numbers. ``INPUT``: the scenario and assumptions. ``NOT_CERTIFIED``: the sufficient tests ran but proved nothing (no claim).
     ``UNAVAILABLE``: the analysis did not run.
     """
 
@@ -40,6 +40,7 @@ class Evidence(enum.Enum):
     SIMULATION = "simulation"
     MEMBER = "single member"
     MODEL = "model check"
+    INPUT = "input"
     UNAVAILABLE = "not available"
 
     @property
@@ -55,6 +56,7 @@ _LABELS = {
     Evidence.SIMULATION: "SIMULATION - evidence for the simulated cases only, not a proof",
     Evidence.MEMBER: "SINGLE MEMBER - exact for the listed members only, not a robust result",
     Evidence.MODEL: "MODEL CHECK - computed model against published numbers",
+    Evidence.INPUT: "INPUT - the scenario as given; every statement below assumes it",
     Evidence.UNAVAILABLE: "NOT AVAILABLE",
 }
 

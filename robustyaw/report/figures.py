@@ -169,7 +169,7 @@ def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, 
     Certified part filled, sampled region outlined on top (so neither hides the other),
     time-varying points where available, and the named gain pairs marked.
     """
-    fig, (ax, zoom) = new_figure(7.2, 6.2, nrows=2)
+    fig, (ax, zoom) = new_figure(7.2, 5.7, nrows=2)
     _draw_region(ax, region, tvr, gains, legend=False)
     (k0, k1), (d0, d1) = window
     ax.set_xlim(k0, k1)
@@ -189,7 +189,8 @@ def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, 
     zoom.set_title("zoom on the marked gains")
     zoom.grid(alpha=0.3)
     handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, framealpha=0.92)
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, framealpha=0.92,
+               fontsize=9)
     return fig
 
 
@@ -255,7 +256,7 @@ def stability_areas_figure(areas: list[dict[str, Any]], mark: tuple[float, float
     panels: dict[str, list[dict]] = {}
     for a in areas:
         panels.setdefault(a["figure"], []).append(a)
-    fig, axes = new_figure(11.0, 4.0, ncols=len(panels))
+    fig, axes = new_figure(7.2, 4.4, ncols=len(panels))
     axes = np.atleast_1d(axes)
     for ax, (name, cases) in zip(axes, panels.items(), strict=True):
         for i, c in enumerate(cases):
@@ -269,13 +270,14 @@ def stability_areas_figure(areas: list[dict[str, Any]], mark: tuple[float, float
         ax.set_ylabel("Kd (s)")
         c0 = cases[0]
         sub = (f"t = {c0['t_s']:g} s, zeta = {c0['zeta']:g}" if name != "Fig. 14" else
-               f"tau1 = {c0['tau1_s']:g} s, tau2 = {c0['tau2_s']:g} s, zeta = {c0['zeta']:g}")
-        ax.set_title(f"{name}\n{sub}")
+               f"tau1 = {c0['tau1_s']:g} s, tau2 = {c0['tau2_s']:g} s,\nzeta = {c0['zeta']:g}")
+        ax.set_title(f"{name}\n{sub}", fontsize=9)
         ax.grid(True, alpha=0.3)
         if name == "Fig. 14":
             ax.plot(*mark, "*", ms=12, color=_COLOURS["paper"], mec="k",
                     label=f"paper gains ({gain_text(mark[0])}, {gain_text(mark[1])})")
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncols=2, fontsize=8,
+                  handlelength=1.2, columnspacing=0.8, frameon=False)
     return fig
 
 

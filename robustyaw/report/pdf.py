@@ -43,6 +43,7 @@ _EVIDENCE_COLOURS = {
     "single member": "#4c2a6b",
     "counter-example": "#4c2a6b",
     "model check": "#333333",
+    "input": "#333333",
     "not available": "#7a1712",
 }
 _MARGIN = 1.6 * cm
@@ -160,7 +161,7 @@ def _answer(display: dict, figs: dict, width: float, st) -> list[Any]:
     key = display.get("region_figure")
     if key:
         i, f = figs[key]
-        out += [_image(f, width, max_height=13.8 * cm),
+        out += [_image(f, width, max_height=13.0 * cm),
                 _p(f"Figure {i}. {f.title}. {f.caption}", st["small"]), Spacer(1, 4)]
     a = display["answer"]
     for title, block in (("Recommended gains", "recommended"),
@@ -210,11 +211,12 @@ def render_pdf(data: dict[str, Any], display: dict[str, Any],
     toc.levelStyles = [st["toc1"]]
     story += [_p("Contents", st["title"]), toc, PageBreak()]
     for n, s in enumerate(display["sections"], start=1):
-        story += [_p(f"{n}. {s['title']}", st["h1"]),
-                  _tag(s["evidence"], s["evidence_label"], st)]
+        head = [_p(f"{n}. {s['title']}", st["h1"]), _tag(s["evidence"], s["evidence_label"], st)]
         if not s["available"]:
-            story.append(_p(f"Not available: {s['reason']}", st["warn"]))
-        story += [_p(p, st["body"]) for p in s["paragraphs"]]
+            head.append(_p(f"Not available: {s['reason']}", st["warn"]))
+        paras = [_p(p, st["body"]) for p in s["paragraphs"]]
+        story.append(KeepTogether(head + paras[:1]))  # never a heading alone at a page end
+        story += paras[1:]
         story.append(Spacer(1, 4))
         for t in s["tables"]:
             story += _table(t["caption"], t["columns"], t["rows"], width, st,
@@ -225,9 +227,12 @@ def render_pdf(data: dict[str, Any], display: dict[str, Any],
                 _image(f, width),
                 _p(f"Figure {i}. {f.title}. {f.caption} [{f.evidence}]", st["small"]),
                 Spacer(1, 8)]))
-    story.append(_p(f"{len(display['sections']) + 1}. Reproducibility manifest", st["h1"]))
-    for t in manifest_tables(man):
-        story += _table(t["caption"], t["columns"], t["rows"], width, st)
+    for i, t in enumerate(manifest_tables(man)):
+        part = _table(t["caption"], t["columns"], t["rows"], width, st)
+        if i == 0:
+            heading = _p(f"{len(display['sections']) + 1}. Reproducibility manifest", st["h1"])
+            part = [KeepTogether([heading, *part])]
+        story += part
     doc.multiBuild(story)
     return buf.getvalue()
 

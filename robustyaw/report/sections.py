@@ -45,7 +45,7 @@ def scenario_section(d: dict[str, Any]) -> Section:
          f"{fmt(sc['vehicle']['psi_rate0'])} rad/s", "simulations"),
         ("digest", sc["digest"][:16], "SHA-256 of the scenario data (first 16 hex digits)"),
     )
-    sec = Section("scenario", "Scenario and assumptions", Evidence.MODEL)
+    sec = Section("scenario", "Scenario and assumptions", Evidence.INPUT)
     sec.paragraphs = [
         "Model (docs/model.md): the steering machine is the reduced third-order model "
         "(tau1 s + 1)(tau2^2 s^2 + 2 zeta tau2 s + 1) delta = u_c with tau1, tau2, zeta "

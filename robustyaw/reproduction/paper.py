@@ -7,7 +7,7 @@ References
 ----------
 Source paper: section 3 (roots after eq. 9, Figs. 7-8), section 4 (eq. 15 and the check
 value a_psidelta(0.3) = -1.048), section 5 (Figs. 12-14, eq. 19), section 6 (eq. 20,
-Figs. 15-16). ``shared/paper/MODEL.md`` restates them.
+Figs. 15-16); docs/model.md restates them.
 """
 
 from __future__ import annotations
