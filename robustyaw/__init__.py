@@ -5,7 +5,7 @@ The pipeline (each stage imports only from those before it)::
     scenario -> family -> analyses (dpartition | kharitonov/polytopic/valueset | lmi)
              -> region -> sim / montecarlo -> design -> report, cli
 
-Heavy dependencies (cvxpy, shapely, matplotlib) are imported lazily: the names below
+Heavy dependencies (control, cvxpy, shapely, matplotlib) are imported lazily: the names below
 resolve on first use.
 """
 
@@ -22,13 +22,6 @@ from robustyaw.errors import (
     RobustYawError,
     ScenarioError,
 )
-from robustyaw.family.frozen import (
-    FrozenFamily,
-    actuator_samples,
-    build_family,
-    characteristic_coefficients,
-)
-from robustyaw.model.actuator import DetailedSteeringMachine, ReducedSteeringMachine
 from robustyaw.model.vehicle import Vehicle
 
 __version__ = "0.1.0"
@@ -36,6 +29,12 @@ __version__ = "0.1.0"
 #: public name -> module that defines it (imported on first access)
 _LAZY = {
     "Scenario": "robustyaw.model.scenario",
+    "DetailedSteeringMachine": "robustyaw.model.actuator",
+    "ReducedSteeringMachine": "robustyaw.model.actuator",
+    "FrozenFamily": "robustyaw.family.frozen",
+    "build_family": "robustyaw.family.frozen",
+    "actuator_samples": "robustyaw.family.frozen",
+    "characteristic_coefficients": "robustyaw.family.frozen",
     "stability_region": "robustyaw.analyses.dpartition",
     "Region": "robustyaw.analyses.dpartition",
     "kharitonov": "robustyaw.analyses.kharitonov",
@@ -61,12 +60,6 @@ _LAZY = {
 __all__ = [
     "__version__",
     "Vehicle",
-    "DetailedSteeringMachine",
-    "ReducedSteeringMachine",
-    "FrozenFamily",
-    "build_family",
-    "actuator_samples",
-    "characteristic_coefficients",
     "RobustYawError",
     "ModelError",
     "PolynomialError",
