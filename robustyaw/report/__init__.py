@@ -37,8 +37,8 @@ from robustyaw.report.sections import (
 from robustyaw.report.timedomain import monte_carlo_section, simulation_section, witness_section
 from robustyaw.study import StudyResults, run_study
 
-__all__ = ["Report", "build_report", "render_report", "results_schema", "Evidence", "Section", "Table",
-           "FigureAsset", "OUTPUT_FILES", "REPORT_TITLE"]
+__all__ = ["Report", "build_report", "render_report", "results_schema", "Evidence", "Section",
+           "Table", "FigureAsset", "OUTPUT_FILES", "REPORT_TITLE"]
 
 #: Files written by :meth:`Report.write`.
 OUTPUT_FILES = ("report.html", "report.pdf", "results.json")

@@ -30,7 +30,8 @@ class Evidence(enum.Enum):
     finitely many samples (grids, vertices, random draws); not a proof. ``SIMULATION``:
     time-domain runs of the listed cases only. ``MEMBER``: an exact result for one
     listed member, not a robust statement. ``MODEL``: a model check against published
-    numbers. ``INPUT``: the scenario and assumptions. ``NOT_CERTIFIED``: the sufficient tests ran but proved nothing (no claim).
+    numbers. ``INPUT``: the scenario and assumptions. ``NOT_CERTIFIED``: the sufficient
+    tests ran but proved nothing (no claim).
     ``UNAVAILABLE``: the analysis did not run.
     """
 

@@ -1,6 +1,6 @@
 """Progress of a report run on stderr: one weighted bar on a terminal, plain lines otherwise.
 
-The bar's share of each task is its measured wall time in a default run
+The bar's share of each task is its measured CPU time in a default run
 (:data:`robustyaw.study.TASK_WEIGHTS`); it shows the running tasks and the elapsed time,
 never a remaining-time guess. When stderr is not a terminal (a log file, CI), each
 finished task is one plain line. :meth:`TerminalProgress.interrupted` ends the current
@@ -18,8 +18,8 @@ from robustyaw.study import TASK_WEIGHTS, ProgressEvents
 
 __all__ = ["TerminalProgress", "RENDER_WEIGHT"]
 
-#: Measured wall time (s) of rendering the three documents of a default run.
-RENDER_WEIGHT = 6.0
+#: Measured CPU seconds of rendering the three documents of a default run.
+RENDER_WEIGHT = 7.0
 
 
 class TerminalProgress(ProgressEvents):

@@ -168,8 +168,10 @@ def certificates_section(d: dict[str, Any]) -> Section:
         "'certified stable' is a proof; 'not certified' means a sufficient test was "
         "inconclusive (its over-bound of the correlated coefficients contains unstable "
         "polynomials that are not members); the worst-member search is sampled evidence.",
-        "Summary: " + "; ".join(f"{lab} gains {'certified by at least one test' if ok else 'not certified by any test'}"
-                                for lab, ok in verdicts.items()) + ".",
+        "Summary: " + "; ".join(
+            f"{lab} gains " + ("certified by at least one test" if ok
+                               else "not certified by any test")
+            for lab, ok in verdicts.items()) + ".",
     ]
     if d["scenario"]["a_rel_error"]:
         sec.paragraphs.append(

@@ -57,14 +57,14 @@ __all__ = ["StudyResults", "StudySettings", "run_study", "TASK_WEIGHTS", "TASKS"
            "SCHEMA_VERSION"]
 
 #: Task names in dependency order.
-TASKS = ("region", "paper", "design", "witness", "monte_carlo", "checks", "time_varying",
-         "time_varying_region", "simulation")
+TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_carlo",
+         "checks", "time_varying", "simulation")
 
-#: Measured wall time (s) of each task in a default run of the paper scenario on a 2-core
-#: machine (``robustyaw report``, manifest ``step_times_s``); used to weight progress.
-TASK_WEIGHTS = {"region": 3.5, "paper": 4.0, "design": 22.0, "witness": 1.5,
-                "monte_carlo": 0.1, "checks": 0.2, "time_varying": 6.0,
-                "time_varying_region": 10.0, "simulation": 0.4}
+#: Measured CPU seconds of each task in a default run of the paper scenario
+#: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
+TASK_WEIGHTS = {"region": 3.4, "paper": 1.0, "design": 22.2, "witness": 2.5,
+                "time_varying_region": 10.0, "monte_carlo": 0.1, "checks": 0.1,
+                "time_varying": 5.0, "simulation": 2.4}
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,10 +204,8 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
         return out
 
     def centre(r):
-        tv = r["time_varying"].get("recommended")
-        if tv is None or not tv.certified:
-            return None
-        return (sc, st, (tv.kp, tv.kd), r["region"])
+        rec = r["design"].recommended
+        return (sc, st, (float(rec[0]), float(rec[1])), r["region"])
 
     def worst(r):
         mc = r["monte_carlo"].get("recommended")
@@ -219,15 +217,14 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
              "the paper reproduction applies to the paper scenario only"),
         Task("design", task_design, ("region",), lambda r: (sc, st, r["region"])),
         Task("witness", task_witness, ("region",), lambda r: (sc, st, r["region"])),
+        Task("time_varying_region", task_time_varying_region, ("design", "region"),
+             centre if settings.time_varying_region else (lambda r: None),
+             "not computed in fast mode"),
         Task("monte_carlo", task_monte_carlo, ("design",),
              lambda r: (sc, st, pairs(r["design"]), r["design"].monte_carlo_runs)),
         Task("checks", task_checks, ("design",), lambda r: (sc, st, pairs(r["design"]))),
         Task("time_varying", task_time_varying, ("design",),
              lambda r: (sc, st, pairs(r["design"]))),
-        Task("time_varying_region", task_time_varying_region, ("time_varying", "region"),
-             centre if settings.time_varying_region else (lambda r: None),
-             "needs recommended gains certified for the time-varying burn as the centre of "
-             "the rays" if settings.time_varying_region else "not computed in fast mode"),
         Task("simulation", task_simulations, ("design", "monte_carlo"), worst),
     ]
     out = []

@@ -18,7 +18,11 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["Task", "TaskOutcome", "run_tasks", "ProgressEvents"]
+__all__ = ["Task", "TaskOutcome", "run_tasks", "ProgressEvents", "NotApplicable", "reason_of"]
+
+
+class NotApplicable(Exception):
+    """Raised by a task whose inputs do not allow it to run; the message is the reason."""
 
 
 @dataclass(frozen=True)
@@ -74,6 +78,8 @@ def reason_of(exc: BaseException) -> str:
     >>> reason_of(ValueError("bad\\nthing"))
     'computation failed: ValueError: bad thing'
     """
+    if isinstance(exc, NotApplicable):
+        return " ".join(str(exc).split())
     return f"computation failed: {type(exc).__name__}: {' '.join(str(exc).split())}"
 
 
@@ -131,7 +137,7 @@ def run_tasks(tasks: list[Task], *, jobs: int = 1, events: ProgressEvents | None
         except KeyboardInterrupt:
             raise
         except Exception as exc:  # noqa: BLE001 - every failure becomes an explicit reason
-            if strict:
+            if strict and not isinstance(exc, NotApplicable):
                 raise
             done[name] = TaskOutcome(name, reason=reason_of(exc))
         events.finished(done[name])

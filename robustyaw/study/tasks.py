@@ -24,6 +24,7 @@ from robustyaw.region.gain_region import GainRegion, RegionResolution, robust_ga
 from robustyaw.reproduction import paper as paper_mod
 from robustyaw.sim.integrate import SimulationResult, simulate
 from robustyaw.sim.montecarlo import MonteCarloResult, monte_carlo
+from robustyaw.study.runner import NotApplicable
 from robustyaw.study.witness import find_witness
 from robustyaw.timevarying.certify import TimeVaryingResult, time_varying_certificate
 from robustyaw.timevarying.ray_region import time_varying_region
@@ -159,11 +160,18 @@ def task_time_varying_region(scenario: Scenario, settings: StudySettings,
                              centre: tuple[float, float], region: GainRegion):
     """Ray-bisection estimate of the time-varying region around a certified centre.
 
-    Returns ``None`` when disabled in the settings. Bounded: at most
-    ``1 + rays * (bisections + 1)`` gain pairs are tested.
+    Independent of :func:`task_time_varying` (it runs beside it): the centre is tested
+    first with the rays' own budget. Returns ``None`` when disabled in the settings;
+    raises :class:`NotApplicable` when the centre is not certified. Bounded: at most
+    ``2 + rays * (bisections + 1)`` gain pairs are tested.
     """
     if not settings.time_varying_region:
         return None
+    tv = time_varying_certificate(centre[0], centre[1], scenario=scenario,
+                                  vehicle=scenario.vehicle, max_depth=2, max_boxes=8, eps=1e-6)
+    if not tv.certified:
+        raise NotApplicable("the recommended gains are not certified for the time-varying "
+                            "burn, so no rays can start from them")
     return time_varying_region(
         scenario=scenario, vehicle=scenario.vehicle, centre=centre,
         n_rays=settings.tv_region_rays, n_bisect=settings.tv_region_bisections,
