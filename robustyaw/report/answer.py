@@ -39,7 +39,7 @@ def _ranges(region: dict, rec: dict | None) -> list[dict[str, str]]:
         return [_row("certified region", f"not available: {region.get('reason')}",
                      Evidence.UNAVAILABLE)]
     c, s = region["certified"], region["sampled"]
-    rows = [_row("Kp extent (-)", interval_text(c["kp_extent"]), Evidence.CERTIFIED),
+    rows = [_row("Kp extent (no unit)", interval_text(c["kp_extent"]), Evidence.CERTIFIED),
             _row("Kd extent", interval_text(c["kd_extent_s"], "s"), Evidence.CERTIFIED)]
     if rec is not None:
         iv = c.get("kp_interval_at_recommended_kd")

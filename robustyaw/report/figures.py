@@ -99,7 +99,11 @@ def _fonts(fig: Figure) -> None:
     """Raise every text of ``fig`` so that it is >= MIN_FONT_PT once scaled onto a PDF page."""
     w, h = fig.get_size_inches()
     floor = MIN_FONT_PT / pdf_scale(w, h)
-    fig.canvas.draw()  # creates the tick labels
+    for ax in fig.axes:  # tick labels are made at draw time, from these sizes
+        for axis in (ax.xaxis, ax.yaxis):
+            size = axis.get_ticklabels()[0].get_fontsize() if axis.get_ticklabels() else 10
+            if size < floor:
+                ax.tick_params(axis="x" if axis is ax.xaxis else "y", labelsize=floor)
     for t in fig.findobj(lambda o: hasattr(o, "get_fontsize") and hasattr(o, "set_fontsize")):
         try:
             if float(t.get_fontsize()) < floor:

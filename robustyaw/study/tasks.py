@@ -163,20 +163,21 @@ def task_time_varying_region(scenario: Scenario, settings: StudySettings,
     Independent of :func:`task_time_varying` (it runs beside it): the centre is tested
     first with the rays' own budget. Returns ``None`` when disabled in the settings;
     raises :class:`NotApplicable` when the centre is not certified. Bounded: at most
-    ``2 + rays * (bisections + 1)`` gain pairs are tested.
+    ``1 + rays * (bisections + 1)`` gain pairs are tested.
     """
     if not settings.time_varying_region:
         return None
-    tv = time_varying_certificate(centre[0], centre[1], scenario=scenario,
-                                  vehicle=scenario.vehicle, max_depth=2, max_boxes=8, eps=1e-6)
-    if not tv.certified:
+    try:
+        return time_varying_region(
+            scenario=scenario, vehicle=scenario.vehicle, centre=centre,
+            n_rays=settings.tv_region_rays, n_bisect=settings.tv_region_bisections,
+            gain_window=(scenario.kp_range, scenario.kd_range),
+            frozen_region=region.certified.geometry)
+    except RegionError as exc:
+        if "not certified" not in str(exc):
+            raise
         raise NotApplicable("the recommended gains are not certified for the time-varying "
-                            "burn, so no rays can start from them")
-    return time_varying_region(
-        scenario=scenario, vehicle=scenario.vehicle, centre=centre,
-        n_rays=settings.tv_region_rays, n_bisect=settings.tv_region_bisections,
-        gain_window=(scenario.kp_range, scenario.kd_range),
-        frozen_region=region.certified.geometry)
+                            "burn, so no rays can start from them") from None
 
 
 # ----------------------------------------------------------------------------- time domain
