@@ -87,6 +87,11 @@ def _recommended(d: dict) -> list[dict[str, str]]:
         rows.append(_row("worst dominant damping / worst Re s",
                          f"{fmt(pair['worst_damping'], 3)} / "
                          f"{fmt(pair['worst_real_part_per_s'], 3)} 1/s", Evidence.SAMPLED))
+    m = pair.get("margins")
+    if m is not None:
+        rows.append(_row("worst gain / phase / delay margin",
+                         f"x {fmt(m['gain_margin_upper'], 3)} / {fmt(m['phase_margin_deg'], 3)} "
+                         f"deg / {fmt(m['delay_margin_s'], 3)} s", Evidence.SAMPLED))
     mc = pair.get("monte_carlo")
     if mc is not None:
         rows.append(_row("max |delta| (engine deflection)",

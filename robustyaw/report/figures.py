@@ -29,7 +29,8 @@ from matplotlib.figure import Figure
 from robustyaw.report.data import gain_text
 
 __all__ = ["FigureAsset", "new_figure", "render", "region_figure", "roots_figure",
-           "stability_areas_figure", "witness_figure", "tv_region_figure", "damping_figure", "DPI",
+           "stability_areas_figure", "witness_figure", "tv_region_figure", "damping_figure",
+           "pareto_figure", "DPI",
            "MIN_FONT_PT", "pdf_scale", "PDF_BOX_IN"]
 
 #: Raster resolution of embedded figures (dots per inch).
@@ -305,5 +306,31 @@ def damping_figure(grid, certified_polygons, gains: dict[str, tuple[float, float
     ax.set_ylim(KD.min(), KD.max())
     ax.set_xlabel("Kp (-)")
     ax.set_ylabel("Kd (s)")
+    ax.legend(loc="upper right", framealpha=0.92)
+    return fig
+
+
+def pareto_figure(trade: dict) -> Figure:
+    """The design trade-off from ``results.json``: Pareto fronts, engine limit, marked pairs."""
+    fig, ax = new_figure(7.0, 4.2)
+    f, fd = trade["front"], trade["front_damped"]
+    ax.plot(f["peak_delta_rad"], f["psi_ratio"], "--", color="0.5", lw=1.0,
+            label="Pareto front, all certified pairs")
+    ax.plot(fd["peak_delta_rad"], fd["psi_ratio"], "-", color="C0", lw=1.8,
+            label=f"Pareto front, worst damping >= {trade.get('min_damping') or 0:g}")
+    if trade.get("limit_rad"):
+        ax.axvline(trade["limit_rad"], color="#b03a2e", ls="--", lw=1.2, label="engine limit")
+    styles = {"recommended": ("D", 8), "paper": ("*", 13)}
+    for m in trade["marks"]:
+        marker, size = styles.get(m["label"], ("s", 8))
+        ax.plot(m["peak_delta_rad"], m["psi_ratio"], marker, ms=size, mec="k", ls="none",
+                color=_COLOURS.get(m["label"], "k"),
+                label=f"{m['label']} gains ({gain_text(m['kp'])}, {gain_text(m['kd_s'])})")
+    xs = list(f["peak_delta_rad"]) + [m["peak_delta_rad"] for m in trade["marks"]]
+    ax.set_xlim(0.0, min(max(xs + [0.0]) * 1.05 + 1e-9, 3.2 * (trade.get("limit_rad") or 1)))
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("worst peak |delta| (rad)")
+    ax.set_ylabel("worst |psi(t1)| / psi(0)")
+    ax.grid(alpha=0.3)
     ax.legend(loc="upper right", framealpha=0.92)
     return fig

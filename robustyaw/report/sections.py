@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, interval_text, pct
-from robustyaw.report.figures import damping_figure, render, tv_region_figure
+from robustyaw.report.figures import damping_figure, pareto_figure, render, tv_region_figure
 
 __all__ = ["scenario_section", "region_section", "design_section", "certificates_section",
            "time_varying_section", "pair_name"]
@@ -116,33 +116,45 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
     rows = []
     for p in _pair_rows(d):
         mc = p.get("monte_carlo") or {}
+        m = p.get("margins") or {}
         rows.append((pair_name(p), fmt(p["certified_frozen_time"]),
                      fmt(p["worst_damping"], 3), fmt(p["worst_real_part_per_s"], 3),
                      fmt(mc.get("delta_abs_max_rad"), 3), fmt(mc.get("within_engine_limit")),
-                     fmt(p["fragility_radius"], 3)))
+                     fmt(p["fragility_radius"], 3), fmt(m.get("phase_margin_deg"), 3),
+                     fmt(m.get("delay_margin_s"), 3)))
     rec = d["recommended"]
     sec.paragraphs = [
         f"Recommended gains Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s. "
         f"Method: {d['design']['method']}. Membership of the certified region is a proof of "
         "robust frozen-time stability; worst damping and worst real part are over a sample of "
         "the family and max |delta| comes from the Monte Carlo of the time-varying model: both "
-        "are sampled evidence. The margin is the distance to the certified region's boundary "
-        "in the gain plane.",
+        "are sampled evidence. The margin to the boundary is the distance to the certified "
+        "region's boundary in the gain plane; the phase and delay margins are the worst over "
+        "sampled members with the loop broken at the actuator input (sampled evidence).",
         *d["design"]["notes"],
     ]
     sec.tables = [Table("Gain pairs", (
         "gain pair", "in the certified region", "worst damping (sampled)",
         "worst Re s, 1/s (sampled)", "max |delta|, rad (Monte Carlo)",
-        "within the engine limit (sampled)", "margin to the boundary"), tuple(rows))]
+        "within the engine limit (sampled)", "margin to the boundary",
+        "worst phase margin, deg (sampled)", "worst delay margin, s (sampled)"), tuple(rows))]
+    trade = d["design"].get("tradeoff")
+    if trade and trade["front"]["peak_delta_rad"]:
+        sec.figures.append(render(
+            pareto_figure(trade), key="design_tradeoff",
+            title="Design trade-off: attitude correction against engine deflection",
+            caption="Worst-case |psi(t1)|/psi(0) against worst-case peak |delta| over certified "
+                    "gain pairs (box corners and Monte Carlo actuators: sampled evidence).",
+            evidence=Evidence.SAMPLED.label))
     grid = getattr(study.design, "damping_grid", None) if study is not None else None
     if grid is not None and d["region"].get("available"):
         gains = {p["label"]: (p["kp"], p["kd_s"]) for p in _pair_rows(d)}
         fig = damping_figure(grid, d["region"]["certified"]["polygons"], gains)
-        sec.figures = [render(fig, key="design", title="Worst-case damping around the gains",
+        sec.figures.append(render(fig, key="design", title="Worst-case damping around the gains",
                               caption="Filled contours: worst dominant-mode damping ratio over "
                                       "a sample of the family (sampled evidence); green line: "
                                       "certified region boundary.",
-                              evidence=Evidence.SAMPLED.label)]
+                              evidence=Evidence.SAMPLED.label))
     return sec
 
 

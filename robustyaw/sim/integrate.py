@@ -15,7 +15,8 @@ underlying data are null). Two integrators:
 * :func:`simulate`: one run with SciPy's implicit Radau IIA (stiff-capable; the
   actuator pole at -1/tau1 reaches -1000 1/s) with tight tolerances;
 * :func:`simulate_batch`: many runs at once with the A-stable implicit trapezoidal
-  rule on a fixed step, one batched 7x7 linear solve per step for all runs (the
+  rule on a fixed step, all runs at once, each step's implicit solve done by
+  back-substitution along the loop matrix's chain structure (the
   Monte Carlo engine). Cross-checked against :func:`simulate` in the tests.
 
 References
@@ -37,7 +38,8 @@ from robustyaw.family.frozen import _check_actuator_arrays, closed_loop_matrix
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import finite_float, positive_float
 
-__all__ = ["SimulationResult", "simulate", "simulate_batch", "BatchSimulation"]
+__all__ = ["SimulationResult", "simulate", "simulate_batch", "BatchSimulation",
+           "simulate_extremes", "BatchExtremes"]
 
 STATES = ("z", "z_rate", "psi", "psi_rate", "delta", "delta_rate", "delta_acc")
 
@@ -280,7 +282,8 @@ def simulate_batch(
 
     The rule ``(I - h/2 A_{k+1}) x_{k+1} = (I + h/2 A_k) x_k + h/2 (f_k + f_{k+1})`` is
     A-stable, so the step is set by accuracy, not by the fast actuator pole; all runs
-    share one batched linear solve per step. Arguments broadcast to ``(n_runs,)``.
+    share each step, solved by back-substitution (see ``_trapezoid_steps``). Arguments
+    broadcast to ``(n_runs,)``.
 
     Parameters
     ----------
@@ -299,6 +302,41 @@ def simulate_batch(
     (2, 7)
     """
     vehicle = vehicle or Vehicle.paper()
+    steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
+                             disturbances, x0, freeze_at)
+    n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
+    store = list(range(0, n_steps + 1, max(1, int(store_every))))
+    if store[-1] != n_steps:
+        store.append(n_steps)
+    out = np.empty((kp.shape[0], 7, len(store)))
+    j = 0
+    tick = max(1, n_steps // 100)
+    for k, x in steps:
+        if j < len(store) and k == store[j]:
+            out[:, :, j] = x.T
+            j += 1
+        if progress is not None and k > 0 and k % tick == 0:
+            progress(k / n_steps)
+    t_out = t0 + np.array(store) * h
+    params = np.stack([kp, kd, tau1, tau2, zeta], axis=1)
+    return BatchSimulation(t_out, out, params,
+                           {"integrator": "implicit trapezoidal", "dt": h,
+                            "disturbances": disturbances, "freeze_at": freeze_at})
+
+
+def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturbances, x0,
+                     freeze_at):
+    """Validate, then yield ``(n_steps, h, kp, kd, tau1, tau2, zeta)`` and every ``(k, x_k)``.
+
+    The implicit trapezoidal rule shared by :func:`simulate_batch` and
+    :func:`simulate_extremes`; ``x_k`` has shape (7, n_runs). The psi-delta loop matrix
+    (from :func:`robustyaw.family.frozen.closed_loop_matrix`) is a chain: row i < 4 has
+    one entry, at column i + 1, and only ``a_psidelta(t)`` changes in time, so each step's
+    solve ``(I - h/2 A_{k+1}) x_{k+1} = r`` is one back-substitution along the chain,
+    O(n_runs). The z channel does not feed back and is the trapezoidal rule on
+    ``z'' = a_zpsi psi + a_zdelta delta + F_z``, explicit once psi and delta are known.
+    The result is the rule's exact solution (it equals the dense 7 x 7 solve to rounding).
+    """
     _, _, t_final, t0 = _check_common(0.0, 0.0, t_final, t0)
     h = positive_float(dt, "dt")
     kp, kd, tau1, tau2, zeta = np.broadcast_arrays(
@@ -306,35 +344,142 @@ def simulate_batch(
     if not (np.all(np.isfinite(kp)) and np.all(np.isfinite(kd))):
         raise ModelError("`kp` and `kd` must be finite")
     _check_actuator_arrays(tau1, tau2, zeta)
-    n = kp.shape[0]
     n_steps = int(np.ceil((t_final - t0) / h - 1e-9))
     h = (t_final - t0) / n_steps
-    x = np.broadcast_to(_initial_state(vehicle, x0), (n, 7)).copy()
-    eye = np.eye(7)
-    store = list(range(0, n_steps + 1, max(1, int(store_every))))
-    if store[-1] != n_steps:
-        store.append(n_steps)
-    out = np.empty((n, 7, len(store)))
-    out[:, :, 0] = x
-    j = 1
-    t = t0
-    A_k = _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at)
-    f_k = _forcing(vehicle, t, freeze_at, disturbances)
-    tick = max(1, n_steps // 100)
+    yield n_steps, h, kp, kd, tau1, tau2, zeta
+    c = 0.5 * h
+    x = np.broadcast_to(_initial_state(vehicle, x0), (kp.shape[0], 7)).T.copy()
+    yield 0, x
+    sup, last = _chain_rows(vehicle, tau1, tau2, zeta, kp, kd, t0 if freeze_at is None
+                            else freeze_at)
+    sup, last = sup.T, last.T  # (4, n), (5, n); only sup[1] = a(t) varies in time
+
+    ts = t0 + h * np.arange(n_steps + 1)
+    tt = ts if freeze_at is None else np.full_like(ts, freeze_at)
+    a_t, azp_t, azd_t = (np.broadcast_to(f(tt), ts.shape)
+                         for f in (vehicle.a_psidelta, vehicle.a_zpsi, vehicle.a_zdelta))
+    zero = np.zeros_like(ts)
+    fz_t = np.broadcast_to(vehicle.F_z(tt), ts.shape) if disturbances else zero
+    mz_t = np.broadcast_to(vehicle.M_z(tt), ts.shape) if disturbances else zero
+    # step-independent products: c * (chain entries), c * (last row), and the pivot
+    # 1 - c A44 - sum_i c A4i G_i with G_3 = c A34, G_2 = c A23 G_3, G_1 = c a G_2,
+    # G_0 = c A01 G_1 = pivot_const - a * pivot_a
+    s0, s2, s3 = c * sup[0], c * sup[2], c * sup[3]
+    l0, l1, l2, l3, l4 = c * last
+    g3 = s3
+    g2 = s2 * g3
+    pivot_const = 1.0 - l4 - l3 * g3 - l2 * g2
+    pivot_a = c * g2 * (l1 + l0 * s0)
     for k in range(1, n_steps + 1):
-        t_next = t0 + k * h
-        A_n = _system(vehicle, tau1, tau2, zeta, kp, kd, t_next, freeze_at)
-        f_n = _forcing(vehicle, t_next, freeze_at, disturbances)
-        rhs = x + 0.5 * h * (np.einsum("nij,nj->ni", A_k, x) + f_k + f_n)
-        x = np.linalg.solve(eye - 0.5 * h * A_n, rhs[..., None])[..., 0]
-        A_k, f_k = A_n, f_n
-        if j < len(store) and k == store[j]:
-            out[:, :, j] = x
-            j += 1
-        if progress is not None and k % tick == 0:
-            progress(k / n_steps)
-    t_out = t0 + np.array(store) * h
-    params = np.stack([kp, kd, tau1, tau2, zeta], axis=1)
-    return BatchSimulation(t_out, out, params,
-                           {"integrator": "implicit trapezoidal", "dt": h,
-                            "disturbances": disturbances, "freeze_at": freeze_at})
+        ca_k, ca_n = c * a_t[k - 1], c * a_t[k]
+        p, p_rate, d, d_rate, d_acc = x[2:]
+        # explicit half of the loop: r = x + c (A_k x + f_k + f_n)
+        r0 = p + s0 * p_rate
+        r1 = p_rate + ca_k * d + c * (mz_t[k - 1] + mz_t[k])
+        r2 = d + s2 * d_rate
+        r3 = d_rate + s3 * d_acc
+        r4 = d_acc + l0 * p + l1 * p_rate + l2 * d + l3 * d_rate + l4 * d_acc
+        # implicit half: y_i = R_i + G_i y_4 along the chain, the last row gives y_4
+        R2 = r2 + s2 * r3
+        R1 = r1 + ca_n * R2
+        R0 = r0 + s0 * R1
+        y = np.empty_like(x)
+        y[6] = (r4 + l3 * r3 + l2 * R2 + l1 * R1 + l0 * R0) / (pivot_const - a_t[k] * pivot_a)
+        y[5] = r3 + s3 * y[6]
+        y[4] = r2 + s2 * y[5]
+        y[3] = r1 + ca_n * y[4]
+        y[2] = r0 + s0 * y[3]
+        # z channel: z'' = a_zpsi psi + a_zdelta delta + F_z (trapezoidal, explicit)
+        acc_k = azp_t[k - 1] * p + azd_t[k - 1] * d + fz_t[k - 1]
+        acc_n = azp_t[k] * y[2] + azd_t[k] * y[4] + fz_t[k]
+        y[1] = x[1] + c * (acc_k + acc_n)
+        y[0] = x[0] + c * (x[1] + y[1])
+        x = y
+        yield k, x
+
+
+@dataclass(frozen=True)
+class BatchExtremes:
+    """Figures of many runs without their trajectories (for design searches).
+
+    Attributes
+    ----------
+    delta_abs_max : numpy.ndarray, shape (n_runs,)
+        max over every step of |delta| (rad).
+    psi_final : numpy.ndarray, shape (n_runs,)
+        psi at ``t_final`` (rad).
+    psi_abs_integral : numpy.ndarray, shape (n_runs,)
+        Integral of |psi| over the span (rad s), trapezoidal.
+    params : numpy.ndarray, shape (n_runs, 5)
+        kp, kd, tau1, tau2, zeta.
+    info : dict
+        Integrator, step and span.
+    """
+
+    delta_abs_max: np.ndarray
+    psi_final: np.ndarray
+    psi_abs_integral: np.ndarray
+    params: np.ndarray
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def _chain_rows(vehicle, tau1, tau2, zeta, kp, kd, t):
+    """Entries of the psi-delta loop matrix: super-diagonal (n, 4) and last row (n, 5).
+
+    Taken from :func:`robustyaw.family.frozen.closed_loop_matrix`; its chain structure
+    (row i < 4 has one entry, at column i + 1) is checked, not assumed.
+    """
+    A = closed_loop_matrix(tau1, tau2, zeta, vehicle.a_psidelta(t), kp, kd)
+    sup = np.stack([A[:, i, i + 1] for i in range(4)], axis=1)
+    mask = np.zeros((5, 5), bool)
+    mask[np.arange(4), np.arange(1, 5)] = True
+    mask[4] = True
+    if np.any(A[:, ~mask] != 0.0):
+        raise ModelError("internal: the closed-loop matrix lost its chain structure")
+    return sup, A[:, 4, :].copy()
+
+
+def simulate_extremes(
+    kp,
+    kd,
+    tau1,
+    tau2,
+    zeta,
+    *,
+    vehicle: Vehicle | None = None,
+    t0: float = 0.0,
+    t_final: float = 0.7,
+    dt: float = 2e-4,
+    disturbances: bool = True,
+    x0=None,
+) -> BatchExtremes:
+    """Peak |delta| (every step), final psi and integral of |psi| of many runs of eq. (20).
+
+    The same integrator as :func:`simulate_batch` (the trajectories agree step by step),
+    but only running figures are kept, so tens of thousands of runs fit in memory.
+    Arguments broadcast to ``(n_runs,)``.
+
+    Examples
+    --------
+    >>> e = simulate_extremes(1.33, 0.2, 0.001, 0.02, 0.4)
+    >>> bool(0.079 < e.delta_abs_max[0] < 0.083)       # paper Fig. 16: max delta 0.081
+    True
+    """
+    vehicle = vehicle or Vehicle.paper()
+    steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
+                             disturbances, x0, None)
+    n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
+    _, x = next(steps)
+    peak = np.abs(x[4])
+    psi_prev = np.abs(x[2])
+    integral = np.zeros_like(peak)
+    for _, x in steps:
+        np.maximum(peak, np.abs(x[4]), out=peak)
+        psi_now = np.abs(x[2])
+        integral += 0.5 * h * (psi_prev + psi_now)
+        psi_prev = psi_now
+    return BatchExtremes(peak, x[2].copy(), integral,
+                         np.stack([kp, kd, tau1, tau2, zeta], axis=1),
+                         {"integrator": "implicit trapezoidal", "dt": h,
+                          "t0": float(t0), "t_final": float(t_final),
+                          "disturbances": disturbances})

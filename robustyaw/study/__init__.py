@@ -31,6 +31,7 @@ from robustyaw.study.results import (
     paper_data,
     region_data,
     simulation_data,
+    tradeoff_data,
     tv_region_data,
     witness_data,
 )
@@ -173,8 +174,11 @@ class StudyResults:
         data["design"] = missing("design") if self.design is None else {
             "available": True, "reason": None,
             "notes": [n for n in self.design.notes if self.is_paper or "paper" not in n],
-            "method": "certified grid candidates screened against the box corners, worst-case "
-                      "damping >= 0.3, largest worst-case decay rate, confirmed by Monte Carlo"}
+            "method": "Pareto trade-off over certified gain pairs: the smallest worst-case "
+                      "attitude-correction ratio |psi(t1)|/psi(0) whose worst-case peak "
+                      "|delta| stays within the engine limit and whose worst dominant damping "
+                      "reaches 0.1 (box corners), confirmed by Monte Carlo",
+            "tradeoff": tradeoff_data(getattr(self.design, "tradeoff", None), self.is_paper)}
         if self.time_varying_region is not None:
             data["time_varying_region"] = tv_region_data(self.time_varying_region, full)
         else:

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "interval_at",
+           "tradeoff_data",
            "witness_data", "paper_data", "simulation_data", "tv_region_data"]
 
 #: Version of the ``results.json`` layout (see ``robustyaw/report/schema/``).
@@ -159,6 +160,11 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, chec
         "worst_damping": row.get("worst_damping"),
         "worst_real_part_per_s": row.get("worst_abscissa"),
         "fragility_radius": row.get("fragility_radius"),
+        "margins": None if "worst_pm" not in row else {
+            "gain_margin_upper": row.get("worst_gm_upper"),
+            "phase_margin_deg": row.get("worst_pm"),
+            "delay_margin_s": row.get("worst_delay"),
+            "disk_margin_alpha": row.get("worst_disk_alpha")},
         "monte_carlo": None, "time_varying": None, "checks": None,
     }
     if mc is not None:
@@ -261,3 +267,25 @@ def paper_data(p, full: bool) -> dict[str, Any]:
                             for e in p.reduction_error],
         "loop_gain": p.loop_gain, "k4": p.k4, "cross_check_grid": p.grid,
         "stability_areas": areas, "simulation": sim, "published": p.published})
+
+
+def tradeoff_data(trade, is_paper: bool) -> dict[str, Any] | None:
+    """The design's Pareto front (worst peak |delta| against worst |psi(t1)|/psi(0)).
+
+    ``None`` when the design has no trade-off; the paper's mark only for its scenario.
+    """
+    if trade is None or not hasattr(trade, "to_dict"):
+        return None
+    d = trade.to_dict()
+    marks = [{"label": "paper" if m["label"].startswith("paper") else m["label"],
+              "kp": m["kp"], "kd_s": m["kd"], "peak_delta_rad": m["design_set_peak_delta"],
+              "psi_ratio": m["design_set_psi_ratio"]}
+             for m in d.get("marks", []) if is_paper or not m["label"].startswith("paper")]
+    return jsonable({
+        "criterion": d.get("criterion"), "limit_rad": d.get("limit"),
+        "min_damping": d.get("min_damping"),
+        "front": {"peak_delta_rad": d["front"]["peak_delta"],
+                  "psi_ratio": d["front"]["psi_ratio"]},
+        "front_damped": {"peak_delta_rad": d["front_damped"]["peak_delta"],
+                         "psi_ratio": d["front_damped"]["psi_ratio"]},
+        "n_evaluated": d.get("n_evaluated"), "marks": marks})

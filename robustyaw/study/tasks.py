@@ -81,8 +81,8 @@ class StudySettings:
     @property
     def design_options(self) -> dict[str, int]:
         """Grid, screening and Monte Carlo sizes of the design step."""
-        return ({"n_grid": 21, "n_screen": 3, "n_mc": 40} if self.fast
-                else {"n_grid": 41, "n_screen": 5, "n_mc": 1000})
+        return ({"n_grid": 13, "n_screen": 2, "n_mc": 40} if self.fast
+                else {"n_grid": 25, "n_screen": 4, "n_mc": 1000})
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready settings, with the resolutions actually used."""
@@ -120,9 +120,14 @@ def task_region(scenario: Scenario, settings: StudySettings) -> GainRegion:
 
 
 def task_design(scenario: Scenario, settings: StudySettings, region: GainRegion):
-    """Recommended gains inside the certified region (with its Monte Carlo runs)."""
+    """Recommended gains inside the certified region (with its Monte Carlo runs).
+
+    The damping specification of the paper's gains is computed for the paper's scenario
+    only.
+    """
     return recommend_gains(region, scenario, paper_gains=paper_mod.PAPER_GAINS,
-                           seed=settings.seed, **settings.design_options)
+                           seed=settings.seed, spec=is_paper_scenario(scenario),
+                           **settings.design_options)
 
 
 def task_checks(scenario: Scenario, settings: StudySettings,
