@@ -281,11 +281,16 @@ def tradeoff_data(trade, is_paper: bool) -> dict[str, Any] | None:
               "kp": m["kp"], "kd_s": m["kd"], "peak_delta_rad": m["design_set_peak_delta"],
               "psi_ratio": m["design_set_psi_ratio"]}
              for m in d.get("marks", []) if is_paper or not m["label"].startswith("paper")]
+    def thin(front: dict, n: int = 150) -> dict[str, list[float]]:
+        """At most ``n`` points of a front (evenly spaced), 5 significant digits."""
+        peak, ratio = np.asarray(front["peak_delta"], float), np.asarray(front["psi_ratio"], float)
+        keep = np.unique(np.linspace(0, len(peak) - 1, min(n, len(peak))).round().astype(int)) \
+            if len(peak) else np.zeros(0, int)
+        return {"peak_delta_rad": [float(f"{v:.5g}") for v in peak[keep]],
+                "psi_ratio": [float(f"{v:.5g}") for v in ratio[keep]]}
+
     return jsonable({
         "criterion": d.get("criterion"), "limit_rad": d.get("limit"),
         "min_damping": d.get("min_damping"),
-        "front": {"peak_delta_rad": d["front"]["peak_delta"],
-                  "psi_ratio": d["front"]["psi_ratio"]},
-        "front_damped": {"peak_delta_rad": d["front_damped"]["peak_delta"],
-                         "psi_ratio": d["front_damped"]["psi_ratio"]},
+        "front": thin(d["front"]), "front_damped": thin(d["front_damped"]),
         "n_evaluated": d.get("n_evaluated"), "marks": marks})

@@ -165,24 +165,31 @@ def task_time_varying_region(scenario: Scenario, settings: StudySettings,
                              centre: tuple[float, float], region: GainRegion):
     """Ray-bisection estimate of the time-varying region around a certified centre.
 
-    Independent of :func:`task_time_varying` (it runs beside it): the centre is tested
-    first with the rays' own budget. Returns ``None`` when disabled in the settings;
-    raises :class:`NotApplicable` when the centre is not certified. Bounded: at most
-    ``1 + rays * (bisections + 1)`` gain pairs are tested.
+    Independent of :func:`task_time_varying` (it runs beside it): the centre (the
+    recommended gains, else a well-damped small-gain point of the certified region: 3 % of
+    the Kp window, a third of the Kd window) is tested first with the rays' own budget.
+    Returns ``None`` when disabled in the settings; raises :class:`NotApplicable` when
+    no centre is certified. Bounded: at most
+    ``2 + rays * (bisections + 1)`` gain pairs are tested.
     """
     if not settings.time_varying_region:
         return None
-    try:
-        return time_varying_region(
-            scenario=scenario, vehicle=scenario.vehicle, centre=centre,
-            n_rays=settings.tv_region_rays, n_bisect=settings.tv_region_bisections,
-            gain_window=(scenario.kp_range, scenario.kd_range),
-            frozen_region=region.certified.geometry)
-    except RegionError as exc:
-        if "not certified" not in str(exc):
-            raise
-        raise NotApplicable("the recommended gains are not certified for the time-varying "
-                            "burn, so no rays can start from them") from None
+    (k0, k1), (d0, d1) = scenario.kp_range, scenario.kd_range
+    fallback = (k0 + 0.03 * (k1 - k0), d0 + (d1 - d0) / 3)  # well damped, small gains
+    centres = [centre] + ([fallback] if bool(region.certified.contains(*fallback)) else [])
+    for c in centres:
+        try:
+            return time_varying_region(
+                scenario=scenario, vehicle=scenario.vehicle, centre=c,
+                n_rays=settings.tv_region_rays, n_bisect=settings.tv_region_bisections,
+                gain_window=(scenario.kp_range, scenario.kd_range),
+                frozen_region=region.certified.geometry)
+        except RegionError as exc:
+            if "not certified" not in str(exc):
+                raise
+    raise NotApplicable("neither the recommended gains nor the fallback centre "
+                        f"({fallback[0]:.4g}, {fallback[1]:.4g}) is certified for the "
+                        "time-varying burn, so no rays can start from them")
 
 
 # ----------------------------------------------------------------------------- time domain
