@@ -63,9 +63,9 @@ TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_c
 
 #: Measured CPU seconds of each task in a default run of the paper scenario
 #: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
-TASK_WEIGHTS = {"region": 3.4, "paper": 1.0, "design": 22.2, "witness": 2.5,
-                "time_varying_region": 10.0, "monte_carlo": 0.1, "checks": 0.1,
-                "time_varying": 5.0, "simulation": 2.4}
+TASK_WEIGHTS = {"region": 3.4, "paper": 1.9, "design": 15.9, "witness": 4.2,
+                "time_varying_region": 9.9, "monte_carlo": 0.1, "checks": 0.1,
+                "time_varying": 0.8, "simulation": 6.4}
 
 
 @dataclass(frozen=True, eq=False)
