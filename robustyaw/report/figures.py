@@ -184,14 +184,18 @@ def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, 
     ax.set_title("whole gain window")
     ax.grid(alpha=0.3)
     _draw_region(zoom, region, tvr, gains, legend=False)
-    pts = np.array(list(gains.values()) or [[0.5 * (k0 + k1), 0.5 * (d0 + d1)]], float)
+    marked = list(gains.values())
+    if tvr and tvr.get("available") and tvr.get("certified_points"):
+        marked += [tuple(tvr["centre"])]
+    pts = np.array(marked or [[0.5 * (k0 + k1), 0.5 * (d0 + d1)]], float)
     zk = max(3.0 * pts[:, 0].max(), 0.05 * (k1 - k0))
     zd = max(2.0 * pts[:, 1].max(), 0.1 * (d1 - d0))
     zoom.set_xlim(k0, min(k1, k0 + zk))
     zoom.set_ylim(d0, min(d1, d0 + zd))
     zoom.set_xlabel("Kp (-)")
     zoom.set_ylabel("Kd (s)")
-    zoom.set_title("zoom on the marked gains")
+    zoom.set_title("zoom on the marked gains" + (" and the time-varying centre"
+                                                 if len(marked) > len(gains) else ""))
     zoom.grid(alpha=0.3)
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=2, framealpha=0.92,

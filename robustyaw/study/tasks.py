@@ -52,7 +52,9 @@ class StudySettings:
     """Resolutions and budgets of a study (recorded in the manifest).
 
     ``fast`` selects coarse resolutions for smoke tests; ``seed`` seeds every random
-    draw; the other fields bound the time-varying computations.
+    draw; the ``tv_`` fields bound the time-varying computations; ``sim_rtol`` and
+    ``sim_atol`` are the Radau tolerances of the plotted single simulations (their
+    peaks agree with the integrator's defaults to about 1e-9 rad).
     """
 
     fast: bool = False
@@ -62,6 +64,8 @@ class StudySettings:
     tv_region_rays: int = 8
     tv_region_bisections: int = 2
     time_varying_region: bool = True
+    sim_rtol: float = 1e-6
+    sim_atol: float = 1e-9
 
     @classmethod
     def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
@@ -93,7 +97,8 @@ class StudySettings:
                                  "decay_tol_per_s": self.tv_decay_tol_per_s, "eps": 1e-6,
                                  "region": self.time_varying_region,
                                  "region_rays": self.tv_region_rays,
-                                 "region_bisections": self.tv_region_bisections}}
+                                 "region_bisections": self.tv_region_bisections},
+                "simulation": {"rtol": self.sim_rtol, "atol": self.sim_atol}}
 
 
 def is_paper_scenario(scenario: Scenario) -> bool:
@@ -216,7 +221,8 @@ def task_simulations(scenario: Scenario, settings: StudySettings, gains: tuple[f
     if worst is not None:
         cases["Monte Carlo worst actuator"] = worst
     return {label: simulate(gains[0], gains[1], a["tau1"], a["tau2"], a["zeta"],
-                            vehicle=scenario.vehicle) for label, a in cases.items()}
+                            vehicle=scenario.vehicle, rtol=settings.sim_rtol,
+                            atol=settings.sim_atol) for label, a in cases.items()}
 
 
 @dataclass(frozen=True)
@@ -260,7 +266,8 @@ def task_witness(scenario: Scenario, settings: StudySettings,
     inside = bool(region.certified.contains(w["kp"], w["kd"]))
     t_final = float(min(20.0, max(0.7, 4.0 / w["abscissa"])))  # about e^4 growth
     r = simulate(w["kp"], w["kd"], w["tau1"], w["tau2"], w["zeta"], vehicle=scenario.vehicle,
-                 freeze_at=w["t"], t_final=t_final, disturbances=False)
+                 freeze_at=w["t"], t_final=t_final, disturbances=False,
+                 rtol=settings.sim_rtol, atol=settings.sim_atol)
     psi = np.abs(r.x[2])
     growth = float(psi[-1] / max(psi[0], 1e-300))
     return Witness(w, r, inside, t_final, growth, n)
@@ -358,7 +365,8 @@ def task_paper(scenario: Scenario, settings: StudySettings) -> PaperReproduction
                       "kp_max": reg.max_k1, "kd_max_s": reg.max_k2,
                       "polygons": [np.asarray(p).tolist() for p in reg.polygons]})
     kp, kd = paper_mod.PAPER_GAINS
-    sim = simulate(kp, kd, t1, t2, z, vehicle=vehicle)
+    sim = simulate(kp, kd, t1, t2, z, vehicle=vehicle, rtol=settings.sim_rtol,
+                   atol=settings.sim_atol)
     published = {"delta_range_rad": list(PUBLISHED_DELTA_RANGE),
                  "fig14": {"kp_max": 340.0, "kd_max_s": 22.0},
                  "fig12_t_s": t12, "fig12_zeta": z12}
