@@ -235,9 +235,15 @@ def time_varying_section(d: dict[str, Any]) -> Section:
     tvr = d.get("time_varying_region") or {}
     if tvr.get("available") and tvr.get("kind") == "ray estimate" and d["region"].get(
             "available"):
+        rec = d.get("recommended") or {}
+        own = (rec and abs(tvr["centre"][0] - rec["kp"]) < 1e-12
+               and abs(tvr["centre"][1] - rec["kd_s"]) < 1e-12)
+        why = "" if own else (" (the recommended gains are not certified for the burn, so the "
+                              "rays start from a well-damped pair of small gains)")
         sec.paragraphs.append(
-            f"Time-varying gain region (estimate): rays from {gain_text(tvr['centre'][0])}, "
-            f"{gain_text(tvr['centre'][1])} bisected with the same test; "
+            f"Time-varying gain region (estimate): rays from (Kp, Kd) = "
+            f"({gain_text(tvr['centre'][0])}, {gain_text(tvr['centre'][1])} s){why}, "
+            "bisected with the same test; "
             f"{len(tvr['certified_points'])} gain pairs are certified for the time-varying burn "
             f"(each a re-verified certificate), {len(tvr['rejected_points'])} are not. The "
             "polygon through the farthest certified point of each ray is an estimate, not a "
