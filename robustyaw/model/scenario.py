@@ -23,7 +23,7 @@ wrong types raise :class:`~robustyaw.errors.ScenarioError` naming the key.
 References
 ----------
 Source paper, sections 3-5 (reduced steering machine eq. 11, eq. 15 fit on
-[0.3, 0.7] s); ``shared/paper/MODEL.md``.
+[0.3, 0.7] s); docs/model.md.
 """
 
 from __future__ import annotations
@@ -121,7 +121,7 @@ class Scenario:
     Examples
     --------
     >>> sc = Scenario.paper()
-    >>> [round(x, 3) for x in sc.a_range]      # ANCHORS.md: [-2.791, -1.003]
+    >>> [round(x, 3) for x in sc.a_range]      # docs/model.md: [-2.791, -1.003]
     [-2.791, -1.003]
     >>> Scenario.from_dict(sc.to_dict()) == sc
     True
