@@ -2,7 +2,7 @@
 
 For gains (Kp, Kd), the frozen-time family over the steering-machine box
 tau1 x tau2 x zeta and the burn window t in (t0, t1) has the characteristic polynomials
-(paper eq. 18, MODEL.md section 3), highest power first,
+(paper eq. 18, ``docs/model.md``), highest power first,
 
     p(s) = c5 s^5 + c4 s^4 + c3 s^3 + c2 s^2 + c1 s + c0,
     c5 = tau1 tau2^2,  c4 = 2 zeta tau1 tau2 + tau2^2,  c3 = tau1 + 2 zeta tau2,  c2 = 1,
@@ -31,7 +31,7 @@ Every witness of an ``UNSTABLE_MEMBER`` verdict is a physical member, reported a
 
 References
 ----------
-Source paper, eqs. (11), (14)-(18); MODEL.md sections 2-3. Theorems: see
+Source paper, eqs. (11), (14)-(18); ``docs/model.md``. Theorems: see
 :mod:`robustyaw.analyses.kharitonov`, :mod:`robustyaw.analyses.polytopic`,
 :mod:`robustyaw.analyses.valueset`.
 """

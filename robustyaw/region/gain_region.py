@@ -17,9 +17,9 @@ Two answers, with their provenance kept apart:
 
 References
 ----------
-Source paper, section 5 (D-partition, eq. 19; Figs. 12-14); Barmish 1994 (zero
-exclusion, mapping theorem); ``shared/ANCHORS.md`` (brute-force area about 64.1,
-Kp up to about 50.4, Kd up to about 2.36).
+Source paper, section 5 (D-partition, eq. 19; Figs. 12-14), see ``docs/model.md``;
+Barmish 1994 (zero exclusion, mapping theorem); ``docs/engine.md`` (the certified
+engine).
 """
 
 from __future__ import annotations
