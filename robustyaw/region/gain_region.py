@@ -87,6 +87,9 @@ class RegionResolution:
     oracle : {"exact", "bernstein"}
         Bounds of the certified engine: the yaw family's exact minimisation over the
         actuator box (fast) or the generic Bernstein bounds any family can use.
+    recheck : {"float", "rigorous", "none"}
+        Re-verification of every certificate before the region is returned (ball
+        arithmetic with ``"rigorous"``; about 60 us per stored box).
     n_boundary_samples : int
         Points along the sampled boundary used to label the active members.
     """
@@ -99,6 +102,7 @@ class RegionResolution:
     target: float = 0.01
     time_budget: float = 60.0
     oracle: str = "exact"
+    recheck: str = "float"
     n_boundary_samples: int = 400
 
     def __post_init__(self) -> None:
@@ -110,6 +114,9 @@ class RegionResolution:
         if self.oracle not in ("exact", "bernstein"):
             raise RegionError("`oracle` must be one of 'exact', 'bernstein', "
                               f"got {self.oracle!r}")
+        if self.recheck not in ("float", "rigorous", "none"):
+            raise RegionError("`recheck` must be one of 'float', 'rigorous', 'none', "
+                              f"got {self.recheck!r}")
         if int(self.n_boundary_samples) < 10:
             raise RegionError(
                 f"`n_boundary_samples` must be >= 10, got {self.n_boundary_samples!r}")
@@ -125,7 +132,8 @@ class RegionResolution:
         return {"n_actuator": self.n_actuator, "n_times": self.n_times,
                 "n_freq": self.n_freq, "grid": list(self.grid), "max_depth": self.max_depth,
                 "target": self.target, "time_budget_s": self.time_budget,
-                "oracle": self.oracle, "n_boundary_samples": self.n_boundary_samples}
+                "oracle": self.oracle, "recheck": self.recheck,
+                "n_boundary_samples": self.n_boundary_samples}
 
 
 @dataclass(frozen=True, eq=False)
@@ -533,7 +541,8 @@ def robust_gain_region(
 
     certified = certified_region(oracle, (scenario.kp_range, scenario.kd_range),
                                  sampled=sampled.geometry, budget=res.budget(),
-                                 settings=settings, progress=level_progress)
+                                 settings=settings, progress=level_progress,
+                                 recheck=res.recheck)
     t2, c2 = time.perf_counter(), time.process_time()
     timings = {"sampled": t1 - t0, "certified": t2 - t1, "total": t2 - t0,
                "sampled_cpu": c1 - c0, "certified_cpu": c2 - c1}
