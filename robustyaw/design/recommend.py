@@ -27,6 +27,7 @@ from robustyaw.design.margins import box_margins
 from robustyaw.design.spec import zeta_spec as find_zeta_spec
 from robustyaw.design.tradeoff import pareto_design
 from robustyaw.errors import RegionError
+from robustyaw.model.published import PAPER_GAINS
 from robustyaw.sim.montecarlo import monte_carlo
 
 __all__ = ["Design", "worst_case_damping", "recommend_gains", "damping_map"]
@@ -160,7 +161,7 @@ def recommend_gains(
     region,
     scenario,
     *,
-    paper_gains: tuple[float, float] = (1.33, 0.2),
+    paper_gains: tuple[float, float] = PAPER_GAINS,
     n_grid: int = 25,
     n_screen: int = 4,
     n_mc: int = 1000,

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.errors import ModelError
+from robustyaw.model.published import PAPER_GAINS
 from robustyaw.sim.integrate import simulate_extremes
 from robustyaw.sim.montecarlo import box_draws
 
@@ -110,7 +111,7 @@ def _corner_peaks(scenario, kp, kd, zlo, zhi, t_span, dt):
 
 def zeta_spec(
     scenario,
-    gains: tuple[float, float] = (1.33, 0.2),
+    gains: tuple[float, float] = PAPER_GAINS,
     *,
     t_span: tuple[float, float] = (0.0, 0.7),
     zeta_search_max: float = 1.0,

@@ -26,6 +26,7 @@ from robustyaw.design.damping import screening_damping
 from robustyaw.design.pareto import ParetoFront, pareto_front
 from robustyaw.design.performance import worst_case_performance
 from robustyaw.errors import RegionError
+from robustyaw.model.published import PAPER_GAINS
 from robustyaw.sim.integrate import simulate_extremes
 from robustyaw.sim.montecarlo import box_draws
 
@@ -255,7 +256,7 @@ def pareto_design(
     dt_fine: float = 2e-4,
     dt_check: float = 1e-4,
     min_damping: float = 0.1,
-    paper_gains: tuple[float, float] = (1.33, 0.2),
+    paper_gains: tuple[float, float] = PAPER_GAINS,
     extra_marks: dict[str, tuple[float, float]] | None = None,
     limit_only_mark: bool = True,
     max_rounds: int = 3,

@@ -42,7 +42,8 @@ STATE_NAMES = ("psi", "psi_rate", "delta", "delta_rate", "delta_acc")
 SampleKind = Literal["vertices", "grid", "random", "edges"]
 
 
-def _check_actuator_arrays(tau1, tau2, zeta):
+def check_actuator_arrays(tau1, tau2, zeta):
+    """``tau1, tau2, zeta`` as float arrays, finite and > 0 (a ModelError naming one)."""
     tau1, tau2, zeta = (np.asarray(x, dtype=float) for x in (tau1, tau2, zeta))
     for name, x in (("tau1", tau1), ("tau2", tau2), ("zeta", zeta)):
         if not np.all(np.isfinite(x)):
@@ -60,7 +61,7 @@ def actuator_coefficients(tau1, tau2, zeta):
     >>> [round(float(q), 8) for q in actuator_coefficients(0.001, 0.02, 0.4)]
     [4e-07, 0.000416, 0.017]
     """
-    tau1, tau2, zeta = _check_actuator_arrays(tau1, tau2, zeta)
+    tau1, tau2, zeta = check_actuator_arrays(tau1, tau2, zeta)
     p0, _, _ = yaw_polynomials(tau1, tau2, zeta, 1.0)
     return p0[..., 0], p0[..., 1], p0[..., 2]
 
@@ -89,7 +90,7 @@ def characteristic_coefficients(tau1, tau2, zeta, a):
     >>> p1.tolist(), p2.tolist()
     ([0.0, 0.0, 0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
     """
-    tau1, tau2, zeta = _check_actuator_arrays(tau1, tau2, zeta)
+    tau1, tau2, zeta = check_actuator_arrays(tau1, tau2, zeta)
     a = np.asarray(a, dtype=float)
     p0, p1, p2 = yaw_polynomials(tau1, tau2, zeta, -a)
     return p0, p1, p2

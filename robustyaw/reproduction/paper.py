@@ -21,15 +21,12 @@ import numpy as np
 from robustyaw.analyses.dpartition import stability_region
 from robustyaw.family.frozen import actuator_coefficients, characteristic_coefficients
 from robustyaw.model.actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
+from robustyaw.model.published import PAPER_ACTUATOR, PAPER_GAINS
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.sim.integrate import simulate
 
 __all__ = ["PAPER_GAINS", "PAPER_ACTUATOR", "member_region", "reproduce", "FIG12_TAUS"]
 
-#: Section 6: the chosen design.
-PAPER_GAINS = (1.33, 0.2)
-#: Section 6: the actuator of the chosen design (tau1 [s], tau2 [s], zeta).
-PAPER_ACTUATOR = (0.001, 0.02, 0.4)
 #: Section 5: "variation of tau1 [or tau2] inside the interval [0.1, 0.15]" with the
 #: other fixed at 0.01 s, zeta = 0.3, drawn at t = 0.3 s (the instant the text uses).
 FIG12_TAUS = (0.10, 0.11, 0.12, 0.13, 0.14, 0.15)

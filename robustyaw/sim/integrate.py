@@ -34,7 +34,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from robustyaw.errors import ModelError
-from robustyaw.family.frozen import _check_actuator_arrays, closed_loop_matrix
+from robustyaw.family.frozen import check_actuator_arrays, closed_loop_matrix
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import finite_float, positive_float
 
@@ -230,7 +230,7 @@ def simulate(
     """
     vehicle = vehicle or Vehicle.paper()
     kp, kd, t_final, t0 = _check_common(kp, kd, t_final, t0)
-    _check_actuator_arrays(tau1, tau2, zeta)
+    check_actuator_arrays(tau1, tau2, zeta)
     x = _initial_state(vehicle, x0)
 
     def rhs(t, y):
@@ -343,7 +343,7 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
         *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (kp, kd, tau1, tau2, zeta)))
     if not (np.all(np.isfinite(kp)) and np.all(np.isfinite(kd))):
         raise ModelError("`kp` and `kd` must be finite")
-    _check_actuator_arrays(tau1, tau2, zeta)
+    check_actuator_arrays(tau1, tau2, zeta)
     n_steps = int(np.ceil((t_final - t0) / h - 1e-9))
     h = (t_final - t0) / n_steps
     yield n_steps, h, kp, kd, tau1, tau2, zeta

@@ -39,6 +39,7 @@ from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability
 from robustyaw.analyses.results import Verdict
 from robustyaw.analyses.verification import VerificationReport
 from robustyaw.errors import RegionError
+from robustyaw.model.published import PAPER_BOX
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.timevarying.embedding import OVERBOUNDING, YawEmbedding, cascade_matrix
 from robustyaw.timevarying.verify import verify_result, verify_sub_box
@@ -52,7 +53,7 @@ __all__ = [
 
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
 Progress = Callable[[int, int, str], None] | None
-DEFAULT_BOX: Box = ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))
+DEFAULT_BOX: Box = PAPER_BOX
 DEFAULT_T = (0.3, 0.7)
 
 
