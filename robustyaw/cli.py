@@ -1,4 +1,4 @@
-"""Command line: ``robustyaw report | paper | scenario``.
+"""Command line: ``robustyaw report | paper | scenario | sweep``.
 
 One function per subcommand over the public API; :func:`main` parses the arguments
 and returns the exit status (0 success, 2 bad input, 1 an analysis error), printing a
@@ -17,7 +17,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["main", "build_parser", "cmd_report", "cmd_paper", "cmd_scenario"]
+__all__ = ["main", "build_parser", "cmd_report", "cmd_paper", "cmd_scenario", "cmd_sweep"]
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -83,6 +83,23 @@ def build_parser() -> argparse.ArgumentParser:
                      help="where to write the TOML file")
     sce.add_argument("--force", action="store_true", help="overwrite an existing file")
     sce.set_defaults(func=cmd_scenario)
+
+    swp = sub.add_parser("sweep", help="run a study (tolerance map, scenario sweep, Monte "
+                                       "Carlo) on Dask or serially, results in Parquet")
+    swp.add_argument("study", metavar="STUDY.toml", type=Path, help="study file")
+    swp.add_argument("--out", metavar="DIR", type=Path, default=Path("robustyaw-sweep"),
+                     help="sweep directory (default: ./robustyaw-sweep)")
+    swp.add_argument("--scheduler", metavar="ADDR", default="local",
+                     help="'local' (default: a LocalCluster of processes), 'none' (serial, "
+                          "bit-identical) or an existing cluster's tcp://HOST:PORT")
+    swp.add_argument("--workers", metavar="N", type=_positive_int, default=2,
+                     help="LocalCluster worker processes (default 2)")
+    swp.add_argument("--threads", metavar="N", type=_positive_int, default=1,
+                     help="threads per LocalCluster worker (default 1)")
+    swp.add_argument("--resume", action="store_true",
+                     help="continue the sweep in --out, skipping finished tasks")
+    swp.add_argument("--quiet", action="store_true", help="no progress, no summary")
+    swp.set_defaults(func=cmd_sweep)
     return parser
 
 
@@ -172,6 +189,29 @@ def cmd_scenario(args: argparse.Namespace) -> int:
                           "does not exist")
     text = _TEMPLATE_HEADER + _inline_arrays(tomli_w.dumps(Scenario.paper().to_dict()))
     path.write_text(text, encoding="utf-8")
+    return EXIT_OK
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``robustyaw sweep STUDY.toml``: run or resume a study; write its figure and summary."""
+    from robustyaw.sweep import StudyError, SweepError, load_study, run_sweep
+    from robustyaw.sweep.results import save_outputs
+
+    if not args.study.is_file():
+        raise _UsageError(f"study file {str(args.study)!r}: no such file")
+    try:
+        study = load_study(args.study)
+        result = run_sweep(study, args.out, scheduler=args.scheduler, n_workers=args.workers,
+                           threads_per_worker=args.threads, resume=args.resume,
+                           quiet=args.quiet)
+    except (StudyError, SweepError) as exc:
+        raise _UsageError(f"study file {str(args.study)!r}: {exc}"
+                          if isinstance(exc, StudyError) else str(exc)) from None
+    paths = save_outputs(result, args.out)
+    if not args.quiet:
+        print(result.summary())
+        for p in paths:
+            print(f"wrote {p}")
     return EXIT_OK
 
 

@@ -1,0 +1,206 @@
+"""Run a study's tasks serially or on Dask, writing each finished task at once.
+
+``scheduler``:
+
+- ``"local"`` (default): a :class:`distributed.LocalCluster` of ``n_workers``
+  processes with ``threads_per_worker`` threads each, started and stopped here;
+- ``"tcp://HOST:PORT"`` (or any Dask scheduler address): an existing cluster
+  (dask-jobqueue, Kubernetes, ``dask scheduler`` + ``dask worker``); the workers need
+  robustyaw installed. Results travel back to this process, which alone writes;
+- ``"none"``: serial, in this process; bit-identical results (same task function on
+  the same plain data).
+
+A worker lost mid-run loses no task: the scheduler re-runs the tasks it held (and
+``retries`` re-runs a task that raised). Tasks already in the output are skipped with
+``resume=True``.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+import uuid
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from robustyaw.sweep.store import SweepError, SweepStore
+from robustyaw.sweep.study import Study
+from robustyaw.sweep.tasks import Task, plan_tasks, run_task
+
+__all__ = ["run_sweep", "pending_tasks"]
+
+
+def pending_tasks(study: Study, store: SweepStore, resume: bool) -> list[Task]:
+    """Tasks still to run; creates the sweep directory or checks it matches ``study``."""
+    tasks = plan_tasks(study)
+    if store.exists():
+        if not resume:
+            raise SweepError(f"`out` {str(store.root)!r} already holds a sweep; pass "
+                             "--resume to continue it or choose another directory")
+        stored = store.manifest()
+        if stored["digest"] != study.digest():
+            raise SweepError(f"`out` {str(store.root)!r} holds a different study (digest "
+                             f"{stored['digest'][:12]}, this one {study.digest()[:12]}); "
+                             "cannot resume it with this study")
+    else:
+        store.create(study, len(tasks))
+    done = store.finished()
+    return [t for t in tasks if t.key not in done]
+
+
+class _Reporter:
+    """Plain progress lines (one per finished task) unless quiet."""
+
+    def __init__(self, total: int, done: int, quiet: bool, stream=None):
+        self.total, self.done, self.quiet = total, done, quiet
+        self.stream = stream or sys.stdout
+
+    def line(self, text: str) -> None:
+        if not self.quiet:
+            print(text, file=self.stream, flush=True)
+
+    def task(self, key: str, prov: dict[str, Any]) -> None:
+        self.done += 1
+        self.line(f"sweep: {self.done}/{self.total} {key} ({prov['task_seconds']:.2f} s on "
+                  f"{prov['worker']})")
+
+
+def _serial(study_data, todo, write, rep: _Reporter) -> None:
+    for task in todo:
+        cols, prov = run_task(study_data, task)
+        write(task, cols, prov)
+        rep.task(task.key, prov)
+
+
+def _dask(client, study_data, todo, write, rep: _Reporter, run_id: str, retries: int,
+          bar: bool) -> None:
+    from distributed import as_completed
+
+    futures = {}
+    for task in todo:
+        f = client.submit(run_task, study_data, task, key=f"sweep-{run_id[:8]}-{task.key}",
+                          pure=False, retries=retries)
+        futures[f.key] = (f, task)
+    if bar:
+        from distributed import progress
+
+        threading.Thread(target=progress, args=[f for f, _ in futures.values()],
+                         kwargs={"multi": False}, daemon=True).start()
+    try:
+        for fut in as_completed([f for f, _ in futures.values()]):
+            task = futures[fut.key][1]
+            cols, prov = fut.result()
+            write(task, cols, prov)
+            fut.release()
+            if not bar:
+                rep.task(task.key, prov)
+    finally:
+        client.cancel([f for f, _ in futures.values()])
+
+
+def run_sweep(
+    study: Study,
+    out: str | Path,
+    *,
+    scheduler: str = "local",
+    n_workers: int = 2,
+    threads_per_worker: int = 1,
+    resume: bool = False,
+    quiet: bool = False,
+    retries: int = 2,
+    on_task: Callable[[Task], None] | None = None,
+):
+    """Run (or resume) ``study`` into the directory ``out``; returns the sweep result.
+
+    Parameters
+    ----------
+    scheduler : str
+        ``"local"``, ``"none"`` or a Dask scheduler address (``tcp://HOST:PORT``).
+    n_workers, threads_per_worker : int
+        Size of the LocalCluster (``scheduler="local"`` only).
+    resume : bool
+        Continue a sweep already in ``out`` (same study), skipping finished tasks.
+    quiet : bool
+        No progress output.
+    retries : int
+        Re-runs of a task that raised on a worker.
+    on_task : callable(Task), optional
+        Called after each task file is written (e.g. to watch a run).
+
+    Returns
+    -------
+    ToleranceMap, ScenarioSweep or MonteCarloSweep
+        See :func:`robustyaw.sweep.results.load_sweep`.
+    """
+    from robustyaw.sweep.results import load_sweep
+
+    if not isinstance(study, Study):
+        raise SweepError(f"`study` must be a Study, got {type(study).__name__}")
+    if not isinstance(scheduler, str) or (scheduler not in ("local", "none")
+                                          and "://" not in scheduler):
+        raise SweepError("`scheduler` must be 'local', 'none' or an address like "
+                         f"'tcp://HOST:PORT', got {scheduler!r}")
+    for name, v in (("n_workers", n_workers), ("threads_per_worker", threads_per_worker)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise SweepError(f"`{name}` must be an integer >= 1, got {v!r}")
+    store = SweepStore(Path(out))
+    todo = pending_tasks(study, store, resume)
+    n_total = len(plan_tasks(study))
+    rep = _Reporter(n_total, n_total - len(todo), quiet)
+    run_id = uuid.uuid4().hex
+    data = study.to_dict()
+    rep.line(f"sweep: {study.summary()}; {len(todo)} of {n_total} tasks to run "
+             f"({scheduler}) into {store.root}")
+
+    def write(task: Task, cols, prov) -> None:
+        store.write(task.key, cols, prov, run_id)
+        if on_task is not None:
+            on_task(task)
+
+    t0 = time.perf_counter()
+    if todo and scheduler == "none":
+        _serial(data, todo, write, rep)
+    elif todo:
+        bar = not quiet and sys.stdout.isatty()
+        with _client(scheduler, n_workers, threads_per_worker) as client:
+            if not quiet and getattr(client, "dashboard_link", None):
+                rep.line(f"sweep: Dask dashboard {client.dashboard_link}")
+            _dask(client, data, todo, write, rep, run_id, retries, bar)
+    rep.line(f"sweep: done in {time.perf_counter() - t0:.1f} s")
+    return load_sweep(store.root)
+
+
+class _client:
+    """Context manager: a Client on a new LocalCluster or on an existing scheduler."""
+
+    def __init__(self, scheduler: str, n_workers: int, threads_per_worker: int):
+        self.scheduler, self.n, self.t = scheduler, n_workers, threads_per_worker
+        self.cluster = None
+        self.client = None
+
+    def __enter__(self):
+        import logging
+
+        from distributed import Client, LocalCluster
+
+        if self.scheduler == "local":
+            self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=self.t,
+                                        processes=True, dashboard_address=":0",
+                                        silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(self.scheduler, timeout="10s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise SweepError(f"`scheduler` {self.scheduler!r}: cannot connect: "
+                                 f"{' '.join(str(exc).split())}") from None
+        return self.client
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        return False
