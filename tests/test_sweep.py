@@ -438,3 +438,10 @@ def test_monte_carlo_chunks_include_the_corners_once(tmp_path):
     assert g[0]["delta_abs_max"] == pytest.approx(all_runs.max())
     json.dumps(res.to_dict(), allow_nan=False)
     assert "sampled evidence" in res.summary()
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "examples" / "studies").glob("*.toml")),
+                         ids=lambda p: p.stem)
+def test_example_studies_parse(path):
+    study = load_study(path)
+    assert study.digest() == Study.from_dict(study.to_dict()).digest()

@@ -83,11 +83,13 @@ def _dask(client, study_data, todo, write, rep: _Reporter, run_id: str, retries:
         f = client.submit(run_task, study_data, task, key=f"sweep-{run_id[:8]}-{task.key}",
                           pure=False, retries=retries)
         futures[f.key] = (f, task)
+    thread = None
     if bar:
         from distributed import progress
 
-        threading.Thread(target=progress, args=[f for f, _ in futures.values()],
-                         kwargs={"multi": False}, daemon=True).start()
+        thread = threading.Thread(target=progress, args=[f for f, _ in futures.values()],
+                                  kwargs={"multi": False}, daemon=True)
+        thread.start()
     try:
         for fut in as_completed([f for f, _ in futures.values()]):
             task = futures[fut.key][1]
@@ -98,6 +100,8 @@ def _dask(client, study_data, todo, write, rep: _Reporter, run_id: str, retries:
                 rep.task(task.key, prov)
     finally:
         client.cancel([f for f, _ in futures.values()])
+        if thread is not None:
+            thread.join(timeout=2.0)
 
 
 def run_sweep(

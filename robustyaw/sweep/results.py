@@ -254,7 +254,7 @@ class ScenarioSweep(_Sweep):
         ax.set_ylabel("Kd (s)")
         ax.set_title("Certified regions (solid, proof) and sampled (dashed, evidence)",
                      fontsize=9)
-        ax.legend(fontsize=6, loc="upper right")
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         return ax
 
     def plot_multiples(self, fig=None):

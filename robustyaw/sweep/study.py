@@ -312,7 +312,18 @@ class Study:
 
     @classmethod
     def from_dict(cls, data: object, base_dir: Path | None = None) -> Study:
-        """Build a study from plain data (as read from TOML); ``base_dir`` resolves files."""
+        """Build a study from plain data (as read from TOML); ``base_dir`` resolves files.
+
+        Examples
+        --------
+        >>> s = Study.from_dict({"kind": "tolerance_map", "tolerance_map": {"grid": [16, 16]}})
+        >>> s.kind, s.spec.grid, s.scenario == Scenario.paper()
+        (<StudyKind.TOLERANCE_MAP: 'tolerance_map'>, (16, 16), True)
+        >>> Study.from_dict({"kind": "tolerance_map", "tolerance_map": {"tol": 0}})
+        Traceback (most recent call last):
+        ...
+        robustyaw.sweep.study.StudyError: `tolerance_map.tol` must be > 0, got 0.0
+        """
         if not isinstance(data, dict):
             raise StudyError(f"a study must be a table of keys, got {type(data).__name__}")
         kinds = [k.value for k in StudyKind]

@@ -83,6 +83,15 @@ def tolerance_bisection(test, n: int, s_cap: float, tol: float):
         ``s_fail``: smallest that failed above it (NaN if ``s_cap`` passed);
         ``at_box``: ``s = 1`` passed (False when ``s_cap < 1`` and not tested);
         ``calls``: tests per cell.
+
+    Examples
+    --------
+    >>> t = np.array([0.37, 1.5, -1.0])          # exact thresholds: s passes if s <= t
+    >>> lo, hi, at_box, _ = tolerance_bisection(lambda i, s: s <= t[i], 3, 1.2, 0.01)
+    >>> bool(lo[0] <= 0.37 < hi[0] and hi[0] - lo[0] <= 0.01), float(lo[1]), at_box.tolist()
+    (True, 1.2, [False, True, False])
+    >>> bool(np.isnan(lo[2]))
+    True
     """
     lo = np.full(n, np.nan)
     hi = np.full(n, np.nan)

@@ -1,0 +1,103 @@
+"""Benchmark: the tolerance map (largest certified actuator-box scaling per gain cell),
+serial vs a 2-worker Dask LocalCluster, on the paper's gain window at 32 x 32 cells.
+
+Prints, ready to paste into the README: serial wall time, LocalCluster start-up, the
+cluster's wall time for the same study (start-up excluded and included), the
+speed-up, whether both tables are bit-identical, and the map's headline numbers; then
+the same for a non-paper scenario (another actuator box and burn window).
+
+Usage::
+
+    python benchmarks/bench_sweep.py                 # 32 x 32, paper + vendor B
+    python benchmarks/bench_sweep.py --grid 16 16    # quicker
+
+Absolute times drift with load (the machine may be shared): quote the ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from robustyaw.model.scenario import Scenario
+from robustyaw.sweep import Study, run_sweep
+from robustyaw.sweep.study import StudyKind, ToleranceMapSpec
+
+VENDOR_B = Scenario(tau1=(0.002, 0.006), tau2=(0.015, 0.025), zeta=(0.2, 0.5), t=(0.5, 0.7),
+                    name="vendor B actuator, late burn")
+
+
+def identical(a, b) -> bool:
+    """Bitwise equality of two result tables (NaN == NaN)."""
+    if a.schema != b.schema or a.num_rows != b.num_rows:
+        return False
+    for name in a.column_names:
+        x, y = a.column(name).to_numpy(), b.column(name).to_numpy()
+        if x.dtype.kind == "f":
+            x, y = x.view(np.uint64), y.view(np.uint64)
+        if not np.array_equal(x, y):
+            return False
+    return True
+
+
+def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, workers: int,
+          tmp: Path) -> None:
+    """Time one tolerance map serially and on a LocalCluster; print the figures."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    study = Study(StudyKind.TOLERANCE_MAP, scenario,
+                  ToleranceMapSpec(grid=grid, cells_per_task=cells_per_task))
+    n_tasks = -(-grid[0] * grid[1] // cells_per_task)
+    t0 = time.perf_counter()
+    serial = run_sweep(study, tmp / "serial", scheduler="none", quiet=True)
+    t_serial = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                      dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
+            Client(cluster):
+        t_start = time.perf_counter() - t0
+        t1 = time.perf_counter()
+        dask = run_sweep(study, tmp / "dask", scheduler=cluster.scheduler_address, quiet=True)
+        t_dask = time.perf_counter() - t1
+    task_s = serial.col("task_seconds")[::cells_per_task]
+    print(f"\n{scenario.name}: {grid[0]} x {grid[1]} cells over Kp {list(scenario.kp_range)}, "
+          f"Kd {list(scenario.kd_range)}; {n_tasks} tasks of {cells_per_task} cells "
+          f"(serial task time median {np.median(task_s):.2f} s, max {task_s.max():.2f} s)")
+    print(f"  serial (--scheduler none)           {t_serial:7.2f} s")
+    print(f"  LocalCluster start-up ({workers} workers)    {t_start:7.2f} s")
+    print(f"  LocalCluster run (start-up excluded) {t_dask:7.2f} s   speed-up "
+          f"{t_serial / t_dask:.2f}x")
+    print(f"  LocalCluster incl. start-up          {t_start + t_dask:7.2f} s   speed-up "
+          f"{t_serial / (t_start + t_dask):.2f}x")
+    print(f"  tables bit-identical: {identical(serial.results, dask.results)}")
+    print("  " + serial.summary().replace("\n", "\n  "))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grid", type=int, nargs=2, default=(32, 32))
+    ap.add_argument("--cells-per-task", type=int, default=64)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--skip-other", action="store_true", help="paper scenario only")
+    args = ap.parse_args(argv)
+    tmp = Path(tempfile.mkdtemp(prefix="bench_sweep_"))
+    try:
+        for i, sc in enumerate([Scenario.paper()] + ([] if args.skip_other else [VENDOR_B])):
+            d = tmp / str(i)
+            d.mkdir()
+            bench(sc, tuple(args.grid), args.cells_per_task, args.workers, d)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
