@@ -287,8 +287,9 @@ def test_tolerance_map_result_api(serial_map):
     import matplotlib
 
     matplotlib.use("Agg")
-    ax = serial_map.plot()
-    assert ax.get_xlabel() == "Kp" and ax.figure is not None
+    ax = serial_map.plot(marks=[("recommended", 3.0, 0.5)])
+    assert ax.get_xlabel() == "Kp"
+    assert [t.get_text() for t in ax.get_legend().get_texts()][-1] == "recommended"
 
 
 def test_non_paper_tolerance_map_smaller_box_tolerates_more(tmp_path):
@@ -326,11 +327,13 @@ def test_existing_output_needs_resume_and_same_study(serial_map, tol_study, tmp_
     assert not (tmp_path / "x").exists()
 
 
-def test_resume_after_sigint_does_not_recompute_finished_tasks(serial_map, tmp_path):
+@pytest.mark.parametrize("scheduler", ["none", pytest.param("local", marks=pytest.mark.slow)])
+def test_resume_after_sigint_does_not_recompute_finished_tasks(serial_map, tmp_path,
+                                                                 scheduler):
     study = _write(tmp_path / "tol.toml", TOL_STUDY)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "robustyaw", "sweep", str(study), "--out", str(out),
-           "--scheduler", "none"]
+           "--scheduler", scheduler]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     tasks = out / "tasks"
@@ -346,8 +349,8 @@ def test_resume_after_sigint_does_not_recompute_finished_tasks(serial_map, tmp_p
              for p in tasks.glob("*.parquet")}
     assert 2 <= len(first) < 8
     assert not list(tasks.glob(".*.tmp"))
-    assert main(["sweep", str(study), "--out", str(out), "--scheduler", "none", "--resume",
-                 "--quiet"]) == 0
+    assert main(["sweep", str(study), "--out", str(out), "--scheduler", scheduler,
+                 "--resume", "--quiet"]) == 0
     after = {p.name: (p.stat().st_mtime_ns, pq.read_table(p).column("run_id")[0].as_py())
              for p in tasks.glob("*.parquet")}
     assert len(after) == 8

@@ -176,8 +176,12 @@ class ToleranceMap(_Sweep):
                 "at_marks": {m[0]: _clean(self.tolerance_at(m[1], m[2]))
                              for m in self.study.marks}}
 
-    def plot(self, ax=None):
-        """Heat map of ``s_certified`` over (Kp, Kd), the s = 1 outline, marks; the Axes."""
+    def plot(self, ax=None, *, marks=None):
+        """Heat map of ``s_certified`` over (Kp, Kd), the s = 1 outline, marks; the Axes.
+
+        ``marks``: ``(label, kp, kd)`` triples to draw instead of the study's (e.g. the
+        paper's and the recommended gains).
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -192,7 +196,7 @@ class ToleranceMap(_Sweep):
         for k, ring in enumerate(self.outline()):
             ax.plot(ring[:, 0], ring[:, 1], color="w", lw=1.6,
                     label="certified at the scenario's box (s = 1)" if k == 0 else None)
-        _marks(ax, self.study.marks)
+        _marks(ax, self.study.marks if marks is None else marks)
         ax.set_xlabel("Kp")
         ax.set_ylabel("Kd (s)")
         ax.set_title("Actuator-box tolerance per gain cell (proof; grey: not certified "
@@ -234,8 +238,11 @@ class ScenarioSweep(_Sweep):
         return {**self._head(), "provenance": "sampled: evidence, not proof; certified: proof",
                 "scenarios": rows}
 
-    def plot(self, ax=None):
-        """Overlay of the certified regions' outlines (one colour per scenario); the Axes."""
+    def plot(self, ax=None, *, marks=None):
+        """Overlay of the certified regions' outlines (one colour per scenario); the Axes.
+
+        ``marks``: ``(label, kp, kd)`` triples to draw instead of the study's.
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -249,7 +256,7 @@ class ScenarioSweep(_Sweep):
             for ring in r["sampled_polygons"]:
                 ring = np.asarray(ring)
                 ax.plot(ring[:, 0], ring[:, 1], color=c, lw=0.8, ls="--")
-        _marks(ax, self.study.marks)
+        _marks(ax, self.study.marks if marks is None else marks)
         ax.set_xlabel("Kp")
         ax.set_ylabel("Kd (s)")
         ax.set_title("Certified regions (solid, proof) and sampled (dashed, evidence)",
@@ -257,7 +264,7 @@ class ScenarioSweep(_Sweep):
         ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         return ax
 
-    def plot_multiples(self, fig=None):
+    def plot_multiples(self, fig=None, *, marks=None):
         """Small multiples: sampled (blue) and certified (green) region per scenario."""
         import matplotlib.pyplot as plt
 
@@ -275,7 +282,7 @@ class ScenarioSweep(_Sweep):
             for ring in r["certified_polygons"]:
                 ring = np.asarray(ring)
                 ax.fill(ring[:, 0], ring[:, 1], color="tab:green", alpha=0.6)
-            _marks(ax, self.study.marks)
+            _marks(ax, self.study.marks if marks is None else marks)
             ax.set_title(r["name"], fontsize=7)
         for ax in axes[len(rows):]:
             ax.set_visible(False)
