@@ -17,6 +17,7 @@ Absolute times drift with load (the machine may be shared): quote the ratios.
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import tempfile
 import time
@@ -76,7 +77,8 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
           f"{t_serial / t_dask:.2f}x")
     print(f"  LocalCluster incl. start-up          {t_start + t_dask:7.2f} s   speed-up "
           f"{t_serial / (t_start + t_dask):.2f}x")
-    print(f"  tables bit-identical: {identical(serial.results, dask.results)}")
+    print(f"  tables bit-identical: {identical(serial.results, dask.results)}; load average "
+          f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print("  " + serial.summary().replace("\n", "\n  "))
 
 

@@ -10,6 +10,8 @@ distributed runs give bit-identical tables.
 from __future__ import annotations
 
 import json
+import os
+import socket
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -195,9 +197,6 @@ def run_task(study_data: dict[str, Any], task: Task) -> tuple[dict[str, Any], di
     ``columns`` is deterministic (a function of the inputs only); ``provenance`` holds
     the wall time and the worker (host:pid).
     """
-    import os
-    import socket
-
     t0 = time.perf_counter()
     study = Study.from_dict(study_data)
     cols = _RUNNERS[study.kind](study, task)
