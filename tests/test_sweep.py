@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -53,6 +54,7 @@ name = "small map"
 grid = [8, 8]
 kp_range = [0.5, 40.0]
 kd_range = [0.05, 2.5]
+tol = 0.05
 cells_per_task = 8
 """
 
@@ -84,9 +86,15 @@ def tol_study(tmp_path_factory) -> Study:
 
 
 @pytest.fixture(scope="module")
-def serial_map(tol_study, tmp_path_factory) -> ToleranceMap:
-    return run_sweep(tol_study, tmp_path_factory.mktemp("serial") / "out", scheduler="none",
-                     quiet=True)
+def serial_dir(tol_study, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("serial") / "out"
+    run_sweep(tol_study, out, scheduler="none", quiet=True)
+    return out
+
+
+@pytest.fixture(scope="module")
+def serial_map(serial_dir) -> ToleranceMap:
+    return load_sweep(serial_dir)
 
 
 # ------------------------------------------------------------------ study files
@@ -100,7 +108,7 @@ BAD = {
                       "`tolerance_map.grid[1]`"),
     "grid zero": (GOOD.replace("grid = [8, 8]", "grid = [0, 8]"), "`tolerance_map.grid[0]`"),
     "inverted window": (GOOD.replace("[0.5, 40.0]", "[40.0, 0.5]"), "`tolerance_map.kp_range`"),
-    "negative tol": (GOOD + "tol = -0.1\n", "`tolerance_map.tol`"),
+    "negative tol": (GOOD.replace("tol = 0.05", "tol = -0.1"), "`tolerance_map.tol`"),
     "string s_max": (GOOD + 's_max = "2"\n', "`tolerance_map.s_max`"),
     "bool chunk": (GOOD.replace("cells_per_task = 8", "cells_per_task = true"),
                    "`tolerance_map.cells_per_task`"),
@@ -310,9 +318,10 @@ def test_non_paper_tolerance_map_smaller_box_tolerates_more(tmp_path):
 
 
 # ------------------------------------------------------------------ storage, resume
-def test_existing_output_needs_resume_and_same_study(serial_map, tol_study, tmp_path):
+def test_existing_output_needs_resume_and_same_study(serial_map, serial_dir, tol_study,
+                                                     tmp_path):
     out = tmp_path / "o"
-    run_sweep(tol_study, out, scheduler="none", quiet=True)
+    shutil.copytree(serial_dir, out)
     with pytest.raises(SweepError, match="--resume"):
         run_sweep(tol_study, out, scheduler="none", quiet=True)
     other = Study.from_dict({**tol_study.to_dict(), "name": "renamed"})
