@@ -333,6 +333,11 @@ def test_existing_output_needs_resume_and_same_study(serial_map, serial_dir, tol
     assert bit_identical(again.results, serial_map.results)
     with pytest.raises(SweepError, match="scheduler"):
         run_sweep(tol_study, tmp_path / "x", scheduler="yarn")
+    import dask
+
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}), \
+            pytest.raises(SweepError, match="cannot connect"):
+        run_sweep(tol_study, tmp_path / "x", scheduler="tcp://127.0.0.1:9", quiet=True)
     assert not (tmp_path / "x").exists()
 
 

@@ -33,7 +33,7 @@ __all__ = ["run_sweep", "pending_tasks"]
 
 
 def pending_tasks(study: Study, store: SweepStore, resume: bool) -> list[Task]:
-    """Tasks still to run; creates the sweep directory or checks it matches ``study``."""
+    """Tasks still to run; checks that a sweep already in ``store`` matches ``study``."""
     tasks = plan_tasks(study)
     if store.exists():
         if not resume:
@@ -44,8 +44,6 @@ def pending_tasks(study: Study, store: SweepStore, resume: bool) -> list[Task]:
             raise SweepError(f"`out` {str(store.root)!r} holds a different study (digest "
                              f"{stored['digest'][:12]}, this one {study.digest()[:12]}); "
                              "cannot resume it with this study")
-    else:
-        store.create(study, len(tasks))
     done = store.finished()
     return [t for t in tasks if t.key not in done]
 
@@ -158,6 +156,10 @@ def run_sweep(
     rep.line(f"sweep: {study.summary()}; {len(todo)} of {n_total} tasks to run "
              f"({scheduler}) into {store.root}")
 
+    def start() -> None:  # the directory is created once the scheduler answers
+        if not store.exists():
+            store.create(study, n_total)
+
     def write(task: Task, cols, prov) -> None:
         store.write(task.key, cols, prov, run_id)
         if on_task is not None:
@@ -165,10 +167,12 @@ def run_sweep(
 
     t0 = time.perf_counter()
     if todo and scheduler == "none":
+        start()
         _serial(data, todo, write, rep)
     elif todo:
         bar = not quiet and sys.stdout.isatty()
         with _client(scheduler, n_workers, threads_per_worker) as client:
+            start()
             if not quiet and getattr(client, "dashboard_link", None):
                 rep.line(f"sweep: Dask dashboard {client.dashboard_link}")
             _dask(client, data, todo, write, rep, run_id, retries, bar)
@@ -196,7 +200,7 @@ class _client:
             self.client = Client(self.cluster)
         else:
             try:
-                self.client = Client(self.scheduler, timeout="10s")
+                self.client = Client(self.scheduler)  # distributed.comm.timeouts.connect
             except (OSError, TimeoutError, ValueError) as exc:
                 raise SweepError(f"`scheduler` {self.scheduler!r}: cannot connect: "
                                  f"{' '.join(str(exc).split())}") from None

@@ -8,7 +8,7 @@ Layout of a sweep directory::
 A task file exists only once its task has finished (it is written to a temporary
 name and renamed), so the set of files is the set of finished tasks: an interrupted
 sweep resumes by running the others. Each file carries the task's rows plus the
-provenance columns :data:`PROVENANCE_COLUMNS` (run id, worker, wall time).
+provenance columns :data:`PROVENANCE_COLUMNS` (run id, worker, wall and CPU time).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from robustyaw.sweep.study import Study
 __all__ = ["SweepError", "SweepStore", "PROVENANCE_COLUMNS"]
 
 #: Columns that describe how a row was computed (not what): left out of comparisons.
-PROVENANCE_COLUMNS = ("task", "run_id", "worker", "task_seconds")
+PROVENANCE_COLUMNS = ("task", "run_id", "worker", "task_seconds", "task_cpu_seconds")
 
 _FORMAT = "robustyaw-sweep/1"
 
@@ -101,7 +101,8 @@ class SweepStore:
         n = table.num_rows
         extra = {"task": [key] * n, "run_id": [run_id] * n,
                  "worker": [str(provenance["worker"])] * n,
-                 "task_seconds": [float(provenance["task_seconds"])] * n}
+                 "task_seconds": [float(provenance["task_seconds"])] * n,
+                 "task_cpu_seconds": [float(provenance["task_cpu_seconds"])] * n}
         for name, values in extra.items():
             table = table.append_column(name, pa.array(values))
         path = self.task_path(key)

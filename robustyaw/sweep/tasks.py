@@ -195,11 +195,12 @@ def run_task(study_data: dict[str, Any], task: Task) -> tuple[dict[str, Any], di
     """Compute one task from the study's plain data; returns ``(columns, provenance)``.
 
     ``columns`` is deterministic (a function of the inputs only); ``provenance`` holds
-    the wall time and the worker (host:pid).
+    the wall and CPU time and the worker (host:pid).
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     study = Study.from_dict(study_data)
     cols = _RUNNERS[study.kind](study, task)
     prov = {"task_seconds": time.perf_counter() - t0,
+            "task_cpu_seconds": time.process_time() - c0,
             "worker": f"{socket.gethostname()}:{os.getpid()}"}
     return cols, prov
