@@ -334,6 +334,7 @@ def test_existing_output_needs_resume_and_same_study(serial_map, serial_dir, tol
     with pytest.raises(SweepError, match="scheduler"):
         run_sweep(tol_study, tmp_path / "x", scheduler="yarn")
     import dask
+    import distributed  # noqa: F401  (its config defaults must exist before config.set)
 
     with dask.config.set({"distributed.comm.timeouts.connect": "1s"}), \
             pytest.raises(SweepError, match="cannot connect"):
@@ -390,11 +391,11 @@ def test_local_cluster_worker_killed_mid_run_same_table(serial_map, tol_study, t
         def kill_busy(task):
             if killed:
                 return
-            busy = [w for w, keys in client.processing().items() if keys]
-            if busy:
-                killed["pid"] = pids[busy[0]]
-                killed["keys"] = client.processing()[busy[0]]
-                os.kill(pids[busy[0]], signal.SIGKILL)
+            busy = [(w, keys) for w, keys in client.processing().items() if keys]
+            if busy:  # else: try again after the next task
+                killed["pid"] = pids[busy[0][0]]
+                killed["keys"] = list(busy[0][1])
+                os.kill(killed["pid"], signal.SIGKILL)
 
         res = run_sweep(tol_study, tmp_path / "dask", scheduler=cluster.scheduler_address,
                         quiet=True, on_task=kill_busy)
