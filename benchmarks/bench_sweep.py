@@ -56,9 +56,9 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
     study = Study(StudyKind.TOLERANCE_MAP, scenario,
                   ToleranceMapSpec(grid=grid, cells_per_task=cells_per_task))
     n_tasks = -(-grid[0] * grid[1] // cells_per_task)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     serial = run_sweep(study, tmp / "serial", scheduler="none", quiet=True)
-    t_serial = time.perf_counter() - t0
+    t_serial, c_serial = time.perf_counter() - t0, time.process_time() - c0
     t0 = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                       dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
@@ -71,10 +71,14 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
     print(f"\n{scenario.name}: {grid[0]} x {grid[1]} cells over Kp {list(scenario.kp_range)}, "
           f"Kd {list(scenario.kd_range)}; {n_tasks} tasks of {cells_per_task} cells "
           f"(serial task time median {np.median(task_s):.2f} s, max {task_s.max():.2f} s)")
-    print(f"  serial (--scheduler none)           {t_serial:7.2f} s")
+    print(f"  serial (--scheduler none)           {t_serial:7.2f} s   (CPU {c_serial:.2f} s: "
+          f"{c_serial / t_serial:.2f} of a core)")
     print(f"  LocalCluster start-up ({workers} workers)    {t_start:7.2f} s")
     print(f"  LocalCluster run (start-up excluded) {t_dask:7.2f} s   speed-up "
           f"{t_serial / t_dask:.2f}x")
+    cpu = float(np.sum(dask.col("task_cpu_seconds")[::cells_per_task]))
+    print(f"  LocalCluster task CPU {cpu:.2f} s: {cpu / t_dask:.2f} cores busy on average "
+          f"(ideal {workers})")
     print(f"  LocalCluster incl. start-up          {t_start + t_dask:7.2f} s   speed-up "
           f"{t_serial / (t_start + t_dask):.2f}x")
     print(f"  tables bit-identical: {identical(serial.results, dask.results)}; load average "
