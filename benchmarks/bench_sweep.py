@@ -46,6 +46,11 @@ def identical(a, b) -> bool:
     return True
 
 
+def per_task(result, column: str) -> dict[str, float]:
+    """One value of a per-task provenance column per task."""
+    return dict(zip(result.col("task"), result.col(column), strict=True))
+
+
 def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, workers: int,
           tmp: Path) -> None:
     """Time one tolerance map serially and on a LocalCluster; print the figures."""
@@ -67,7 +72,7 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
         t1 = time.perf_counter()
         dask = run_sweep(study, tmp / "dask", scheduler=cluster.scheduler_address, quiet=True)
         t_dask = time.perf_counter() - t1
-    task_s = serial.col("task_seconds")[::cells_per_task]
+    task_s = np.array(list(per_task(serial, "task_seconds").values()))
     print(f"\n{scenario.name}: {grid[0]} x {grid[1]} cells over Kp {list(scenario.kp_range)}, "
           f"Kd {list(scenario.kd_range)}; {n_tasks} tasks of {cells_per_task} cells "
           f"(serial task time median {np.median(task_s):.2f} s, max {task_s.max():.2f} s)")
@@ -76,7 +81,7 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
     print(f"  LocalCluster start-up ({workers} workers)    {t_start:7.2f} s")
     print(f"  LocalCluster run (start-up excluded) {t_dask:7.2f} s   speed-up "
           f"{t_serial / t_dask:.2f}x")
-    cpu = float(np.sum(dask.col("task_cpu_seconds")[::cells_per_task]))
+    cpu = float(sum(per_task(dask, "task_cpu_seconds").values()))
     print(f"  LocalCluster task CPU {cpu:.2f} s: {cpu / t_dask:.2f} cores busy on average "
           f"(ideal {workers})")
     print(f"  LocalCluster incl. start-up          {t_start + t_dask:7.2f} s   speed-up "
