@@ -154,6 +154,30 @@ def test_bad_study_cli_exit_2_one_stderr_line_no_output(case, tmp_path, capsys):
     assert cap.out == "" and not out.exists()
 
 
+_JSONISH = st.recursive(st.none() | st.booleans() | st.integers(-5, 50) | st.floats()
+                        | st.text(max_size=5),
+                        lambda kids: st.lists(kids, max_size=3)
+                        | st.dictionaries(st.text(max_size=5), kids, max_size=3), max_leaves=8)
+_KEYS = {"tolerance_map": ["grid", "kp_range", "kd_range", "s_max", "tol", "cells_per_task"],
+         "scenarios": ["list", "grid", "resolution"],
+         "monte_carlo": ["gains", "n", "draws_per_task", "seed", "dt", "t_final"]}
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.sampled_from(sorted(_KEYS)), st.data())
+def test_any_malformed_study_is_a_one_line_study_error(kind, data):
+    """Random values under the real keys: a valid Study or one StudyError line, never
+    another exception."""
+    keys = data.draw(st.lists(st.sampled_from(_KEYS[kind]), max_size=3, unique=True))
+    spec = {k: data.draw(_JSONISH) for k in keys}
+    try:
+        study = Study.from_dict({"kind": kind, kind: spec})
+    except StudyError as exc:
+        assert "\n" not in str(exc) and "`" in str(exc)
+    else:
+        assert Study.from_dict(study.to_dict()).digest() == study.digest()
+
+
 def test_study_round_trip_digest_and_marks_not_in_digest(tol_study):
     again = Study.from_dict(tol_study.to_dict())
     assert again == tol_study and again.digest() == tol_study.digest()
