@@ -51,6 +51,16 @@ def per_task(result, column: str) -> dict[str, float]:
     return dict(zip(result.col("task"), result.col(column), strict=True))
 
 
+def schedule_bound(durations, workers: int) -> float:
+    """Speed-up of list scheduling (tasks in order, to the first free worker) of the
+    serial task times on ``workers`` dedicated cores: the ceiling on an idle machine."""
+    free = [0.0] * workers
+    for d in durations:
+        i = free.index(min(free))
+        free[i] += d
+    return float(sum(durations) / max(free))
+
+
 def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, workers: int,
           tmp: Path) -> None:
     """Time one tolerance map serially and on a LocalCluster; print the figures."""
@@ -86,6 +96,8 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
           f"(ideal {workers})")
     print(f"  LocalCluster incl. start-up          {t_start + t_dask:7.2f} s   speed-up "
           f"{t_serial / (t_start + t_dask):.2f}x")
+    print(f"  schedule bound from the serial task times on {workers} idle cores: "
+          f"{schedule_bound(list(per_task(serial, 'task_seconds').values()), workers):.2f}x")
     print(f"  tables bit-identical: {identical(serial.results, dask.results)}; load average "
           f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print("  " + serial.summary().replace("\n", "\n  "))
