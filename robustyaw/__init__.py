@@ -51,6 +51,7 @@ _LAZY = {
     "pole_region": "robustyaw.analyses.lmi",
     "LyapunovCertificate": "robustyaw.analyses.certificate",
     "SolverStatus": "robustyaw.analyses.certificate",
+    "VerificationReport": "robustyaw.analyses.verification",
     "robust_gain_region": "robustyaw.region.gain_region",
     "GainRegion": "robustyaw.region.gain_region",
     "simulate": "robustyaw.sim.integrate",
