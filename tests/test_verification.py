@@ -562,3 +562,54 @@ def test_scaling_is_float_and_read_only():
     cert = LyapunovCertificate(**_pdlf_kwargs(scaling=[1, 2]))
     assert cert.scaling.dtype == np.float64 and not cert.scaling.flags.writeable
     assert cert.scaling.tolist() == [1.0, 2.0]
+
+
+# ------------------------------------------------------------------ ball arithmetic kernel
+def test_proven_definite_exact_cases():
+    import flint
+
+    from robustyaw.analyses.balls import ball_matrix, precision, proven_definite
+
+    with precision():
+        assert proven_definite(ball_matrix(np.eye(3)))
+        assert proven_definite(ball_matrix([[4.0, 2.0], [2.0, 2.0]]))  # pivots 4, 1
+        assert not proven_definite(ball_matrix([[1.0, 0.0], [0.0, 0.0]]))  # PSD, singular
+        assert not proven_definite(ball_matrix([[1.0, 1.0], [1.0, 1.0]]))  # pivot exactly 0
+        # leading 2x2 block definite, third pivot 1 - 1 - 1 = -1
+        assert not proven_definite(ball_matrix([[1.0, 0, 1], [0, 1, 1], [1, 1, 1.0]]))
+        assert not proven_definite(ball_matrix([[-1.0]]))
+        assert not proven_definite(flint.arb_mat(2, 3))
+        assert not proven_definite(flint.arb_mat(0, 0))
+        # a ball that contains an indefinite matrix is not proven
+        m = ball_matrix(np.eye(2))
+        m[1, 1] = flint.arb(0, 1e-3)
+        assert not proven_definite(m)
+    with pytest.raises(ValueError, match="`a` must be a finite 2-D array"):
+        ball_matrix(np.array([1.0, np.nan]))
+    with pytest.raises(ValueError, match="`a` must be a finite 2-D array"):
+        ball_matrix(np.array([[1.0, np.nan]]))
+    with pytest.raises(ValueError, match=r"shape \(2,\)"):
+        ball_matrix(np.array([1.0, 2.0]))
+    with precision():
+        assert ball_matrix(np.array([[1, 2], [3, 4]]))[1, 0] == 3
+
+
+def test_max_eig_check_values():
+    from robustyaw.analyses.balls import ball_matrix, max_eig_check, precision
+
+    with precision():
+        m = ball_matrix(np.diag([1.0, 3.0]))
+        c = max_eig_check("m", m, 4.0, 3.0)
+        assert c.passed and 3.0 < c.value < 3.0 + 1e-9
+        c = max_eig_check("m", m, 4.0, math.nan)  # no usable estimate: only the bound
+        assert c.passed and c.value == 4.0
+        c = max_eig_check("m", m, 2.0, 3.0)  # false: proven above the bound
+        assert not c.passed and 3.0 < c.value < 3.0 + 1e-9
+        c = max_eig_check("m", m, 3.0, 3.0)  # equality is not a strict proof
+        assert not c.passed
+        c = max_eig_check("z", ball_matrix(np.zeros((2, 2))), 0.0, 0.0)
+        assert c.passed and c.value == 0.0
+        assert not max_eig_check("z", ball_matrix(np.zeros((2, 2))), -1e-300, 0.0).passed
+        # a bad estimate (far below the truth) still cannot make the check pass
+        c = max_eig_check("m", m, 2.0, -10.0)
+        assert not c.passed and (c.value == math.inf or c.value > 3.0)
