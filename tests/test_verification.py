@@ -578,6 +578,7 @@ def test_proven_definite_exact_cases():
         # leading 2x2 block definite, third pivot 1 - 1 - 1 = -1
         assert not proven_definite(ball_matrix([[1.0, 0, 1], [0, 1, 1], [1, 1, 1.0]]))
         assert not proven_definite(ball_matrix([[-1.0]]))
+        assert proven_definite(ball_matrix([[2.0]]))
         assert not proven_definite(flint.arb_mat(2, 3))
         assert not proven_definite(flint.arb_mat(0, 0))
         # a ball that contains an indefinite matrix is not proven

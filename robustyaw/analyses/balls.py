@@ -96,7 +96,6 @@ def proven_definite(m: flint.arb_mat) -> bool:
     if n != m.ncols() or n == 0:
         return False
     a = [[m[i, j] for j in range(i + 1)] for i in range(n)]
-    d: list[flint.arb] = []
     ld: list[list[flint.arb]] = [[] for _ in range(n)]  # ld[i][k] = L[i][k] * d[k]
     low: list[list[flint.arb]] = [[] for _ in range(n)]  # L[i][k]
     for j in range(n):
@@ -105,7 +104,6 @@ def proven_definite(m: flint.arb_mat) -> bool:
             pivot -= low[j][k] * ld[j][k]
         if not pivot > 0:
             return False
-        d.append(pivot)
         for i in range(j + 1, n):
             t = a[i][j]
             for k in range(j):
