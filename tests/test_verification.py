@@ -366,6 +366,13 @@ def test_cone_lmi_exact_value(zeta_min, passes):
     if passes:  # the ball check ran: its value is a proven bound just above the exact one
         sector = [c for c in rep.checks if "sector" in c.name][0]
         assert rep.rigorous and exact <= sector.value <= exact + 1e-9
+    # the ball arithmetic on its own (no float pre-check) reaches the same decision
+    from robustyaw.analyses.balls import precision
+    from robustyaw.analyses.lmi_checks import BallOps, lmi_checks
+
+    with precision():
+        balls = lmi_checks(cert, BallOps([c.value for c in fl.checks]))
+    assert [c for c in balls if "sector" in c.name][0].passed is passes
 
 
 def test_partition_overlap_hiding_a_gap_and_empty_cover():
