@@ -402,6 +402,8 @@ def test_concave_counterexample_behind_a_narrow_parameter():
         rate_box=((0.0, 0.0), (0.0, 0.0)))
     for rigorous in (False, True):
         assert not two.verify(rigorous=rigorous)
+    assert "Lyapunov derivative < 0 at theta=(0, -1000), rate=(0, 0)" in [
+        c.name for c in two.verify().checks]
     names = [c.name for c in one.verify().checks]
     assert names == ["multi-convexity 1: A1'P1 + P1A1 >= 0", "P(theta) > 0 at theta=(-1000)",
                      "Lyapunov derivative < 0 at theta=(-1000), rate=(0)",
