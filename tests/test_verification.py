@@ -132,6 +132,7 @@ def test_rigorous_refuses_a_singular_P_that_float_accepts():
     rep = cert.verify()
     assert not rep and rep.rigorous
     assert "not proven in ball arithmetic" in rep.reason and "P > 0" in rep.reason
+    assert rep.failed[0].name == "P > 0"  # the failed report keeps its checks
     assert not cert.certified
 
 
@@ -623,3 +624,26 @@ def test_max_eig_check_values():
         # a bad estimate (far below the truth) still cannot make the check pass
         c = max_eig_check("m", m, 2.0, -10.0)
         assert not c.passed and (c.value == math.inf or c.value > 3.0)
+
+
+def test_boxes_and_zeta_normalised_and_bounded():
+    cert = LyapunovCertificate(**_pdlf_kwargs(param_box=[[0, 1]], rate_box=[[-1, 1]]))
+    assert cert.param_box == ((0.0, 1.0),) and cert.rate_box == ((-1.0, 1.0),)
+    assert all(type(x) is float for x in cert.param_box[0] + cert.rate_box[0])
+    assert LyapunovCertificate(**_pdlf_kwargs(zeta_min=0.0)).zeta_min == 0.0
+    for z in (1.0, 1.5, -0.1):
+        with pytest.raises(CertificateError, match="`zeta_min` must be in"):
+            LyapunovCertificate(**_pdlf_kwargs(zeta_min=z))
+
+
+def test_ball_numbers_stay_balls():
+    import flint
+
+    from robustyaw.analyses.balls import precision
+    from robustyaw.analyses.lmi_checks import BallOps
+
+    with precision():
+        third = flint.arb(1) / 3  # not a float: a ball of positive radius
+        ops = BallOps([])
+        assert ops.num(third) is third and third.rad() > 0
+        assert isinstance(ops.num(0.1), flint.arb) and ops.num(0.1) == flint.arb(0.1)
