@@ -647,3 +647,16 @@ def test_ball_numbers_stay_balls():
         ops = BallOps([])
         assert ops.num(third) is third and third.rad() > 0
         assert isinstance(ops.num(0.1), flint.arb) and ops.num(0.1) == flint.arb(0.1)
+
+
+def test_report_defaults_and_messages():
+    ok = [Check.at_most("a", -1.0, 0.0)]
+    assert VerificationReport.from_checks(ok).rigorous is False  # float unless said
+    assert VerificationReport.from_checks(ok, reason="unused").reason == ""
+    assert VerificationReport.from_checks([]).reason == "nothing to check"
+    with pytest.raises(TypeError, match="`passed` must be a bool"):
+        VerificationReport(1, ok)
+    with pytest.raises(TypeError, match="`passed` must be a bool"):
+        Check("a", 0.0, 0.0, 1)
+    point = partition_check([(1.0, 1.0)], [[(1.0, 1.0)]])
+    assert point.passed and point.value == 0.0 and point.bound == 0.0
