@@ -660,3 +660,30 @@ def test_report_defaults_and_messages():
         Check("a", 0.0, 0.0, 1)
     point = partition_check([(1.0, 1.0)], [[(1.0, 1.0)]])
     assert point.passed and point.value == 0.0 and point.bound == 0.0
+
+
+def test_report_and_check_error_messages_and_storage():
+    ok = [Check.at_most("a", -1.0, 0.0)]
+    assert Check.at_most("tie", 0.0, 0.0).passed  # float check: value <= bound
+    rep = VerificationReport.from_checks(list(ok))
+    assert isinstance(rep.checks, tuple)
+    cases = [
+        (lambda: Check(None, 0.0, 0.0, False), TypeError, "`name` must be a string, got NoneType"),
+        (lambda: Check("a", "0", 0.0, False), TypeError, "`value` must be a real number, got str"),
+        (lambda: Check("a", 0.0, None, False), TypeError, "`bound` must be a real number, got "
+                                                          "NoneType"),
+        (lambda: VerificationReport(1, ok), TypeError, "`passed` must be a bool, got int"),
+        (lambda: VerificationReport(False, [1], "r"), TypeError,
+         "`checks` must hold Check objects"),
+        (lambda: VerificationReport(True, ok, "", 1), TypeError,
+         "`rigorous` must be a bool, got int"),
+        (lambda: VerificationReport(False, ok, 1), TypeError, "`reason` must be a string, got int"),
+        (lambda: VerificationReport(True, ()), ValueError,
+         "a report cannot pass with no checks or with a failing check"),
+        (lambda: VerificationReport(False, ok, ""), ValueError,
+         "a failed report needs a reason and a passed one has none"),
+    ]
+    for make, exc, message in cases:
+        with pytest.raises(exc) as info:
+            make()
+        assert str(info.value) == message
