@@ -51,6 +51,7 @@ _LAZY = {
     "pole_region": "robustyaw.analyses.lmi",
     "LyapunovCertificate": "robustyaw.analyses.certificate",
     "SolverStatus": "robustyaw.analyses.certificate",
+    "VerificationReport": "robustyaw.analyses.verification",
     "robust_gain_region": "robustyaw.region.gain_region",
     "robust_region": "robustyaw.region.robust",
     "robust_stability": "robustyaw.region.robust",

@@ -132,6 +132,7 @@ def test_rigorous_refuses_a_singular_P_that_float_accepts():
     rep = cert.verify()
     assert not rep and rep.rigorous
     assert "not proven in ball arithmetic" in rep.reason and "P > 0" in rep.reason
+    assert rep.failed[0].name == "P > 0"  # the failed report keeps its checks
     assert not cert.certified
 
 
@@ -366,6 +367,13 @@ def test_cone_lmi_exact_value(zeta_min, passes):
     if passes:  # the ball check ran: its value is a proven bound just above the exact one
         sector = [c for c in rep.checks if "sector" in c.name][0]
         assert rep.rigorous and exact <= sector.value <= exact + 1e-9
+    # the ball arithmetic on its own (no float pre-check) reaches the same decision
+    from robustyaw.analyses.balls import precision
+    from robustyaw.analyses.lmi_checks import BallOps, lmi_checks
+
+    with precision():
+        balls = lmi_checks(cert, BallOps([c.value for c in fl.checks]))
+    assert [c for c in balls if "sector" in c.name][0].passed is passes
 
 
 def test_partition_overlap_hiding_a_gap_and_empty_cover():
@@ -395,6 +403,8 @@ def test_concave_counterexample_behind_a_narrow_parameter():
         rate_box=((0.0, 0.0), (0.0, 0.0)))
     for rigorous in (False, True):
         assert not two.verify(rigorous=rigorous)
+    assert "Lyapunov derivative < 0 at theta=(0, -1000), rate=(0, 0)" in [
+        c.name for c in two.verify().checks]
     names = [c.name for c in one.verify().checks]
     assert names == ["multi-convexity 1: A1'P1 + P1A1 >= 0", "P(theta) > 0 at theta=(-1000)",
                      "Lyapunov derivative < 0 at theta=(-1000), rate=(0)",
@@ -562,3 +572,118 @@ def test_scaling_is_float_and_read_only():
     cert = LyapunovCertificate(**_pdlf_kwargs(scaling=[1, 2]))
     assert cert.scaling.dtype == np.float64 and not cert.scaling.flags.writeable
     assert cert.scaling.tolist() == [1.0, 2.0]
+
+
+# ------------------------------------------------------------------ ball arithmetic kernel
+def test_proven_definite_exact_cases():
+    import flint
+
+    from robustyaw.analyses.balls import ball_matrix, precision, proven_definite
+
+    with precision():
+        assert proven_definite(ball_matrix(np.eye(3)))
+        assert proven_definite(ball_matrix([[4.0, 2.0], [2.0, 2.0]]))  # pivots 4, 1
+        assert not proven_definite(ball_matrix([[1.0, 0.0], [0.0, 0.0]]))  # PSD, singular
+        assert not proven_definite(ball_matrix([[1.0, 1.0], [1.0, 1.0]]))  # pivot exactly 0
+        # leading 2x2 block definite, third pivot 1 - 1 - 1 = -1
+        assert not proven_definite(ball_matrix([[1.0, 0, 1], [0, 1, 1], [1, 1, 1.0]]))
+        assert not proven_definite(ball_matrix([[-1.0]]))
+        assert proven_definite(ball_matrix([[2.0]]))
+        assert not proven_definite(flint.arb_mat(2, 3))
+        assert not proven_definite(flint.arb_mat(0, 0))
+        # a ball that contains an indefinite matrix is not proven
+        m = ball_matrix(np.eye(2))
+        m[1, 1] = flint.arb(0, 1e-3)
+        assert not proven_definite(m)
+    with pytest.raises(ValueError, match="`a` must be a finite 2-D array"):
+        ball_matrix(np.array([1.0, np.nan]))
+    with pytest.raises(ValueError, match="`a` must be a finite 2-D array"):
+        ball_matrix(np.array([[1.0, np.nan]]))
+    with pytest.raises(ValueError, match=r"shape \(2,\)"):
+        ball_matrix(np.array([1.0, 2.0]))
+    with precision():
+        assert ball_matrix(np.array([[1, 2], [3, 4]]))[1, 0] == 3
+
+
+def test_max_eig_check_values():
+    from robustyaw.analyses.balls import ball_matrix, max_eig_check, precision
+
+    with precision():
+        m = ball_matrix(np.diag([1.0, 3.0]))
+        c = max_eig_check("m", m, 4.0, 3.0)
+        assert c.passed and 3.0 < c.value < 3.0 + 1e-9
+        c = max_eig_check("m", m, 4.0, math.nan)  # no usable estimate: only the bound
+        assert c.passed and c.value == 4.0
+        c = max_eig_check("m", m, 2.0, 3.0)  # false: proven above the bound
+        assert not c.passed and 3.0 < c.value < 3.0 + 1e-9
+        c = max_eig_check("m", m, 3.0, 3.0)  # equality is not a strict proof
+        assert not c.passed
+        c = max_eig_check("z", ball_matrix(np.zeros((2, 2))), 0.0, 0.0)
+        assert c.passed and c.value == 0.0
+        assert not max_eig_check("z", ball_matrix(np.zeros((2, 2))), -1e-300, 0.0).passed
+        # a bad estimate (far below the truth) still cannot make the check pass
+        c = max_eig_check("m", m, 2.0, -10.0)
+        assert not c.passed and (c.value == math.inf or c.value > 3.0)
+
+
+def test_boxes_and_zeta_normalised_and_bounded():
+    cert = LyapunovCertificate(**_pdlf_kwargs(param_box=[[0, 1]], rate_box=[[-1, 1]]))
+    assert cert.param_box == ((0.0, 1.0),) and cert.rate_box == ((-1.0, 1.0),)
+    assert all(type(x) is float for x in cert.param_box[0] + cert.rate_box[0])
+    assert LyapunovCertificate(**_pdlf_kwargs(zeta_min=0.0)).zeta_min == 0.0
+    for z in (1.0, 1.5, -0.1):
+        with pytest.raises(CertificateError, match="`zeta_min` must be in"):
+            LyapunovCertificate(**_pdlf_kwargs(zeta_min=z))
+
+
+def test_ball_numbers_stay_balls():
+    import flint
+
+    from robustyaw.analyses.balls import precision
+    from robustyaw.analyses.lmi_checks import BallOps
+
+    with precision():
+        third = flint.arb(1) / 3  # not a float: a ball of positive radius
+        ops = BallOps([])
+        assert ops.num(third) is third and third.rad() > 0
+        assert isinstance(ops.num(0.1), flint.arb) and ops.num(0.1) == flint.arb(0.1)
+
+
+def test_report_defaults_and_messages():
+    ok = [Check.at_most("a", -1.0, 0.0)]
+    assert VerificationReport.from_checks(ok).rigorous is False  # float unless said
+    assert VerificationReport.from_checks(ok, reason="unused").reason == ""
+    assert VerificationReport.from_checks([]).reason == "nothing to check"
+    with pytest.raises(TypeError, match="`passed` must be a bool"):
+        VerificationReport(1, ok)
+    with pytest.raises(TypeError, match="`passed` must be a bool"):
+        Check("a", 0.0, 0.0, 1)
+    point = partition_check([(1.0, 1.0)], [[(1.0, 1.0)]])
+    assert point.passed and point.value == 0.0 and point.bound == 0.0
+
+
+def test_report_and_check_error_messages_and_storage():
+    ok = [Check.at_most("a", -1.0, 0.0)]
+    assert Check.at_most("tie", 0.0, 0.0).passed  # float check: value <= bound
+    rep = VerificationReport.from_checks(list(ok))
+    assert isinstance(rep.checks, tuple)
+    cases = [
+        (lambda: Check(None, 0.0, 0.0, False), TypeError, "`name` must be a string, got NoneType"),
+        (lambda: Check("a", "0", 0.0, False), TypeError, "`value` must be a real number, got str"),
+        (lambda: Check("a", 0.0, None, False), TypeError, "`bound` must be a real number, got "
+                                                          "NoneType"),
+        (lambda: VerificationReport(1, ok), TypeError, "`passed` must be a bool, got int"),
+        (lambda: VerificationReport(False, [1], "r"), TypeError,
+         "`checks` must hold Check objects"),
+        (lambda: VerificationReport(True, ok, "", 1), TypeError,
+         "`rigorous` must be a bool, got int"),
+        (lambda: VerificationReport(False, ok, 1), TypeError, "`reason` must be a string, got int"),
+        (lambda: VerificationReport(True, ()), ValueError,
+         "a report cannot pass with no checks or with a failing check"),
+        (lambda: VerificationReport(False, ok, ""), ValueError,
+         "a failed report needs a reason and a passed one has none"),
+    ]
+    for make, exc, message in cases:
+        with pytest.raises(exc) as info:
+            make()
+        assert str(info.value) == message
