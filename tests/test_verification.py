@@ -667,6 +667,7 @@ def test_report_and_check_error_messages_and_storage():
     assert Check.at_most("tie", 0.0, 0.0).passed  # float check: value <= bound
     rep = VerificationReport.from_checks(list(ok))
     assert isinstance(rep.checks, tuple)
+    assert isinstance(VerificationReport(False, list(ok), "r").checks, tuple)
     cases = [
         (lambda: Check(None, 0.0, 0.0, False), TypeError, "`name` must be a string, got NoneType"),
         (lambda: Check("a", "0", 0.0, False), TypeError, "`value` must be a real number, got str"),
