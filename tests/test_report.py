@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import re
 
 import jsonschema
@@ -318,3 +319,40 @@ def test_two_worker_processes_give_the_same_results(paper_study):
     assert two.recommended == paper_study.recommended
     assert (two.time_varying["recommended"].verdict
             is paper_study.time_varying["recommended"].verdict)
+
+
+def test_finite_burn_bound_is_never_below_the_monte_carlo_max(paper_report, user_report):
+    # a certified peak bound holds for every actuator of the box, so it bounds every run
+    for rep in (paper_report, user_report):
+        pair = next(p for p in rep.data["gain_pairs"] if p["label"] == "recommended")
+        fb, mc = pair["finite_burn"], pair["monte_carlo"]
+        assert fb is not None and mc is not None
+        if fb["certified"]:
+            assert fb["delta_bound_rad"] >= mc["delta_abs_max_rad"]
+            assert abs(fb["delta_bound_deg"] - math.degrees(fb["delta_bound_rad"])) < 1e-9
+            assert fb["gamma"] > 0
+        else:
+            assert fb["reason"] and fb["delta_bound_rad"] is None
+        html = rep.to_html()
+        assert "finite burn" in html.lower()
+
+
+def test_time_varying_cells_are_certified_inside_the_frozen_region(paper_study, paper_report):
+    tvr = paper_study.time_varying_region
+    d = paper_report.data["time_varying_region"]
+    assert d["kind"] == "certified cells" and d["verified"] and bool(tvr.verify_all())
+    assert d["area_s"] <= d["frozen_area_s"]
+    cells = np.asarray(d["cells"], float).reshape(-1, 4)
+    area = float(np.sum((cells[:, 1] - cells[:, 0]) * (cells[:, 3] - cells[:, 2])))
+    assert abs(area - d["area_s"]) < 1e-9
+    # every cell corner and centre is frozen-time certified (a time-varying proof covers
+    # the frozen members with a constant a)
+    kp = np.concatenate([cells[:, 0], cells[:, 1], 0.5 * (cells[:, 0] + cells[:, 1])])
+    kd = np.concatenate([cells[:, 2], cells[:, 3], 0.5 * (cells[:, 2] + cells[:, 3])])
+    sc = Scenario.paper()
+    corners = np.array(np.meshgrid(*sc.actuator_box, sc.a_range, indexing="ij")).reshape(4, -1)
+    for k, dd in zip(kp, kd, strict=True):
+        n = corners.shape[1]
+        A = closed_loop_matrix(*corners, np.full(n, k), np.full(n, dd))
+        assert np.linalg.eigvals(A).real.max() < 0, (k, dd)
+    assert "union of cells proven by one LMI each" in paper_report.to_html()

@@ -138,13 +138,14 @@ def _first_screen_figure(d: dict[str, Any]) -> FigureAsset | None:
     sc = d["scenario"]
     gains = {p["label"]: (p["kp"], p["kd_s"]) for p in d["gain_pairs"]}
     tvr = d.get("time_varying_region")
-    tvr = tvr if tvr and tvr.get("kind") == "ray estimate" else None
+    tvr = tvr if tvr and tvr.get("kind") == "certified cells" else None
     fig = region_figure(reg, (sc["kp_range"], sc["kd_range"]), gains, tvr)
     parts = ["certified region (filled: a proof for the whole box and burn window)",
              "sampled region (dashed outline: evidence, not a proof)"]
     if tvr:
-        parts.append("gain pairs certified for the time-varying burn (dots) and their "
-                     "estimated boundary (dotted, not a proof)")
+        parts.append("time-varying region, certified (purple cells: union of cells proven by "
+                     f"one LMI each, {tvr['n_cells']} cells, {tvr['area_s']:.3g} s; it covers "
+                     "only part of the true time-varying region)")
     return render(fig, key="region", title="Robust gain region",
                   caption="; ".join(parts) + ". Lower panel: zoom on the marked gains.",
                   evidence=f"{Evidence.CERTIFIED.label} / {Evidence.SAMPLED.label}")

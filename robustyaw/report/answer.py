@@ -12,7 +12,7 @@ from typing import Any
 
 from robustyaw.report.data import Evidence, fmt, gain_text, interval_text, pct
 
-__all__ = ["answer", "LEGEND"]
+__all__ = ["answer", "LEGEND", "finite_burn_text", "tv_region_text"]
 
 #: Compact legend: (evidence value, short label, meaning).
 LEGEND = (
@@ -34,7 +34,44 @@ def _row(item: str, value: str, evidence: Evidence | str | None) -> dict[str, st
     return {"item": item, "value": value, "evidence": ev, "tag": short}
 
 
-def _ranges(region: dict, rec: dict | None) -> list[dict[str, str]]:
+def finite_burn_text(fb: dict, mc: dict | None) -> str:
+    """The finite-burn certificate of a gain pair in words, beside the Monte Carlo max.
+
+    Examples
+    --------
+    >>> finite_burn_text({"certified": False, "reason": "no LMI"}, None)
+    'not certified: no LMI'
+    """
+    if not fb.get("certified"):
+        reason = str(fb.get("reason") or "no reason recorded")
+        return reason if reason.startswith("not certified") else f"not certified: {reason}"
+    b, g = fb["delta_bound_rad"], fb["gamma"]
+    t0, t1 = fb["window_s"]
+    head = (f"growth |z(t1)| <= {fmt(g, 3)} |z(t0)| (scaled state) over t in "
+            f"[{fmt(t0)}, {fmt(t1)}] s; ")
+    mc_deg = None if mc is None else math.degrees(mc["delta_abs_max_rad"])
+    lim = None if mc is None else math.degrees(mc["delta_limit_rad"])
+    peak = f"certified |delta| <= {fmt(b, 3)} rad = {math.degrees(b):.2f} deg"
+    if lim is not None and math.degrees(b) > lim:
+        return (head + f"certified bound {math.degrees(b):.2f} deg (above the {lim:.3g} deg "
+                "limit: the ellipsoid bound is conservative; the Monte Carlo max is "
+                f"{mc_deg:.2f} deg)")
+    tail = "" if mc is None else (f" (limit {lim:.3g} deg; Monte Carlo max {mc_deg:.2f} deg)")
+    return head + peak + tail
+
+
+def tv_region_text(tvr: dict) -> str:
+    """The certified time-varying region in one line (area, frozen-time area, ratio)."""
+    ratio = tvr.get("area_ratio")
+    return (f"{fmt(tvr['area_s'], 3)} s in {tvr['n_cells']} cells, against "
+            f"{fmt(tvr['frozen_area_s'])} s frozen-time certified"
+            + ("" if ratio is None else f" ({pct(ratio)})")
+            + (f"; refinement stopped at its {fmt(tvr['budget_cpu_s'])} s CPU budget, so it "
+               "covers only part of the true time-varying region" if tvr["budget_exhausted"]
+               else ""))
+
+
+def _ranges(region: dict, rec: dict | None, tvr: dict | None = None) -> list[dict[str, str]]:
     if not region.get("available"):
         return [_row("certified region", f"not available: {region.get('reason')}",
                      Evidence.UNAVAILABLE)]
@@ -51,6 +88,9 @@ def _ranges(region: dict, rec: dict | None) -> list[dict[str, str]]:
                      Evidence.CERTIFIED))
     rows.append(_row("sampled region", f"Kp {interval_text(s['kp_extent'])}, "
                      f"Kd {interval_text(s['kd_extent_s'], 's')}", Evidence.SAMPLED))
+    if tvr and tvr.get("available"):
+        rows.append(_row("time-varying region, certified (union of cells proven by one LMI "
+                         "each)", tv_region_text(tvr), Evidence.CERTIFIED))
     return rows
 
 
@@ -98,6 +138,10 @@ def _recommended(d: dict) -> list[dict[str, str]]:
                          f"{fmt(mc['delta_abs_max_rad'], 3)} rad = {_deg(mc['delta_abs_max_rad'])}"
                          f" (limit {_deg(mc['delta_limit_rad'])}; {mc['n_runs']} runs, "
                          f"{pct(mc['fraction_within_limit'])} within)", Evidence.SAMPLED))
+    fb = pair.get("finite_burn")
+    if fb is not None:
+        rows.append(_row("finite burn: growth and peak |delta|", finite_burn_text(fb, mc),
+                         Evidence.CERTIFIED if fb["certified"] else Evidence.NOT_CERTIFIED))
     return rows
 
 
@@ -111,6 +155,6 @@ def answer(d: dict[str, Any]) -> dict[str, Any]:
     >>> a["ranges"][0]["evidence"], a["recommended"][0]["value"]
     ('not available', 'not available: needs region')
     """
-    return {"ranges": _ranges(d["region"], d.get("recommended")),
+    return {"ranges": _ranges(d["region"], d.get("recommended"), d.get("time_varying_region")),
             "recommended": _recommended(d),
             "legend": [{"evidence": v, "tag": s, "meaning": m} for v, s, m in LEGEND]}

@@ -142,6 +142,16 @@ def _outline(ax, polys, **kw) -> None:
         ax.plot(p[:, 0], p[:, 1], label=label if i == 0 else None, **kw)
 
 
+def _cells(ax, cells, **kw) -> None:
+    """Rectangles (kp_lo, kp_hi, kd_lo, kd_hi), one legend entry."""
+    from matplotlib.patches import Rectangle
+
+    label = kw.pop("label", None)
+    for i, (k0, k1, d0, d1) in enumerate(np.asarray(cells, float).reshape(-1, 4)):
+        ax.add_patch(Rectangle((k0, d0), k1 - k0, d1 - d0, label=label if i == 0 else None,
+                               **kw))
+
+
 def _draw_region(ax, region: dict, tvr: dict | None, gains: dict[str, tuple[float, float]],
                  legend: bool) -> None:
     samp, cert = region["sampled"], region["certified"]
@@ -150,13 +160,9 @@ def _draw_region(ax, region: dict, tvr: dict | None, gains: dict[str, tuple[floa
           label="certified (proof)")
     _outline(ax, samp["polygons"], color=_COLOURS["sampled"], lw=1.8, ls="--",
              label="sampled (evidence)")
-    if tvr and tvr.get("available") and tvr.get("certified_points"):
-        pts = np.asarray(tvr["certified_points"], float)
-        ax.plot(pts[:, 0], pts[:, 1], "o", ms=3.5, color=_COLOURS["time_varying"],
-                label="time-varying certified points")
-        ring = np.asarray(tvr["estimated_boundary"] + tvr["estimated_boundary"][:1], float)
-        ax.plot(ring[:, 0], ring[:, 1], ":", lw=1.4, color=_COLOURS["time_varying"],
-                label="time-varying estimate (not a proof)")
+    if tvr and tvr.get("available") and tvr.get("cells"):
+        _cells(ax, tvr["cells"], fc=_COLOURS["time_varying"], ec="white", lw=0.4, alpha=0.85,
+               zorder=4, label="time-varying certified cells (one LMI each)")
     styles = {"recommended": ("D", 8), "paper": ("*", 13)}
     for label, g in gains.items():
         marker, size = styles.get(label, ("s", 8))
@@ -185,8 +191,9 @@ def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, 
     ax.grid(alpha=0.3)
     _draw_region(zoom, region, tvr, gains, legend=False)
     marked = list(gains.values())
-    if tvr and tvr.get("available") and tvr.get("certified_points"):
-        marked += [tuple(tvr["centre"])]
+    if tvr and tvr.get("available") and tvr.get("cells"):
+        c = np.asarray(tvr["cells"], float)
+        marked += [(float(c[:, 1].max()), float(c[:, 3].max()))]
     pts = np.array(marked or [[0.5 * (k0 + k1), 0.5 * (d0 + d1)]], float)
     zk = max(3.0 * pts[:, 0].max(), 0.05 * (k1 - k0))
     zd = max(2.0 * pts[:, 1].max(), 0.1 * (d1 - d0))
@@ -194,7 +201,7 @@ def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, 
     zoom.set_ylim(d0, min(d1, d0 + zd))
     zoom.set_xlabel("Kp (-)")
     zoom.set_ylabel("Kd (s)")
-    zoom.set_title("zoom on the marked gains" + (" and the time-varying centre"
+    zoom.set_title("zoom on the marked gains" + (" and the time-varying cells"
                                                  if len(marked) > len(gains) else ""))
     zoom.grid(alpha=0.3)
     handles, labels = ax.get_legend_handles_labels()
@@ -204,23 +211,22 @@ def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, 
 
 
 def tv_region_figure(region: dict, tvr: dict, window) -> Figure:
-    """Time-varying certified points against the frozen-time certified region (zoomed)."""
+    """Certified time-varying cells against the frozen-time certified region (zoomed)."""
     fig, ax = new_figure(7.0, 4.0)
-    _outline(ax, region["certified"]["polygons"], color=_COLOURS["certified"], lw=1.4,
-             label="frozen-time certified region")
-    good = np.asarray(tvr["certified_points"] or np.zeros((0, 2)), float)
-    bad = np.asarray(tvr["rejected_points"] or np.zeros((0, 2)), float)
-    if len(good):
-        ax.plot(good[:, 0], good[:, 1], "o", ms=4, color=_COLOURS["time_varying"],
-                label="certified for the time-varying burn")
-    if len(bad):
-        ax.plot(bad[:, 0], bad[:, 1], "x", ms=5, color="#b03a2e", label="not certified")
-    ring = np.asarray(tvr["estimated_boundary"] + tvr["estimated_boundary"][:1], float)
-    ax.plot(ring[:, 0], ring[:, 1], ":", lw=1.4, color=_COLOURS["time_varying"],
-            label="estimated boundary (not a proof)")
-    allp = np.vstack([good, bad, ring])
-    ax.set_xlim(window[0][0], min(window[0][1], 1.15 * allp[:, 0].max() + 1e-9))
-    ax.set_ylim(window[1][0], min(window[1][1], 1.15 * allp[:, 1].max() + 1e-9))
+    _fill(ax, region["certified"]["polygons"], color=_COLOURS["certified"], alpha=0.25, lw=0,
+          label="frozen-time certified region")
+    _cells(ax, tvr["cells"], fc=_COLOURS["time_varying"], ec="white", lw=0.4, alpha=0.85,
+           zorder=4, label="certified for the time-varying burn (one LMI per cell)")
+    _cells(ax, tvr.get("failed_cells") or [], fill=False, ec="#b03a2e", lw=0.6, zorder=3,
+           label="tested, not certified (proves nothing)")
+    _cells(ax, tvr.get("untested_cells") or [], fill=False, ec="0.55", lw=0.6, ls="--",
+           zorder=3, label="left untested at the CPU budget")
+    rows = [np.asarray(tvr[k], float).reshape(-1, 4) for k in
+            ("cells", "failed_cells", "untested_cells") if tvr.get(k)]
+    allc = np.vstack(rows) if rows else np.array([[window[0][0], window[0][1],
+                                                   window[1][0], window[1][1]]])
+    ax.set_xlim(window[0][0], min(window[0][1], 1.15 * allc[:, 1].max() + 1e-9))
+    ax.set_ylim(window[1][0], min(window[1][1], 1.15 * allc[:, 3].max() + 1e-9))
     ax.set_xlabel("Kp (-)")
     ax.set_ylabel("Kd (s)")
     ax.grid(alpha=0.3)

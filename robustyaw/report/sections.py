@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.report.answer import finite_burn_text, tv_region_text
 from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, interval_text, pct
 from robustyaw.report.figures import damping_figure, pareto_figure, render, tv_region_figure
 
@@ -232,31 +233,32 @@ def time_varying_section(d: dict[str, Any]) -> Section:
     sec.tables = [Table("Time-varying guarantee per gain pair", (
         "gain pair", "verdict", "certified share of the box", "sub-boxes", "tests used",
         "certified decay rate (1/s)", "time (s)"), tuple(rows))]
+    for p in pairs:
+        fb = p.get("finite_burn")
+        if fb is not None:
+            sec.paragraphs.append(f"Finite burn, {pair_name(p)} (certified growth over the window "
+                                  "and peak engine deflection from the initial values, every "
+                                  "actuator of the box, bounded |M_z|): "
+                                  + finite_burn_text(fb, p.get("monte_carlo")) + ".")
     tvr = d.get("time_varying_region") or {}
-    if tvr.get("available") and tvr.get("kind") == "ray estimate" and d["region"].get(
+    if tvr.get("available") and tvr.get("kind") == "certified cells" and d["region"].get(
             "available"):
-        rec = d.get("recommended") or {}
-        own = (rec and abs(tvr["centre"][0] - rec["kp"]) < 1e-12
-               and abs(tvr["centre"][1] - rec["kd_s"]) < 1e-12)
-        why = "" if own else (" (the recommended gains are not certified for the burn, so the "
-                              "rays start from a well-damped pair of small gains)")
         sec.paragraphs.append(
-            f"Time-varying gain region (estimate): rays from (Kp, Kd) = "
-            f"({gain_text(tvr['centre'][0])}, {gain_text(tvr['centre'][1])} s){why}, "
-            "bisected with the same test; "
-            f"{len(tvr['certified_points'])} gain pairs are certified for the time-varying burn "
-            f"(each a re-verified certificate), {len(tvr['rejected_points'])} are not. The "
-            "polygon through the farthest certified point of each ray is an estimate, not a "
-            f"proof: area {fmt(tvr['estimated_area_s'], 3)} s against "
-            f"{fmt(tvr['frozen_area_s'])} s for the frozen-time certified region.")
+            "Time-varying gain region, certified (union of cells proven by one LMI each): "
+            "each cell carries one Lyapunov function, affine in the gains and the actuator "
+            "parameters, that decreases for every gain pair of the cell, every actuator of "
+            "the box and every a(t) of the burn with the rate bound; every cell was "
+            f"re-verified ({'passed' if tvr['verified'] else 'FAILED'}). Area "
+            + tv_region_text(tvr) + ". Outside the cells nothing is proven either way.")
         sc = d["scenario"]
         fig = tv_region_figure(d["region"], tvr, (sc["kp_range"], sc["kd_range"]))
         sec.figures = [render(fig, key="time_varying_region",
-                              title="Gain pairs certified for the time-varying burn",
-                              caption="Dots: certified for the time-varying burn (re-verified "
-                                      "LMI certificates); crosses: not certified; dotted: "
-                                      "estimated boundary; green: frozen-time certified region.",
-                              evidence=f"{Evidence.CERTIFIED.label} (dots only)")]
+                              title="Gain cells certified for the time-varying burn",
+                              caption="Filled purple: cells certified by one LMI each for the "
+                                      "time-varying burn; red outline: tested, not certified; "
+                                      "grey dashed: left untested at the CPU budget; green: "
+                                      "frozen-time certified region.",
+                              evidence=f"{Evidence.CERTIFIED.label} (filled cells)")]
     elif tvr.get("available"):
         sec.paragraphs.append(f"Time-varying gain region: {tvr.get('kind')} (see results.json).")
     else:

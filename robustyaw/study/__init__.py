@@ -44,6 +44,7 @@ from robustyaw.study.tasks import (
     is_paper_scenario,
     task_checks,
     task_design,
+    task_finite_burn,
     task_monte_carlo,
     task_paper,
     task_region,
@@ -59,13 +60,13 @@ __all__ = ["StudyResults", "StudySettings", "run_study", "TASK_WEIGHTS", "TASKS"
 
 #: Task names in dependency order.
 TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_carlo",
-         "checks", "time_varying", "simulation")
+         "checks", "time_varying", "finite_burn", "simulation")
 
 #: Measured CPU seconds of each task in a default run of the paper scenario
 #: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
 TASK_WEIGHTS = {"region": 3.4, "paper": 1.9, "design": 15.9, "witness": 4.2,
-                "time_varying_region": 9.9, "monte_carlo": 0.1, "checks": 0.1,
-                "time_varying": 0.8, "simulation": 6.4}
+                "time_varying_region": 8.6, "monte_carlo": 0.1, "checks": 0.1,
+                "time_varying": 0.8, "finite_burn": 8.1, "simulation": 6.4}
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +88,9 @@ class StudyResults:
     time_varying : dict or None
         Time-varying certificates per gain-pair label.
     time_varying_region : object with ``to_dict()`` or None
-        Gain region of the time-varying burn (a ray estimate, or certified cells).
+        Gain region of the time-varying burn (certified gain cells).
+    finite_burn : dict or None
+        Finite-burn certificates (growth factor, peak |delta|) per gain-pair label.
     monte_carlo : dict or None
         Monte Carlo results per gain-pair label.
     simulations : dict or None
@@ -108,6 +111,7 @@ class StudyResults:
     checks: dict[str, list] | None = None
     time_varying: dict[str, Any] | None = None
     time_varying_region: Any = None
+    finite_burn: dict[str, Any] | None = None
     monte_carlo: dict[str, Any] | None = None
     simulations: dict[str, Any] | None = None
     witness: Witness | None = None
@@ -169,6 +173,7 @@ class StudyResults:
             pairs.append(gain_pair_data(
                 label, g, design_row=rows.get(label),
                 mc=(self.monte_carlo or {}).get(label), tv=(self.time_varying or {}).get(label),
+                fb=(self.finite_burn or {}).get(label),
                 checks=(self.checks or {}).get(label), check_names=CHECKS, full=full))
         data["gain_pairs"] = pairs
         data["design"] = missing("design") if self.design is None else {
@@ -207,10 +212,6 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
             out["paper"] = PAPER_GAINS
         return out
 
-    def centre(r):
-        rec = r["design"].recommended
-        return (sc, st, (float(rec[0]), float(rec[1])), r["region"])
-
     def worst(r):
         mc = r["monte_carlo"].get("recommended")
         return (sc, st, r["design"].recommended, None if mc is None else mc.worst_params)
@@ -221,13 +222,15 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
              "the paper reproduction applies to the paper scenario only"),
         Task("design", task_design, ("region",), lambda r: (sc, st, r["region"])),
         Task("witness", task_witness, ("region",), lambda r: (sc, st, r["region"])),
-        Task("time_varying_region", task_time_varying_region, ("design", "region"),
-             centre if settings.time_varying_region else (lambda r: None),
-             "not computed in fast mode"),
+        Task("time_varying_region", task_time_varying_region, ("region",),
+             (lambda r: (sc, st, r["region"])) if settings.time_varying_region
+             else (lambda r: None), "not computed (disabled in the settings)"),
         Task("monte_carlo", task_monte_carlo, ("design",),
              lambda r: (sc, st, pairs(r["design"]), r["design"].monte_carlo_runs)),
         Task("checks", task_checks, ("design",), lambda r: (sc, st, pairs(r["design"]))),
         Task("time_varying", task_time_varying, ("design",),
+             lambda r: (sc, st, pairs(r["design"]))),
+        Task("finite_burn", task_finite_burn, ("design",),
              lambda r: (sc, st, pairs(r["design"]))),
         Task("simulation", task_simulations, ("design", "monte_carlo"), worst),
     ]
@@ -241,7 +244,8 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
 
 _FIELDS = {"region": "region", "paper": "paper", "design": "design", "witness": "witness",
            "monte_carlo": "monte_carlo", "checks": "checks", "time_varying": "time_varying",
-           "time_varying_region": "time_varying_region", "simulation": "simulations"}
+           "time_varying_region": "time_varying_region", "finite_burn": "finite_burn",
+           "simulation": "simulations"}
 
 
 def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = False,

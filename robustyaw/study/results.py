@@ -15,7 +15,8 @@ import numpy as np
 
 __all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "interval_at",
            "tradeoff_data",
-           "witness_data", "paper_data", "simulation_data", "tv_region_data"]
+           "witness_data", "paper_data", "simulation_data", "tv_region_data",
+           "finite_burn_data"]
 
 #: Version of the ``results.json`` layout (see ``robustyaw/report/schema/``).
 SCHEMA_VERSION = "1.0"
@@ -150,8 +151,8 @@ def _check_evidence(name: str, verdict: str) -> str:
     return "sampled evidence" if name == "worst_member_search" else "not certified"
 
 
-def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, checks=None,
-                   check_names=(), full: bool = False) -> dict[str, Any]:
+def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=None,
+                   checks=None, check_names=(), full: bool = False) -> dict[str, Any]:
     """Everything known about one gain pair (recommended, or the paper's)."""
     row = design_row or {}
     out: dict[str, Any] = {
@@ -165,7 +166,7 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, chec
             "phase_margin_deg": row.get("worst_pm"),
             "delay_margin_s": row.get("worst_delay"),
             "disk_margin_alpha": row.get("worst_disk_alpha")},
-        "monte_carlo": None, "time_varying": None, "checks": None,
+        "monte_carlo": None, "time_varying": None, "checks": None, "finite_burn": None,
     }
     if mc is not None:
         wp = mc.worst_params
@@ -189,6 +190,8 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, chec
             "budget_exhausted": bool(tv.budget_exhausted), "elapsed_s": tv.elapsed}
         if full:
             out["time_varying"]["full"] = jsonable(tv.to_dict())
+    if fb is not None:
+        out["finite_burn"] = finite_burn_data(fb, full)
     if checks is not None:
         rows = []
         for (name, short), r in zip(check_names, checks, strict=True):
@@ -225,26 +228,48 @@ def witness_data(w) -> dict[str, Any]:
         "psi_growth": w.psi_growth, "grid": w.grid})
 
 
-def tv_region_data(tvr, full: bool) -> dict[str, Any]:
-    """A time-varying region: the ray estimate here, or any object with ``to_dict()``.
+def finite_burn_data(fb, full: bool) -> dict[str, Any]:
+    """A finite-burn certificate: certified growth factor and peak |delta| bound."""
+    ok = bool(fb.certified)
+    gamma = fb.gamma if ok and math.isfinite(fb.gamma) else None
+    bound = fb.delta_bound if ok and math.isfinite(fb.delta_bound) else None
+    out = {"certified": ok, "verdict": fb.verdict.value,
+           "reason": fb.reason or (None if ok else "the certificate did not re-verify"),
+           "window_s": list(fb.window), "gamma": gamma,
+           "growth_lambda_per_s": fb.growth.lam if ok and fb.growth is not None else None,
+           "delta_bound_rad": bound,
+           "delta_bound_deg": None if bound is None else math.degrees(bound),
+           "disturbance_bound_per_s2": fb.w_max, "x0": list(fb.x0),
+           "elapsed_s": fb.elapsed}
+    if full:
+        out["full"] = fb.to_dict()
+    return jsonable(out)
 
-    A ray estimate (``certified_points``, ``endpoints``) is summarised; any other
-    time-varying region object (e.g. certified gain cells) is passed through its own
-    ``to_dict()`` under ``data``.
+
+def tv_region_data(tvr, full: bool) -> dict[str, Any]:
+    """The certified time-varying gain region (union of LMI-certified cells), summarised.
+
+    The cells are listed; the per-cell certificates only with ``full`` (they are
+    re-checkable from those numbers).
     """
-    if hasattr(tvr, "certified_points") and hasattr(tvr, "endpoints"):
-        out = {"available": True, "reason": None, "kind": "ray estimate",
-               "centre": list(tvr.centre),
-               "certified_points": [list(p) for p in tvr.certified_points],
-               "rejected_points": [list(p) for p in tvr.rejected_points],
-               "estimated_boundary": np.asarray(tvr.endpoints).tolist(),
-               "estimated_area_s": tvr.estimated_area, "frozen_area_s": tvr.frozen_area,
-               "area_ratio": tvr.area_ratio, "elapsed_s": tvr.elapsed}
-        if full:
-            out["full"] = tvr.to_dict()
-        return jsonable(out)
-    return jsonable({"available": True, "reason": None,
-                     "kind": type(tvr).__name__, "data": tvr.to_dict()})
+    d = tvr.to_dict()
+    ratio = tvr.area_ratio
+    out = {"available": True, "reason": None,
+           "kind": "certified cells",
+           "label": "certified (union of cells proven by one LMI each)",
+           "verified": bool(tvr.verify_all()),
+           "area_s": tvr.area, "frozen_area_s": tvr.frozen_area,
+           "area_ratio": None if math.isnan(ratio) else ratio,
+           "cells": d["cells"], "n_cells": len(d["cells"]),
+           "n_failed": len(d["failed"]), "n_untested": len(d["untested"]),
+           "failed_cells": d["failed"], "untested_cells": d["untested"],
+           "budget_exhausted": bool(len(d["untested"])) or tvr.cpu_time >= tvr.settings.time_budget,
+           "budget_cpu_s": tvr.settings.time_budget, "cpu_s": tvr.cpu_time,
+           "n_solves": tvr.n_solves, "a_rate_bound_per_s3": tvr.a_rate,
+           "elapsed_s": tvr.elapsed}
+    if full:
+        out["full"] = d
+    return jsonable(out)
 
 
 def paper_data(p, full: bool) -> dict[str, Any]:

@@ -24,14 +24,18 @@ from robustyaw.region.gain_region import GainRegion, RegionResolution, robust_ga
 from robustyaw.reproduction import paper as paper_mod
 from robustyaw.sim.integrate import SimulationResult, simulate
 from robustyaw.sim.montecarlo import MonteCarloResult, monte_carlo
-from robustyaw.study.runner import NotApplicable
 from robustyaw.study.witness import find_witness
+from robustyaw.timevarying.cell_region import (
+    RegionSettings,
+    TimeVaryingRegion,
+    time_varying_gain_region,
+)
 from robustyaw.timevarying.certify import TimeVaryingResult, time_varying_certificate
-from robustyaw.timevarying.ray_region import time_varying_region
+from robustyaw.timevarying.finite_burn import FiniteBurnCertificate, finite_burn_certificate
 
 __all__ = ["StudySettings", "PaperReproduction", "Witness", "is_paper_scenario",
            "task_region", "task_design", "task_checks", "task_time_varying",
-           "task_time_varying_region", "task_simulations", "task_monte_carlo",
+           "task_time_varying_region", "task_finite_burn", "task_simulations", "task_monte_carlo",
            "task_witness", "task_paper", "CHECKS", "PUBLISHED_DELTA_RANGE"]
 
 #: Robustness checks applied to each gain pair: (function name, short name).
@@ -61,9 +65,9 @@ class StudySettings:
     seed: int = 0
     tv_time_budget_s: float = 15.0
     tv_decay_tol_per_s: float | None = 0.02
-    tv_region_rays: int = 8
-    tv_region_bisections: int = 2
+    tv_region_budget_s: float = 8.0
     time_varying_region: bool = True
+    finite_burn_lambdas: tuple[float, ...] | None = None
     sim_rtol: float = 1e-6
     sim_atol: float = 1e-9
 
@@ -72,7 +76,7 @@ class StudySettings:
         """Default settings, or the coarse ones when ``fast``."""
         if fast:
             return cls(fast=True, seed=seed, tv_time_budget_s=2.0, tv_decay_tol_per_s=None,
-                       time_varying_region=False)
+                       tv_region_budget_s=1.0, finite_burn_lambdas=(-0.25, 0.0))
         return cls(fast=False, seed=seed)
 
     @property
@@ -96,8 +100,10 @@ class StudySettings:
                 "time_varying": {"time_budget_s": self.tv_time_budget_s,
                                  "decay_tol_per_s": self.tv_decay_tol_per_s, "eps": 1e-6,
                                  "region": self.time_varying_region,
-                                 "region_rays": self.tv_region_rays,
-                                 "region_bisections": self.tv_region_bisections},
+                                 "region_budget_cpu_s": self.tv_region_budget_s,
+                                 "finite_burn_lambdas_per_s": (
+                                     None if self.finite_burn_lambdas is None
+                                     else list(self.finite_burn_lambdas))},
                 "simulation": {"rtol": self.sim_rtol, "atol": self.sim_atol}}
 
 
@@ -167,34 +173,27 @@ def task_time_varying(scenario: Scenario, settings: StudySettings,
 
 
 def task_time_varying_region(scenario: Scenario, settings: StudySettings,
-                             centre: tuple[float, float], region: GainRegion):
-    """Ray-bisection estimate of the time-varying region around a certified centre.
+                             region: GainRegion) -> TimeVaryingRegion | None:
+    """Certified time-varying gain region: a union of gain cells, one LMI each.
 
-    Independent of :func:`task_time_varying` (it runs beside it): the centre (the
-    recommended gains, else a well-damped small-gain point of the certified region: 3 % of
-    the Kp window, a third of the Kd window) is tested first with the rays' own budget.
-    Returns ``None`` when disabled in the settings; raises :class:`NotApplicable` when
-    no centre is certified. Bounded: at most
-    ``2 + rays * (bisections + 1)`` gain pairs are tested.
+    Refined from the cell lattice of :class:`RegionSettings` until the CPU budget
+    ``settings.tv_region_budget_s`` runs out, inside the bounding box of the frozen-time
+    certified region ``region`` (whose area gives the ratio). Returns ``None`` when
+    disabled in the settings.
     """
     if not settings.time_varying_region:
         return None
-    (k0, k1), (d0, d1) = scenario.kp_range, scenario.kd_range
-    fallback = (k0 + 0.03 * (k1 - k0), d0 + (d1 - d0) / 3)  # well damped, small gains
-    centres = [centre] + ([fallback] if bool(region.certified.contains(*fallback)) else [])
-    for c in centres:
-        try:
-            return time_varying_region(
-                scenario=scenario, vehicle=scenario.vehicle, centre=c,
-                n_rays=settings.tv_region_rays, n_bisect=settings.tv_region_bisections,
-                gain_window=(scenario.kp_range, scenario.kd_range),
-                frozen_region=region.certified.geometry)
-        except RegionError as exc:
-            if "not certified" not in str(exc):
-                raise
-    raise NotApplicable("neither the recommended gains nor the fallback centre "
-                        f"({fallback[0]:.4g}, {fallback[1]:.4g}) is certified for the "
-                        "time-varying burn, so no rays can start from them")
+    return time_varying_gain_region(
+        scenario, RegionSettings(time_budget=settings.tv_region_budget_s), frozen=region)
+
+
+def task_finite_burn(scenario: Scenario, settings: StudySettings,
+                     pairs: dict[str, tuple[float, float]]) -> dict[str, FiniteBurnCertificate]:
+    """Finite-burn certificate (growth factor, peak |delta|) for the recommended gains."""
+    kw = {} if settings.finite_burn_lambdas is None else {
+        "lambdas": tuple(settings.finite_burn_lambdas)}
+    return {label: finite_burn_certificate(kp, kd, scenario, **kw)
+            for label, (kp, kd) in pairs.items() if label == "recommended"}
 
 
 # ----------------------------------------------------------------------------- time domain
