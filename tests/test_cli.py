@@ -44,7 +44,8 @@ BAD = {
 }
 
 #: Tasks skipped to keep the CLI tests cheap (the study itself is tested in test_report).
-CHEAP = ("paper", "witness", "checks", "time_varying", "time_varying_region", "simulation")
+CHEAP = ("paper", "witness", "checks", "time_varying", "time_varying_region", "finite_burn",
+         "simulation")
 
 
 def _one_error_line(err: str, *needles: str) -> str:
