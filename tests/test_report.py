@@ -340,7 +340,8 @@ def test_finite_burn_bound_is_never_below_the_monte_carlo_max(paper_report, user
 def test_time_varying_cells_are_certified_inside_the_frozen_region(paper_study, paper_report):
     tvr = paper_study.time_varying_region
     d = paper_report.data["time_varying_region"]
-    assert d["kind"] == "certified cells" and d["verified"] and bool(tvr.verify_all())
+    assert d["kind"] == "certified cells" and d["verified"]
+    assert d["n_cells"] == len(tvr.certificates) > 0 and bool(tvr.verify_all())
     assert d["area_s"] <= d["frozen_area_s"]
     cells = np.asarray(d["cells"], float).reshape(-1, 4)
     area = float(np.sum((cells[:, 1] - cells[:, 0]) * (cells[:, 3] - cells[:, 2])))

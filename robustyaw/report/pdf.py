@@ -161,7 +161,7 @@ def _answer(display: dict, figs: dict, width: float, st) -> list[Any]:
     key = display.get("region_figure")
     if key:
         i, f = figs[key]
-        out += [_image(f, width, max_height=10.4 * cm),
+        out += [_image(f, width, max_height=9.4 * cm),
                 _p(f"Figure {i}. {f.title}. {f.caption}", st["small"]), Spacer(1, 4)]
     a = display["answer"]
     for title, block in (("Recommended gains", "recommended"),

@@ -257,7 +257,8 @@ def tv_region_data(tvr, full: bool) -> dict[str, Any]:
     out = {"available": True, "reason": None,
            "kind": "certified cells",
            "label": "certified (union of cells proven by one LMI each)",
-           "verified": bool(tvr.verify_all()),
+           # every listed cell re-verified from its numbers (vacuously true with none)
+           "verified": bool(tvr.verify_all()) if tvr.certificates else True,
            "area_s": tvr.area, "frozen_area_s": tvr.frozen_area,
            "area_ratio": None if math.isnan(ratio) else ratio,
            "cells": d["cells"], "n_cells": len(d["cells"]),
