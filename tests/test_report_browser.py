@@ -92,8 +92,8 @@ def html_file(tmp_path_factory):
 
     sc = Scenario(tau1=(0.002, 0.02), tau2=(0.01, 0.03), zeta=(0.45, 0.6), t=(0.35, 0.65),
                   kp_range=(0.0, 40.0), kd_range=(0.0, 2.5), name="user box")
-    study = run_study(sc, fast=True, skip=("paper", "witness", "checks", "time_varying", "finite_burn",
-                                           "time_varying_region", "simulation"))
+    study = run_study(sc, fast=True, skip=("paper", "witness", "checks", "time_varying",
+                                           "finite_burn", "time_varying_region", "simulation"))
     path = tmp_path_factory.mktemp("browser") / "report.html"
     path.write_text(render_report(study).to_html(), encoding="utf-8")
     return path
