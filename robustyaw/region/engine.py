@@ -526,7 +526,8 @@ def _verify_parallel(oracle, cert: CellCertificates, rigorous: bool, jobs: int) 
     edges = np.searchsorted(np.cumsum(counts), np.linspace(0, counts.sum(), jobs + 1)[1:-1])
     groups = np.split(np.arange(n), edges)
     parts = [(oracle, cert.select(g), rigorous) for g in groups if g.size]
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("fork")) as ex:
+    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context(method)) as ex:
         res = list(ex.map(_verify_part, parts))
     out = np.zeros(n, dtype=bool)
     for g, r in zip([g for g in groups if g.size], res, strict=True):

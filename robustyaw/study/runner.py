@@ -90,8 +90,11 @@ def _call(fn: Callable[..., Any], args: tuple) -> tuple[Any, float, float]:
 
 
 def _context():
+    """Workers start from a clean server process ("forkserver"), not by forking this one:
+    a fork copies locks held by this process's threads (progress bar, BLAS, solver
+    threads) and can leave a worker waiting on one forever."""
     methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
 
 
 def run_tasks(tasks: list[Task], *, jobs: int = 1, events: ProgressEvents | None = None,
