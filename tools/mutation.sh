@@ -3,6 +3,7 @@
 #
 #   tools/mutation.sh            # the LMI soundness-deciding functions (about 40 min on 1 core)
 #   tools/mutation.sh analyses   # the decisive functions of lmi, valueset, kharitonov, polytopic
+#   tools/mutation.sh engine     # the certificate-deciding functions of the region engine
 #   tools/mutation.sh all        # every function of the configured files ([tool.mutmut])
 #   tools/mutation.sh 'robustyaw.analyses.balls.*'   # any mutmut name patterns
 #
@@ -43,10 +44,35 @@ ANALYSES=(
     "$A.polytopic.x__degree_invariant*" "$A.polytopic.x_vertex_test*"
     "$A.polytopic.x_edge_test*" "$A.polytopic.x_hurwitz_matrix*"
 )
+R='robustyaw.region'
+B='robustyaw.region.oracles.xǁBernsteinOracleǁ'
+Y='robustyaw.region.yaw_oracle.xǁYawOracleǁ'
+ENGINE=(
+    "$R.engine.x_verify_cells*" "$R.engine.x_cover_is_complete*" "$R.engine.x_replay_boxes*"
+    "$R.engine.x_full_boxes*" "$R.engine.x__degree_ok*" "$R.engine.x__centre_ok*"
+    "$R.exact.x_exact_bernstein_bounds*" "$R.exact.x_exact_routh*"
+    "$R.exact.x_exact_centre_and_degree*"
+    "$R.oracles.x_frequency_cutoff_from_bounds*" "$R.oracles.x__dense*"
+    "$R.oracles.x__arb_matrix*" "$R.oracles.x__transform_axis*" "$R.oracles.x__cutoff_arb*"
+    "${B}_parts*" "${B}prepare*" "${B}bound*" "${B}coefficient_bounds*" "${B}cutoff*"
+    "${B}rigorous_bound*" "${B}rigorous_cutoff_ok*"
+    "$R.yaw_oracle.x__q*" "${Y}prepare*" "${Y}bound*" "${Y}_magnitude*" "${Y}modulus*"
+    "${Y}cutoff*" "${Y}rigorous_bound*" "${Y}rigorous_modulus*" "${Y}rigorous_cutoff_ok*"
+    "$R.yaw_oracle.x__lower_min*" "$R.yaw_oracle.x__iv*" "$R.yaw_oracle.x__quad_min*"
+    "$R.yaw_oracle.x__rigorous_support*" "$R.yaw_oracle.x__rigorous_modulus*"
+    "$R.yaw_oracle.x__rigorous_cutoff*"
+    "$R.yaw_kernel.x_coefficient_ranges*" "$R.yaw_kernel.x_min_actuator*"
+    "$R.yaw_kernel.x_support*" "$R.yaw_kernel.x_lipschitz*" "$R.yaw_kernel.x_cutoff*"
+    "$R.yaw_kernel.x_modulus_margin*"
+    "$A.bernstein.x__conversion*" "$A.bernstein.x_bernstein_matrices*"
+    "$A.bernstein.x_bernstein_transform*"
+)
 if [[ $# -eq 0 ]]; then
     set -- "${SOUNDNESS[@]}"
 elif [[ $1 == analyses ]]; then
     set -- "${ANALYSES[@]}"
+elif [[ $1 == engine ]]; then
+    set -- "${ENGINE[@]}"
 elif [[ $1 == all ]]; then
     shift
 fi
