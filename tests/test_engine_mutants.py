@@ -206,9 +206,10 @@ def _cert(cells, codes, cutoff=1.0, direction=1.0):
         code[i, :len(c)] = c
     n = len(codes)
     d = np.broadcast_to(np.asarray(direction, complex), (n,)).copy()
-    return E.CellCertificates(np.asarray(cells, float), np.broadcast_to(
-        np.asarray(cutoff, float), (len(cells),)).copy(), np.array([c for c, _ in codes], dtype=int),
-        code, np.array([len(c) for _, c in codes], np.uint8), d, np.ones(n))
+    cut = np.broadcast_to(np.asarray(cutoff, float), (len(cells),)).copy()
+    return E.CellCertificates(
+        np.asarray(cells, float), cut, np.array([c for c, _ in codes], dtype=int), code,
+        np.array([len(c) for _, c in codes], np.uint8), d, np.ones(n))
 
 
 def test_cover_check_is_per_cell():
