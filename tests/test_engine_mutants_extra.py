@@ -324,7 +324,7 @@ def test_ball_bernstein_bound_switches_where_the_float_one_does():
 
 
 @pytest.mark.parametrize("w0, c", [(0.8, 0.03), (1.0, 0.04), (5.0, 0.3), (10.0, 0.5),
-                                   (20.0, 1.0)])
+                                   (10.0, 0.25), (20.0, 1.0)])
 def test_rigorous_support_with_an_interior_minimum_over_tau2(w0, c):
     """d = (1 + c j)/|.|: A = alpha tau2^2 + beta zeta tau2 + gamma is convex in tau2 with
     its vertex -beta zeta/(2 alpha) inside [0.01, 0.04] (zeta = 0.6, tau1 = 0.005); a large
@@ -343,8 +343,8 @@ def test_rigorous_support_with_an_interior_minimum_over_tau2(w0, c):
     m[0] = (0.02 * abs(f0) - f0) / d.real + 0.5
     h = _threshold_h(orc, w0, m, widths, d, 0.9 * w0)
     assert h is not None
-    inner = _box(w0, h * (1 - 1e-6), m, widths)
-    outer = _box(w0, h * (1 + 1e-6) + 1e-9 * w0, m, widths)
+    inner = _box(w0, h * (1 - 1e-8), m, widths)
+    outer = _box(w0, h * (1 + 1e-8) + 1e-12 * w0, m, widths)
     assert orc.rigorous_bound(np.array([d]), *inner)[0]
     assert not orc.rigorous_bound(np.array([d]), *outer)[0]
 
@@ -364,3 +364,15 @@ def test_yaw_actuator_minimum_interior_at_low_frequency():
                    for kd in cell[2:])
         assert fmin[0] <= best + 1e-12
         assert best - fmin[0] < 1e-9
+
+
+def test_cover_check_of_a_later_cell_sees_overlaps():
+    """Cell 0 complete, cell 1 with an overlap and a gap (Kraft sum 1): only cell 0 passes."""
+    codes = [(0, (0,)), (0, (1,)), (1, (0,)), (1, (0, 1)), (1, (1, 0))]
+    code = np.zeros((len(codes), E.MAX_CODE), np.uint8)
+    for i, (_, c) in enumerate(codes):
+        code[i, :len(c)] = c
+    cert = E.CellCertificates(np.zeros((2, 4)), np.ones(2), np.array([c for c, _ in codes]),
+                              code, np.array([len(c) for _, c in codes], np.uint8),
+                              np.ones(len(codes), complex), np.ones(len(codes)))
+    assert E.cover_is_complete(cert).tolist() == [True, False]
