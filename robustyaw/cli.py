@@ -75,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "raw results) into results.json too")
     rep.add_argument("--seed", metavar="N", type=int, default=0,
                      help="seed of the Monte Carlo draws (default 0)")
+    rep.add_argument("--sweep", metavar="DIR", type=Path, default=None,
+                     help="add a finished design study (a `robustyaw sweep` folder)")
     rep.add_argument("--fast", action="store_true",
                      help="coarse resolutions and few Monte Carlo runs (smoke test; the "
                           "report says so)")
@@ -170,6 +172,15 @@ def cmd_report(args: argparse.Namespace) -> int:
     """``robustyaw report``: check the output, compute, then write all three files together."""
     scenario = _load_scenario(args.scenario)
     check_output_dir(args.out)
+    sweep = None
+    if args.sweep is not None:
+        from robustyaw.sweep import SweepError
+        from robustyaw.sweep.results import load_sweep
+
+        try:
+            sweep = load_sweep(args.sweep)
+        except (SweepError, OSError, ValueError) as exc:
+            raise _UsageError(f"`--sweep` {str(args.sweep)!r}: {exc}") from None
     from robustyaw.report import render_report  # heavy imports only once the input is good
     from robustyaw.study import run_study
 
@@ -179,7 +190,8 @@ def cmd_report(args: argparse.Namespace) -> int:
                           progress=progress)
         if progress is not None:
             progress.phase("rendering report.html, report.pdf and results.json")
-        report = render_report(study, full=args.full, command=["robustyaw", *args.argv])
+        report = render_report(study, full=args.full, command=["robustyaw", *args.argv],
+                               sweep=sweep)
         try:
             paths = report.write(args.out)
         except OSError as exc:

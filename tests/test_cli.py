@@ -286,3 +286,12 @@ def test_default_report_under_60_s_cpu_and_300_kb(tmp_path):
     # CPU time does not depend on the load other jobs put on the machine; wall time does
     cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     assert cpu < 60.0
+
+
+def test_report_with_a_missing_sweep_folder_fails_before_computing(tmp_path, capsys):
+    t = time.perf_counter()
+    rc = main(["report", "--sweep", str(tmp_path / "nothing"), "--out", str(tmp_path / "o"),
+               "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "`--sweep`" in err[0]
+    assert time.perf_counter() - t < 5

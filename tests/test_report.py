@@ -357,3 +357,25 @@ def test_time_varying_cells_are_certified_inside_the_frozen_region(paper_study, 
         A = closed_loop_matrix(*corners, np.full(n, k), np.full(n, dd))
         assert np.linalg.eigvals(A).real.max() < 0, (k, dd)
     assert "union of cells proven by one LMI each" in paper_report.to_html()
+
+
+def test_a_design_study_is_rendered_when_given(paper_study, tmp_path):
+    """A finished tolerance map (robustyaw sweep) becomes its own section with its figure;
+    results.json keeps its summary and still validates against the schema."""
+    from robustyaw.sweep import load_study, run_sweep
+    from robustyaw.sweep.results import load_sweep
+
+    f = tmp_path / "study.toml"
+    f.write_text('kind = "tolerance_map"\n[tolerance_map]\ngrid = [3, 3]\n'
+                 'kp_range = [0.5, 30.0]\nkd_range = [0.1, 2.0]\ncells_per_task = 9\n'
+                 'tol = 0.1\n')
+    run_sweep(load_study(f), tmp_path / "sw", scheduler="none", quiet=True)
+    sweep = load_sweep(tmp_path / "sw")
+    rep = render_report(paper_study, sweep=sweep)
+    keys = [s["key"] for s in rep.display["sections"]]
+    assert "sweep" in keys and "sweep" in [fig.key for fig in rep.figures]
+    data = json.loads(rep.to_json())
+    jsonschema.validate(data, results_schema())
+    assert isinstance(data["sweep"], dict) and data["sweep"]
+    html = rep.to_html()
+    assert "tolerance map" in html

@@ -34,6 +34,7 @@ from robustyaw.report.sections import (
     scenario_section,
     time_varying_section,
 )
+from robustyaw.report.sweep_section import sweep_section
 from robustyaw.report.timedomain import monte_carlo_section, simulation_section, witness_section
 from robustyaw.study import StudyResults, run_study
 
@@ -151,8 +152,15 @@ def _first_screen_figure(d: dict[str, Any]) -> FigureAsset | None:
                   evidence=f"{Evidence.CERTIFIED.label} / {Evidence.SAMPLED.label}")
 
 
+def _jsonable(x: Any) -> Any:
+    import json
+
+    return json.loads(json.dumps(x, default=lambda o: o.tolist() if hasattr(o, "tolist")
+                                 else str(o), allow_nan=True))
+
+
 def render_report(study: StudyResults, *, full: bool = False,
-                  command: list[str] | None = None) -> Report:
+                  command: list[str] | None = None, sweep: Any = None) -> Report:
     """Render ``study`` into a :class:`Report` (no analysis is run here).
 
     Parameters
@@ -163,8 +171,12 @@ def render_report(study: StudyResults, *, full: bool = False,
         ``results.json`` as well.
     command : list of str, optional
         The command line, recorded in the manifest.
+    sweep : optional
+        A finished design study (:func:`robustyaw.sweep.results.load_sweep`), shown in
+        its own section and stored under ``sweep`` in results.json.
     """
     d = study.to_dict(full=full)
+    d["sweep"] = None if sweep is None else _jsonable(sweep.to_dict())
     d["title"] = REPORT_TITLE
     d["manifest"] = build_manifest(study, command=command)
     sections = [
@@ -177,6 +189,9 @@ def render_report(study: StudyResults, *, full: bool = False,
         simulation_section(d, study),
         witness_section(d, study),
     ]
+    if sweep is not None:
+        rec = getattr(study, "recommended", None)
+        sections.append(sweep_section(sweep, tuple(rec) if rec is not None else None))
     rep = reproduction_section(d, study)
     if rep is not None:
         sections.append(rep)
