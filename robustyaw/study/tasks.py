@@ -76,7 +76,7 @@ class StudySettings:
         """Default settings, or the coarse ones when ``fast``."""
         if fast:
             return cls(fast=True, seed=seed, tv_time_budget_s=2.0, tv_decay_tol_per_s=None,
-                       tv_region_budget_s=2.5, finite_burn_lambdas=(-0.25, 0.0))
+                       tv_region_budget_s=4.0, finite_burn_lambdas=(-0.25, 0.0))
         return cls(fast=False, seed=seed)
 
     @property
