@@ -58,7 +58,7 @@ ENGINE=(
     "${B}rigorous_bound*" "${B}rigorous_cutoff_ok*"
     "$R.yaw_oracle.x__q*" "${Y}prepare*" "${Y}bound*" "${Y}_magnitude*" "${Y}modulus*"
     "${Y}cutoff*" "${Y}rigorous_bound*" "${Y}rigorous_modulus*" "${Y}rigorous_cutoff_ok*"
-    "$R.yaw_oracle.x__lower_min*" "$R.yaw_oracle.x__iv*" "$R.yaw_oracle.x__quad_min*"
+    "$R.yaw_oracle.x__lower_min*" "$R.yaw_oracle.x__quad_min*"
     "$R.yaw_oracle.x__rigorous_support*" "$R.yaw_oracle.x__rigorous_modulus*"
     "$R.yaw_oracle.x__rigorous_cutoff*"
     "$R.yaw_kernel.x_coefficient_ranges*" "$R.yaw_kernel.x_min_actuator*"

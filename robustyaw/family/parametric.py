@@ -185,7 +185,6 @@ class ParametricFamily:
         return np.array([b[1] for b in self.box], dtype=float)
 
     def _check_leading(self) -> None:
-        lead = self._tensor[self.degree, 0, 0]
         if self.n_gains == 0 or not np.any(self._tensor[self.degree, 1:]) \
                 and not np.any(self._tensor[self.degree, :, 1:]):
             lo, hi = self.coefficient_bounds(self.lower[None], self.upper[None],
@@ -196,7 +195,6 @@ class ParametricFamily:
                     f"the leading coefficient (s^{self.degree}) can vanish on the parameter "
                     f"box: its range includes [{lo[0, 0]:.6g}, {hi[0, 0]:.6g}] "
                     "(degree invariance fails; narrow the box)")
-        del lead
 
     # ------------------------------------------------------------- evaluation
     def _gain_array(self, gains, k: int) -> np.ndarray:

@@ -325,6 +325,7 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
     zlo, zhi = replay_boxes(vlo, vhi, W, ids, code, length)
     nsplit = np.zeros(ids.size, dtype=np.uint8)
     rec = []
+    done = np.zeros(n, dtype=np.int64)   # proven boxes per cell so far
     evaluated = 0
     timed_out = 0
     while ids.size:
@@ -343,6 +344,7 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
         evaluated += ids.size
         if P.any():
             rec.append((ids[P], code[P], length[P], D[P], M[P]))
+            done += np.bincount(ids[P], minlength=n)
         fail = ~P
         f_ids, f_code, f_len = ids[fail], code[fail], length[fail]
         f_lo, f_hi, f_ns, f_h = zlo[fail], zhi[fail], nsplit[fail], H[fail]
@@ -367,8 +369,6 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
         ids, code, length, zlo, zhi, nsplit = (np.concatenate([kk[i] for kk in kids])
                                                for i in range(6))
         # box budget per cell (pending boxes plus those already proven)
-        done = np.bincount(np.concatenate([r[0] for r in rec]) if rec else np.zeros(0, int),
-                           minlength=n)
         over = np.bincount(ids, minlength=n) + done > st.max_boxes_per_cell
         alive[over] = False
         keep = alive[ids]
@@ -393,7 +393,6 @@ def replay_boxes(vlo, vhi, W, ids, code, length):
     """Boxes ``(zlo, zhi)`` over ``(w, k, q)`` from cell root boxes and split codes."""
     zlo = np.concatenate([np.zeros((ids.size, 1)), vlo[ids]], axis=1)
     zhi = np.concatenate([W[ids][:, None], vhi[ids]], axis=1)
-    r = np.arange(ids.size)
     for s in range(int(length.max()) if length.size else 0):
         act = np.flatnonzero(length > s)
         dims = (code[act, s] >> 1).astype(int)
@@ -405,7 +404,6 @@ def replay_boxes(vlo, vhi, W, ids, code, length):
         hi_new = np.where(half == 0, mid, zhi[act, dims])
         zlo[act, dims] = lo_new
         zhi[act, dims] = hi_new
-    del r
     return zlo, zhi
 
 

@@ -85,26 +85,25 @@ def frequency_cutoff_from_bounds(clo: np.ndarray, chi: np.ndarray) -> np.ndarray
     K, n1 = clo.shape
     amax = np.maximum(np.abs(clo), np.abs(chi))
     out = np.full(K, np.inf)
+    rows = np.arange(K)
     for parity in (0, 1):
-        js = [j for j in range(parity, n1, 2)]
-        nz = np.stack([amax[:, j] > 0 for j in js], axis=1) if js else np.zeros((K, 0), bool)
-        part = np.full(K, np.inf)
-        for r in range(K):
-            idx = np.flatnonzero(nz[r])
-            if not idx.size:
-                continue
-            t = js[idx[-1]]
-            lo, hi = clo[r, t], chi[r, t]
-            if lo <= 0 <= hi:
-                continue
-            lead = min(abs(lo), abs(hi))
-            lower = [js[i] for i in idx[:-1]]
-            if not lower:
-                part[r] = 0.0
-                continue
-            m = len(lower)
-            part[r] = max((m * amax[r, k] / lead) ** (1.0 / (t - k)) for k in lower)
-        out = np.minimum(out, part)
+        js = np.arange(parity, n1, 2)
+        if not js.size:
+            continue
+        nz = amax[:, js] > 0
+        has = nz.any(axis=1)
+        top = js.size - 1 - np.argmax(nz[:, ::-1], axis=1)     # highest non-zero term
+        t = js[top]
+        lo, hi = clo[rows, t], chi[rows, t]
+        ok = has & ~((lo <= 0) & (0 <= hi))
+        lead = np.minimum(np.abs(lo), np.abs(hi))
+        lower = nz & (np.arange(js.size)[None, :] < top[:, None])
+        m = lower.sum(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            expo = 1.0 / (t[:, None] - js[None, :])
+            cand = (m[:, None] * amax[:, js] / lead[:, None]) ** expo
+        part = np.where(lower, cand, 0.0).max(axis=1, initial=0.0)
+        out = np.minimum(out, np.where(ok, part, np.inf))
     return out
 
 
@@ -182,7 +181,6 @@ class BernsteinOracle:
 
         entries = self.family.exact_tensor_entries()
         shape = self._shape
-        n = self.family.degree
         out = np.zeros(zlo.shape[0], dtype=bool)
         for r in range(zlo.shape[0]):
             dr, di = flint.arb(float(d[r].real)), flint.arb(float(d[r].imag))
@@ -197,7 +195,6 @@ class BernsteinOracle:
                     F = _transform_axis(F, shape, ax, _arb_matrix(
                         float(zlo[r, ax]), float(zhi[r, ax]), size - 1))
             out[r] = all(x > 0 for x in F)
-        del n
         return out
 
     def rigorous_modulus(self, zlo, zhi) -> np.ndarray:

@@ -115,12 +115,6 @@ def _lower_min(*xs):
     return best
 
 
-def _iv(lo: float, hi: float):
-    import flint
-
-    return flint.arb(lo) if lo == hi else flint.arb(lo).union(flint.arb(hi))
-
-
 def _quad_min(alpha, bb, lo, hi):
     """Lower bound of ``alpha t^2 + bb t`` over ``t in [lo, hi]`` (arb; lo > 0)."""
     g_lo = alpha * lo * lo + bb * lo
