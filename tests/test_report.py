@@ -139,8 +139,9 @@ def test_user_box_without_the_paper_actuator_never_mentions_the_paper(user_repor
     for text in (html, pdf):
         assert "paper" not in text and "default box" not in text
         assert not re.search(r"(?<!docs/)model\.md|anchors|shared/", text)
-        # the paper's actuator values and gains
-        assert not re.search(r"tau1 = 0\.001 s|zeta = 0\.4\b|1\.33", text)
+        # the paper's actuator values and gains (as the report writes them: "kp = 1.33");
+        # a bare "1.33" can be part of a measured figure of the user's run (CI once matched one)
+        assert not re.search(r"tau1 = 0\.001 s|zeta = 0\.4\b|kp = 1\.33\b|\(1\.33, 0\.2", text)
     data = json.loads(user_report.to_json())
     assert data["paper_reproduction"] is None and data["scenario"]["is_paper"] is False
     assert [p["label"] for p in data["gain_pairs"]] == ["recommended"]
