@@ -27,6 +27,7 @@ import numpy as np
 
 from robustyaw.model.scenario import Scenario
 from robustyaw.sweep import Study, run_sweep
+from robustyaw.sweep.execute import warm_up
 from robustyaw.sweep.study import StudyKind, ToleranceMapSpec
 
 VENDOR_B = Scenario(tau1=(0.002, 0.006), tau2=(0.015, 0.025), zeta=(0.2, 0.5), t=(0.5, 0.7),
@@ -77,7 +78,8 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
     t0 = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                       dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
-            Client(cluster):
+            Client(cluster) as client:
+        client.run(warm_up)          # as run_sweep does for the clusters it starts
         t_start = time.perf_counter() - t0
         t1 = time.perf_counter()
         dask = run_sweep(study, tmp / "dask", scheduler=cluster.scheduler_address, quiet=True)
@@ -88,7 +90,7 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
           f"(serial task time median {np.median(task_s):.2f} s, max {task_s.max():.2f} s)")
     print(f"  serial (--scheduler none)           {t_serial:7.2f} s   (CPU {c_serial:.2f} s: "
           f"{c_serial / t_serial:.2f} of a core)")
-    print(f"  LocalCluster start-up ({workers} workers)    {t_start:7.2f} s")
+    print(f"  LocalCluster start-up ({workers} workers, warmed) {t_start:5.2f} s")
     print(f"  LocalCluster run (start-up excluded) {t_dask:7.2f} s   speed-up "
           f"{t_serial / t_dask:.2f}x")
     cpu = float(sum(per_task(dask, "task_cpu_seconds").values()))
@@ -98,6 +100,8 @@ def bench(scenario: Scenario, grid: tuple[int, int], cells_per_task: int, worker
           f"{t_serial / (t_start + t_dask):.2f}x")
     print(f"  schedule bound from the serial task times on {workers} idle cores: "
           f"{schedule_bound(list(per_task(serial, 'task_seconds').values()), workers):.2f}x")
+    print(f"  the cluster's task CPU is {cpu / c_serial:.2f}x the serial task CPU (the same "
+          "tasks: the workers slow each other down, beyond the scheduler's overhead)")
     print(f"  tables bit-identical: {identical(serial.results, dask.results)}; load average "
           f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print("  " + serial.summary().replace("\n", "\n  "))

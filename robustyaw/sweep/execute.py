@@ -17,6 +17,8 @@ A worker lost mid-run loses no task: the scheduler re-runs the tasks it held (an
 
 from __future__ import annotations
 
+import os
+import socket
 import sys
 import threading
 import time
@@ -29,7 +31,7 @@ from robustyaw.sweep.store import SweepError, SweepStore
 from robustyaw.sweep.study import Study
 from robustyaw.sweep.tasks import Task, plan_tasks, run_task
 
-__all__ = ["run_sweep", "pending_tasks"]
+__all__ = ["run_sweep", "pending_tasks", "warm_up"]
 
 
 def pending_tasks(study: Study, store: SweepStore, resume: bool) -> list[Task]:
@@ -180,8 +182,20 @@ def run_sweep(
     return load_sweep(store.root)
 
 
+def warm_up() -> str:
+    """Import the task code and certify one gain cell, so that a worker's first task
+    does not pay for imports and first-call set-up (about 1 s here); returns the
+    worker's ``host:pid``."""
+    from robustyaw.model.scenario import Scenario
+    from robustyaw.sweep.engine import cell_certified
+
+    cell_certified(Scenario.paper(), [[1.3, 1.36, 0.19, 0.21]], 1.0)
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
 class _client:
-    """Context manager: a Client on a new LocalCluster or on an existing scheduler."""
+    """Context manager: a Client on a new LocalCluster (its workers warmed up, see
+    :func:`warm_up`) or on an existing scheduler."""
 
     def __init__(self, scheduler: str, n_workers: int, threads_per_worker: int):
         self.scheduler, self.n, self.t = scheduler, n_workers, threads_per_worker
@@ -198,6 +212,7 @@ class _client:
                                         processes=True, dashboard_address=":0",
                                         silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
+            self.client.run(warm_up)
         else:
             try:
                 self.client = Client(self.scheduler)  # distributed.comm.timeouts.connect
