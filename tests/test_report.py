@@ -9,6 +9,8 @@ that excludes the paper's actuator (tau1 = 0.001 s, zeta = 0.4).
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import io
 import json
 import math
@@ -25,8 +27,10 @@ from shapely.geometry import Polygon
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.report import OUTPUT_FILES, render_report, results_schema
+from robustyaw.report.answer import answer
 from robustyaw.report.figures import MIN_FONT_PT, pdf_scale, region_figure, render
 from robustyaw.study import run_study
+from robustyaw.study.results import tv_cell_of
 from robustyaw.study.witness import find_witness
 
 #: A user's box excluding the paper's actuator (tau1 = 0.001 s, tau2 = 0.02 s, zeta = 0.4).
@@ -75,7 +79,7 @@ def test_results_json_validates_against_the_shipped_schema(which, request):
     data = json.loads(rep.to_json())
     jsonschema.Draft202012Validator.check_schema(results_schema())
     jsonschema.validate(data, results_schema())
-    assert data["schema_version"] == "1.0"
+    assert data["schema_version"] == "1.1"
     assert len(rep.to_json().encode()) < 300_000
     # the scenario once: the manifest only names it
     assert "scenario" not in data["manifest"] and "scenario" not in data["region"]
@@ -386,3 +390,37 @@ def test_a_design_study_is_rendered_when_given(paper_study, tmp_path):
     assert isinstance(data["sweep"], dict) and data["sweep"]
     html = rep.to_html()
     assert "tolerance map" in html
+
+
+def test_a_pair_inside_a_certified_time_varying_cell_is_certified_for_the_burn(paper_study):
+    """The cell's one Lyapunov certificate covers every gain pair of the cell, so a pair
+    inside it is certified for the burn even when the pair's own LMI test fails; the
+    report must not say "not certified" beside a cell that proves it (it once did)."""
+    tvr = paper_study.time_varying_region
+    if tvr is None or not tvr.certificates:
+        pytest.skip("the fast study's time-varying budget certified no cell on this machine")
+    cert = tvr.certificates[0]
+    centre = (0.5 * (cert.kp[0] + cert.kp[1]), 0.5 * (cert.kd[0] + cert.kd[1]))
+    cell = tv_cell_of(tvr, centre)
+    assert cell is not None and cell["verified"]
+    kp0, kp1, kd0, kd1 = cell["cell"]
+    assert kp0 <= centre[0] <= kp1 and kd0 <= centre[1] <= kd1
+    # far outside every cell: none
+    assert tv_cell_of(tvr, (1e3, 1e3)) is None
+    # a tampered certificate (P negated) is not accepted as the pair's proof
+    bad = dataclasses.replace(cert, Q0=-cert.Q0)
+    assert not bad.verify()
+    tampered = dataclasses.replace(tvr, certificates=(bad,))
+    assert tv_cell_of(tampered, centre) is None
+    # the answer rows follow the cell when the pair's own LMI did not certify the box
+    d = copy.deepcopy(paper_study.to_dict())
+    rec = next(p for p in d["gain_pairs"] if p["label"] == "recommended")
+    d["recommended"] = {"kp": centre[0], "kd_s": centre[1]}
+    rec.update(kp=centre[0], kd_s=centre[1], time_varying_cell=cell)
+    rec["time_varying"] = {**rec["time_varying"], "certified": False,
+                           "certified_fraction": 0.25, "verdict": "not certified"}
+    row = next(r for r in answer(d)["recommended"] if r["item"] == "time-varying burn (LMI)")
+    assert row["evidence"] == "certified" and "inside the certified gain cell" in row["value"]
+    rec["time_varying_cell"] = None
+    row = next(r for r in answer(d)["recommended"] if r["item"] == "time-varying burn (LMI)")
+    assert row["evidence"] == "not certified" and "25 %" in row["value"]

@@ -107,7 +107,15 @@ def _recommended(d: dict) -> list[dict[str, str]]:
                      "inside the certified region" if cert else "NOT inside the certified "
                      "region", Evidence.CERTIFIED if cert else Evidence.NOT_CERTIFIED))
     tv = pair.get("time_varying")
-    if tv is not None:
+    cell = pair.get("time_varying_cell")
+    if tv is not None and not tv["certified"] and cell is not None:
+        rows.append(_row("time-varying burn (LMI)", "certified by the time-varying region: "
+                         "inside the certified gain cell Kp "
+                         f"{interval_text(cell['cell'][:2])}, Kd "
+                         f"{interval_text(cell['cell'][2:], 's')} (the LMI for this pair "
+                         f"alone certified {pct(tv['certified_fraction'], 0)} of the box)",
+                         Evidence.CERTIFIED))
+    elif tv is not None:
         decay = tv.get("decay_rate_per_s")
         text = tv["verdict"] + ("" if decay is None else
                                 f", decay rate >= {fmt(decay, 3)} 1/s")

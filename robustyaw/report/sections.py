@@ -212,7 +212,7 @@ def time_varying_section(d: dict[str, Any]) -> Section:
                      str(tv["n_sub_boxes"]), tests, fmt(tv["decay_rate_per_s"], 3),
                      f"{tv['elapsed_s']:.1f}"))
     rec = next((p for p in pairs if p["label"] == "recommended"), pairs[0])
-    if not rec["time_varying"]["certified"]:
+    if not rec["time_varying"]["certified"] and rec.get("time_varying_cell") is None:
         sec.evidence = Evidence.NOT_CERTIFIED
     sec.paragraphs = [
         "The guarantee covers the real burn: a_psidelta varies with time in its range (with "
@@ -221,6 +221,16 @@ def time_varying_section(d: dict[str, Any]) -> Section:
         "its Lyapunov certificate was re-verified from its own numbers; a gain pair is certified "
         "when every sub-box is.",
     ]
+    for p in pairs:
+        cell = p.get("time_varying_cell")
+        if cell is not None and not p["time_varying"]["certified"]:
+            c = cell["cell"]
+            sec.paragraphs.append(
+                f"{pair_name(p)}: certified for the burn by the time-varying region: it lies in "
+                f"the certified gain cell Kp {interval_text(c[:2])}, Kd "
+                f"{interval_text(c[2:], 's')}, whose one Lyapunov certificate (re-verified) "
+                "covers every gain pair of the cell, although the LMI for this pair alone "
+                "(below) did not certify the whole box.")
     for p in pairs:
         obs = p["time_varying"]["obstructions"]
         if obs:

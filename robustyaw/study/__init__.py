@@ -32,6 +32,7 @@ from robustyaw.study.results import (
     region_data,
     simulation_data,
     tradeoff_data,
+    tv_cell_of,
     tv_region_data,
     witness_data,
 )
@@ -174,7 +175,8 @@ class StudyResults:
                 label, g, design_row=rows.get(label),
                 mc=(self.monte_carlo or {}).get(label), tv=(self.time_varying or {}).get(label),
                 fb=(self.finite_burn or {}).get(label),
-                checks=(self.checks or {}).get(label), check_names=CHECKS, full=full))
+                checks=(self.checks or {}).get(label), check_names=CHECKS,
+                tv_cell=tv_cell_of(self.time_varying_region, g), full=full))
         data["gain_pairs"] = pairs
         data["design"] = missing("design") if self.design is None else {
             "available": True, "reason": None,

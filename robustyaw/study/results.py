@@ -15,11 +15,11 @@ import numpy as np
 
 __all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "interval_at",
            "tradeoff_data",
-           "witness_data", "paper_data", "simulation_data", "tv_region_data",
+           "witness_data", "paper_data", "simulation_data", "tv_region_data", "tv_cell_of",
            "finite_burn_data"]
 
 #: Version of the ``results.json`` layout (see ``robustyaw/report/schema/``).
-SCHEMA_VERSION = "1.0"
+SCHEMA_VERSION = "1.1"
 
 
 def jsonable(x: Any) -> Any:
@@ -151,9 +151,27 @@ def _check_evidence(name: str, verdict: str) -> str:
     return "sampled evidence" if name == "worst_member_search" else "not certified"
 
 
+def tv_cell_of(tvr, gains) -> dict[str, Any] | None:
+    """The certified cell of the time-varying region ``tvr`` that contains ``gains``
+    (its certificate covers every gain pair of the cell), re-verified; None if none."""
+    if tvr is None or not tvr.certificates:
+        return None
+    inside = [c for c in tvr.certificates
+              if c.kp[0] <= gains[0] <= c.kp[1] and c.kd[0] <= gains[1] <= c.kd[1]]
+    for cert in inside:
+        if cert.verify():
+            return {"cell": [cert.kp[0], cert.kp[1], cert.kd[0], cert.kd[1]], "verified": True}
+    return None
+
+
 def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=None,
-                   checks=None, check_names=(), full: bool = False) -> dict[str, Any]:
-    """Everything known about one gain pair (recommended, or the paper's)."""
+                   checks=None, check_names=(), tv_cell=None,
+                   full: bool = False) -> dict[str, Any]:
+    """Everything known about one gain pair (recommended, or the paper's).
+
+    ``tv_cell``: from :func:`tv_cell_of`, the certified time-varying gain cell holding
+    the pair (a proof for the burn even when the pair's own LMI ``tv`` fails).
+    """
     row = design_row or {}
     out: dict[str, Any] = {
         "label": label, "kp": float(gains[0]), "kd_s": float(gains[1]),
@@ -167,6 +185,7 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
             "delay_margin_s": row.get("worst_delay"),
             "disk_margin_alpha": row.get("worst_disk_alpha")},
         "monte_carlo": None, "time_varying": None, "checks": None, "finite_burn": None,
+        "time_varying_cell": tv_cell,
     }
     if mc is not None:
         wp = mc.worst_params
