@@ -384,3 +384,25 @@ def test_bad_resolution_names_parameter():
         RegionResolution(n_times=1)
     with pytest.raises(RegionError, match="`scenario`"):
         robust_gain_region("paper")  # type: ignore[arg-type]
+
+
+def test_window_edges_reached_agree_with_point_membership_on_the_edge():
+    """A window that cuts the region is reported with the share of its edge on the
+    region's boundary; cross-checked by testing points just inside that edge against
+    the same Hurwitz-based sampled region (membership, an independent computation)."""
+    res = RegionResolution(n_actuator=2, n_times=2)
+    narrow = dataclasses.replace(SC, kd_range=(0.0, 0.5))
+    r = sampled_region(narrow, res)
+    edges = {e["edge"]: e for e in r.details["window_edges_reached"]}
+    assert set(edges) == {"kd_max"} and edges["kd_max"]["value"] == 0.5
+    kp = np.linspace(*SC.kp_range, 8001)[1:-1]
+    inside = r.contains(kp, np.full(kp.size, 0.5 - 1e-7))
+    assert edges["kd_max"]["share"] == pytest.approx(inside.mean(), abs=2e-3)
+    # Kd = 0 is the physics (a pole at the origin), not the window: never reported
+    assert "kd_min" not in edges
+    # a window above the axes: its lower edges cut the region too
+    lifted = dataclasses.replace(SC, kp_range=(0.5, 10.0), kd_range=(0.1, 0.5))
+    got = {e["edge"] for e in sampled_region(lifted, res).details["window_edges_reached"]}
+    assert {"kp_min", "kd_min", "kd_max"} <= got
+    # the paper's window holds the whole region: no edge
+    assert sampled_region(SC, res).details["window_edges_reached"] == []

@@ -48,6 +48,7 @@ from robustyaw.region.certified import (
 )
 from robustyaw.region.engine import EngineSettings
 from robustyaw.region.oracles import BernsteinOracle
+from robustyaw.region.window import window_edges_reached
 from robustyaw.region.yaw_oracle import YawOracle
 
 __all__ = [
@@ -305,9 +306,14 @@ def sampled_region(scenario: Scenario, resolution: RegionResolution | None = Non
     params, times, b = _sample_members(scenario, res)
     (p_lo, p_hi), (d_lo, d_hi) = scenario.kp_range, scenario.kd_range
     bmin, bmax = float(b.min()), float(b.max())
-    pad = 1.001
-    win1 = ((min(p_lo * bmin, p_lo * bmax) * pad, max(p_hi * bmin, p_hi * bmax) * pad),
-            (min(d_lo * bmin, d_lo * bmax) * pad, max(d_hi * bmin, d_hi * bmax) * pad))
+    def padded(lo: float, hi: float) -> tuple[float, float]:  # 0.1 % outwards
+        return lo - 1e-3 * abs(lo), hi + 1e-3 * abs(hi)
+
+    # the members' window in the scaled gains (k b); padded outwards, so that the
+    # region reaches the window's own edges after scaling back (a lower bound > 0
+    # scaled by 1.001 once left a sliver of the window out)
+    win1 = (padded(min(p_lo * bmin, p_lo * bmax), max(p_hi * bmin, p_hi * bmax)),
+            padded(min(d_lo * bmin, d_lo * bmax), max(d_hi * bmin, d_hi * bmax)))
     window = shapely_box(p_lo, d_lo, p_hi, d_hi)
     regions: list[Region] = []
     for i, th in enumerate(params):
@@ -330,7 +336,9 @@ def sampled_region(scenario: Scenario, resolution: RegionResolution | None = Non
     stretches = _label_boundary(geom, regions, params, ub, b_of_t, scenario, res)
     box = {"t": scenario.t, "tau1": scenario.tau1, "tau2": scenario.tau2, "zeta": scenario.zeta}
     details = {"n_actuator_samples": int(len(params)), "instants": times.tolist(),
-               "b_values": ub.tolist(), "box": box}
+               "b_values": ub.tolist(), "box": box,
+               "window_edges_reached": window_edges_reached(geom, scenario.kp_range,
+                                                            scenario.kd_range)}
     return SampledRegion(geom, members, stretches, details=details)
 
 

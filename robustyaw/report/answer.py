@@ -12,7 +12,7 @@ from typing import Any
 
 from robustyaw.report.data import Evidence, fmt, gain_text, interval_text, pct
 
-__all__ = ["answer", "LEGEND", "finite_burn_text", "tv_region_text"]
+__all__ = ["answer", "LEGEND", "finite_burn_text", "tv_region_text", "window_edges_text"]
 
 #: Compact legend: (evidence value, short label, meaning).
 LEGEND = (
@@ -60,6 +60,20 @@ def finite_burn_text(fb: dict, mc: dict | None) -> str:
     return head + peak + tail
 
 
+def window_edges_text(edges: list[dict]) -> str:
+    """The window edges that cut the region, and what to do about it."""
+    names = {"kp_max": ("Kp", "", "kp_range"), "kd_max": ("Kd", " s", "kd_range"),
+             "kp_min": ("Kp", "", "kp_range"), "kd_min": ("Kd", " s", "kd_range")}
+    parts, keys = [], []
+    for e in edges:
+        sym, unit, key = names[e["edge"]]
+        parts.append(f"{sym} = {fmt(e['value'], 4)}{unit} (along {pct(e['share'], 0)} of it)")
+        keys.append(key)
+    return ("the region reaches the window's edge " + " and ".join(parts) + ": it continues "
+            "beyond the gain window there, so its extents above are the window's; widen "
+            + " and ".join(f"`{k}`" for k in dict.fromkeys(keys)) + " to see all of it")
+
+
 def tv_region_text(tvr: dict) -> str:
     """The certified time-varying region in one line (area, frozen-time area, ratio)."""
     ratio = tvr.get("area_ratio")
@@ -88,6 +102,9 @@ def _ranges(region: dict, rec: dict | None, tvr: dict | None = None) -> list[dic
                      Evidence.CERTIFIED))
     rows.append(_row("sampled region", f"Kp {interval_text(s['kp_extent'])}, "
                      f"Kd {interval_text(s['kd_extent_s'], 's')}", Evidence.SAMPLED))
+    edges = s.get("window_edges_reached") or []
+    if edges:
+        rows.append(_row("gain window too small", window_edges_text(edges), Evidence.SAMPLED))
     if tvr and tvr.get("available"):
         rows.append(_row("time-varying region, certified (union of cells proven by one LMI "
                          "each)", tv_region_text(tvr), Evidence.CERTIFIED))

@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.region.window import window_edges_reached
+
 __all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "interval_at",
            "tradeoff_data",
            "witness_data", "paper_data", "simulation_data", "tv_region_data", "tv_cell_of",
@@ -133,6 +135,8 @@ def region_data(region, recommended, scenario, full: bool) -> dict[str, Any]:
             "n_members": sdict.get("n_members"),
             "polygons": [_rounded(p) for p in samp.polygons],
             "shaping_members": shaping,
+            "window_edges_reached": window_edges_reached(samp.geometry, scenario.kp_range,
+                                                         scenario.kd_range),
         },
         "certified_fraction": c_area / s_area if s_area > 0 else None,
         "resolution": jsonable(getattr(region, "resolution", None)),
