@@ -1,0 +1,89 @@
+"""The whole pipeline on a vehicle that is not the paper's (examples/scenarios/other_vehicle.toml).
+
+A user brings their own stage: another a_psidelta(t) (linear in t), a longer burn
+(1-3 s), another actuator box and a 7 deg engine limit. Every stage must take its
+members from that scenario; the answers are cross-checked against eigenvalues of the
+closed-loop matrices (independent of the D-partition and of the value-set engine).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robustyaw.family.frozen import closed_loop_matrix
+from robustyaw.model.scenario import Scenario
+from robustyaw.report import render_report
+from robustyaw.study import is_paper_scenario, run_study
+
+FILE = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "other_vehicle.toml"
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return Scenario.from_toml(FILE)
+
+
+@pytest.fixture(scope="module")
+def study(scenario):
+    return run_study(scenario, fast=True, strict=True)
+
+
+def test_the_file_is_the_vehicle_it_describes(scenario):
+    v = scenario.vehicle
+    # a_psidelta = -2.4 - 0.5 t: -2.9 at t = 1 s, -3.9 at t = 3 s (the file's comment)
+    assert v.a_psidelta(1.0) == pytest.approx(-2.9) and v.a_psidelta(3.0) == pytest.approx(-3.9)
+    assert scenario.a_range == pytest.approx((-3.9, -2.9))
+    assert v.delta_limit == pytest.approx(math.radians(7.0), rel=1e-3)
+    assert not is_paper_scenario(scenario)
+
+
+def test_certified_cells_hold_only_stable_members_of_this_vehicle(study, scenario):
+    rng = np.random.default_rng(7)
+    cert = study.region.certified
+    cells = cert.cells
+    assert cells.shape[0] > 0
+    idx = rng.integers(0, cells.shape[0], 300)
+    c = cells[idx]
+    kp = rng.uniform(c[:, 0], c[:, 1])
+    kd = rng.uniform(c[:, 2], c[:, 3])
+    t = rng.uniform(*scenario.t, 300)
+    A = closed_loop_matrix(rng.uniform(*scenario.tau1, 300), rng.uniform(*scenario.tau2, 300),
+                           rng.uniform(*scenario.zeta, 300), scenario.vehicle.a_psidelta(t),
+                           kp, kd)
+    assert np.linalg.eigvals(A).real.max() < 0
+
+
+def test_gains_beyond_the_sampled_region_have_an_unstable_member(study, scenario):
+    """Above the region's lower Kd boundary nothing is claimed; below it (Kd small for a
+    large Kp) a box corner at the burn's end is unstable: eigenvalues say so."""
+    samp = study.region.sampled
+    kp = 20.0
+    kd = 0.05
+    assert not samp.contains(kp, kd)
+    corners = [(a, b, z) for a in scenario.tau1 for b in scenario.tau2 for z in scenario.zeta]
+    worst = max(np.linalg.eigvals(closed_loop_matrix(*c, scenario.vehicle.a_psidelta(t), kp,
+                                                     kd)).real.max()
+                for c in corners for t in scenario.t)
+    assert worst > 0
+
+
+def test_report_follows_this_vehicle(study, scenario):
+    assert not study.is_paper
+    d = study.to_dict()
+    # the window cuts the region at Kd = 3 s: the report says so instead of presenting
+    # the window's edge as the region's extent
+    edges = {e["edge"] for e in d["region"]["sampled"]["window_edges_reached"]}
+    assert "kd_max" in edges
+    rec = d["recommended"]
+    assert study.region.certified.contains(rec["kp"], rec["kd_s"])
+    for run in d["simulations"]["runs"]:
+        assert run["delta_limit_rad"] == pytest.approx(scenario.vehicle.delta_limit)
+        a = run["actuator"]
+        assert scenario.tau1[0] <= a["tau1_s"] <= scenario.tau1[1]
+    html = render_report(study).to_html().lower()
+    assert "paper" not in html and "gain window too small" in html
+    assert "7 deg" in html or "7.00 deg" in html
