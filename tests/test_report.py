@@ -424,3 +424,15 @@ def test_a_pair_inside_a_certified_time_varying_cell_is_certified_for_the_burn(p
     rec["time_varying_cell"] = None
     row = next(r for r in answer(d)["recommended"] if r["item"] == "time-varying burn (LMI)")
     assert row["evidence"] == "not certified" and "25 %" in row["value"]
+
+
+def test_report_counts_only_cells_re_verified_in_ball_arithmetic(paper_study, paper_report):
+    d = paper_study.to_dict()
+    c = d["region"]["certified"]
+    assert c["recheck"] == "rigorous" and c["dropped_by_recheck"] == 0
+    # the cells the report draws pass the rigorous check again, independently of the run
+    cert = paper_study.region.certified
+    assert cert.cells.shape[0] == c["n_cells"] > 0
+    report = cert.verify(rigorous=True)
+    assert report and report.rigorous
+    assert "ball arithmetic" in paper_report.to_html()

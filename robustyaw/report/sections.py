@@ -61,6 +61,15 @@ def scenario_section(d: dict[str, Any]) -> Section:
     return sec
 
 
+#: How the certified cells were re-checked after the search (results.json ``recheck``).
+RECHECK_TEXT = {
+    "rigorous": "ball arithmetic (python-flint arb, outward rounding): every margin, "
+                "Lipschitz bound and cut-off proven, degree and centre in exact rationals",
+    "float": "floating point only (the search's own arithmetic; not a rigorous proof)",
+    "none": "none",
+}
+
+
 def region_section(d: dict[str, Any]) -> Section:
     """The robust gain region in detail: areas, pieces, members shaping the boundary."""
     reg = d["region"]
@@ -78,6 +87,10 @@ def region_section(d: dict[str, Any]) -> Section:
          Evidence.CERTIFIED.value),
         ("smallest normalised zero-exclusion margin", fmt(c["min_normalised_margin"], 3),
          Evidence.CERTIFIED.value),
+        ("re-verification of every cell", RECHECK_TEXT.get(c.get("recheck"), "none")
+         + ("" if not c.get("dropped_by_recheck") else
+            f"; {c['dropped_by_recheck']} cells failed it and were dropped"),
+         Evidence.CERTIFIED.value if c.get("recheck") == "rigorous" else ""),
         ("sampled area", f"{fmt(s['area_s'])} s", Evidence.SAMPLED.value),
         ("sampled Kp / Kd extents", f"{interval_text(s['kp_extent'])} / "
          f"{interval_text(s['kd_extent_s'], 's')}", Evidence.SAMPLED.value),
@@ -87,7 +100,8 @@ def region_section(d: dict[str, Any]) -> Section:
     sec.paragraphs = [
         "The certified region is proven: every gain pair in it stabilises every member of the "
         "scenario (every actuator in the box, every a_psidelta of the window, frozen time), "
-        "by value-set zero exclusion on gain cells whose certificates are re-checked. The "
+        "by value-set zero exclusion on gain cells whose certificates are re-checked (see "
+        "the re-verification row). The "
         "sampled region is where every sampled member is stable: a candidate, not a proof; "
         "the certified region lies inside it. Areas are in the (Kp, Kd) plane (unit s).",
     ]

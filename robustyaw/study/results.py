@@ -126,6 +126,9 @@ def region_data(region, recommended, scenario, full: bool) -> dict[str, Any]:
             "kp_interval_at_recommended_kd": rec_iv,
             "n_cells": cdict.get("n_cells"),
             "min_normalised_margin": cdict.get("min_normalised_margin"),
+            "recheck": cdict.get("details", {}).get("recheck"),
+            "recheck_s": cdict.get("details", {}).get("recheck_s"),
+            "dropped_by_recheck": cdict.get("details", {}).get("dropped_by_recheck"),
             "polygons": [_rounded(p) for p in cert.polygons],
         },
         "sampled": {

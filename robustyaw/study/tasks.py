@@ -82,9 +82,12 @@ class StudySettings:
     @property
     def region_resolution(self) -> RegionResolution:
         """Resolution of the gain region."""
+        # every certified cell is re-verified in outward-rounded ball arithmetic
+        # (python-flint) before the report counts it
         if self.fast:
-            return RegionResolution(n_actuator=3, n_times=5, grid=(16, 16), max_depth=2)
-        return RegionResolution()
+            return RegionResolution(n_actuator=3, n_times=5, grid=(16, 16), max_depth=2,
+                                    recheck="rigorous")
+        return RegionResolution(recheck="rigorous")
 
     @property
     def design_options(self) -> dict[str, int]:
