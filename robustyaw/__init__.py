@@ -56,6 +56,8 @@ _LAZY = {
     "robust_region": "robustyaw.region.robust",
     "robust_stability": "robustyaw.region.robust",
     "RobustRegion": "robustyaw.region.robust",
+    "parameter_map": "robustyaw.region.parameter_map",
+    "ParameterMap": "robustyaw.region.parameter_map",
     "CertifiedRegion": "robustyaw.region.certified",
     "RefinementBudget": "robustyaw.region.certified",
     "Tightness": "robustyaw.region.certified",

@@ -46,7 +46,7 @@ from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.validation import interval
 
 __all__ = ["robust_stability", "robust_region", "RobustRegion", "sample_members",
-           "THEOREM"]
+           "gains_vector", "THEOREM"]
 
 THEOREM = "zero exclusion (branch and bound over the parameter box)"
 
@@ -74,7 +74,9 @@ def sample_members(family: ParametricFamily, n: int = 3, n_random: int = 0,
     return grid
 
 
-def _gains_vector(family, gains):
+def gains_vector(family, gains) -> np.ndarray:
+    """``gains`` checked against the family's gain terms, as ``(k1, k2)`` (zeros for the
+    terms it does not have)."""
     if family.n_gains == 0:
         if gains not in (None, (), []):
             raise ModelError("this family has no gain terms; `gains` must be omitted")
@@ -103,7 +105,7 @@ def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
     """
     if not isinstance(family, ParametricFamily):
         raise RegionError(f"`family` must be a ParametricFamily, got {type(family).__name__}")
-    g = _gains_vector(family, gains)
+    g = gains_vector(family, gains)
     orc = _oracle(family, oracle)
     cell = np.array([[g[0], g[0], g[1], g[1]]])
     t0 = time.perf_counter()
