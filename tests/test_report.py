@@ -436,3 +436,31 @@ def test_report_counts_only_cells_re_verified_in_ball_arithmetic(paper_study, pa
     report = cert.verify(rigorous=True)
     assert report and report.rigorous
     assert "ball arithmetic" in paper_report.to_html()
+
+
+def test_actuator_map_of_the_recommended_gains_is_sound_by_eigenvalues(paper_study):
+    """The (tau1, zeta) map: every point of a certified cell, with tau2 and a_psidelta
+    anywhere in their ranges, is stable (eigenvalues, independent of the engine); the
+    scenario's own box is covered, since the recommended gains are certified for it."""
+    sc = paper_study.scenario
+    d = paper_study.to_dict()
+    a = d["actuator_map"]
+    assert a["available"] and a["verified_rigorous"]
+    assert (a["kp"], a["kd_s"]) == pytest.approx(paper_study.recommended)
+    assert a["scenario_box_covered_share"] == pytest.approx(1.0)
+    cells = np.asarray(a["cells"])
+    rng = np.random.default_rng(11)
+    c = cells[rng.integers(0, cells.shape[0], 500)]
+    t1, z = rng.uniform(c[:, 0], c[:, 1]), rng.uniform(c[:, 2], c[:, 3])
+    t2, b = rng.uniform(*sc.tau2, 500), rng.uniform(*sc.b_range, 500)
+    A = closed_loop_matrix(t1, t2, z, -b, *paper_study.recommended)
+    assert np.linalg.eigvals(A).real.max() < 0
+    # a cell marked unstable holds a point that eigenvalues call unstable: its corners at
+    # the slow end of tau1 (slow steering machines lose stability)
+    if a["unstable_cells"]:
+        u = np.asarray(a["unstable_cells"])
+        k = int(np.argmax(u[:, 1]))
+        worst = max(np.linalg.eigvals(closed_loop_matrix(u[k, 1], t2_, u[k, z_], -b_,
+                                                         *paper_study.recommended)).real.max()
+                    for t2_ in sc.tau2 for z_ in (2, 3) for b_ in sc.b_range)
+        assert worst >= 0

@@ -61,17 +61,16 @@ def finite_burn_text(fb: dict, mc: dict | None) -> str:
 
 
 def window_edges_text(edges: list[dict]) -> str:
-    """The window edges that cut the region, and what to do about it."""
+    """The window edges that cut the region, and what to do about it (one short line)."""
     names = {"kp_max": ("Kp", "", "kp_range"), "kd_max": ("Kd", " s", "kd_range"),
              "kp_min": ("Kp", "", "kp_range"), "kd_min": ("Kd", " s", "kd_range")}
     parts, keys = [], []
     for e in edges:
         sym, unit, key = names[e["edge"]]
-        parts.append(f"{sym} = {fmt(e['value'], 4)}{unit} (along {pct(e['share'], 0)} of it)")
+        parts.append(f"{sym} = {fmt(e['value'], 4)}{unit} ({pct(e['share'], 0)} of it)")
         keys.append(key)
-    return ("the region reaches the window's edge " + " and ".join(parts) + ": it continues "
-            "beyond the gain window there, so its extents above are the window's; widen "
-            + " and ".join(f"`{k}`" for k in dict.fromkeys(keys)) + " to see all of it")
+    return ("the region reaches the window's edge " + ", ".join(parts) + " and continues "
+            "beyond: widen " + ", ".join(f"`{k}`" for k in dict.fromkeys(keys)))
 
 
 def tv_region_text(tvr: dict) -> str:

@@ -344,3 +344,31 @@ def pareto_figure(trade: dict) -> Figure:
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", framealpha=0.92)
     return fig
+
+
+def actuator_map_figure(amap: dict, box: tuple[tuple[float, float], tuple[float, float]]
+                        ) -> Figure:
+    """Certified (tau1, zeta) cells for the recommended gains, with the scenario's box."""
+    from matplotlib.patches import Rectangle
+
+    fig, ax = new_figure(7.0, 4.2)
+    ms = 1e3  # tau1 in ms on the axis
+    for key, colour, label in (("cells", _COLOURS["certified"], "certified (proof)"),
+                               ("unstable_cells", "#c0392b", "cell with an unstable member"),
+                               ("undecided_cells", "#bbbbbb", "undecided")):
+        cells = np.asarray(amap[key], float).reshape(-1, 4)
+        if cells.shape[0]:
+            cells = cells * np.array([ms, ms, 1.0, 1.0])
+            _cells(ax, cells, fc=colour, ec="none", alpha=0.55 if key == "cells" else 0.45,
+                   label=label)
+    (t0, t1), (z0, z1) = box
+    ax.add_patch(Rectangle((t0 * ms, z0), (t1 - t0) * ms, z1 - z0, fill=False, ec="k", lw=2.0,
+                           ls="--", label="scenario's actuator box (tau1, zeta)"))
+    (x0, x1), (y0, y1) = amap["tau1_bounds_s"], amap["zeta_bounds"]
+    ax.set_xscale("log")  # the plane spans 200 times the box's tau1 range
+    ax.set_xlim(x0 * ms, x1 * ms)
+    ax.set_ylim(y0, y1)
+    ax.set_xlabel("tau1 (ms, log scale)")
+    ax.set_ylabel("zeta (-)")
+    ax.legend(loc="upper left", framealpha=0.92)
+    return fig

@@ -13,7 +13,13 @@ import numpy as np
 
 from robustyaw.report.answer import finite_burn_text, tv_region_text
 from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, interval_text, pct
-from robustyaw.report.figures import damping_figure, pareto_figure, render, tv_region_figure
+from robustyaw.report.figures import (
+    actuator_map_figure,
+    damping_figure,
+    pareto_figure,
+    render,
+    tv_region_figure,
+)
 
 __all__ = ["scenario_section", "region_section", "design_section", "certificates_section",
            "time_varying_section", "pair_name"]
@@ -161,6 +167,29 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
             caption="Worst-case |psi(t1)|/psi(0) against worst-case peak |delta| over certified "
                     "gain pairs (box corners and Monte Carlo actuators: sampled evidence).",
             evidence=Evidence.SAMPLED.label))
+    amap = d.get("actuator_map") or {}
+    if amap.get("available"):
+        sc = d["scenario"]
+        covered = amap["scenario_box_covered_share"]
+        sec.paragraphs.append(
+            f"Steering machines tolerated by the recommended gains (frozen time, tau2 over "
+            f"{interval_text(amap['tau2_s'], 's')} and a_psidelta over the burn's range): "
+            f"{pct(amap['certified_share'], 1)} of the (tau1, zeta) plane "
+            f"{interval_text(amap['tau1_bounds_s'], 's')} x "
+            f"{interval_text(amap['zeta_bounds'])} is certified cell by cell (the certified "
+            "engine with each cell as the actuator box"
+            + (", re-verified in ball arithmetic" if amap["verified_rigorous"] else "")
+            + f"); the scenario's (tau1, zeta) rectangle is {pct(covered, 1)} covered. Red "
+            "cells hold an unstable member found by sampling (a counter-example); grey cells "
+            "are undecided.")
+        box = (tuple(sc["tau1"]), tuple(sc["zeta"]))
+        sec.figures.append(render(
+            actuator_map_figure(amap, box), key="actuator_map",
+            title="Steering machines tolerated by the recommended gains",
+            caption="Certified (tau1, zeta) cells for the recommended gains, tau2 and "
+                    "a_psidelta over their ranges (green: proof for the whole cell; red: a "
+                    "cell with an unstable member; dashed: the scenario's box).",
+            evidence=Evidence.CERTIFIED.label))
     grid = getattr(study.design, "damping_grid", None) if study is not None else None
     if grid is not None and d["region"].get("available"):
         gains = {p["label"]: (p["kp"], p["kd_s"]) for p in _pair_rows(d)}

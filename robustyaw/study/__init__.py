@@ -26,6 +26,7 @@ from robustyaw.model.scenario import Scenario
 from robustyaw.reproduction.paper import PAPER_GAINS
 from robustyaw.study.results import (
     SCHEMA_VERSION,
+    actuator_map_data,
     gain_pair_data,
     jsonable,
     paper_data,
@@ -43,6 +44,7 @@ from robustyaw.study.tasks import (
     StudySettings,
     Witness,
     is_paper_scenario,
+    task_actuator_map,
     task_checks,
     task_design,
     task_finite_burn,
@@ -61,13 +63,14 @@ __all__ = ["StudyResults", "StudySettings", "run_study", "TASK_WEIGHTS", "TASKS"
 
 #: Task names in dependency order.
 TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_carlo",
-         "checks", "time_varying", "finite_burn", "simulation")
+         "checks", "time_varying", "finite_burn", "simulation", "actuator_map")
 
 #: Measured CPU seconds of each task in a default run of the paper scenario
 #: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
 TASK_WEIGHTS = {"region": 3.4, "paper": 1.9, "design": 15.9, "witness": 4.2,
                 "time_varying_region": 8.6, "monte_carlo": 0.1, "checks": 0.1,
-                "time_varying": 0.8, "finite_burn": 8.1, "simulation": 6.4}
+                "time_varying": 0.8, "finite_burn": 8.1, "simulation": 6.4,
+                "actuator_map": 1.5}
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,6 +101,8 @@ class StudyResults:
         Runs of the recommended gains by actuator case.
     witness : Witness or None
     paper : PaperReproduction or None
+    actuator_map : ParameterMap or None
+        Certified (tau1, zeta) map of the steering machines the recommended gains tolerate.
     reasons : dict
         Why a field is ``None`` (task name -> reason).
     timings : dict
@@ -117,6 +122,7 @@ class StudyResults:
     simulations: dict[str, Any] | None = None
     witness: Witness | None = None
     paper: PaperReproduction | None = None
+    actuator_map: Any = None
     reasons: dict[str, str] = field(default_factory=dict)
     timings: dict[str, Any] = field(default_factory=dict)
     jobs: int = 1
@@ -200,6 +206,8 @@ class StudyResults:
                 paper_data(self.paper, full)
         else:
             data["paper_reproduction"] = None
+        data["actuator_map"] = missing("actuator_map") if self.actuator_map is None else \
+            actuator_map_data(self.actuator_map, sc)
         data["unavailable"] = dict(self.reasons)
         return jsonable(data)
 
@@ -235,6 +243,8 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
         Task("finite_burn", task_finite_burn, ("design",),
              lambda r: (sc, st, pairs(r["design"]))),
         Task("simulation", task_simulations, ("design", "monte_carlo"), worst),
+        Task("actuator_map", task_actuator_map, ("design",),
+             lambda r: (sc, st, pairs(r["design"])["recommended"])),
     ]
     out = []
     for t in tasks:
@@ -247,7 +257,7 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
 _FIELDS = {"region": "region", "paper": "paper", "design": "design", "witness": "witness",
            "monte_carlo": "monte_carlo", "checks": "checks", "time_varying": "time_varying",
            "time_varying_region": "time_varying_region", "finite_burn": "finite_burn",
-           "simulation": "simulations"}
+           "simulation": "simulations", "actuator_map": "actuator_map"}
 
 
 def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = False,

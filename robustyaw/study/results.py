@@ -18,7 +18,7 @@ from robustyaw.region.window import window_edges_reached
 __all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "interval_at",
            "tradeoff_data",
            "witness_data", "paper_data", "simulation_data", "tv_region_data", "tv_cell_of",
-           "finite_burn_data"]
+           "finite_burn_data", "actuator_map_data"]
 
 #: Version of the ``results.json`` layout (see ``robustyaw/report/schema/``).
 SCHEMA_VERSION = "1.1"
@@ -346,3 +346,28 @@ def tradeoff_data(trade, is_paper: bool) -> dict[str, Any] | None:
         "min_damping": d.get("min_damping"),
         "front": thin(d["front"]), "front_damped": thin(d["front_damped"]),
         "n_evaluated": d.get("n_evaluated"), "marks": marks})
+
+
+def actuator_map_data(m, scenario) -> dict[str, Any]:
+    """The certified (tau1, zeta) map of the recommended gains, and whether it covers the
+    scenario's (tau1, zeta) rectangle."""
+    import shapely
+
+    cells = m.cells
+    union = shapely.union_all(shapely.box(cells[:, 0], cells[:, 2], cells[:, 1], cells[:, 3])) \
+        if cells.shape[0] else shapely.Polygon()
+    (t0, t1), (z0, z1) = scenario.tau1, scenario.zeta
+    box = shapely.box(t0, z0, max(t1, t0 + 1e-12), max(z1, z0 + 1e-12))
+    covered = float(union.intersection(box).area / box.area) if box.area > 0 else 0.0
+    report = m.verify(rigorous=True) if cells.shape[0] else None
+    return jsonable({
+        "available": True, "reason": None, "kp": float(m.gains[0]), "kd_s": float(m.gains[1]),
+        "x": m.x, "y": m.y, "tau1_bounds_s": list(m.bounds[0]), "zeta_bounds": list(m.bounds[1]),
+        "tau2_s": list(scenario.tau2), "certified_share": m.fraction,
+        "undecided_share": m.undecided_share,
+        "verified_rigorous": None if report is None else bool(report),
+        "scenario_box_covered_share": covered,
+        "cells": [[round(float(v), 9) for v in c] for c in cells],
+        "unstable_cells": [[round(float(v), 9) for v in c] for c in m.unstable],
+        "undecided_cells": [[round(float(v), 9) for v in c] for c in m.undecided],
+        "stopped_by_budget": bool(m.details.get("stopped")), "seconds": m.details.get("time_s")})

@@ -17,10 +17,13 @@ from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.design.recommend import recommend_gains
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import characteristic_coefficients
+from robustyaw.family.yaw import YawFamily
 from robustyaw.model.actuator import PUBLISHED_ROOTS, DetailedSteeringMachine
 from robustyaw.model.scenario import Scenario
 from robustyaw.region import checks as checks_mod
 from robustyaw.region.gain_region import GainRegion, RegionResolution, robust_gain_region
+from robustyaw.region.parameter_map import ParameterMap, parameter_map
+from robustyaw.region.yaw_oracle import YawOracle
 from robustyaw.reproduction import paper as paper_mod
 from robustyaw.sim.integrate import SimulationResult, simulate
 from robustyaw.sim.montecarlo import MonteCarloResult, monte_carlo
@@ -36,7 +39,8 @@ from robustyaw.timevarying.finite_burn import FiniteBurnCertificate, finite_burn
 __all__ = ["StudySettings", "PaperReproduction", "Witness", "is_paper_scenario",
            "task_region", "task_design", "task_checks", "task_time_varying",
            "task_time_varying_region", "task_finite_burn", "task_simulations", "task_monte_carlo",
-           "task_witness", "task_paper", "CHECKS", "PUBLISHED_DELTA_RANGE"]
+           "task_witness", "task_paper", "task_actuator_map", "actuator_map_bounds", "CHECKS",
+           "PUBLISHED_DELTA_RANGE"]
 
 #: Robustness checks applied to each gain pair: (function name, short name).
 CHECKS = (
@@ -142,6 +146,26 @@ def task_design(scenario: Scenario, settings: StudySettings, region: GainRegion)
     return recommend_gains(region, scenario, paper_gains=paper_mod.PAPER_GAINS,
                            seed=settings.seed, spec=is_paper_scenario(scenario),
                            **settings.design_options)
+
+
+def actuator_map_bounds(scenario: Scenario) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The (tau1, zeta) plane of the actuator map: tau1 from a quarter of the scenario's
+    lower bound to 50 times its upper bound (slow steering machines are what loses
+    stability), zeta from a quarter of its lower bound to twice its upper bound (at
+    least 1)."""
+    (t0, t1), (z0, z1) = scenario.tau1, scenario.zeta
+    return (0.25 * t0, 50.0 * t1), (0.25 * z0, max(1.0, 2.0 * z1))
+
+
+def task_actuator_map(scenario: Scenario, settings: StudySettings,
+                      gains: tuple[float, float]) -> ParameterMap:
+    """Which steering machines (tau1, zeta) the recommended gains tolerate: a certified
+    map of that plane, tau2 and a_psidelta over the scenario's ranges."""
+    bx, bz = actuator_map_bounds(scenario)
+    fam = YawFamily(bx, scenario.tau2, bz, scenario.b_range, name=scenario.name)
+    grid, depth = ((4, 4), 1) if settings.fast else ((8, 8), 3)
+    return parameter_map(fam, "tau1", "zeta", gains, grid=grid, max_depth=depth,
+                         oracle=YawOracle(fam), time_budget=6.0)
 
 
 def task_checks(scenario: Scenario, settings: StudySettings,
