@@ -495,3 +495,16 @@ def test_monte_carlo_chunks_include_the_corners_once(tmp_path):
 def test_example_studies_parse(path):
     study = load_study(path)
     assert study.digest() == Study.from_dict(study.to_dict()).digest()
+
+
+def test_default_marks_follow_the_scenario(tmp_path):
+    """The paper's gains are marked on a study of the paper's scenario only."""
+    paper = Study.from_dict({"kind": "tolerance_map", "tolerance_map": {"grid": [4, 4]}})
+    assert [m[0] for m in paper.marks] == ["paper (1.33, 0.2)"]
+    other = Study.from_dict({"kind": "tolerance_map", "tolerance_map": {"grid": [4, 4]},
+                             "scenario": {"tau1": [0.002, 0.02], "tau2": [0.01, 0.03],
+                                          "zeta": [0.45, 0.6], "t": [0.35, 0.65]}})
+    assert other.marks == ()
+    mine = Study.from_dict({"kind": "tolerance_map", "tolerance_map": {"grid": [4, 4]},
+                            "marks": {"mine": [2.0, 0.5]}})
+    assert mine.marks == (("mine", 2.0, 0.5),)

@@ -300,15 +300,22 @@ _SPECS = {StudyKind.TOLERANCE_MAP: ToleranceMapSpec, StudyKind.SCENARIOS: Scenar
 class Study:
     """A validated study: kind, base scenario, the kind's spec, marks for figures.
 
-    ``marks`` (label, Kp, Kd) are drawn on figures (default: the paper's gains); they
-    do not enter the computation nor :meth:`digest`.
+    ``marks`` (label, Kp, Kd) are drawn on figures (default: the paper's gains when the
+    scenario is the paper's, none otherwise); they do not enter the computation nor
+    :meth:`digest`.
     """
 
     kind: StudyKind
     scenario: Scenario
     spec: ToleranceMapSpec | ScenarioSweepSpec | MonteCarloSpec
     name: str = "sweep"
-    marks: tuple[tuple[str, float, float], ...] = (("paper (1.33, 0.2)", *PAPER_GAINS),)
+    marks: tuple[tuple[str, float, float], ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.marks is None:
+            paper = self.scenario == Scenario.paper()
+            object.__setattr__(self, "marks",
+                               (("paper (1.33, 0.2)", *PAPER_GAINS),) if paper else ())
 
     @classmethod
     def from_dict(cls, data: object, base_dir: Path | None = None) -> Study:
