@@ -218,3 +218,30 @@ def test_region_against_sampled_frozen_region_polygon():
                               frozen_region=frozen)
     assert reg.endpoints_in_frozen.all()
     assert reg.area_ratio is not None and 0 < reg.area_ratio < 1
+
+
+def test_time_budget_is_cpu_time_and_a_budget_stop_is_said(monkeypatch):
+    """The verdict must not depend on the machine's load: the budget counts this
+    process's CPU time (a run that once waited 32 s of wall time behind other jobs
+    stopped after two boxes). Wall time passing alone (here faked) stops nothing."""
+    import time as time_mod
+
+    from robustyaw.timevarying import certify as mod
+
+    real = time_mod.perf_counter
+    jump = [0.0]
+
+    def slow_wall():
+        jump[0] += 100.0          # 100 s of wall time between any two readings
+        return real() + jump[0]
+
+    monkeypatch.setattr(mod.time, "perf_counter", slow_wall)
+    # (2, 1) is certified over the paper's box in one LMI (about 1 s of CPU)
+    res = mod.time_varying_certificate(2.0, 1.0, (0.001, 0.01), (0.01, 0.03), (0.1, 0.4),
+                                       time_budget=20.0)
+    assert res.certified and not res.budget_exhausted
+    monkeypatch.setattr(mod.time, "perf_counter", real)
+    # with no CPU budget at all the refinement stops at once and says so
+    res = mod.time_varying_certificate(1.33, 0.2, (0.001, 0.01), (0.01, 0.03), (0.1, 0.4),
+                                       time_budget=0.0, check_points=False)
+    assert not res.certified and res.budget_exhausted

@@ -136,7 +136,9 @@ def _recommended(d: dict) -> list[dict[str, str]]:
         text = tv["verdict"] + ("" if decay is None else
                                 f", decay rate >= {fmt(decay, 3)} 1/s")
         if not tv["certified"]:
-            text += f" ({pct(tv['certified_fraction'], 0)} of the box certified)"
+            text += f" ({pct(tv['certified_fraction'], 0)} of the box certified"
+            text += ("; the time budget ran out before the box was covered)"
+                     if tv.get("budget_exhausted") else ")")
         rows.append(_row("time-varying burn (LMI)", text,
                          Evidence.CERTIFIED if tv["certified"] else Evidence.NOT_CERTIFIED))
     else:

@@ -359,7 +359,9 @@ def time_varying_certificate(
     use_pdlf : bool
         Try the rate-bounded PDLF on boxes the quadratic test fails.
     max_depth, max_boxes, time_budget : int, int, float or None
-        Subdivision budget: split depth, number of boxes tested, wall time (s).
+        Subdivision budget: split depth, number of boxes tested, CPU time (s) of this
+        process (CPU, not wall time, so that the verdict does not depend on the
+        machine's load).
     decay_tol : float, optional
         When given, the largest decay rate of each certified box is found by
         bisection to this tolerance (1/s), with either test (the box's stored
@@ -397,6 +399,7 @@ def time_varying_certificate(
         raise RegionError(f"`max_depth` must be >= 0 and `max_boxes` >= 1, got "
                           f"{max_depth}, {max_boxes}")
     t0 = time.perf_counter()
+    c0 = time.process_time()
     full, a_range, a_rate = _scenario(scenario, tau1, tau2, zeta, t, vehicle)
     assumptions = {
         "actuator": "tau1, tau2, zeta constant during the burn, anywhere in the box",
@@ -435,7 +438,7 @@ def time_varying_certificate(
     tested, exhausted = 0, False
     while queue:
         box, depth = queue.pop(0)
-        out_of_time = time_budget is not None and time.perf_counter() - t0 > time_budget
+        out_of_time = time_budget is not None and time.process_time() - c0 > time_budget
         if tested >= max_boxes or out_of_time:
             exhausted = True
             emb = YawEmbedding(kp, kd, *box, a_range, a_rate)
