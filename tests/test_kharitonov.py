@@ -156,3 +156,78 @@ def test_to_dict_is_json_ready():
     d = kharitonov(BARMISH6_LO, BARMISH6_UP).to_dict()
     text = json.dumps(d)
     assert '"verdict": "certified stable"' in text
+
+
+# --- tests added from mutation testing (tools/mutation.sh analyses, docs/mutation.md) ---
+
+from robustyaw.analyses.kharitonov import THEOREM  # noqa: E402
+
+
+def _own_kharitonov(lo, hi):
+    """K1..K4 built here from the textbook pattern on ascending powers a0, a1, a2, a3, ...:
+    K1 = (lo, lo, hi, hi), K2 = (hi, hi, lo, lo), K3 = (hi, lo, lo, hi), K4 = (lo, hi, hi, lo)
+    (Barmish 1994, ch. 5), returned highest power first."""
+    lo, hi = np.asarray(lo, float)[::-1], np.asarray(hi, float)[::-1]
+    pats = [(0, 0, 1, 1), (1, 1, 0, 0), (1, 0, 0, 1), (0, 1, 1, 0)]
+    return [np.array([hi[k] if p[k % 4] else lo[k] for k in range(lo.size)])[::-1] for p in pats]
+
+
+@pytest.mark.parametrize("lead", [(-1.0, 0.0), (0.0, 1.0)])
+def test_leading_interval_reaching_zero_is_not_certified(lead):
+    """Leading interval [-1, 0] or [0, 1]: the degree can drop; the members of full degree
+    are -(s + 1)^3 or (s + 1)^3 perturbations (Hurwitz), yet no certificate."""
+    sign = -1.0 if lead[0] < 0 else 1.0
+    lo = [lead[0], sign * 3, sign * 3, sign * 1] if sign > 0 else [-1, -3, -3, -1]
+    up = [lead[1], sign * 3, sign * 3, sign * 1] if sign > 0 else [0, -3, -3, -1]
+    res = kharitonov(lo, up)
+    assert res.verdict is Verdict.NOT_CERTIFIED
+    assert res.assumptions == {"bounds finite": True, "lower <= upper": True,
+                               "degree invariance": False}
+    assert res.details["reason"] == (f"degree invariance failed: the leading interval "
+                                     f"[{lead[0]!r}, {lead[1]!r}] contains 0")
+    assert not kharitonov_batch([lo], [up])[0]
+    # worst member: a Kharitonov polynomial of full degree (leading coefficient non-zero)
+    assert res.worst_member[f"a{3}"] != 0.0
+
+
+def test_result_contract_unstable_and_certified():
+    # s^3 + s^2 + [1, 2] s + [1, 3]: K polynomials built independently; the unstable ones
+    # are those with a2 a1 < a0 (Routh), the witness is the one of largest abscissa.
+    lo, up = [1, 1, 1, 1], [1, 1, 2, 3]
+    K = _own_kharitonov(lo, up)
+    absc = [np.roots(k).real.max() for k in K]
+    i = int(np.argmax(absc))
+    res = kharitonov(lo, up)
+    assert res.theorem == THEOREM and res.verdict is Verdict.UNSTABLE_MEMBER
+    assert K[i][2] * K[i][1] < K[i][3]
+    assert res.witness == {"K": float(i + 1), "a3": K[i][0], "a2": K[i][1], "a1": K[i][2],
+                           "a0": K[i][3]}
+    assert res.details["reason"] == f"Kharitonov polynomial K{i + 1} is not Hurwitz"
+    assert res.worst_member == res.witness
+    assert np.allclose(np.sort_complex(res.worst_roots), np.sort_complex(np.roots(K[i])))
+    d = res.details
+    np.testing.assert_array_equal(d["kharitonov_polynomials"], np.array(K))
+    assert d["stable"].tolist() == [k[2] * k[1] > k[3] for k in K]
+    assert d["spectral_abscissae"] == pytest.approx(absc)
+    assert d["degree"] == 3
+    assert res.assumptions == {"bounds finite": True, "lower <= upper": True,
+                               "degree invariance": True}
+    # certified: s^3 + [2, 3] s^2 + [3, 4] s + [1, 2] (2 * 3 > 2)
+    res = kharitonov([1, 2, 3, 1], [1, 3, 4, 2])
+    assert res.verdict is Verdict.CERTIFIED_STABLE and res.witness is None
+    assert res.details["reason"] == "K1..K4 are Hurwitz and the degree is invariant"
+    K = _own_kharitonov([1, 2, 3, 1], [1, 3, 4, 2])
+    i = int(np.argmax([np.roots(k).real.max() for k in K]))
+    assert res.worst_member == {"K": float(i + 1), "a3": K[i][0], "a2": K[i][1],
+                                "a1": K[i][2], "a0": K[i][3]}
+
+
+def test_constant_and_batched_input():
+    """A positive constant has no roots (abscissa -inf) and is trivially Hurwitz; a 2-D
+    input to the scalar test is refused (the batch version exists for that)."""
+    res = kharitonov([2.0], [3.0])
+    assert res.verdict is Verdict.CERTIFIED_STABLE
+    assert np.all(np.isneginf(res.details["spectral_abscissae"]))
+    assert res.details["degree"] == 0 and res.worst_roots.size == 0
+    with pytest.raises(PolynomialError):
+        kharitonov([[1, 2, 3, 1]], [[1, 3, 4, 2]])

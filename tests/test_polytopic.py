@@ -207,3 +207,149 @@ def test_validation():
         edge_test([PA, PB], edges=[[0, 2]])
     with pytest.raises(PolynomialError, match="`n_grid`"):
         edge_test([PA, PB], n_grid=1)
+
+
+# --- tests added from mutation testing (tools/mutation.sh analyses, docs/mutation.md) ---
+
+from robustyaw.analyses.polytopic import EDGE_THEOREM, VERTEX_THEOREM  # noqa: E402
+
+S1_4 = [1, 4, 6, 4, 1]          # (s + 1)^4
+S1_3_2 = [1, 5, 9, 7, 2]        # (s + 1)^3 (s + 2); the segment to S1_4 is (s+1)^3 (s+1+lam)
+
+
+def _abscissa(c):
+    return float(np.roots(c).real.max())
+
+
+def test_hurwitz_matrix_textbook_layout():
+    """Hurwitz matrix of s^3 + 2 s^2 + 3 s + 4 (Gantmacher, vol. 2, ch. XV): rows
+    (a2, a0, 0), (a3, a1, 0), (0, a2, a0); a quartic adds the pattern one size up."""
+    np.testing.assert_array_equal(hurwitz_matrix([1, 2, 3, 4]),
+                                  [[2, 4, 0], [1, 3, 0], [0, 2, 4]])
+    np.testing.assert_array_equal(hurwitz_matrix([1, 2, 3, 4, 5]),
+                                  [[2, 4, 0, 0], [1, 3, 5, 0], [0, 2, 4, 0], [0, 1, 3, 5]])
+
+
+def test_segment_crossings_excludes_the_endpoints_and_beyond():
+    # s^3 + 3 s^2 + 3 s + a0 has a2 a1 = a0 at a0 = 9: on [1, 8] the line crosses at
+    # lam = 8/7 > 1 (outside the segment); on [1, 9] exactly at the endpoint lam = 1.
+    assert [c.size for c in segment_crossings([[1, 3, 3, 1]], [[1, 3, 3, 8]])] == [0]
+    assert [c.size for c in segment_crossings([[1, 3, 3, 1]], [[1, 3, 3, 9]])] == [0]
+    # [1, 10]: a0 = 9 at lam = 8/9 inside
+    (c,) = segment_crossings([[1, 3, 3, 1]], [[1, 3, 3, 10]])
+    assert c.size == 1 and c[0] == pytest.approx(8 / 9, rel=1e-9)
+    # degree 0: nothing can cross, for every segment
+    out = segment_crossings([[2.0], [1.0], [3.0]], [[3.0], [5.0], [4.0]])
+    assert len(out) == 3 and all(c.size == 0 for c in out)
+    # the line beyond lam = 1 crosses, the segment does not: certified
+    assert edge_test([[1, 3, 3, 1], [1, 3, 3, 8]]).verdict is Verdict.CERTIFIED_STABLE
+
+
+def test_crossing_on_a_late_edge_is_found():
+    """More edges than the degree, the only crossing on the last edge: every edge is tested."""
+    v = [S1_4, S1_3_2, PA, PB]
+    edges = np.array([(0, 1)] * 5 + [(2, 3)])
+    res = edge_test(v, edges, parameters=[[0.0], [1.0], [2.0], [3.0]])
+    assert res.verdict is Verdict.UNSTABLE_MEMBER and res.theorem == EDGE_THEOREM
+    w = res.witness
+    assert (w["edge"], w["vertex_a"], w["vertex_b"]) == (5.0, 2.0, 3.0)
+    lam = w["lambda"]
+    assert 0 < lam < 1 and w["q1"] == pytest.approx(2.0 + lam)
+    p = (1 - lam) * np.array(PA, float) + lam * np.array(PB, float)
+    assert [w[f"a{k}"] for k in range(4, -1, -1)] == pytest.approx(p.tolist())
+    r = res.details["witness_roots"]
+    assert abs(r.real).min() < 1e-6 * abs(r).max()       # a root on the imaginary axis
+    assert res.details["reason"] == (
+        f"edge 5 has a member with a root on the imaginary axis (lambda={lam:.6g})")
+    assert list(res.details["critical_lambdas"]) == [5]
+
+
+def test_edge_and_vertex_results_contract():
+    # unstable vertex: vertex 1 = s^3 + s^2 + s + 3 (a2 a1 = 1 < 3)
+    v = [[1, 3, 3, 1], [1, 1, 1, 3], [1, 1, 1, 2]]
+    for res in (edge_test(v, parameters=[[0, 1], [2, 3], [4, 5]]),
+                vertex_test(v, parameters=[[0, 1], [2, 3], [4, 5]])):
+        assert res.verdict is Verdict.UNSTABLE_MEMBER
+        assert res.witness == {"vertex": 1.0, "q1": 2.0, "q2": 3.0,
+                               "a3": 1.0, "a2": 1.0, "a1": 1.0, "a0": 3.0}
+        assert res.details["reason"] == "vertex 1 is not Hurwitz"
+        assert res.assumptions == {"degree invariance": True}
+    assert vertex_test(v).theorem == VERTEX_THEOREM and edge_test(v).theorem == EDGE_THEOREM
+    # worst member: the vertex of largest spectral abscissa, with its roots
+    vt = vertex_test(v, parameters=[[0, 1], [2, 3], [4, 5]])
+    assert vt.worst_member == {"vertex": 1.0, "q1": 2.0, "q2": 3.0}
+    assert np.allclose(np.sort_complex(vt.worst_roots), np.sort_complex(np.roots(v[1])))
+    assert vt.details["n_vertices"] == 3 and vt.details["stable"].tolist() == [True, False, False]
+    assert vt.details["spectral_abscissae"] == pytest.approx([_abscissa(c) for c in v])
+    et = edge_test(v, n_grid=0, parameters=[[0, 1], [2, 3], [4, 5]])
+    assert et.worst_member == {"vertex": 1.0, "q1": 2.0, "q2": 3.0}
+    assert np.allclose(np.sort_complex(et.worst_roots), np.sort_complex(np.roots(v[1])))
+    # grid worst member on an edge: members (1 - lam) pa + lam pb, reported with parameters
+    et = edge_test([S1_4, S1_3_2], n_grid=5, parameters=[[0.0], [4.0]])
+    assert et.verdict is Verdict.CERTIFIED_STABLE and et.witness is None
+    assert et.details["reason"] == ("degree invariant, vertices Hurwitz, no edge crosses the "
+                                    "imaginary axis")
+    # (s+1)^3 (s+1+lam): abscissa -1 for every lam; the grid's first maximiser is lam = 0
+    assert et.worst_member == {"edge": 0.0, "vertex_a": 0.0, "vertex_b": 1.0, "lambda": 0.0,
+                               "q1": 0.0}
+    assert et.worst_roots.size == 4
+    et = edge_test([[1, 3, 4, 1], [1, 3, 4, 8]], n_grid=5, parameters=[[0.0], [4.0]])
+    # abscissa grows with a0 (towards the crossing a0 = 12): worst at lam = 1
+    assert et.worst_member == {"edge": 0.0, "vertex_a": 0.0, "vertex_b": 1.0, "lambda": 1.0,
+                               "q1": 4.0}
+    assert np.allclose(np.sort_complex(et.worst_roots), np.sort_complex(np.roots([1, 3, 4, 8])))
+    # vertex lemma and single member
+    res = vertex_test([[1, 3, 3, 1], [1, 3, 4, 1]])
+    assert res.verdict is Verdict.CERTIFIED_STABLE
+    assert res.theorem == "vertex lemma for segments (Bhattacharyya, Chapellat & Keel 1995)"
+    assert res.assumptions == {"degree invariance": True,
+                               "direction s^t (a s + b) P(s), P even or odd": True}
+    assert res.details["reason"] == ("both endpoints Hurwitz; the direction has the "
+                                     "vertex-lemma form")
+    res = vertex_test([[1, 3, 3, 1]])
+    assert res.verdict is Verdict.CERTIFIED_STABLE
+    assert res.theorem == VERTEX_THEOREM + " (single member)"
+    assert res.details["reason"] == "the family has a single member, which is Hurwitz"
+    res = vertex_test([[1, 3, 3, 1], [1, 4, 4, 1], [1, 3, 4, 2]])
+    assert res.verdict is Verdict.NOT_CERTIFIED and res.theorem == VERTEX_THEOREM
+    assert res.witness is None
+
+
+@pytest.mark.parametrize("test", [vertex_test, edge_test])
+def test_leading_coefficients_reaching_zero_are_not_certified(test):
+    """-(s + 1)^3 and -3 s^2 - 3 s - 1 (leading coefficient 0): the degree drops."""
+    res = test([[-1, -3, -3, -1], [0, -3, -3, -1]])
+    assert res.verdict is Verdict.NOT_CERTIFIED
+    assert res.assumptions == {"degree invariance": False}
+    assert res.details["reason"] == ("degree invariance failed: leading coefficients change "
+                                     "sign or vanish")
+    assert res.theorem == (VERTEX_THEOREM if test is vertex_test else EDGE_THEOREM)
+    # negative leading coefficients throughout: -p has the roots of p
+    assert test([[-1, -3, -3, -1], [-1, -3, -4, -1]]).verdict is Verdict.CERTIFIED_STABLE
+
+
+@settings(max_examples=60, deadline=None)
+@given(a=st.floats(0.2, 3), b=st.floats(0.2, 3), t=st.integers(0, 2), odd=st.booleans(),
+       p=st.lists(st.floats(0.3, 3), min_size=1, max_size=3))
+def test_vertex_lemma_form_detected(a, b, t, odd, p):
+    """s^t (a s + b) P(s), P even (or odd): P = sum p_i s^(2i) (times s)."""
+    asc = np.zeros(2 * len(p) + 1)
+    asc[0::2][: len(p)] = p
+    if odd:
+        asc = np.concatenate([[0.0], asc])
+    d = np.polymul([a, b], asc[::-1])
+    d = np.concatenate([d, np.zeros(t)])
+    assert vertex_lemma_applies(d)
+    # a generic perturbation of a middle coefficient destroys the form
+    d2 = d.copy()
+    nz = np.flatnonzero(d2)
+    if nz.size >= 4:
+        d2[nz[1]] += 0.37
+        # the form requires E and O to be proportional up to a factor s: check directly
+        asc2 = np.trim_zeros(np.trim_zeros(d2, "b"), "f")[::-1]
+        even = asc2[0::2]
+        odd_c = asc2[1::2]
+        prop = (np.linalg.matrix_rank(np.vstack([even[: odd_c.size], odd_c[: even.size]])) <= 1
+                if even.size == odd_c.size else False)
+        if not prop:
+            assert not vertex_lemma_applies(d2)
