@@ -353,3 +353,56 @@ def test_vertex_lemma_form_detected(a, b, t, odd, p):
                 if even.size == odd_c.size else False)
         if not prop:
             assert not vertex_lemma_applies(d2)
+
+
+def test_edge_test_reports_its_documented_tolerances_and_sizes():
+    """Defaults as documented: imag_tol = 1e-7, verify_tol = 1e-6; n_grid 0 or >= 2."""
+    res = edge_test([S1_4, S1_3_2, [1, 6, 13, 12, 4]])   # third: (s + 1)^2 (s + 2)^2
+    assert res.details["imag_tol"] == 1e-7 and res.details["verify_tol"] == 1e-6
+    assert res.details["n_vertices"] == 3 and res.details["n_edges"] == 3
+    assert res.verdict is Verdict.CERTIFIED_STABLE
+    for bad in (1, -1):
+        with pytest.raises(PolynomialError, match="n_grid"):
+            edge_test([S1_4, S1_3_2], n_grid=bad)
+    for ok in (0, 2):
+        assert edge_test([S1_4, S1_3_2], n_grid=ok).verdict is Verdict.CERTIFIED_STABLE
+    # n_grid = 2 looks at both ends only; (s+1)^2 (s+2)^2 has abscissa -1 like the others
+    res = edge_test([[1, 3, 4, 1], [1, 3, 4, 8]], n_grid=2)
+    assert res.worst_member["lambda"] == 1.0
+
+
+def test_tangential_touch_of_the_axis_is_found():
+    """a2 = a1 = 1 + lam, a0 = 0.99 + 2.2 lam: a2 a1 - a0 = (lam - 0.1)^2 (cubic Routh), so
+    the ends are Hurwitz and the member at lam = 0.1 has roots +-j sqrt(1.1): a double
+    root of det H, i.e. a double Bialas eigenvalue mu = 1 - 1/lam = -9 (|mu| > 1)."""
+    res = edge_test([[1, 1, 1, 0.99], [1, 2, 2, 3.19]])
+    assert res.verdict is Verdict.UNSTABLE_MEMBER
+    assert res.witness["lambda"] == pytest.approx(0.1, abs=1e-4)
+
+
+def test_unconfirmed_near_real_eigenvalue_is_not_a_witness():
+    """A certified quartic segment whose Bialas matrix has a complex pair with Re mu < 0:
+    with imag_tol = 0.5 the pair counts as a candidate, its member is Hurwitz (roots), so
+    the answer is NOT_CERTIFIED (not a false witness, not a certificate)."""
+    pa = np.array([1.0, 5.1, 22.75, 41.47, 64.94])
+    pb = np.array([1.0, 2.3, 4.21, 5.3, 2.5])
+    mu = np.linalg.eigvals(np.linalg.solve(hurwitz_matrix(pa), hurwitz_matrix(pb)))
+    pair = mu[(np.abs(mu.imag) > 1e-3) & (mu.real < 0)]
+    assert pair.size == 2 and np.all(np.abs(pair.imag) < 0.5 * np.maximum(1, np.abs(pair)))
+    assert not np.any((np.abs(mu.imag) < 1e-9) & (mu.real <= 0))   # no real crossing
+    assert edge_test([pa, pb]).verdict is Verdict.CERTIFIED_STABLE
+    lam = 1 / (1 - pair[0].real)
+    r = np.roots((1 - lam) * pa + lam * pb)
+    assert r.real.max() / np.abs(r).max() < -1e-3     # Hurwitz, far beyond verify_tol = 1e-6
+    res = edge_test([pa, pb], imag_tol=0.5)
+    assert res.verdict is Verdict.NOT_CERTIFIED and res.witness is None
+    assert res.theorem == EDGE_THEOREM
+    assert res.details["reason"] == ("near-real Bialas eigenvalues could not be confirmed as "
+                                     "crossings")
+    assert res.details["critical_lambdas"][0] == pytest.approx([lam], rel=1e-6)
+
+
+def test_no_edges_checks_the_vertices_only():
+    res = edge_test([S1_4, S1_3_2], edges=np.zeros((0, 2), dtype=int))
+    assert res.verdict is Verdict.CERTIFIED_STABLE and res.details["n_edges"] == 0
+    assert res.worst_member["vertex"] in (0.0, 1.0)

@@ -403,3 +403,33 @@ def test_negative_leading_coefficients_certified_like_their_negation():
                                         "b": [0, 0, -1, 0], "c": [0, 0, 0, -1]})
     res = zero_exclusion_test(fam, {"a": (0, 1), "b": (0, 1), "c": (0, 4.9)})
     assert res.verdict is Verdict.CERTIFIED_STABLE
+
+
+def test_unstable_full_centre_between_stable_sub_boxes():
+    """Sub-boxes q in [1.3, 1.4] and [1.6, 1.7] (centres 1.35, 1.65: a2 a1 - a0 = 0.0125 > 0)
+    around the unstable band: the centre of the union, q = 1.5, is the witness."""
+    res = zero_exclusion_test(EDGE_FAMILY, [{"q": (1.3, 1.4)}, {"q": (1.6, 1.7)}])
+    assert res.verdict is Verdict.UNSTABLE_MEMBER
+    assert res.witness == {"q": 1.5}
+    assert res.details == {"reason": "centre unstable"}
+
+
+def test_nothing_proven_reports_empty_breakpoints():
+    """One interval [0, cutoff] with no bisection: it contains the crossing frequencies of
+    the band (1.4, 1.6), so nothing is proven."""
+    res = zero_exclusion_test(EDGE_FAMILY, {"q": (1.0, 2.5)}, n_initial=1, max_depth=0,
+                              n_random=0)
+    assert res.verdict is Verdict.NOT_CERTIFIED
+    d = res.details
+    assert d["n_intervals"] == 0 and d["breakpoints"].shape == (0,)
+    assert math.isnan(d["min_normalised_margin"])
+    assert d["failed_intervals"].shape == (1, 2)
+
+
+def test_random_witness_lies_in_the_box():
+    """A parameter r with no effect and a tiny range: the witness must still be in the box."""
+    fam = MultilinearFamily.from_terms({(): [1, 0, 1, -2.24], "q": [0, 1, 1, 4],
+                                        "r": [0, 0, 0, 0]})
+    res = zero_exclusion_test(fam, {"q": (1.0, 2.5), "r": (5.0, 5.0 + 1e-9)})
+    assert res.verdict is Verdict.UNSTABLE_MEMBER
+    assert 5.0 <= res.witness["r"] <= 5.0 + 1e-9 and 1.0 <= res.witness["q"] <= 2.5
