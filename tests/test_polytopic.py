@@ -406,3 +406,9 @@ def test_no_edges_checks_the_vertices_only():
     res = edge_test([S1_4, S1_3_2], edges=np.zeros((0, 2), dtype=int))
     assert res.verdict is Verdict.CERTIFIED_STABLE and res.details["n_edges"] == 0
     assert res.worst_member["vertex"] in (0.0, 1.0)
+
+
+def test_segment_crossings_default_tolerance_ignores_a_complex_pair():
+    """The complex pair of the segment above (|Im mu| ~ 0.3 |mu|) is no crossing by default."""
+    (c,) = segment_crossings([[1.0, 5.1, 22.75, 41.47, 64.94]], [[1.0, 2.3, 4.21, 5.3, 2.5]])
+    assert c.size == 0
