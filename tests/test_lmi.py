@@ -255,3 +255,66 @@ def test_cached_templates_carry_no_state_between_calls():
     # no CQLF exists for the bad pair [SN03], so whatever P it stores must fail verify()
     assert second.P and not second.verify().passed
     assert np.allclose(first.P[0], third.P[0], atol=1e-6)
+
+
+# --- tests added from mutation testing (tools/mutation.sh analyses, docs/mutation.md) ---
+
+import math  # noqa: E402
+
+import cvxpy as cp  # noqa: E402
+
+import robustyaw.analyses.lmi as LMI  # noqa: E402  (the private solve step, driven directly)
+
+
+class _Var:
+    def __init__(self, value):
+        self.value = value
+
+
+class _Problem:
+    """Stands in for a cvxpy problem: scripted statuses, records the solve() keywords."""
+
+    def __init__(self, statuses, raise_exc=None):
+        self.statuses = list(statuses)
+        self.calls = []
+        self.status = None
+        self.raise_exc = raise_exc
+
+    def solve(self, **kw):
+        self.calls.append(kw)
+        if self.raise_exc is not None:
+            raise self.raise_exc
+        self.status = self.statuses.pop(0)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1e-9, math.inf, math.nan])
+def test_eps_must_be_positive_and_finite(bad):
+    with pytest.raises(CertificateError, match="eps"):
+        quadratic_stability([-np.eye(2)], eps=bad)
+
+
+def test_solve_step_status_mapping_and_clarabel_retry():
+    """The outcome mapping of the solve step, on scripted solver outcomes."""
+    # Clarabel inaccurate -> one retry with stronger static regularisation
+    p = _Problem(["optimal_inaccurate", "optimal"])
+    status, msg, elapsed = LMI._solve(p, _Var(1.0), 1e-6, "CLARABEL")
+    assert status is SolverStatus.OPTIMAL and 0 <= elapsed < 60
+    assert p.calls == [{"solver": "CLARABEL"},
+                       {"solver": "CLARABEL", "static_regularization_constant": 1e-7}]
+    assert msg == "optimal (retried, static_regularization_constant=1e-7), margin 1"
+    # SCS inaccurate: no retry, reported inaccurate
+    p = _Problem(["optimal_inaccurate"])
+    status, msg, _ = LMI._solve(p, _Var(1.0), 1e-6, "SCS")
+    assert status is SolverStatus.INACCURATE and p.calls == [{"solver": "SCS"}]
+    assert msg == "optimal_inaccurate, margin 1"
+    # optimal margin exactly eps: the eps-LMIs hold (feasible), below eps they do not
+    assert LMI._solve(_Problem(["optimal"]), _Var(1e-6), 1e-6, "SCS")[0] is SolverStatus.OPTIMAL
+    status, msg, _ = LMI._solve(_Problem(["optimal"]), _Var(5e-7), 1e-6, "SCS")
+    assert status is SolverStatus.INFEASIBLE and msg == "optimal, margin 5e-07 < eps = 1e-06"
+    # a non-optimal status keeps its own name, whatever value the margin holds
+    status, msg, elapsed = LMI._solve(_Problem(["infeasible"]), _Var(1.0), 1e-6, "SCS")
+    assert status is SolverStatus.INFEASIBLE and msg == "infeasible" and 0 <= elapsed < 60
+    # a solver exception is an ERROR naming the exception
+    p = _Problem([], raise_exc=cp.error.SolverError("boom"))
+    status, msg, elapsed = LMI._solve(p, _Var(None), 1e-6, "SCS")
+    assert status is SolverStatus.ERROR and msg == "SolverError: boom" and 0 <= elapsed < 60
