@@ -688,3 +688,11 @@ def test_report_and_check_error_messages_and_storage():
         with pytest.raises(exc) as info:
             make()
         assert str(info.value) == message
+
+
+def test_check_type_errors_name_the_received_type():
+    """The message names the type received (a None case cannot tell type(x) from type(None))."""
+    with pytest.raises(TypeError, match="`name` must be a string, got int"):
+        Check(3, 0.0, 0.0, False)
+    with pytest.raises(TypeError, match="`passed` must be a bool, got int"):
+        Check("x", 0.0, 0.0, 1)
