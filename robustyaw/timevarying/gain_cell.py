@@ -183,14 +183,22 @@ class CellCertificate:
         return CellGeometry.build(self.kp, self.kd, self.box, self.a_nodes, self.scaling,
                                   self.coordinates)
 
-    def verify(self) -> VerificationReport:
+    def verify(self, rigorous: bool = False) -> VerificationReport:
         """Re-check every inequality with numpy from the cell's own numbers (margin eps/2).
+
+        With ``rigorous`` the same inequalities are then proven in ball arithmetic over
+        the exact parameter box (:func:`robustyaw.timevarying.cell_balls.
+        verify_cell_rigorous`).
 
         The vertex matrices are rebuilt from ``kp``, ``kd``, ``box`` and the nodes (not
         stored), so a certificate whose cell was enlarged fails. The curvature bound
         stays sound when the slack conditions hold only approximately: their
         violations are added to the derivative bound.
         """
+        if rigorous:
+            from robustyaw.timevarying.cell_balls import verify_cell_rigorous
+
+            return verify_cell_rigorous(self)
         arrays = (self.Q0, self.Q, self.M, self.scaling)
         if not all(np.all(np.isfinite(a)) for a in arrays) or np.any(self.scaling <= 0):
             return VerificationReport.failure("the certificate holds non-finite numbers")
