@@ -25,7 +25,12 @@ from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import RegionResolution, robust_gain_region
 from robustyaw.timevarying.cell_geometry import Coordinates, cell_matrix, q_box
 from robustyaw.timevarying.cell_region import RegionSettings, time_varying_gain_region
-from robustyaw.timevarying.gain_cell import CellCertificate, CellMethod, certify_cell
+from robustyaw.timevarying.gain_cell import (
+    CellCertificate,
+    CellMethod,
+    certify_cell,
+    transfer_certificate,
+)
 
 PAPER = Scenario.paper()
 BOX = PAPER.actuator_box
@@ -46,7 +51,13 @@ def region():
     """Small region on the non-paper scenario (a few cells)."""
     return time_varying_gain_region(OTHER, RegionSettings(
         cell=(1.0, 0.5), max_depth=1, time_budget=60.0, window=((1.0, 3.0), (0.5, 1.5)),
-        seeds=((2.0, 1.0),)))
+        seeds=((2.0, 1.0),), reuse=2))
+
+
+@pytest.fixture(scope="module")
+def carried(cell):
+    """The certificate of ``cell`` carried over to one of its quadrants (no solve)."""
+    return transfer_certificate(cell, (1.8, 2.0), (1.0, 1.1))
 
 
 def _q(kp, kd, tau1, tau2, zeta, coords):
@@ -108,6 +119,29 @@ def test_tampered_cell_fails_verification(cell):
     assert not dataclasses.replace(cell, Q0=bad).verify()
 
 
+def test_carried_over_certificate_is_verified_on_its_new_cell(cell, carried):
+    # the same function P(q, a), rewritten for the quadrant: the quadrant's own vertex
+    # matrices are rebuilt by verify(), and it passes there (a subset of the cell)
+    assert carried.kp == (1.8, 2.0) and carried.kd == (1.0, 1.1) and carried.verify()
+    same = transfer_certificate(cell, cell.kp, cell.kd)
+    assert np.allclose(same.Q0, cell.Q0) and np.allclose(same.M, cell.M) and same.verify()
+    # P is the same function of the physical parameters: equal at a common vertex
+    d_cell = np.array([-1.0, 1.0, 1.0, -1.0, 1.0])      # Kp 1.8, Kd 1.1 in the cell ...
+    d_quad = np.array([-1.0, 1.0, 1.0, -1.0, 1.0])      # ... and in the quadrant
+    assert np.allclose(cell.P_at(0, d_cell[None]), carried.P_at(0, d_quad[None]))
+    # far away (gains with an unstable frozen member) the same function is rejected,
+    # and so is the function of a cell that failed, carried to a stable cell
+    assert not transfer_certificate(cell, (30.0, 31.0), (0.1, 0.2)).verify()
+    assert not transfer_certificate(cell, (4.0, 4.4), (0.5, 0.7)).verify()
+    unstable = certify_cell((8.0, 10.0), (1.75, 2.25), BOX, A_RANGE, A_RATE)
+    assert not unstable.certified
+    assert not transfer_certificate(unstable, (1.8, 2.2), (0.9, 1.1)).verify()
+    with pytest.raises(CertificateError, match="kp"):
+        transfer_certificate(cell, (2.0, 1.0), (0.9, 1.1))
+    with pytest.raises(CertificateError, match="cert"):
+        transfer_certificate(cell.to_dict(), (1.8, 2.0), (0.9, 1.1))
+
+
 def test_paper_gains_not_certified_point_agrees_with_sub_box_test():
     # tests/test_timevarying.py: (1.33, 0.2) is not certified by the sub-box PDLF test
     # even for the paper's single actuator; the gain-cell LMI agrees on the whole box,
@@ -164,11 +198,11 @@ def _adversarial_run(cell, kp, kd, act, rng, t_end=3.0, h=2e-3):
     return np.array(vs), np.array(norms)
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_soundness_adversarial_a_at_rate_bound(cell, region, seed):
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_soundness_adversarial_a_at_rate_bound(cell, carried, region, seed):
     # random points of random certified cells, random actuator in the box: V never grows
     rng = np.random.default_rng(seed)
-    cells = [cell, *region.certificates]
+    cells = [cell, carried, *region.certificates] if seed < 2 else [carried]
     c = cells[rng.integers(len(cells))]
     kp, kd = rng.uniform(*c.kp), rng.uniform(*c.kd)
     act = [rng.uniform(lo, hi) for lo, hi in c.box]
@@ -234,5 +268,9 @@ def test_validation():
         certify_cell((1, 2), (0.5, 1), BOX, A_RANGE, A_RATE, coordinates="natural")
     with pytest.raises(RegionError, match="cell"):
         RegionSettings(cell=(0.0, 1.0))
+    with pytest.raises(RegionError, match="split"):
+        RegionSettings(split="thirds")
+    with pytest.raises(RegionError, match="reuse"):
+        RegionSettings(reuse=-1)
     with pytest.raises(RegionError, match="scenario"):
         time_varying_gain_region("paper")

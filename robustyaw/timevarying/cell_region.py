@@ -8,18 +8,25 @@ actuator of the scenario box (constant during the burn) and every ``a(t)`` in th
 burn's range with ``|a'|`` at most the scenario's rate bound. Every certificate is
 re-checked from its numbers by :meth:`TimeVaryingRegion.verify_all`.
 
-Refinement, driven by the boundary: the gain window is tiled by base cells. Single-point
-LMIs at a few seed gains find where to start; from their base cells a flood fill
-visits the neighbours of every base cell with a certified part. A visited base cell
-is tested whole by :func:`~robustyaw.timevarying.gain_cell.certify_cell`; when it fails,
-its quadrants are tested, recursively down to ``max_depth`` (the boundary gets small
-cells, the interior large ones). Cells with an unstable frozen member at a corner or
-the centre (eigenvalues over the actuator corners and the a range) are not solved.
-The fill stops at the time budget; failed and untested cells prove nothing either way.
+Refinement, best first: the gain window is tiled by base cells. Single-point LMIs at
+a few seed gains find where to start. Cells wait in a queue ordered by area (a solve
+costs about the same at every cell size, so large cells buy the most area per solve);
+a popped cell is tested whole by :func:`~robustyaw.timevarying.gain_cell.certify_cell`
+and, when it fails, halved across its longer side (or cut into quadrants), down to
+``max_depth`` splits: the interior gets large cells, the boundary small ones. Every
+base cell with a certified part puts its lattice neighbours in the queue. Cells with
+an unstable frozen member at a corner or the centre (eigenvalues over the actuator
+corners and the a range) are not solved. Optionally the certificates of nearby cells
+are first carried over to a new cell
+(:func:`~robustyaw.timevarying.gain_cell.transfer_certificate`) and kept only when they
+pass that cell's own ``verify()``. The refinement stops at the CPU budget; failed and
+untested cells prove nothing either way.
 """
 
 from __future__ import annotations
 
+import heapq
+import itertools
 import math
 import time
 from collections.abc import Callable
@@ -33,9 +40,10 @@ from robustyaw.errors import RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import GainRegion
-from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell
+from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell, transfer_certificate
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
+ANCHOR = True
 
 
 @dataclass(frozen=True)
@@ -59,16 +67,29 @@ class RegionSettings:
     seeds : tuple of (float, float)
         Gain pairs tried in order as starting points (single-point LMIs), the next one
         only when the fill from the previous ones has stopped.
+    split : {"half", "quad"}
+        A failing cell is halved across its longer side (in units of ``cell``) or cut
+        into quadrants; ``max_depth`` counts these splits.
+    order : {"area", "fifo"}
+        Cells tested largest first (then next to the best-certified neighbour) or in
+        the order they were found (breadth first).
+    reuse : int
+        Before a solve, the certificates of this many nearest certified cells are
+        carried over to the new cell (:func:`transfer_certificate`) and kept when they
+        pass its :meth:`CellCertificate.verify`; 0 = always solve.
     """
 
     cell: tuple[float, float] = (1.0, 0.5)
-    max_depth: int = 3
+    max_depth: int = 6
     time_budget: float = 40.0
     n_pieces: int = 1
     window: tuple[tuple[float, float], tuple[float, float]] | None = None
     seeds: tuple[tuple[float, float], ...] = (
         (2.0, 1.0), (1.0, 1.0), (4.0, 1.5), (1.0, 0.5), (0.5, 0.5), (8.0, 2.0), (0.5, 1.5),
         (16.0, 2.0), (0.25, 0.25), (32.0, 2.5))
+    split: str = "half"
+    order: str = "area"
+    reuse: int = 0
 
     def __post_init__(self) -> None:
         if len(self.cell) != 2 or not min(self.cell) > 0:
@@ -76,6 +97,11 @@ class RegionSettings:
         if self.max_depth < 0 or self.n_pieces < 0 or not self.time_budget > 0:
             raise RegionError(f"`max_depth`, `n_pieces` must be >= 0 and `time_budget` > 0, "
                               f"got {self.max_depth}, {self.n_pieces}, {self.time_budget}")
+        if self.split not in ("half", "quad") or self.order not in ("area", "fifo"):
+            raise RegionError(f"`split` must be 'half' or 'quad' and `order` 'area' or "
+                              f"'fifo', got {self.split!r}, {self.order!r}")
+        if isinstance(self.reuse, bool) or int(self.reuse) != self.reuse or self.reuse < 0:
+            raise RegionError(f"`reuse` must be an integer >= 0, got {self.reuse!r}")
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: identity equality
@@ -97,12 +123,16 @@ class TimeVaryingRegion:
     a_range : (float, float)
     a_rate : float
     n_solves : int
+        LMIs solved (cells and seed points).
     elapsed : float
         Wall time (s).
     cpu_time : float
         CPU time (s) of this process.
     evidence : dict or None
         Optional labelled evidence (e.g. the ray estimate's to_dict()); not a proof.
+    n_reused : int
+        Cells certified by a carried-over certificate (no solve), each verified on its
+        own cell.
     """
 
     certificates: tuple[CellCertificate, ...]
@@ -117,6 +147,7 @@ class TimeVaryingRegion:
     elapsed: float = 0.0
     cpu_time: float = 0.0
     evidence: dict[str, Any] | None = field(default=None)
+    n_reused: int = 0
 
     @property
     def cells(self) -> np.ndarray:
@@ -175,7 +206,8 @@ class TimeVaryingRegion:
         if self.frozen_area:
             lines.append(f"  frozen-time certified area {self.frozen_area:.4g}; ratio "
                          f"{100 * ratio:.1f} %")
-        lines.append(f"  {self.n_solves} LMI solves in {self.cpu_time:.1f} s CPU "
+        reused = f", {self.n_reused} cells by a carried-over certificate" if s.reuse else ""
+        lines.append(f"  {self.n_solves} LMI solves{reused} in {self.cpu_time:.1f} s CPU "
                      f"({self.elapsed:.1f} s wall); "
                      f"{len(self.failed)} cells failed at depth {s.max_depth}, "
                      f"{len(self.untested)} left untested (budget {s.time_budget:g} s CPU)")
@@ -194,8 +226,10 @@ class TimeVaryingRegion:
             "a_rate": self.a_rate,
             "settings": {"cell": list(s.cell), "max_depth": s.max_depth,
                          "time_budget": s.time_budget, "n_pieces": s.n_pieces,
-                         "window": None if s.window is None else [list(w) for w in s.window]},
+                         "window": None if s.window is None else [list(w) for w in s.window],
+                         "split": s.split, "order": s.order, "reuse": s.reuse},
             "n_solves": self.n_solves,
+            "n_reused": self.n_reused,
             "elapsed": self.elapsed,
             "cpu_time": self.cpu_time,
             "cells": self.cells.tolist(),
@@ -291,15 +325,35 @@ def time_varying_gain_region(
     if not (k1 > k0 and d1 > d0):
         raise RegionError(f"empty gain window Kp [{k0}, {k1}], Kd [{d0}, {d1}]")
     dk, dd = s.cell
-    n_kp, n_kd = max(1, math.ceil((k1 - k0) / dk - 1e-9)), max(1, math.ceil((d1 - d0) / dd - 1e-9))
+    # the lattice is anchored so that the first seed in the window is a base cell's centre
+    inside = [(kp, kd) for kp, kd in s.seeds if k0 <= kp <= k1 and d0 <= kd <= d1]
+    o_kp, o_kd = k0, d0
+    if inside and ANCHOR:
+        o_kp = inside[0][0] - dk * (0.5 + math.ceil((inside[0][0] - 0.5 * dk - k0) / dk - 1e-9))
+        o_kd = inside[0][1] - dd * (0.5 + math.ceil((inside[0][1] - 0.5 * dd - d0) / dd - 1e-9))
+    n_kp = max(1, math.ceil((k1 - o_kp) / dk - 1e-9))
+    n_kd = max(1, math.ceil((d1 - o_kd) / dd - 1e-9))
     certs: list[CellCertificate] = []
-    failed, untested = [], []
-    n_solves = 0
-
+    failed: list = []
+    n_solves = n_reused = 0
     c0 = time.process_time()
 
     def out_of_time() -> bool:
         return time.process_time() - c0 > s.time_budget
+
+    def reuse(cell) -> CellCertificate | None:
+        """A stored certificate carried over to ``cell`` that passes verify() there."""
+        nonlocal n_reused
+        if not s.reuse or not certs:
+            return None
+        mid = np.array([0.5 * (cell[0] + cell[1]) / dk, 0.5 * (cell[2] + cell[3]) / dd])
+        centres = np.array([[0.5 * sum(c.kp) / dk, 0.5 * sum(c.kd) / dd] for c in certs])
+        for i in np.argsort(np.abs(centres - mid).sum(axis=1))[:s.reuse]:
+            cert = transfer_certificate(certs[i], cell[:2], cell[2:])
+            if cert.certified:
+                n_reused += 1
+                return cert
+        return None
 
     def solve(cell) -> CellCertificate | None:
         nonlocal n_solves
@@ -308,6 +362,9 @@ def time_varying_gain_region(
         pts_kd = np.array([kd0, kd0, kd1, kd1, 0.5 * (kd0 + kd1)])
         if _frozen_unstable(pts_kp, pts_kd, box, a_range).any():
             return None
+        cert = reuse(cell)
+        if cert is not None:
+            return cert
         cert = certify_cell((kp0, kp1), (kd0, kd1), box, a_range, a_rate,
                             n_pieces=s.n_pieces)
         n_solves += 1
@@ -315,83 +372,73 @@ def time_varying_gain_region(
             progress(n_solves, time.perf_counter() - t0)
         return cert if cert.certified else None
 
-    def refine(cell, levels: int, leaves: list) -> bool:
-        """Certify ``cell`` or, failing that, its quadrants down ``levels`` more splits;
-        failing leaves go to ``leaves`` with the splits left. Any part certified?"""
-        if out_of_time():
-            untested.append(cell)
-            return False
-        cert = solve(cell)
-        if cert is not None:
-            certs.append(cert)
-            return True
-        if levels <= 0:
-            leaves.append(cell)
-            return False
+    def children(cell) -> list:
         kp0, kp1, kd0, kd1 = cell
         km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
-        return any([refine((a, b, c, d), levels - 1, leaves) for a, b in ((kp0, km), (km, kp1))
-                    for c, d in ((kd0, dm), (dm, kd1))])
+        if s.split == "quad":
+            return [(a, b, c, d) for a, b in ((kp0, km), (km, kp1))
+                    for c, d in ((kd0, dm), (dm, kd1))]
+        if (kp1 - kp0) / dk >= (kd1 - kd0) / dd:     # halve the longer side (in cell units)
+            return [(kp0, km, kd0, kd1), (km, kp1, kd0, kd1)]
+        return [(kp0, kp1, kd0, dm), (kp0, kp1, dm, kd1)]
 
     def base(i, j):
-        return (k0 + i * dk, min(k1, k0 + (i + 1) * dk), d0 + j * dd, min(d1, d0 + (j + 1) * dd))
+        return (max(k0, o_kp + i * dk), min(k1, o_kp + (i + 1) * dk),
+                max(d0, o_kd + j * dd), min(d1, o_kd + (j + 1) * dd))
 
     seen: set[tuple[int, int]] = set()
+    heap: list = []
+    count = itertools.count()
+
+    def push(cell, depth, ij, hint=0.0) -> None:
+        # "area": largest cells first (a solve costs about the same at every size), then
+        # the closest to a certified neighbour; "fifo": in the order found
+        area = (cell[1] - cell[0]) * (cell[3] - cell[2])
+        key = (-area, -hint) if s.order == "area" else (0.0, 0.0)
+        heapq.heappush(heap, (*key, next(count), cell, depth, ij))
+
+    def push_neighbours(ij, hint) -> None:
+        i, j = ij
+        for ni, nj in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
+            if 0 <= ni < n_kp and 0 <= nj < n_kd and (ni, nj) not in seen:
+                seen.add((ni, nj))
+                push(base(ni, nj), 0, (ni, nj), hint)
 
     def seed_cell(kp: float, kd: float) -> tuple[int, int] | None:
         """Base cell of a seed gain that a single-point LMI certifies (else None)."""
         nonlocal n_solves
         if not (k0 <= kp <= k1 and d0 <= kd <= d1):
             return None
-        ij = (min(int((kp - k0) // dk), n_kp - 1), min(int((kd - d0) // dd), n_kd - 1))
+        ij = (min(int((kp - o_kp) // dk), n_kp - 1), min(int((kd - o_kd) // dd), n_kd - 1))
         if ij in seen or _frozen_unstable(np.array([kp]), np.array([kd]), box, a_range)[0]:
             return None
         point = certify_cell((kp, kp), (kd, kd), box, a_range, a_rate, n_pieces=s.n_pieces)
         n_solves += 1
         return ij if point.certified else None
 
+    # best-first refinement: a popped cell is certified (carried-over certificate or one
+    # solve) or split (down to max_depth); every base cell with a certified part opens
+    # its lattice neighbours; seeds are tried lazily, in order, when the heap runs dry
     seeds = list(s.seeds)
-    # phase 1: flood fill from the seeds over base cells, each tested whole and, when it
-    # fails, as quadrants (large cells inside, the fill goes on wherever a part passes);
-    # phase 2: the failed quadrants, split down to max_depth (the boundary)
-    first = min(1, s.max_depth)
-    queue: list[tuple[int, int]] = []
-    pending: list = []
-    while (seeds and not out_of_time()) or queue:
-        if not queue:
-            ij = seed_cell(*seeds.pop(0))      # seeds are tried lazily, in order
-            if ij is None:
-                continue
-            seen.add(ij)
-            queue.append(ij)
-        i, j = queue.pop(0)
-        if out_of_time():
-            untested.append(base(i, j))
+    while (heap or seeds) and not out_of_time():
+        if not heap:
+            ij = seed_cell(*seeds.pop(0))
+            if ij is not None:
+                seen.add(ij)
+                push(base(*ij), 0, ij)
             continue
-        leaves: list = []
-        if refine(base(i, j), first, leaves):
-            pending += leaves
-            for ni, nj in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
-                if 0 <= ni < n_kp and 0 <= nj < n_kd and (ni, nj) not in seen:
-                    seen.add((ni, nj))
-                    queue.append((ni, nj))
+        *_, cell, depth, ij = heapq.heappop(heap)
+        cert = solve(cell)
+        if cert is not None:
+            certs.append(cert)
+            push_neighbours(ij, cert.margin if math.isfinite(cert.margin) else 0.0)
+        elif depth < s.max_depth:
+            for child in children(cell):
+                push(child, depth + 1, ij)
         else:
-            failed.extend(leaves)
-    if s.max_depth <= first:
-        failed.extend(pending)
-        pending = []
-    for cell in pending:
-        if out_of_time():
-            untested.append(cell)
-            continue
-        leaves = []
-        kp0, kp1, kd0, kd1 = cell
-        km, dm = 0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1)
-        for a, b in ((kp0, km), (km, kp1)):
-            for c, d in ((kd0, dm), (dm, kd1)):
-                refine((a, b, c, d), s.max_depth - first - 1, leaves)
-        failed.extend(leaves)
+            failed.append(cell)
+    untested = [entry[-3] for entry in heap]
     return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),
                              np.array(untested).reshape(-1, 4), frozen_area, s, scenario.name,
                              a_range, a_rate, n_solves, time.perf_counter() - t0,
-                             time.process_time() - c0)
+                             time.process_time() - c0, n_reused=n_reused)

@@ -49,6 +49,7 @@ System and Control Theory*, SIAM, 1994, section 5.1.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 import time
@@ -72,7 +73,8 @@ from robustyaw.timevarying.cell_geometry import (
 from robustyaw.timevarying.sdp import SDP
 from robustyaw.validation import finite_float, interval
 
-__all__ = ["CellMethod", "CellCertificate", "certify_cell", "SOLVER_OPTIONS"]
+__all__ = ["CellMethod", "CellCertificate", "certify_cell", "transfer_certificate",
+           "SOLVER_OPTIONS"]
 
 
 class CellMethod(enum.Enum):
@@ -460,3 +462,41 @@ def certify_cell(
     method = CellMethod.QUADRATIC if quad else CellMethod.PIECEWISE
     return CellCertificate(kp, kd, box, nodes, a_rate, method, coordinates, depends, q0, qd,
                            mv, t, eps, status, margin, elapsed)
+
+
+def transfer_certificate(cert: CellCertificate, kp: tuple[float, float],
+                         kd: tuple[float, float]) -> CellCertificate:
+    """The Lyapunov function of ``cert`` written as a certificate of another gain cell.
+
+    ``P(q, a)`` is affine in the physical cell parameters q; re-expressed in the
+    normalised coordinates of the new cell (``Q0`` moved to its centre, the ``Q_i``
+    and the curvature slacks ``M_i`` rescaled to its widths, the scaling, nodes and
+    a-slacks kept) it is the same function. Nothing is assumed to hold on the new
+    cell: check :attr:`CellCertificate.certified` (the new cell's vertex matrices are
+    rebuilt by :meth:`CellCertificate.verify`).
+
+    Examples
+    --------
+    >>> box = ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))
+    >>> c = certify_cell((2.0, 3.0), (1.0, 1.5), box, (-2.791, -1.003), 23.63)
+    >>> half = transfer_certificate(c, (2.0, 2.5), (1.0, 1.25))
+    >>> half.kp, half.certified, transfer_certificate(c, (12.0, 13.0), (0.2, 0.3)).certified
+    ((2.0, 2.5), True, False)
+    """
+    if not isinstance(cert, CellCertificate):
+        raise CertificateError(f"`cert` must be a CellCertificate, got {type(cert).__name__}")
+    kp = interval(kp, "kp", CertificateError)
+    kd = interval(kd, "kd", CertificateError)
+    old = np.array(q_box(cert.kp, cert.kd, cert.box, cert.coordinates))
+    new = np.array(q_box(kp, kd, cert.box, cert.coordinates))
+    dep = list(cert.depends)
+    r_old = 0.5 * (old[dep, 1] - old[dep, 0])
+    if np.any(r_old <= 0):
+        raise CertificateError("`cert` has a degenerate coordinate it depends on")
+    shift = (new[dep].mean(axis=1) - old[dep].mean(axis=1)) / r_old
+    ratio = 0.5 * (new[dep, 1] - new[dep, 0]) / r_old
+    M = np.array(cert.M)
+    M[:, :len(dep)] *= (ratio**2)[None, :, None, None]
+    return dataclasses.replace(
+        cert, kp=kp, kd=kd, Q0=cert.Q0 + np.einsum("k,nkij->nij", shift, cert.Q),
+        Q=cert.Q * ratio[None, :, None, None], M=M, margin=math.nan, solve_time=0.0)
