@@ -43,7 +43,6 @@ from robustyaw.region.gain_region import GainRegion
 from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell, transfer_certificate
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
-ANCHOR = True
 
 
 @dataclass(frozen=True)
@@ -53,9 +52,11 @@ class RegionSettings:
     Attributes
     ----------
     cell : (float, float)
-        Size (Kp, Kd) of the base cells, a lattice anchored at the window's corner.
+        Size (Kp, Kd) of the base cells, a lattice anchored so that the first seed in
+        the window is a cell's centre. Measured (benchmarks/bench_tvregion.py): a cell
+        LMI fails much more often across 0.5 in Kd than across 2 in Kp.
     max_depth : int
-        Four-way splits of a failing base cell next to the certified set.
+        Splits of a failing cell (halvings or quadrant cuts, see ``split``).
     time_budget : float
         CPU time (s) of this process after which no further cell is solved (CPU, not
         wall time, so that the result does not depend on the machine's load).
@@ -79,7 +80,7 @@ class RegionSettings:
         pass its :meth:`CellCertificate.verify`; 0 = always solve.
     """
 
-    cell: tuple[float, float] = (1.0, 0.5)
+    cell: tuple[float, float] = (2.0, 0.25)
     max_depth: int = 6
     time_budget: float = 40.0
     n_pieces: int = 1
@@ -328,7 +329,7 @@ def time_varying_gain_region(
     # the lattice is anchored so that the first seed in the window is a base cell's centre
     inside = [(kp, kd) for kp, kd in s.seeds if k0 <= kp <= k1 and d0 <= kd <= d1]
     o_kp, o_kd = k0, d0
-    if inside and ANCHOR:
+    if inside:
         o_kp = inside[0][0] - dk * (0.5 + math.ceil((inside[0][0] - 0.5 * dk - k0) / dk - 1e-9))
         o_kd = inside[0][1] - dd * (0.5 + math.ceil((inside[0][1] - 0.5 * dd - d0) / dd - 1e-9))
     n_kp = max(1, math.ceil((k1 - o_kp) / dk - 1e-9))
