@@ -95,6 +95,7 @@ def baseline_module(rev: str):
     path.write_text(src)
     spec = importlib.util.spec_from_file_location(path.stem, path)
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[path.stem] = mod                  # dataclasses look their module up
     spec.loader.exec_module(mod)
     return mod
 

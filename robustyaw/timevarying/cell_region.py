@@ -16,8 +16,8 @@ and, when it fails, halved across its longer side (or cut into quadrants), down 
 ``max_depth`` splits: the interior gets large cells, the boundary small ones. Every
 base cell with a certified part puts its lattice neighbours in the queue. Cells with
 an unstable frozen member at a corner or the centre (eigenvalues over the actuator
-corners and the a range) are not solved. Optionally the certificates of nearby cells
-are first carried over to a new cell
+corners and the a range) are not solved. Before a solve, the certificates of nearby
+cells are carried over to the new cell
 (:func:`~robustyaw.timevarying.gain_cell.transfer_certificate`) and kept only when they
 pass that cell's own ``verify()``. The refinement stops at the CPU budget; failed and
 untested cells prove nothing either way.
@@ -77,7 +77,9 @@ class RegionSettings:
     reuse : int
         Before a solve, the certificates of this many nearest certified cells are
         carried over to the new cell (:func:`transfer_certificate`) and kept when they
-        pass its :meth:`CellCertificate.verify`; 0 = always solve.
+        pass its :meth:`CellCertificate.verify` (a few ms against about 0.5-1 s for a
+        solve; measured: no hit on the paper box, 13 of 94 cells on another box); 0 =
+        always solve.
     """
 
     cell: tuple[float, float] = (2.0, 0.25)
@@ -90,7 +92,7 @@ class RegionSettings:
         (16.0, 2.0), (0.25, 0.25), (32.0, 2.5))
     split: str = "half"
     order: str = "area"
-    reuse: int = 0
+    reuse: int = 2
 
     def __post_init__(self) -> None:
         if len(self.cell) != 2 or not min(self.cell) > 0:
