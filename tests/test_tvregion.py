@@ -214,6 +214,12 @@ def test_soundness_adversarial_a_at_rate_bound(cell, carried, region, seed):
 def test_region_on_other_scenario(region):
     assert region.area > 0 and len(region.certificates) >= 1
     assert region.verify_all()
+    # the area adds the cells up: their interiors must not overlap
+    c = region.cells
+    wk = np.minimum(c[:, None, 1], c[None, :, 1]) - np.maximum(c[:, None, 0], c[None, :, 0])
+    wd = np.minimum(c[:, None, 3], c[None, :, 3]) - np.maximum(c[:, None, 2], c[None, :, 2])
+    overlap = np.clip(wk, 0, None) * np.clip(wd, 0, None)
+    assert np.allclose(overlap - np.diag(np.diag(overlap)), 0.0)
     kp0, kp1, kd0, kd1 = region.cells[0]
     assert region.contains(0.5 * (kp0 + kp1), 0.5 * (kd0 + kd1))
     assert not region.contains(50.0, 0.1)

@@ -405,7 +405,9 @@ def time_varying_gain_region(
         for ni, nj in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
             if 0 <= ni < n_kp and 0 <= nj < n_kd and (ni, nj) not in seen:
                 seen.add((ni, nj))
-                push(base(ni, nj), 0, (ni, nj), hint)
+                cell = base(ni, nj)
+                if cell[1] - cell[0] > 1e-9 * dk and cell[3] - cell[2] > 1e-9 * dd:
+                    push(cell, 0, (ni, nj), hint)
 
     def seed_cell(kp: float, kd: float) -> tuple[int, int] | None:
         """Base cell of a seed gain that a single-point LMI certifies (else None)."""
