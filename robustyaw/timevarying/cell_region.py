@@ -67,7 +67,9 @@ class RegionSettings:
         its bounding box is given.
     seeds : tuple of (float, float)
         Gain pairs tried in order as starting points (single-point LMIs), the next one
-        only when the fill from the previous ones has stopped.
+        only when the fill from the previous ones has stopped. The first one anchors
+        the lattice; (4, 1.5) starts inside the well-damped band (measured on the
+        paper box at 8 s CPU: 5.0 against 3.75 area from (2, 1); same on another box).
     split : {"half", "quad"}
         A failing cell is halved across its longer side (in units of ``cell``) or cut
         into quadrants; ``max_depth`` counts these splits.
@@ -88,7 +90,7 @@ class RegionSettings:
     n_pieces: int = 1
     window: tuple[tuple[float, float], tuple[float, float]] | None = None
     seeds: tuple[tuple[float, float], ...] = (
-        (2.0, 1.0), (1.0, 1.0), (4.0, 1.5), (1.0, 0.5), (0.5, 0.5), (8.0, 2.0), (0.5, 1.5),
+        (4.0, 1.5), (2.0, 1.0), (1.0, 1.0), (1.0, 0.5), (0.5, 0.5), (8.0, 2.0), (0.5, 1.5),
         (16.0, 2.0), (0.25, 0.25), (32.0, 2.5))
     split: str = "half"
     order: str = "area"
