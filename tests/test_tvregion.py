@@ -280,3 +280,14 @@ def test_validation():
         RegionSettings(reuse=-1)
     with pytest.raises(RegionError, match="scenario"):
         time_varying_gain_region("paper")
+
+
+def test_region_cells_are_proven_in_ball_arithmetic(region, carried):
+    """verify_all(rigorous=True): every cell's inequalities proven in balls over the
+    exact parameter box; a carried-over certificate too; a tampered one fails."""
+    report = region.verify_all(rigorous=True)
+    assert report and report.rigorous and len(region.certificates) > 0
+    assert carried.verify(rigorous=True)
+    bad = dataclasses.replace(region, certificates=(dataclasses.replace(
+        region.certificates[0], Q0=-region.certificates[0].Q0),))
+    assert not bad.verify_all(rigorous=True)

@@ -301,7 +301,8 @@ def time_varying_section(d: dict[str, Any]) -> Section:
             "each cell carries one Lyapunov function, affine in the gains and the actuator "
             "parameters, that decreases for every gain pair of the cell, every actuator of "
             "the box and every a(t) of the burn with the rate bound; every cell was "
-            f"re-verified ({'passed' if tvr['verified'] else 'FAILED'}). Area "
+            f"re-verified in ball arithmetic over the exact parameter box "
+            f"({'passed' if tvr['verified'] else 'FAILED'}). Area "
             + tv_region_text(tvr) + ". Outside the cells nothing is proven either way.")
         sc = d["scenario"]
         fig = tv_region_figure(d["region"], tvr, (sc["kp_range"], sc["kd_range"]))

@@ -160,13 +160,14 @@ def _check_evidence(name: str, verdict: str) -> str:
 
 def tv_cell_of(tvr, gains) -> dict[str, Any] | None:
     """The certified cell of the time-varying region ``tvr`` that contains ``gains``
-    (its certificate covers every gain pair of the cell), re-verified; None if none."""
+    (its certificate covers every gain pair of the cell), re-verified in ball
+    arithmetic; None if none."""
     if tvr is None or not tvr.certificates:
         return None
     inside = [c for c in tvr.certificates
               if c.kp[0] <= gains[0] <= c.kp[1] and c.kd[0] <= gains[1] <= c.kd[1]]
     for cert in inside:
-        if cert.verify():
+        if cert.verify(rigorous=True):
             return {"cell": [cert.kp[0], cert.kp[1], cert.kd[0], cert.kd[1]], "verified": True}
     return None
 
@@ -284,7 +285,8 @@ def tv_region_data(tvr, full: bool) -> dict[str, Any]:
            "kind": "certified cells",
            "label": "certified (union of cells proven by one LMI each)",
            # every listed cell re-verified from its numbers (vacuously true with none)
-           "verified": bool(tvr.verify_all()) if tvr.certificates else True,
+           "verified": bool(tvr.verify_all(rigorous=True)) if tvr.certificates else True,
+           "verification": "ball arithmetic (python-flint), exact parameter box",
            "area_s": tvr.area, "frozen_area_s": tvr.frozen_area,
            "area_ratio": None if math.isnan(ratio) else ratio,
            "cells": d["cells"], "n_cells": len(d["cells"]),

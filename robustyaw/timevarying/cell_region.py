@@ -184,18 +184,22 @@ class TimeVaryingRegion:
                   & (kd[..., None] >= c[:, 2]) & (kd[..., None] <= c[:, 3]))
         return inside.any(axis=-1)
 
-    def verify_all(self) -> VerificationReport:
-        """Re-check every cell certificate (numpy only); truthy when all pass."""
+    def verify_all(self, rigorous: bool = False) -> VerificationReport:
+        """Re-check every cell certificate; truthy when all pass.
+
+        numpy eigenvalues (margin eps/2) by default; with ``rigorous`` every inequality is
+        then proven in ball arithmetic over the exact parameter box (about 0.1 s a cell).
+        """
         checks = []
         for i, c in enumerate(self.certificates):
-            report = c.verify()
+            report = c.verify(rigorous=rigorous)
             worst = report.worst
             if worst is None or not report.passed:
                 checks.append(Check.at_most(f"cell {i} Kp {c.kp} Kd {c.kd}: "
                                        f"{worst.name if worst else 'no checks'}", 1.0, 0.0))
             else:
                 checks.extend(report.checks)
-        return VerificationReport.from_checks(tuple(checks))
+        return VerificationReport.from_checks(tuple(checks), rigorous=rigorous)
 
     def summary(self) -> str:
         """Readable account: area, frozen-time ratio, cells, budget."""
