@@ -4,6 +4,7 @@
 #   tools/mutation.sh            # the LMI soundness-deciding functions (about 40 min on 1 core)
 #   tools/mutation.sh analyses   # the decisive functions of lmi, valueset, kharitonov, polytopic
 #   tools/mutation.sh engine     # the certificate-deciding functions of the region engine
+#   tools/mutation.sh proofs     # ball-arithmetic cell re-check and parameter-map verify
 #   tools/mutation.sh all        # every function of the configured files ([tool.mutmut])
 #   tools/mutation.sh 'robustyaw.analyses.balls.*'   # any mutmut name patterns
 #
@@ -67,12 +68,19 @@ ENGINE=(
     "$A.bernstein.x__conversion*" "$A.bernstein.x_bernstein_matrices*"
     "$A.bernstein.x_bernstein_transform*"
 )
+PROOFS=(
+    "robustyaw.timevarying.cell_balls.*"
+    "robustyaw.region.parameter_map.xǁParameterMapǁverify*"
+    "robustyaw.region.parameter_map.x__flag*"
+)
 if [[ $# -eq 0 ]]; then
     set -- "${SOUNDNESS[@]}"
 elif [[ $1 == analyses ]]; then
     set -- "${ANALYSES[@]}"
 elif [[ $1 == engine ]]; then
     set -- "${ENGINE[@]}"
+elif [[ $1 == proofs ]]; then
+    set -- "${PROOFS[@]}"
 elif [[ $1 == all ]]; then
     shift
 fi
