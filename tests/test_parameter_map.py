@@ -115,3 +115,41 @@ def test_a_family_with_gains_needs_them():
         parameter_map(fam, "a", "b")
     m = parameter_map(fam, "a", "b", (1.0,), grid=(4, 4), max_depth=1)
     assert m.verify() and np.all(m.cells[:, 0] * m.cells[:, 2] > 1.0)
+
+
+def test_a_map_with_nothing_certified_does_not_verify():
+    """s^3 + a s^2 + b s + 1 with a b <= 0.25 everywhere: no cell is stable, nothing is
+    certified, and an empty map is never a pass (mutation testing found the gap)."""
+    m = parameter_map(CUBIC, "a", "b", bounds=((0.1, 0.5), (0.1, 0.5)), grid=(2, 2),
+                      max_depth=1)
+    assert m.cells.shape[0] == 0 and m.certificates.cells.shape[0] == 0
+    assert m.unstable.shape[0] > 0
+    for rigorous in (False, True):
+        report = m.verify(rigorous=rigorous)
+        assert not report and report.rigorous is rigorous
+
+
+def test_verify_re_checks_in_the_arithmetic_asked_for(cubic_map, monkeypatch):
+    """verify(rigorous=True) runs the engine's ball-arithmetic re-check and says so;
+    verify() the floating-point one."""
+    import robustyaw.region.parameter_map as mod
+
+    seen = []
+    real = mod.verify_cells
+
+    def spy(oracle, cert, *, rigorous=False, jobs=1):
+        seen.append(rigorous)
+        return real(oracle, cert, rigorous=rigorous, jobs=jobs)
+
+    monkeypatch.setattr(mod, "verify_cells", spy)
+    assert cubic_map.verify(rigorous=True).rigorous is True
+    assert cubic_map.verify().rigorous is False
+    assert seen == [True, False]
+
+
+def test_a_single_certified_cell_verifies():
+    """One cell, wholly stable (a b >= 4 > 1): certified and verified, in both arithmetics."""
+    m = parameter_map(CUBIC, "a", "b", bounds=((2.0, 3.0), (2.0, 3.0)), grid=(1, 1),
+                      max_depth=0)
+    assert m.cells.shape[0] == 1 and m.fraction == pytest.approx(1.0)
+    assert m.verify() and m.verify(rigorous=True)
