@@ -35,6 +35,7 @@ from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.robust import gains_vector
+from robustyaw.region.window import cells_contain
 from robustyaw.validation import interval
 
 __all__ = ["ParameterMap", "parameter_map"]
@@ -99,13 +100,7 @@ class ParameterMap:
 
     def contains(self, x, y) -> np.ndarray:
         """True where ``(x, y)`` lies in a certified cell (closed cells; broadcast)."""
-        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-        c = self.cells
-        if not c.shape[0]:
-            return np.zeros(x.shape, dtype=bool)
-        inside = ((x[..., None] >= c[:, 0]) & (x[..., None] <= c[:, 1])
-                  & (y[..., None] >= c[:, 2]) & (y[..., None] <= c[:, 3]))
-        return inside.any(axis=-1)
+        return cells_contain(self.cells, x, y)
 
     def verify(self, *, rigorous: bool = False) -> VerificationReport:
         """Re-check every certified cell without search; truthy when all pass.
@@ -199,21 +194,20 @@ def _flag(name: str, ok: bool) -> Check:
 
 def _member_samples(family, ix, iy, cells):
     """Per cell: its 4 corners and centre, other parameters at their ends and centre;
-    returns ``(cell index, parameter points)``."""
+    returns ``(cell index, parameter points)`` (cell-major order)."""
     others = [i for i in range(family.n_params) if i not in (ix, iy)]
     levels = [np.unique([family.lower[i], 0.5 * (family.lower[i] + family.upper[i]),
                          family.upper[i]]) for i in others]
     rest = np.array(list(itertools.product(*levels))) if others else np.zeros((1, 0))
-    pts = []
-    owner = []
-    for k, (a, b, c, d) in enumerate(cells):
-        for xv, yv in ((a, c), (a, d), (b, c), (b, d), (0.5 * (a + b), 0.5 * (c + d))):
-            q = np.empty((rest.shape[0], family.n_params))
-            q[:, others] = rest
-            q[:, ix], q[:, iy] = xv, yv
-            pts.append(q)
-            owner.append(np.full(rest.shape[0], k))
-    return np.concatenate(owner), np.concatenate(pts)
+    a, b, c, d = cells.T
+    xs = np.stack([a, a, b, b, 0.5 * (a + b)], axis=1)             # (N, 5)
+    ys = np.stack([c, d, c, d, 0.5 * (c + d)], axis=1)
+    n, r = cells.shape[0], rest.shape[0]
+    q = np.empty((n, 5, r, family.n_params))
+    q[..., others] = rest
+    q[..., ix] = xs[:, :, None]
+    q[..., iy] = ys[:, :, None]
+    return np.repeat(np.arange(n), 5 * r), q.reshape(-1, family.n_params)
 
 
 def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from shapely.geometry import LineString
 from shapely.geometry import box as shapely_box  # noqa: F401  (used in the example)
 
-__all__ = ["window_edges_reached"]
+__all__ = ["window_edges_reached", "cells_contain"]
 
 
 def window_edges_reached(geometry, kp_range, kd_range, rtol: float = 1e-3
@@ -48,3 +49,21 @@ def window_edges_reached(geometry, kp_range, kd_range, rtol: float = 1e-3
         if share > rtol:
             out.append({"edge": name, "value": value, "share": round(share, 6)})
     return out
+
+
+def cells_contain(cells, x, y) -> np.ndarray:
+    """True where ``(x, y)`` lies in one of the closed rectangles ``cells`` (N, 4)
+    ``(x_lo, x_hi, y_lo, y_hi)``; broadcast over ``x`` and ``y``.
+
+    Examples
+    --------
+    >>> cells_contain(np.array([[0.0, 1.0, 0.0, 1.0]]), [0.5, 2.0], 1.0).tolist()
+    [True, False]
+    """
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    c = np.asarray(cells, dtype=float).reshape(-1, 4)
+    if not c.shape[0]:
+        return np.zeros(x.shape, dtype=bool)
+    inside = ((x[..., None] >= c[:, 0]) & (x[..., None] <= c[:, 1])
+              & (y[..., None] >= c[:, 2]) & (y[..., None] <= c[:, 3]))
+    return inside.any(axis=-1)

@@ -40,6 +40,7 @@ from robustyaw.errors import RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import GainRegion
+from robustyaw.region.window import cells_contain
 from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell, transfer_certificate
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
@@ -176,13 +177,7 @@ class TimeVaryingRegion:
 
     def contains(self, kp, kd) -> np.ndarray:
         """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast)."""
-        kp, kd = np.broadcast_arrays(np.asarray(kp, dtype=float), np.asarray(kd, dtype=float))
-        c = self.cells
-        if c.shape[0] == 0:
-            return np.zeros(kp.shape, dtype=bool)
-        inside = ((kp[..., None] >= c[:, 0]) & (kp[..., None] <= c[:, 1])
-                  & (kd[..., None] >= c[:, 2]) & (kd[..., None] <= c[:, 3]))
-        return inside.any(axis=-1)
+        return cells_contain(self.cells, kp, kd)
 
     def verify_all(self, rigorous: bool = False) -> VerificationReport:
         """Re-check every cell certificate; truthy when all pass.
