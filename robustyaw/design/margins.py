@@ -48,7 +48,7 @@ from robustyaw.family.frozen import (
 )
 
 __all__ = ["loop_response", "loop_transfer_function", "disk_margin_figures", "BoxMargins",
-           "box_margins"]
+           "box_margins", "screening_margins"]
 
 _GOLD = (np.sqrt(5.0) - 1.0) / 2.0
 
@@ -147,10 +147,13 @@ def _crossings(g, omega):
 def _member_margins(t1, t2, z, a, kp, kd, omega, skew):
     """Margins of every member (1-D arrays ``t1, t2, z, a``) on the grid ``omega``."""
     m = t1.size
+    kp = np.broadcast_to(np.asarray(kp, float), t1.shape)
+    kd = np.broadcast_to(np.asarray(kd, float), t1.shape)
     L = loop_response(t1, t2, z, a, kp, kd, omega)
 
     def at(idx, w):
-        return loop_response(t1[idx], t2[idx], z[idx], a[idx], kp, kd, w[:, None])[:, 0]
+        return loop_response(t1[idx], t2[idx], z[idx], a[idx], kp[idx], kd[idx],
+                             w[:, None])[:, 0]
 
     out = {k: np.full(m, np.inf) for k in ("gm_upper", "pm", "delay")}
     out["gm_lower"] = np.zeros(m)
@@ -375,3 +378,50 @@ def box_margins(
         if key != "wgc":
             vals[key] = np.where(stable, vals[key], 0.0)
     return BoxMargins(kp, kd, skew, mem, stable, vals, omega)
+
+
+def screening_margins(scenario, kp, kd, *, n_omega: int = 400, chunk: int = 20000):
+    """Worst phase margin, upper gain margin and disk margin of many gain pairs (design search).
+
+    Over a small sample of the family: the 8 box corners at the smallest, middle and
+    largest a_psidelta of the window (widened by the scenario's relative error), on an
+    ``n_omega``-point grid refined by bisection and golden section as in
+    :func:`box_margins`. Sampled evidence, for screening; the recommended pair is checked
+    with :func:`box_margins` on a finer sample.
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        ``pm`` (deg), ``gm_upper`` (ratio), ``disk_alpha``, each of shape ``(n_pairs,)``;
+        0 when a sampled member is unstable.
+
+    Examples
+    --------
+    >>> from robustyaw import Scenario
+    >>> m = screening_margins(Scenario.paper(), [1.33, 0.81], [0.2, 0.38])
+    >>> bool(m["pm"][1] > m["pm"][0] > 0)
+    True
+    """
+    kp, kd = np.broadcast_arrays(np.atleast_1d(np.asarray(kp, float)).ravel(),
+                                 np.atleast_1d(np.asarray(kd, float)).ravel())
+    acts = actuator_samples(scenario.tau1, scenario.tau2, scenario.zeta, "vertices")
+    lo, hi = scenario.a_range
+    a = np.array([lo, 0.5 * (lo + hi), hi])
+    mem = np.column_stack([np.repeat(acts, len(a), axis=0), np.tile(a, len(acts))])
+    top = 30.0 / min(scenario.tau1[0], scenario.tau2[0])
+    omega = np.logspace(-3, np.log10(top), int(n_omega))
+    nm = len(mem)
+    out = {k: np.empty(kp.size) for k in ("pm", "gm_upper", "disk_alpha")}
+    per = max(1, int(chunk) // nm)
+    for s in range(0, kp.size, per):
+        p, d = kp[s:s + per], kd[s:s + per]
+        k = p.size
+        t1, t2, z, aa = (np.tile(mem[:, i], k) for i in range(4))
+        pp, dd = np.repeat(p, nm), np.repeat(d, nm)
+        p0, p1, p2 = characteristic_coefficients(t1, t2, z, aa)
+        stable = roots(p0 + pp[:, None] * p1 + dd[:, None] * p2).real.max(axis=1) < 0
+        vals = _member_margins(t1, t2, z, aa, pp, dd, omega, 0.0)
+        for key in out:
+            v = np.where(stable, vals[key], 0.0).reshape(k, nm)
+            out[key][s:s + k] = v.min(axis=1)
+    return out

@@ -3,7 +3,8 @@
 Two worst-case figures of a gain pair ``k = (Kp, Kd)``, over a design set of steering
 machines ``A`` (the 8 corners of the actuator box, plus any actuator a Monte Carlo found
 worse; see :mod:`robustyaw.design.performance`), from the paper's initial values over
-the span ``[t0, t1]`` (default 0 to 0.7 s):
+the scenario's simulation span ``[t0, t1]`` (the burn window unless the scenario states
+another; the vehicle's initial state applied at ``t0``):
 
 - ``J(k) = max_A |psi(t1)| / |psi(0)|``, the attitude-correction ratio (lower is better);
 - ``P(k) = max_A max_t |delta(t)|``, the peak engine deflection (rad).
@@ -127,7 +128,6 @@ def pareto_front(
     scenario,
     *,
     design_set=None,
-    t_span: tuple[float, float] = (0.0, 0.7),
     n_grid: int = 25,
     levels: int = 4,
     peak_cap: float = 3.0,
@@ -137,16 +137,17 @@ def pareto_front(
 ) -> ParetoFront:
     """Pareto front of (worst peak |delta|, worst |psi(t1)|/|psi(0)|) over certified pairs.
 
-    A ``n_grid`` x ``n_grid`` grid of the gain window, cut to where the ignition command
-    ``|Kp psi0 + Kd psi0'|`` is at most ``peak_cap`` times the engine limit (beyond it
-    every actuator overshoots the limit by that factor at ignition), plus one as fine over
-    the corner where the command is at most 1.5 times the limit, keeps its certified
-    points; then ``levels`` times the step is halved and the 8 neighbours of every front
-    point (of both fronts: all pairs, and pairs whose worst dominant-mode damping over the
-    sampled frozen-time family is at least ``min_damping``) are evaluated, at most
-    ``max_refine`` front points per level (evenly along the front). The fronts are exact
-    for the evaluated pairs; between them they are resolved to the final step where
-    every front point was refined.
+    Every pair is simulated over ``scenario.simulation_span``. A ``n_grid`` x ``n_grid``
+    grid of the gain window, cut to where the ignition command ``|Kp psi0 + Kd psi0'|``
+    is at most ``peak_cap`` times the engine limit (beyond it every actuator overshoots
+    the limit by that factor at ignition), plus one as fine over the corner where the
+    command is at most 1.5 times the limit, keeps its certified points; then ``levels``
+    times the step is halved and the 8 neighbours of every front point (of both fronts:
+    all pairs, and pairs whose worst dominant-mode damping over the sampled frozen-time
+    family is at least ``min_damping``) are evaluated, at most ``max_refine`` front
+    points per level (evenly along the front). The fronts are exact for the evaluated
+    pairs; between them they are resolved to the final step where every front point was
+    refined.
 
     Examples
     --------
@@ -157,9 +158,11 @@ def pareto_front(
     True
     """
     v = scenario.vehicle
+    t_span = scenario.simulation_span
     acts = (box_draws(scenario.tau1, scenario.tau2, scenario.zeta, 8) if design_set is None
             else np.asarray(design_set, float))
-    cap = positive_float(peak_cap, "peak_cap") * v.delta_limit
+    limit = scenario.delta_limit
+    cap = positive_float(peak_cap, "peak_cap") * limit
     (kp0, kp1), (kd0, kd1) = scenario.kp_range, scenario.kd_range
     kp1 = min(kp1, max(kp0, cap / abs(v.psi0))) if v.psi0 else kp1
     kd1 = min(kd1, max(kd0, cap / abs(v.psi_rate0))) if v.psi_rate0 else kd1
@@ -169,8 +172,8 @@ def pareto_front(
         raise RegionError(f"`n_grid` must be >= 3, got {n_grid}")
     # the window's grid, and one as fine over the corner where the ignition command is
     # at most 1.5x the limit (where the engine limit is met or nearly)
-    zp = min(kp1, max(kp0, 1.5 * v.delta_limit / abs(v.psi0))) if v.psi0 else kp1
-    zd = min(kd1, max(kd0, 1.5 * v.delta_limit / abs(v.psi_rate0))) if v.psi_rate0 else kd1
+    zp = min(kp1, max(kp0, 1.5 * limit / abs(v.psi0))) if v.psi0 else kp1
+    zd = min(kd1, max(kd0, 1.5 * limit / abs(v.psi_rate0))) if v.psi_rate0 else kd1
     grids = [np.meshgrid(np.linspace(kp0, kp1, n), np.linspace(kd0, kd1, n)),
              np.meshgrid(np.linspace(kp0, zp, n), np.linspace(kd0, zd, n))]
     kp = np.concatenate([g[0].ravel() for g in grids])

@@ -2,12 +2,13 @@
 
 For each gain pair ``(Kp, Kd)`` and each actuator ``(tau1, tau2, zeta)`` of a *design
 set* (the 8 box corners, plus any actuator a Monte Carlo found worse), the time-varying
-model of eq. (20) is simulated from the paper's initial values and two figures are
-kept:
+model of eq. (20) is simulated over the scenario's span from the vehicle's initial state
+(applied at the span's start) and three figures are kept:
 
 - the attitude-correction ratio ``|psi(t1)| / |psi(0)|`` (below 1: the yaw error was
   reduced over the span; above 1: it grew);
-- the peak engine deflection ``max_t |delta(t)|`` (rad), to compare with the engine limit.
+- the peak engine deflection ``max_t |delta(t)|`` (rad), to compare with the engine limit;
+- the peak deflection rate ``max_t |delta'(t)|`` (rad/s).
 
 The worst case over the design set is returned for every pair. Sampled evidence: the
 figures hold for the simulated actuators, not for the whole box.
@@ -39,8 +40,11 @@ class WorstCase:
         max over the design set of |psi(t1)| / |psi(0)|.
     iae : numpy.ndarray
         max over the design set of the integral of |psi| over the span (rad s).
-    peak_actuator, ratio_actuator : numpy.ndarray, shape (n_pairs, 3)
-        (tau1, tau2, zeta) of the actuator that sets ``peak`` and ``ratio``.
+    peak_actuator, ratio_actuator : numpy.ndarray, shape (n_pairs, 5)
+        (tau1, tau2, zeta, e0, e1) of the member that sets ``peak`` and ``ratio``
+        (``e0``, ``e1``: relative error of a_psidelta at the span's ends).
+    rate : numpy.ndarray
+        max over the design set of max_t |delta'(t)| (rad/s).
     """
 
     kp: np.ndarray
@@ -50,6 +54,7 @@ class WorstCase:
     iae: np.ndarray
     peak_actuator: np.ndarray
     ratio_actuator: np.ndarray
+    rate: np.ndarray
 
     def __len__(self) -> int:
         return int(self.kp.size)
@@ -58,13 +63,13 @@ class WorstCase:
         """Both sets of pairs in one (no de-duplication)."""
         return WorstCase(*(np.concatenate([getattr(self, f), getattr(other, f)])
                            for f in ("kp", "kd", "peak", "ratio", "iae", "peak_actuator",
-                                     "ratio_actuator")))
+                                     "ratio_actuator", "rate")))
 
     def take(self, index) -> WorstCase:
         """The pairs at ``index``."""
         return WorstCase(*(getattr(self, f)[index]
                            for f in ("kp", "kd", "peak", "ratio", "iae", "peak_actuator",
-                                     "ratio_actuator")))
+                                     "ratio_actuator", "rate")))
 
 
 def worst_case_performance(
@@ -73,7 +78,7 @@ def worst_case_performance(
     actuators,
     *,
     vehicle,
-    t_span: tuple[float, float] = (0.0, 0.7),
+    t_span: tuple[float, float],
     dt: float = 5e-4,
     max_runs: int = 20000,
 ) -> WorstCase:
@@ -83,12 +88,13 @@ def worst_case_performance(
     ----------
     kp, kd : array_like
         Gain pairs (broadcast to one dimension).
-    actuators : array_like, shape (m, 3)
-        (tau1, tau2, zeta) of the design set.
+    actuators : array_like, shape (m, 3) or (m, 5)
+        (tau1, tau2, zeta) of the design set, optionally with the relative errors
+        ``(e0, e1)`` of a_psidelta at the span's ends.
     vehicle : Vehicle
         Coefficients and initial values (``psi0`` must be non-zero).
     t_span : (float, float)
-        Simulated span (s); the paper simulates 0 to 0.7 s.
+        Simulated span (s), no default: the scenario's ``simulation_span``.
     dt : float
         Integrator step (s); 5e-4 s keeps |delta| within about 1e-5 rad of the 1e-4 s
         result on the paper's case.
@@ -98,15 +104,20 @@ def worst_case_performance(
     Examples
     --------
     >>> from robustyaw.model.vehicle import Vehicle
-    >>> w = worst_case_performance(1.33, 0.2, [[0.001, 0.02, 0.4]], vehicle=Vehicle.paper())
-    >>> bool(0.079 < w.peak[0] < 0.083)          # paper Fig. 16: max delta 0.081 rad
+    >>> w = worst_case_performance(1.33, 0.2, [[0.001, 0.02, 0.4]], vehicle=Vehicle.paper(),
+    ...                            t_span=(0.3, 0.7))
+    >>> bool(0.07 < w.peak[0] < 0.09 and w.rate[0] > 0)
     True
     """
     kp, kd = np.broadcast_arrays(np.atleast_1d(np.asarray(kp, float)).ravel(),
                                  np.atleast_1d(np.asarray(kd, float)).ravel())
     act = np.asarray(actuators, dtype=float)
-    if act.ndim != 2 or act.shape[1] != 3 or act.shape[0] == 0:
-        raise ModelError(f"`actuators` must have shape (m, 3) with m >= 1, got {act.shape}")
+    if act.ndim != 2 or act.shape[1] not in (3, 5) or act.shape[0] == 0:
+        raise ModelError(f"`actuators` must have shape (m, 3) or (m, 5) with m >= 1, "
+                         f"got {act.shape}")
+    if act.shape[1] == 3:
+        act = np.column_stack([act, np.zeros((act.shape[0], 2))])
+    errs = act[:, 3:5] if np.any(act[:, 3:5]) else None
     if vehicle.psi0 == 0.0:
         raise ModelError("`vehicle.psi0` must be non-zero: the correction ratio "
                          "|psi(t1)| / |psi(0)| is undefined for a zero initial yaw error")
@@ -114,16 +125,19 @@ def worst_case_performance(
     peak = np.empty((n, m))
     ratio = np.empty((n, m))
     iae = np.empty((n, m))
+    rate = np.empty((n, m))
     per = max(1, int(max_runs) // m)
     for s in range(0, n, per):
         p, d = kp[s:s + per], kd[s:s + per]
         k = p.size
         e = simulate_extremes(np.repeat(p, m), np.repeat(d, m), np.tile(act[:, 0], k),
                               np.tile(act[:, 1], k), np.tile(act[:, 2], k), vehicle=vehicle,
-                              t0=t_span[0], t_final=t_span[1], dt=dt)
+                              t0=t_span[0], t_final=t_span[1], dt=dt,
+                              a_error=None if errs is None else np.tile(errs, (k, 1)))
         peak[s:s + k] = e.delta_abs_max.reshape(k, m)
         ratio[s:s + k] = np.abs(e.psi_final).reshape(k, m) / abs(vehicle.psi0)
         iae[s:s + k] = e.psi_abs_integral.reshape(k, m)
+        rate[s:s + k] = e.delta_rate_abs_max.reshape(k, m)
     ip, ir = peak.argmax(axis=1), ratio.argmax(axis=1)
     return WorstCase(kp.copy(), kd.copy(), peak.max(axis=1), ratio.max(axis=1),
-                     iae.max(axis=1), act[ip], act[ir])
+                     iae.max(axis=1), act[ip], act[ir], rate.max(axis=1))

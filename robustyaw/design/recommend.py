@@ -1,18 +1,16 @@
-"""Design help: recommended gains from the attitude / engine-deflection trade-off.
+"""Design help: the recommended gains, the requirements they meet and what each one costs.
 
-The recommendation is the solution of the criterion of :mod:`robustyaw.design.pareto`:
-the smallest worst-case attitude-correction ratio ``|psi(t1)| / psi(0)`` among gain pairs
-of the **certified** region whose worst-case peak engine deflection stays within the
-limit and whose worst dominant yaw-mode damping reaches a floor (default 0.1), over the
-box corners and confirmed by a Monte Carlo of the time-varying model. Stability of the
-recommended pair is certified (region membership); every time-domain and damping figure
-is **sampled evidence**, and is labelled so.
-
-The trade-off is real: the PD command at ignition is about ``(Kp + Kd) * 0.044`` rad,
-and a lightly damped steering machine (zeta = 0.1) overshoots it, so the engine limit
-(0.0873 rad) bounds the gains, while fast attitude correction wants larger gains.
-:func:`robustyaw.design.spec.zeta_spec` says which actuator damping would make the
-paper's gains fit the limit.
+The recommendation is the solution of the criterion of :mod:`robustyaw.design.tradeoff`:
+among gain pairs of the **certified** region, the best worst-case attitude correction
+``|psi(t1)| / |psi(t0)|`` over the scenario's simulation span (the burn window unless the
+scenario states another; the vehicle's initial state applied at ``t0``) whose worst-case
+figures meet the scenario's ``[requirements]`` (deflection limit with back-off, deflection
+rate, phase / gain / disk margins, damping floor, attitude target). The worst cases are
+found by a global search of the box (:mod:`robustyaw.sim.worst`), seeded by a Monte
+Carlo. The pair is then checked requirement by requirement
+(:func:`robustyaw.design.check.check_requirements`); the certified finite-burn bound is
+added by the study from its certificate. Stability of the pair is certified (region
+membership); every time-domain, margin and damping figure is **sampled evidence**.
 """
 
 from __future__ import annotations
@@ -22,13 +20,14 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.design.check import RequirementCheck, check_requirements
 from robustyaw.design.damping import damping_map, worst_case_damping
 from robustyaw.design.margins import box_margins
 from robustyaw.design.spec import zeta_spec as find_zeta_spec
 from robustyaw.design.tradeoff import pareto_design
 from robustyaw.errors import RegionError
-from robustyaw.model.published import PAPER_GAINS
 from robustyaw.sim.montecarlo import monte_carlo
+from robustyaw.sim.worst import worst_case_search
 
 __all__ = ["Design", "worst_case_damping", "recommend_gains", "damping_map"]
 
@@ -57,6 +56,11 @@ class Design:
         The damping specification that would make the paper's gains meet the limit.
     margins : dict
         :class:`~robustyaw.design.margins.BoxMargins` of both pairs, keyed by (Kp, Kd).
+    requirements : dict
+        :class:`~robustyaw.design.check.RequirementCheck` of each pair, keyed by (Kp, Kd)
+        (the certified finite-burn row not yet filled: the study adds it).
+    searches : dict
+        :class:`~robustyaw.sim.worst.WorstCaseSearch` of each pair, keyed by (Kp, Kd).
     """
 
     recommended: tuple[float, float]
@@ -69,11 +73,19 @@ class Design:
     tradeoff: Any = field(default=None, repr=False)
     zeta_spec: Any = field(default=None, repr=False)
     margins: dict[tuple[float, float], Any] = field(default_factory=dict, repr=False)
+    requirements: dict[tuple[float, float], RequirementCheck] = field(default_factory=dict,
+                                                                      repr=False)
+    searches: dict[tuple[float, float], Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def feasible(self) -> bool:
+        """Some certified pair met every requirement over the design set."""
+        return self.tradeoff is None or bool(self.tradeoff.feasible)
 
     def summary(self) -> str:
         """The comparison table as text."""
         lines = ["gain pair           certified  worst zeta  worst Re(s)  max|delta| [rad]  "
-                 "|psi(t1)|/psi0  fragility radius"]
+                 "|psi(t1)|/|psi(t0)|  fragility radius"]
         for row in self.table:
             lines.append(
                 f"{row['label']:<18s}  {str(row['certified']):<9s}  {row['worst_damping']:10.3f}  "
@@ -88,6 +100,8 @@ class Design:
                              f"{f['worst_delay']} s, disk {f['worst_disk_alpha']}")
         if self.tradeoff is not None:
             lines.append(self.tradeoff.criterion)
+        for chk in self.requirements.values():
+            lines.append(chk.summary())
         if self.zeta_spec is not None:
             lines.append(self.zeta_spec.summary())
         return "\n".join(lines + self.notes)
@@ -100,10 +114,14 @@ class Design:
                 "tradeoff": None if self.tradeoff is None else self.tradeoff.to_dict(),
                 "zeta_spec": None if self.zeta_spec is None else self.zeta_spec.to_dict(),
                 "margins": [m.to_dict() for m in self.margins.values()],
+                "feasible": self.feasible,
+                "requirements": [c.to_dict() for c in self.requirements.values()],
+                "searches": [w.to_dict() for w in self.searches.values()],
                 "kind": {"certified": "region membership (certified)",
                          "worst_damping": "sampled evidence (dominant mode, frozen-time)",
                          "delta_abs_max":
-                         "sampled evidence (Monte Carlo of the time-varying model)",
+                         "sampled evidence (global worst-case search of the time-varying "
+                         "model, seeded by corners and the Monte Carlo)",
                          "worst_psi_ratio":
                          "sampled evidence (Monte Carlo of the time-varying model)",
                          "worst_gm_upper, worst_pm, worst_delay, worst_disk_alpha":
@@ -161,34 +179,36 @@ def recommend_gains(
     region,
     scenario,
     *,
-    paper_gains: tuple[float, float] = PAPER_GAINS,
+    paper_gains: tuple[float, float] | None = None,
     n_grid: int = 25,
     n_screen: int = 4,
     n_mc: int = 1000,
-    min_damping: float = 0.1,
-    t_span: tuple[float, float] = (0.0, 0.7),
     spec: bool = True,
     seed: int = 0,
+    search_iter: int = 30,
     progress=None,
 ) -> Design:
     """Recommend a gain pair inside ``region.certified`` (criterion in the module docstring).
 
     Parameters
     ----------
+    region : GainRegion
+    scenario : Scenario
+        Box, vehicle, simulation span and ``requirements``.
+    paper_gains : (float, float), optional
+        A reference pair compared beside the recommendation (the source paper's, for its
+        scenario).
     n_grid : int
         Coarse grid of the Pareto front (:func:`robustyaw.design.pareto.pareto_front`).
     n_screen : int
         Refinement levels of the front around its non-dominated pairs.
     n_mc : int
-        Monte Carlo runs (the 8 box corners included) confirming the recommendation and
+        Monte Carlo runs (the 8 box corners included) seeding the worst-case searches and
         filling the table; also the size of the damping-specification check.
-    min_damping : float
-        Floor on the worst dominant yaw-mode damping (0 removes it; see
-        :func:`robustyaw.design.pareto.pareto_design`).
-    t_span : (float, float)
-        Simulated span from the paper's initial values (s).
     spec : bool
-        Also compute the zeta specification that makes the paper's gains meet the limit.
+        Also compute the zeta specification that makes ``paper_gains`` fit the limit.
+    search_iter : int
+        Rounds of each worst-case search (the work budget).
 
     Raises
     ------
@@ -198,46 +218,65 @@ def recommend_gains(
     cb = progress or (lambda fraction: None)
     cb(0.0)
     try:
-        trade = pareto_design(region, scenario, t_span=t_span, n_grid=n_grid, levels=n_screen,
-                              n_mc=n_mc, seed=seed, min_damping=min_damping,
-                              paper_gains=paper_gains)
+        trade = pareto_design(region, scenario, n_grid=n_grid, levels=n_screen, n_mc=n_mc,
+                              seed=seed, paper_gains=paper_gains, search_iter=search_iter)
     except RegionError as exc:
         raise RegionError(f"the certified region contains no candidate gain pair; no "
                           f"recommendation can be made ({exc})") from None
     cb(0.5)
     rec = trade.recommended
-    zspec = find_zeta_spec(scenario, paper_gains, t_span=t_span, n_mc=n_mc, seed=seed) \
-        if spec else None
+    zspec = find_zeta_spec(scenario, paper_gains, n_mc=n_mc, seed=seed) \
+        if spec and paper_gains is not None else None
     cb(0.7)
     v = scenario.vehicle
-    limit = v.delta_limit
+    limit = scenario.delta_limit
     rows = []
     runs: dict[tuple[float, float], Any] = {}
     margins: dict[tuple[float, float], Any] = {}
-    for label, (gp, gd) in ((f"paper ({paper_gains[0]:g}, {paper_gains[1]:g})", paper_gains),
-                            ("recommended", rec)):
-        mc = monte_carlo(gp, gd, scenario, n=n_mc, seed=seed, t_final=t_span[1])
-        runs[(float(gp), float(gd))] = mc
+    checks: dict[tuple[float, float], RequirementCheck] = {}
+    searches: dict[tuple[float, float], Any] = {}
+    pairs = [("recommended", rec)]
+    if paper_gains is not None:
+        pairs.insert(0, (f"paper ({paper_gains[0]:g}, {paper_gains[1]:g})", paper_gains))
+    for label, (gp, gd) in pairs:
+        key = (float(gp), float(gd))
+        mc = monte_carlo(gp, gd, scenario, n=n_mc, seed=seed)
+        runs[key] = mc
+        if label == "recommended" and trade.search is not None:
+            search = trade.search
+        else:
+            search = worst_case_search(gp, gd, scenario, seeds=mc.samples, max_iter=search_iter)
+        searches[key] = search
         z, a = worst_case_damping(scenario, gp, gd)
         bm = box_margins(scenario, gp, gd, n_grid=3, n_times=9)
-        margins[(float(gp), float(gd))] = bm
+        margins[key] = bm
+        frag = _fragility(region, gp, gd)
+        cert = bool(region.certified.contains(gp, gd))
+        checks[key] = check_requirements(scenario, key, certified=cert, fragility=frag,
+                                         search=search, margins=bm, damping=float(z))
+        peak = max(search.value("peak_delta"), mc.delta_abs_max)
         rows.append({
             "label": label, "kp": float(gp), "kd": float(gd),
-            "certified": bool(region.certified.contains(gp, gd)),
+            "certified": cert,
             "worst_damping": float(z), "worst_abscissa": float(a),
-            "delta_abs_max": mc.delta_abs_max,
-            "within_engine_limit": bool(mc.delta_abs_max <= limit),
-            "worst_psi_ratio": float(mc.psi_abs_final_per_run.max() / abs(v.psi0)),
+            "delta_abs_max": peak,
+            "delta_rate_abs_max": search.value("peak_delta_rate"),
+            "within_engine_limit": bool(peak <= limit),
+            "worst_psi_ratio": float(max(search.value("psi_t1"),
+                                         mc.psi_abs_final_per_run.max()) / abs(v.psi0)),
+            "monte_carlo_delta_abs_max": mc.delta_abs_max,
             "monte_carlo_runs": int(len(mc.samples)),
-            "fragility_radius": _fragility(region, gp, gd),
+            "fragility_radius": frag,
+            "all_requirements_met": checks[key].all_met,
             **{f"worst_{k}": _finite_or_none(bm.worst(k)[0])
                for k in ("gm_upper", "pm", "delay", "disk_alpha")},
         })
     cb(0.9)
+    gains = [rec] + ([] if paper_gains is None else [paper_gains])
     cap_p = 2 * limit / max(abs(v.psi0), 1e-12)
     cap_d = 2 * limit / max(abs(v.psi_rate0), 1e-12)
-    zoom_p = (0.0, max(cap_p, 1.5 * max(paper_gains[0], rec[0])))
-    zoom_d = (0.0, max(cap_d, 1.5 * max(paper_gains[1], rec[1])))
+    zoom_p = (0.0, max(cap_p, 1.5 * max(g[0] for g in gains)))
+    zoom_d = (0.0, max(cap_d, 1.5 * max(g[1] for g in gains)))
     grid = damping_map(scenario, n=61, kp_range=zoom_p, kd_range=zoom_d, n_times=3)
     line_kp = np.linspace(0.0, limit / max(abs(v.psi0), 1e-12), 2)
     line = (line_kp, (limit - line_kp * v.psi0) / max(abs(v.psi_rate0), 1e-12))
@@ -246,4 +285,5 @@ def recommend_gains(
             "corner_delta_abs_max": c.peak, "corner_psi_ratio": c.ratio, "limit_line": line}
     notes = list(trade.notes)
     cb(1.0)
-    return Design(rec, tuple(paper_gains), rows, cand, grid, notes, runs, trade, zspec, margins)
+    return Design(rec, tuple(paper_gains) if paper_gains is not None else None, rows, cand,
+                  grid, notes, runs, trade, zspec, margins, checks, searches)

@@ -98,12 +98,13 @@ class ZetaSpec:
                 "probe_zeta": self.probe_zeta.tolist(), "probe_peak": self.probe_peak.tolist()}
 
 
-def _corner_peaks(scenario, kp, kd, zlo, zhi, t_span, dt):
+def _corner_peaks(scenario, kp, kd, zlo, zhi, dt):
     """Worst corner peak and ratio for each zeta lower bound in ``zlo``."""
     acts = np.vstack([box_draws(scenario.tau1, scenario.tau2, (z, max(z, zhi)), 8)
                       for z in zlo])
     e = simulate_extremes(kp, kd, acts[:, 0], acts[:, 1], acts[:, 2],
-                          vehicle=scenario.vehicle, t0=t_span[0], t_final=t_span[1], dt=dt)
+                          vehicle=scenario.vehicle, t0=scenario.simulation_span[0],
+                          t_final=scenario.simulation_span[1], dt=dt)
     peak = e.delta_abs_max.reshape(len(zlo), 8).max(axis=1)
     ratio = (np.abs(e.psi_final) / abs(scenario.vehicle.psi0)).reshape(len(zlo), 8).max(axis=1)
     return peak, ratio
@@ -113,7 +114,6 @@ def zeta_spec(
     scenario,
     gains: tuple[float, float] = PAPER_GAINS,
     *,
-    t_span: tuple[float, float] = (0.0, 0.7),
     zeta_search_max: float = 1.0,
     resolution: float = 1e-4,
     n_points: int = 17,
@@ -140,7 +140,7 @@ def zeta_spec(
     True
     """
     kp, kd = (float(g) for g in gains)
-    limit = scenario.vehicle.delta_limit
+    limit = scenario.delta_limit
     bound = limit - float(backoff)
     z0, z1 = scenario.zeta
     if not zeta_search_max >= z1:
@@ -148,7 +148,7 @@ def zeta_spec(
                          f"got {zeta_search_max!r}")
     n = max(3, int(n_points))
     zs = np.linspace(z0, zeta_search_max, n)
-    peak, _ = _corner_peaks(scenario, kp, kd, zs, z1, t_span, dt)
+    peak, _ = _corner_peaks(scenario, kp, kd, zs, z1, dt)
     probe = (zs.copy(), peak.copy())
     already = bool(peak[0] <= bound)
     zmin = None
@@ -159,16 +159,16 @@ def zeta_spec(
         lo, hi = zs[j - 1], zs[j]            # infeasible, feasible
         while hi - lo > resolution:
             zs = np.linspace(lo, hi, n)
-            peak, _ = _corner_peaks(scenario, kp, kd, zs, z1, t_span, dt)
+            peak, _ = _corner_peaks(scenario, kp, kd, zs, z1, dt)
             j = int(np.argmax(peak <= bound))
             lo, hi = zs[j - 1], zs[j]
         zmin = float(hi)
     z_box = (zmin if zmin is not None else z0, max(zmin or z0, z1))
-    cp, cr = _corner_peaks(scenario, kp, kd, np.array([z_box[0]]), z1, t_span, dt_check)
+    cp, cr = _corner_peaks(scenario, kp, kd, np.array([z_box[0]]), z1, dt_check)
     draws = box_draws(scenario.tau1, scenario.tau2, z_box, int(n_mc), seed)
     e = simulate_extremes(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2],
-                          vehicle=scenario.vehicle, t0=t_span[0], t_final=t_span[1],
-                          dt=dt_check)
+                          vehicle=scenario.vehicle, t0=scenario.simulation_span[0],
+                          t_final=scenario.simulation_span[1], dt=dt_check)
     return ZetaSpec(kp, kd, zmin, (float(z0), float(z1)), already, limit, float(resolution),
                     float(cp[0]), float(cr[0]), float(e.delta_abs_max.max()),
                     float((np.abs(e.psi_final) / abs(scenario.vehicle.psi0)).max()),

@@ -1,18 +1,24 @@
-"""The recommended gains on the trade-off front: criterion, search and confirmation.
+"""The recommended gains on the trade-off front: the pair that best meets the requirements.
 
-The criterion (stated in :attr:`ParetoDesign.criterion`)::
+The criterion (stated in :attr:`ParetoDesign.criterion`), over the scenario's simulation
+span ``[t0, t1]`` (the burn window unless the scenario states another) with the vehicle's
+initial state applied at ``t0``::
 
-    minimise J(k) = max_A |psi(t1)| / |psi(0)|
-    subject to P(k) = max_A max_t |delta(t)| <= limit - backoff,
-               worst dominant yaw-mode damping >= min_damping,
+    minimise J(k) = max_A |psi(t1)| / |psi(t0)|
+    subject to max_A max_t |delta(t)| <= limit - backoff,
+               every other stated requirement of the scenario (deflection rate, worst
+               phase / gain / disk margin, damping floor, attitude target),
                k = (Kp, Kd) in the certified region,
 
-over the design set ``A`` (the 8 box corners, grown by any Monte Carlo actuator found
-worse). It is solved by a shrinking-pattern search (a 7 x 7 grid of spacing halved down to
-``gain_tol``) from the best pair of the front of :func:`robustyaw.design.pareto.pareto_front`
-and confirmed by a seeded Monte Carlo over the box (every integrator step checked).
+over the design set ``A`` (the 8 box corners, grown by the worst members that the global
+search :func:`robustyaw.sim.worst.worst_case_search` finds at the solution). It is solved
+by a shrinking-pattern search from the best feasible pairs of the front of
+:func:`robustyaw.design.pareto.pareto_front`. When no pair meets every requirement, the
+pair with the smallest largest relative violation is returned and the binding
+requirements are named (:attr:`ParetoDesign.binding`); :meth:`Constraints.costs` says
+what each requirement costs in correction.
 
-Certified: region membership. Sampled evidence: every J, P and damping figure.
+Certified: region membership. Sampled evidence: every J, peak, margin and damping figure.
 """
 
 from __future__ import annotations
@@ -22,13 +28,13 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.design.constraints import REQUIREMENT_LABELS, Constraints, Screen, screen_pairs
 from robustyaw.design.damping import screening_damping
 from robustyaw.design.pareto import ParetoFront, pareto_front
 from robustyaw.design.performance import worst_case_performance
-from robustyaw.errors import RegionError
-from robustyaw.model.published import PAPER_GAINS
-from robustyaw.sim.integrate import simulate_extremes
+from robustyaw.sim.integrate import limit_label, simulate_extremes
 from robustyaw.sim.montecarlo import box_draws
+from robustyaw.sim.worst import WorstCaseSearch, worst_case_search
 
 __all__ = ["Mark", "ParetoDesign", "pareto_design"]
 
@@ -48,6 +54,8 @@ class Mark:
     mc_ratio: float
     mc_worst_peak_actuator: tuple[float, float, float]
     mc_worst_ratio_actuator: tuple[float, float, float]
+    rate: float = float("nan")
+    mc_rate: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready figures."""
@@ -57,7 +65,9 @@ class Mark:
                 "monte_carlo_peak_delta": self.mc_peak,
                 "monte_carlo_psi_ratio": self.mc_ratio,
                 "monte_carlo_worst_peak_actuator": list(self.mc_worst_peak_actuator),
-                "monte_carlo_worst_ratio_actuator": list(self.mc_worst_ratio_actuator)}
+                "monte_carlo_worst_ratio_actuator": list(self.mc_worst_ratio_actuator),
+                "design_set_peak_delta_rate": self.rate,
+                "monte_carlo_peak_delta_rate": self.mc_rate}
 
 
 @dataclass(frozen=True)
@@ -67,7 +77,8 @@ class ParetoDesign:
     Attributes
     ----------
     recommended : (float, float)
-        (Kp, Kd) minimising the worst correction ratio under the engine limit.
+        (Kp, Kd) minimising the worst correction ratio under the requirements (or, when
+        ``feasible`` is False, the least-violating pair).
     limit, backoff : float
         Engine limit (rad) and the safety back-off of the constraint (rad).
     criterion : str
@@ -78,6 +89,16 @@ class ParetoDesign:
     n_mc, seed : int
         Monte Carlo size (corners included) and seed.
     notes : tuple of str
+    feasible : bool
+        Some certified pair met every stated requirement over the design set.
+    binding : tuple of str
+        When not feasible: the requirements the returned pair violates.
+    constraints : Constraints
+    screen : Screen
+        Figures of every evaluated front pair (for the costs and the margin front).
+    search : WorstCaseSearch
+        The global worst-case search at the recommendation.
+    design_set : numpy.ndarray, shape (m, 5)
     """
 
     recommended: tuple[float, float]
@@ -92,6 +113,20 @@ class ParetoDesign:
     min_damping: float
     notes: tuple[str, ...] = ()
     zeta_spec: Any = field(default=None, repr=False)
+    feasible: bool = True
+    binding: tuple[str, ...] = ()
+    constraints: Constraints | None = field(default=None, repr=False)
+    screen: Screen | None = field(default=None, repr=False)
+    search: WorstCaseSearch | None = field(default=None, repr=False)
+    design_set: np.ndarray | None = field(default=None, repr=False)
+
+    def costs(self) -> list[dict[str, Any]]:
+        """Best correction with and without each stated requirement (over the front pairs)."""
+        return [] if self.constraints is None else self.constraints.costs(self.screen)
+
+    def margin_front(self) -> list[dict[str, Any]]:
+        """Best correction for each worst-phase-margin floor (other requirements held)."""
+        return [] if self.constraints is None else self.constraints.margin_front(self.screen)
 
     def mark(self, label: str) -> Mark:
         """The mark with this label."""
@@ -103,6 +138,8 @@ class ParetoDesign:
     def summary(self) -> str:
         """Criterion, marks and notes as text."""
         lines = [f"Trade-off over the certified region [sampled evidence]: {self.criterion}",
+                 "all requirements met over the design set" if self.feasible else
+                 "NOT FEASIBLE: binding " + ", ".join(self.binding),
                  f"front: {len(self.front.front)} non-dominated pairs of "
                  f"{len(self.front.candidates)} evaluated; design set "
                  f"{len(self.front.design_set)} actuators; Monte Carlo {self.n_mc} runs, "
@@ -125,8 +162,13 @@ class ParetoDesign:
             "kind": "certified region membership; every peak and ratio is sampled evidence",
             "criterion": self.criterion, "recommended": list(self.recommended),
             "limit": self.limit, "backoff": self.backoff, "gain_tol": self.gain_tol,
-            "t_span": list(self.front.t_span), "n_mc": self.n_mc, "seed": self.seed,
-            "design_set": self.front.design_set.tolist(),
+            "t_span_s": list(self.front.t_span), "n_mc": self.n_mc, "seed": self.seed,
+            "design_set": (self.front.design_set if self.design_set is None
+                           else self.design_set).tolist(),
+            "feasible": self.feasible, "binding": list(self.binding),
+            "constraints": None if self.constraints is None else self.constraints.to_dict(),
+            "costs": self.costs(), "margin_front": self.margin_front(),
+            "search": None if self.search is None else self.search.to_dict(),
             "min_damping": self.min_damping,
             "front": {"kp": pts.kp.tolist(), "kd": pts.kd.tolist(),
                       "peak_delta": pts.peak.tolist(), "psi_ratio": pts.ratio.tolist()},
@@ -152,7 +194,7 @@ class ParetoDesign:
         dmp = c.take(self.front.front_damped)
         ax.plot(dmp.peak, dmp.ratio, "-", color="C0", lw=1.6,
                 label=f"Pareto front, worst damping >= {self.min_damping:g}")
-        ax.axvline(self.limit, color="C3", ls="--", lw=1, label="engine limit (5 deg)")
+        ax.axvline(self.limit, color="C3", ls="--", lw=1, label=limit_label(self.limit))
         styles = {"recommended": ("D", "blue", 8), "paper (1.33, 0.2)": ("*", "red", 13)}
         for i, m in enumerate(self.marks):
             marker, color, ms = styles.get(m.label, ("s", f"C{i + 4}", 7))
@@ -162,7 +204,8 @@ class ParetoDesign:
         ax.set_ylim(0.0, top)
         ax.set_xlim(0.0, min(float(c.peak.max()), 3.2 * self.limit))
         ax.set_xlabel("worst peak |delta| over the design set [rad]")
-        ax.set_ylabel("worst |psi(t1)| / psi(0)")
+        t0, t1 = self.front.t_span
+        ax.set_ylabel(f"worst |psi({t1:g} s)| / |psi({t0:g} s)|")
         ax.set_title("Attitude correction vs engine deflection over the certified region\n"
                      "(sampled evidence: box corners + Monte Carlo actuators)", fontsize=9)
         ax.legend(fontsize=7, loc="upper right")
@@ -170,37 +213,38 @@ class ParetoDesign:
         return ax
 
 
-def _zoom(region, scenario, acts, start, step, *, bound, min_damping, t_span, dt, gain_tol,
-          dt_coarse=None, n=7, n_dense=41):
-    """Shrinking-pattern search: min ratio s.t. peak <= bound (and the damping floor)."""
+def _screen(region, scenario, acts, kp, kd, dt) -> Screen | None:
+    """Screen of the certified pairs among ``(kp, kd)`` (None when none is certified)."""
+    ok = (kp >= scenario.kp_range[0]) & (kd >= scenario.kd_range[0])
+    ok &= np.asarray(region.certified.contains(kp, kd), bool)
+    if not ok.any():
+        return None
+    w = worst_case_performance(kp[ok], kd[ok], acts, vehicle=scenario.vehicle,
+                               t_span=scenario.simulation_span, dt=dt)
+    return screen_pairs(scenario, w)
+
+
+def _zoom(region, scenario, acts, start, step, cons: Constraints, *, dt, gain_tol,
+          dt_coarse=None, n=7, n_dense=21, drop=()):
+    """Shrinking-pattern search: the smallest ratio among pairs meeting the constraints."""
     kp, kd = start
     best = None
-    # a dense first look (n_dense x n_dense at 1/8 of the front step, +-2.5 front steps),
-    # then n x n grids of halving spacing around the best feasible pair
-    sp, sd = step[0] / 8, step[1] / 8
+    sp, sd = step[0] / 4, step[1] / 4
     size = n_dense
     while True:
         off = np.arange(size) - size // 2
         size = n
         P, D = np.meshgrid(kp + sp * off, kd + sd * off)
-        p, d = P.ravel(), D.ravel()
-        ok = (p >= scenario.kp_range[0]) & (d >= scenario.kd_range[0])
-        ok &= np.asarray(region.certified.contains(p, d), bool)
         coarse = dt_coarse is not None and max(sp, sd) > 16 * gain_tol
-        if not ok.any():
-            if best is None or max(sp, sd) <= gain_tol:
-                return best
+        s = _screen(region, scenario, acts, P.ravel(), D.ravel(), dt_coarse if coarse else dt)
+        feas = np.zeros(0, bool) if s is None else cons.feasible(s, drop)
+        if feas.any():
+            i = int(np.argmin(np.where(feas, s.ratio, np.inf)))
+            best = s.take(np.array([i]))
+            kp, kd = float(s.kp[i]), float(s.kd[i])
+        elif best is None and max(sp, sd) > gain_tol:
             sp, sd = sp / 2, sd / 2
             continue
-        w = worst_case_performance(p[ok], d[ok], acts, vehicle=scenario.vehicle,
-                                   t_span=t_span, dt=dt_coarse if coarse else dt)
-        feas = w.peak <= bound
-        if min_damping > 0 and feas.any():
-            feas &= screening_damping(scenario, w.kp, w.kd) >= min_damping
-        if feas.any():
-            i = int(np.argmin(np.where(feas, w.ratio, np.inf)))
-            best = w.take(np.array([i]))
-            kp, kd = float(w.kp[i]), float(w.kd[i])
         elif best is None:
             return None
         if max(sp, sd) <= gain_tol:
@@ -208,99 +252,77 @@ def _zoom(region, scenario, acts, start, step, *, bound, min_damping, t_span, dt
         sp, sd = sp / 2, sd / 2
 
 
-def _starts(front: ParetoFront, bound: float, min_damping: float, n: int):
-    """The ``n`` best feasible evaluated pairs, each at least 4 front steps from the others."""
-    c = front.candidates
-    ok = np.flatnonzero((c.peak <= bound) & (front.damping >= min_damping))
-    ok = ok[np.argsort(c.ratio[ok])]
-    sp, sd = front.step
+def _starts(s: Screen, feas: np.ndarray, step, n: int):
+    """The ``n`` best feasible pairs, each at least 4 front steps from the others."""
+    ok = np.flatnonzero(feas)
+    ok = ok[np.argsort(s.ratio[ok])]
+    sp, sd = step
     out: list[tuple[float, float]] = []
     for i in ok:
-        if all(abs(c.kp[i] - p) > 4 * sp or abs(c.kd[i] - d) > 4 * sd for p, d in out):
-            out.append((float(c.kp[i]), float(c.kd[i])))
+        if all(abs(s.kp[i] - p) > 4 * sp or abs(s.kd[i] - d) > 4 * sd for p, d in out):
+            out.append((float(s.kp[i]), float(s.kd[i])))
         if len(out) >= n:
             break
     return out
 
 
-def _per_actuator(kp, kd, acts, vehicle, t_span, dt):
-    """Peak |delta| and correction ratio of one pair for every actuator of ``acts``."""
-    e = simulate_extremes(kp, kd, acts[:, 0], acts[:, 1], acts[:, 2], vehicle=vehicle,
-                          t0=t_span[0], t_final=t_span[1], dt=dt)
-    return e.delta_abs_max, np.abs(e.psi_final) / abs(vehicle.psi0)
-
-
-def _mark(label, kp, kd, region, scenario, acts, draws, t_span, dt, dt_check) -> Mark:
-    v = scenario.vehicle
-    w = worst_case_performance(kp, kd, acts, vehicle=v, t_span=t_span, dt=dt)
-    peak, ratio = _per_actuator(kp, kd, draws, v, t_span, dt_check)
+def _mark(label, kp, kd, region, scenario, acts, draws, dt, dt_check) -> Mark:
+    span = scenario.simulation_span
+    w = worst_case_performance(kp, kd, acts, vehicle=scenario.vehicle, t_span=span, dt=dt)
+    e = simulate_extremes(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2],
+                          vehicle=scenario.vehicle, t0=span[0], t_final=span[1], dt=dt_check)
+    peak, ratio = e.delta_abs_max, np.abs(e.psi_final) / abs(scenario.vehicle.psi0)
     return Mark(label, float(kp), float(kd), bool(region.certified.contains(kp, kd)),
                 float(screening_damping(scenario, kp, kd)), float(w.peak[0]), float(w.ratio[0]),
                 float(peak.max()), float(ratio.max()),
                 tuple(map(float, draws[np.argmax(peak)])),
-                tuple(map(float, draws[np.argmax(ratio)])))
+                tuple(map(float, draws[np.argmax(ratio)])),
+                float(w.rate[0]), float(e.delta_rate_abs_max.max()))
 
 
 def pareto_design(
     region,
     scenario,
     *,
-    t_span: tuple[float, float] = (0.0, 0.7),
     n_grid: int = 25,
     levels: int = 4,
     n_mc: int = 1000,
     seed: int = 0,
-    backoff: float = 1e-5,
-    gain_tol: float = 1e-4,
+    gain_tol: float = 2e-4,
     dt_screen: float = 1e-3,
-    dt_fine: float = 2e-4,
+    dt_fine: float = 5e-4,
     dt_check: float = 1e-4,
-    min_damping: float = 0.1,
-    paper_gains: tuple[float, float] = PAPER_GAINS,
+    paper_gains: tuple[float, float] | None = None,
     extra_marks: dict[str, tuple[float, float]] | None = None,
-    limit_only_mark: bool = True,
-    max_rounds: int = 3,
-    ratio_tol: float = 1e-4,
-    n_starts: int = 3,
+    max_rounds: int = 2,
+    n_starts: int = 2,
+    search_iter: int = 30,
 ) -> ParetoDesign:
-    """Pareto front and the recommended gains (criterion in the module docstring).
+    """Pareto front and the gains that best meet the scenario's requirements.
 
     Parameters
     ----------
     region : GainRegion
         Its ``certified.contains(kp, kd)`` defines the admissible pairs.
     scenario : Scenario
-        Actuator box, gain window, vehicle (initial values, engine limit).
-    t_span : (float, float)
-        Simulated span (s); the paper's is 0 to 0.7 s from ``psi(0) = psi'(0) = 0.044``.
+        Actuator box, gain window, vehicle (initial state), simulation span (every
+        figure is over ``scenario.simulation_span``) and requirements.
     n_grid, levels : int
         Coarse grid and refinement levels of :func:`pareto_front`.
     n_mc, seed : int
-        Monte Carlo confirmation: ``n_mc`` actuators (the 8 corners first), seeded draws.
-    backoff : float
-        The constraint is ``P <= limit - backoff`` (rad) at the search step ``dt_fine``,
-        so that the confirmation at ``dt_check`` cannot exceed the limit by integrator
-        error (about 1e-6 rad between the two steps on the paper's case).
+        Monte Carlo of the time-varying model at the recommendation: ``n_mc`` actuators
+        (the 8 corners first), seeded draws; they seed the worst-case search.
     gain_tol : float
         Final spacing of the pattern search in both gains.
     dt_screen, dt_fine, dt_check : float
-        Integrator steps (s) of the front, the search and the Monte Carlo confirmation.
-    min_damping : float
-        Floor on the worst dominant yaw-mode damping over the sampled frozen-time family
-        (:func:`robustyaw.design.damping.worst_case_damping`). Without it the optimum of
-        the limit-constrained problem sits on the boundary of the stable region (paper
-        scenario: damping about 0.002), which no one would fly; 0 removes the floor.
-    extra_marks : dict, optional
-        More named pairs to place on the plot (e.g. a previous recommendation).
-    limit_only_mark : bool
-        With a damping floor, also solve the problem without it and mark that optimum.
-    n_starts : int
-        Pattern searches started from the best feasible front pairs (mutually at least
-        4 front steps apart); the best result is kept (the feasible set can be a narrow
-        wedge where the limit and the damping floor are both active).
+        Integrator steps (s) of the front, the pattern search and the Monte Carlo.
     max_rounds : int
-        Times the design set may grow by Monte Carlo actuators worse than it (peak above
-        the limit, or ratio above the design set's by more than ``ratio_tol``).
+        Times the design set may grow by the worst members the search finds (then the
+        problem is solved again).
+    n_starts : int
+        Pattern searches started from the best feasible front pairs.
+    search_iter : int
+        Rounds of each worst-case search (:func:`robustyaw.sim.worst.worst_case_search`).
 
     Raises
     ------
@@ -308,81 +330,91 @@ def pareto_design(
         When no certified pair of the design window exists.
     """
     v = scenario.vehicle
-    limit = v.delta_limit
-    backoff = float(backoff)
-    if not 0.0 <= backoff < limit:
-        raise RegionError(f"`backoff` must be in [0, {limit}) rad, got {backoff!r}")
-    min_damping = float(min_damping)
+    cons = Constraints.of(scenario)
     draws = box_draws(scenario.tau1, scenario.tau2, scenario.zeta, int(n_mc), seed)
-    acts = draws[:8].copy()
+    acts = np.column_stack([draws[:8], np.zeros((8, 2))])
     notes: list[str] = []
-    start = None
     rec = None
+    start = None
+    search = None
     for _ in range(int(max_rounds) + 1):
-        front = pareto_front(region, scenario, design_set=acts, t_span=t_span, n_grid=n_grid,
-                             levels=levels, dt=dt_screen, min_damping=min_damping)
-        i = front.best_within(limit - backoff, min_damping)
-        if i < 0:
-            j = int(np.argmin(front.candidates.peak))
-            rec = (float(front.candidates.kp[j]), float(front.candidates.kd[j]))
-            notes.append("no certified pair keeps |delta| within the engine limit over the "
-                         f"design set with worst damping >= {min_damping:g}; the pair with "
-                         "the smallest peak is shown")
+        front = pareto_front(region, scenario, design_set=acts, n_grid=n_grid, levels=levels,
+                             dt=dt_screen, min_damping=cons.damping or 0.0)
+        screen = screen_pairs(scenario, front.candidates, front.damping)
+        feas = cons.feasible(screen)
+        if not feas.any():
+            rec = None
             break
-        cands = _starts(front, limit - backoff, min_damping, n_starts)
+        cands = _starts(screen, feas, front.step, n_starts)
         if start is not None:
             cands.append(start)
         best = None
         for c in cands:
-            b = _zoom(region, scenario, acts, c, front.step, bound=limit - backoff,
-                      min_damping=min_damping, t_span=t_span, dt=dt_fine, gain_tol=gain_tol,
-                      dt_coarse=dt_screen)
+            b = _zoom(region, scenario, acts, c, front.step, cons, dt=dt_fine,
+                      gain_tol=gain_tol, dt_coarse=dt_screen)
             if b is not None and (best is None or b.ratio[0] < best.ratio[0]):
                 best = b
         if best is None:
-            rec = cands[0]
+            i = int(np.flatnonzero(feas)[np.argmin(screen.ratio[feas])])
+            rec = (float(screen.kp[i]), float(screen.kd[i]))
             break
         rec = start = (float(best.kp[0]), float(best.kd[0]))
-        peak, ratio = _per_actuator(rec[0], rec[1], draws, v, t_span, dt_check)
-        add = []
-        if peak.max() > limit:
-            add.append(draws[np.argmax(peak)])
-        if ratio.max() > best.ratio[0] + ratio_tol:
-            add.append(draws[np.argmax(ratio)])
-        known = {tuple(a) for a in acts}
-        add = [a for a in add if tuple(a) not in known]
-        if not add:
+        mc = simulate_extremes(rec[0], rec[1], draws[:, 0], draws[:, 1], draws[:, 2],
+                               vehicle=v, t0=scenario.simulation_span[0],
+                               t_final=scenario.simulation_span[1], dt=dt_fine)
+        vals = np.stack([mc.delta_abs_max, mc.delta_rate_abs_max, np.abs(mc.psi_final)], 1)
+        search = worst_case_search(rec[0], rec[1], scenario, seeds=draws, seed_values=vals,
+                                   max_iter=search_iter)
+        worse = []
+        if search.value("peak_delta") > cons.bound:
+            worse.append(search.worst["peak_delta"])
+        if cons.rate is not None and search.value("peak_delta_rate") > cons.rate:
+            worse.append(search.worst["peak_delta_rate"])
+        if search.value("psi_t1") / abs(v.psi0) > best.ratio[0] + 1e-4:
+            worse.append(search.worst["psi_t1"])
+        new = [np.array([w.member[k] for k in ("tau1", "tau2", "zeta", "a_error_t0",
+                                              "a_error_t1")]) for w in worse]
+        known = {tuple(np.round(a, 12)) for a in acts}
+        new = [a for a in new if tuple(np.round(a, 12)) not in known]
+        if not new:
             break
-        acts = np.unique(np.vstack([acts, *add]), axis=0)
-        notes.append(f"the Monte Carlo found {len(add)} actuator(s) worse than the design set "
-                     f"at ({rec[0]:.4f}, {rec[1]:.4f}); added to the design set, re-solved")
-    marks = [_mark("recommended", rec[0], rec[1], region, scenario, acts, draws, t_span,
-                   dt_fine, dt_check),
-             _mark(f"paper ({paper_gains[0]:g}, {paper_gains[1]:g})", *paper_gains, region,
-                   scenario, acts, draws, t_span, dt_fine, dt_check)]
-    extra = dict(extra_marks or {})
-    j = front.best_within(limit - backoff)
-    if limit_only_mark and min_damping > 0 and j >= 0:
-        b = _zoom(region, scenario, acts, (front.candidates.kp[j], front.candidates.kd[j]),
-                  front.step, bound=limit - backoff, min_damping=0.0, t_span=t_span,
-                  dt=dt_fine, gain_tol=gain_tol, dt_coarse=dt_screen)
-        if b is not None:
-            extra = {"limit-only optimum": (float(b.kp[0]), float(b.kd[0])), **extra}
-    for label, (p, d) in extra.items():
-        marks.append(_mark(label, p, d, region, scenario, acts, draws, t_span, dt_fine,
-                           dt_check))
-    crit = (f"minimise the worst |psi({t_span[1]:g})|/psi(0) over the design set subject to "
-            f"worst max|delta| <= {limit:.4f} - {backoff:g} rad, worst dominant damping >= "
-            f"{min_damping:g} and (Kp, Kd) in the certified region; pattern search to "
-            f"{gain_tol:g} in the gains from the {n_starts} best front pairs, "
-            f"confirmed by a {int(n_mc)}-run Monte Carlo (seed {seed}, corners included)")
-    feasible_found = not any(n.startswith("no certified pair") for n in notes)
-    if feasible_found and marks[0].ratio >= 1.0:
-        notes.append(f"within the engine limit no certified pair reduces the yaw error over "
-                     f"[{t_span[0]:g}, {t_span[1]:g}] s for every actuator: the best worst "
-                     f"|psi(t1)|/psi(0) is {marks[0].ratio:.3f}")
-    if feasible_found and marks[0].mc_peak > limit:
-        notes.append(f"the Monte Carlo exceeds the engine limit at the recommended gains "
-                     f"({marks[0].mc_peak:.5f} rad) after {max_rounds} rounds")
-    return ParetoDesign(rec, limit, backoff, crit, front, tuple(marks), int(n_mc), int(seed),
-                        float(gain_tol), min_damping, tuple(notes))
+        acts = np.unique(np.vstack([acts, *new]), axis=0)
+        notes.append(f"the worst-case search found {len(new)} member(s) worse than the design "
+                     f"set at ({rec[0]:.4f}, {rec[1]:.4f}); added to the design set, re-solved")
+    feasible = rec is not None
+    binding: tuple[str, ...] = ()
+    if not feasible:
+        i = cons.least_violating(screen)
+        rec = (float(screen.kp[i]), float(screen.kd[i]))
+        viol = {k: float(x[i]) for k, x in cons.violations(screen).items()}
+        binding = tuple(k for k, x in viol.items() if x > 0)
+        notes.append("no certified pair meets every requirement over the design set; the "
+                     "pair with the smallest largest relative violation is shown (binding: "
+                     + ", ".join(f"{REQUIREMENT_LABELS[k][0]} by {viol[k]:.4g} "
+                                 f"{REQUIREMENT_LABELS[k][1]}" for k in binding) + ")")
+        search = worst_case_search(rec[0], rec[1], scenario, seeds=draws, max_iter=search_iter)
+    marks = [_mark("recommended", rec[0], rec[1], region, scenario, acts, draws, dt_fine,
+                   dt_check)]
+    if paper_gains is not None:
+        marks.append(_mark(f"paper ({paper_gains[0]:g}, {paper_gains[1]:g})", *paper_gains,
+                           region, scenario, acts, draws, dt_fine, dt_check))
+    for label, (p, d) in dict(extra_marks or {}).items():
+        marks.append(_mark(label, p, d, region, scenario, acts, draws, dt_fine, dt_check))
+    t0, t1 = scenario.simulation_span
+    if feasible and marks[0].ratio >= 1.0:
+        notes.append(f"within the requirements no certified pair reduces the yaw error over "
+                     f"[{t0:g}, {t1:g}] s for every actuator: the best worst "
+                     f"|psi(t1)|/|psi(t0)| is {marks[0].ratio:.3f} (the span is too short "
+                     "for the correction the engine travel allows)")
+    crit = (f"minimise the worst |psi({t1:g} s)|/|psi({t0:g} s)| over the design set "
+            f"(simulated from t0 = {t0:g} s with the vehicle's initial state) subject to "
+            + "; ".join(REQUIREMENT_LABELS[k][0] for k in cons.stated())
+            + f" (bound {cons.bound:.4g} rad = limit {cons.limit:.4g} - back-off "
+            f"{cons.backoff:.3g} rad) and (Kp, Kd) in the certified region; pattern search to "
+            f"{gain_tol:g} in the gains from the {n_starts} best front pairs; the design set "
+            "(box corners) grown by the worst members a global search finds "
+            f"(seeded by a {int(n_mc)}-run Monte Carlo, seed {seed})")
+    return ParetoDesign(rec, cons.limit, cons.backoff, crit, front, tuple(marks), int(n_mc),
+                        int(seed), float(gain_tol), float(cons.damping or 0.0), tuple(notes),
+                        feasible=feasible, binding=binding, constraints=cons, screen=screen,
+                        search=search, design_set=acts)

@@ -37,6 +37,7 @@ from typing import Any
 
 from robustyaw.errors import ModelError, ScenarioError
 from robustyaw.model.published import PAPER_BOX, PAPER_BURN, PAPER_GAIN_WINDOW
+from robustyaw.model.requirements import Requirements
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import brief, finite_float, interval
 
@@ -55,7 +56,7 @@ MAX_COEFFICIENTS = 64
 """Most coefficients of one vehicle polynomial (``vehicle.coefficients.*``)."""
 
 _INTERVAL_KEYS = ("tau1", "tau2", "zeta", "t", "kp_range", "kd_range")
-_KEYS = (*_INTERVAL_KEYS, "a_rel_error", "name", "vehicle")
+_KEYS = (*_INTERVAL_KEYS, "a_rel_error", "name", "vehicle", "sim_span", "requirements")
 _VEHICLE_KEYS = ("coefficients", "fit_window", "psi0", "psi_rate0", "delta_limit", "name")
 
 
@@ -117,6 +118,13 @@ class Scenario:
         Time-varying coefficients; default the paper's eq. (15).
     name : str
         A label for reports.
+    sim_span : (float, float) or None
+        Time span (s) of every simulation, Monte Carlo, worst-case search and design
+        criterion; ``None`` (default) is the burn window ``t``. It must have positive
+        width and lie inside the vehicle's fit window (outside it the coefficients are
+        extrapolated); the vehicle's initial state is applied at its start.
+    requirements : Requirements
+        What the gains must achieve over the box (:mod:`robustyaw.model.requirements`).
 
     Examples
     --------
@@ -136,6 +144,8 @@ class Scenario:
     a_rel_error: float = 0.0
     vehicle: Vehicle = field(default_factory=Vehicle.paper)
     name: str = "custom scenario"
+    sim_span: tuple[float, float] | None = None
+    requirements: Requirements = field(default_factory=Requirements)
 
     def __post_init__(self) -> None:
         for key in ("tau1", "tau2", "zeta"):
@@ -166,6 +176,20 @@ class Scenario:
                 f"`t` = {t} s: a_psidelta must stay negative over the burn window "
                 f"(control effectiveness), but reaches {hi!r}"
             )
+        if self.sim_span is not None:
+            span = _interval(self.sim_span, "sim_span", positive=False, degenerate=False)
+            try:
+                self.vehicle.check_window(span, "sim_span")
+            except ModelError as exc:
+                raise ScenarioError(f"{exc}: a simulation there would run on extrapolated "
+                                    "coefficients") from None
+            object.__setattr__(self, "sim_span", span)
+        if isinstance(self.requirements, dict):
+            object.__setattr__(self, "requirements", Requirements.from_dict(self.requirements))
+        if not isinstance(self.requirements, Requirements):
+            raise ScenarioError(f"`requirements` must be a table, got "
+                                f"{type(self.requirements).__name__}")
+        self.requirements.backoff(self.vehicle.delta_limit)  # back-off below the limit
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -196,6 +220,8 @@ class Scenario:
         if missing:
             raise ScenarioError(f"missing key(s) {', '.join(f'`{k}`' for k in missing)}")
         kwargs: dict[str, Any] = {k: data[k] for k in _KEYS if k in data and k != "vehicle"}
+        if "requirements" in data:
+            kwargs["requirements"] = Requirements.from_dict(data["requirements"])
         if "vehicle" in data:
             kwargs["vehicle"] = _vehicle_from_dict(data["vehicle"])
         return cls(**kwargs)
@@ -230,10 +256,15 @@ class Scenario:
     def to_dict(self) -> dict[str, Any]:
         """JSON- and TOML-ready plain data; ``Scenario.from_dict`` inverts it."""
         v = self.vehicle
+        extra: dict[str, Any] = {}
+        if self.sim_span is not None:
+            extra["sim_span"] = list(self.sim_span)
         return {
             "name": self.name,
             **{k: list(getattr(self, k)) for k in _INTERVAL_KEYS},
             "a_rel_error": self.a_rel_error,
+            **extra,
+            "requirements": self.requirements.to_dict(),
             "vehicle": {
                 "name": v.name,
                 "fit_window": list(v.fit_window),
@@ -285,6 +316,28 @@ class Scenario:
     def a_rate_bound(self) -> float:
         """Bound on ``|d a_psidelta / dt|`` over the window (1/s^3), times ``1 + e``."""
         return self.vehicle.coefficient_rate_bound("a_psidelta", self.t) * (1.0 + self.a_rel_error)
+
+    @property
+    def simulation_span(self) -> tuple[float, float]:
+        """The span (s) of every simulation: ``sim_span``, else the burn window ``t``.
+
+        Raises
+        ------
+        ScenarioError
+            When the burn window is a single instant and no ``sim_span`` is given.
+        """
+        if self.sim_span is not None:
+            return self.sim_span
+        t0, t1 = self.t
+        if t1 <= t0:
+            raise ScenarioError(f"`t` = {list(self.t)} s is a single instant: give `sim_span` "
+                                "[t0, t1] for the simulations")
+        return self.t
+
+    @property
+    def delta_limit(self) -> float:
+        """The deflection limit (rad) of the requirements (default the vehicle's)."""
+        return self.requirements.limit(self.vehicle.delta_limit)
 
     @property
     def actuator_box(self) -> tuple[tuple[float, float], ...]:

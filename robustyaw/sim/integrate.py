@@ -8,9 +8,12 @@ rad/s, rad/s^2)::
     tau1 tau2^2 delta''' + (2 zeta tau1 tau2 + tau2^2) delta'' + (tau1 + 2 zeta tau2) delta'
         + delta = Kp psi + Kd psi'
 
-The coefficients are the polynomials of eq. (15), evaluated on the whole interval
-``[0, 0.7]`` s as the paper does (they were fitted on [0.3, 0.7] s; before 0.25 s the
-underlying data are null). Two integrators:
+The coefficients are the polynomials of eq. (15). Every function takes its span
+``[t0, t_final]`` explicitly (no default): the study passes the scenario's
+:attr:`~robustyaw.model.scenario.Scenario.simulation_span` (the burn window, where the
+coefficients were fitted), with the vehicle's initial state applied at ``t0``. The paper's
+own set-up (0 to 0.7 s from t = 0, which extrapolates the fit before 0.3 s) is
+reproduced only in :mod:`robustyaw.reproduction.paper`. Two integrators:
 
 * :func:`simulate`: one run with SciPy's implicit Radau IIA (stiff-capable; the
   actuator pole at -1/tau1 reaches -1000 1/s) with tight tolerances;
@@ -42,6 +45,17 @@ __all__ = ["SimulationResult", "simulate", "simulate_batch", "BatchSimulation",
            "simulate_extremes", "BatchExtremes"]
 
 STATES = ("z", "z_rate", "psi", "psi_rate", "delta", "delta_rate", "delta_acc")
+
+
+def limit_label(delta_limit: float) -> str:
+    """The legend of the engine-limit lines, from the limit itself.
+
+    Examples
+    --------
+    >>> limit_label(0.1222)
+    'engine limit +-7 deg'
+    """
+    return f"engine limit +-{np.degrees(delta_limit):.3g} deg"
 
 
 def _system(vehicle: Vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at):
@@ -96,6 +110,8 @@ class SimulationResult:
         kp, kd, tau1, tau2, zeta and the integrator settings.
     delta_limit : float
         Engine limit (rad) drawn on the plots.
+
+    The span is ``(t[0], t[-1])`` (:attr:`t_span`).
     """
 
     t: np.ndarray
@@ -107,6 +123,11 @@ class SimulationResult:
         if name in STATES:
             return self.x[STATES.index(name)]
         raise AttributeError(name)
+
+    @property
+    def t_span(self) -> tuple[float, float]:
+        """Simulated span (s)."""
+        return (float(self.t[0]), float(self.t[-1]))
 
     @property
     def delta_min(self) -> float:
@@ -133,6 +154,7 @@ class SimulationResult:
         """JSON-ready summary numbers."""
         return {
             "params": dict(self.params),
+            "t_span_s": list(self.t_span),
             "delta_min": self.delta_min,
             "delta_max": self.delta_max,
             "delta_limit": self.delta_limit,
@@ -159,7 +181,7 @@ class SimulationResult:
             if i == 4:
                 for s in (1, -1):
                     ax.axhline(s * self.delta_limit, color="C3", ls="--", lw=1,
-                               label="engine limit +-5 deg" if s == 1 else None)
+                               label=limit_label(self.delta_limit) if s == 1 else None)
                 ax.legend(loc="best", fontsize=8)
         for ax in axes[1]:
             ax.set_xlabel("t [s]")
@@ -189,11 +211,12 @@ def simulate(
     zeta: float,
     *,
     vehicle: Vehicle | None = None,
-    t0: float = 0.0,
-    t_final: float = 0.7,
+    t0: float,
+    t_final: float,
     disturbances: bool = True,
     x0=None,
     freeze_at: float | None = None,
+    delta_limit: float | None = None,
     n_out: int = 1401,
     rtol: float = 1e-8,
     atol: float = 1e-11,
@@ -211,22 +234,27 @@ def simulate(
     vehicle : Vehicle, optional
         Defaults to :meth:`Vehicle.paper`.
     t0, t_final : float
-        Time span (s). The paper: 0 to 0.7 s.
+        Time span (s), no default: the scenario's ``simulation_span``.
     disturbances : bool
         Include F_z(t), M_z(t).
     x0 : array_like of 7, optional
-        Initial state; default the paper's (psi = psi' = 0.044, all else 0).
+        Initial state at ``t0``; default the vehicle's (psi0, psi_rate0, all else 0).
     freeze_at : float, optional
         Evaluate every coefficient at this fixed instant instead (frozen-time LTI
         simulation, used to display a frozen-time witness).
+    delta_limit : float, optional
+        Limit (rad) drawn and checked; default the vehicle's.
     n_out : int
         Number of output samples.
 
     Examples
     --------
-    >>> r = simulate(1.33, 0.2, 0.001, 0.02, 0.4)
-    >>> -0.017 < r.delta_min < -0.013 and 0.079 < r.delta_max < 0.083   # paper: [-0.015, 0.081]
-    True
+    The paper's gains and actuator on its burn window (the paper's own 0-0.7 s run is in
+    :mod:`robustyaw.reproduction.paper`):
+
+    >>> r = simulate(1.33, 0.2, 0.001, 0.02, 0.4, t0=0.3, t_final=0.7)
+    >>> r.t_span, bool(0.07 < r.delta_max < 0.09)
+    ((0.3, 0.7), True)
     """
     vehicle = vehicle or Vehicle.paper()
     kp, kd, t_final, t0 = _check_common(kp, kd, t_final, t0)
@@ -248,7 +276,9 @@ def simulate(
     params = {"kp": kp, "kd": kd, "tau1": float(tau1), "tau2": float(tau2),
               "zeta": float(zeta), "disturbances": disturbances, "freeze_at": freeze_at,
               "integrator": "scipy Radau IIA", "rtol": rtol, "atol": atol}
-    return SimulationResult(sol.t, sol.y, params, vehicle.delta_limit)
+    limit = vehicle.delta_limit if delta_limit is None else positive_float(delta_limit,
+                                                                             "delta_limit")
+    return SimulationResult(sol.t, sol.y, params, limit)
 
 
 @dataclass(frozen=True)
@@ -269,12 +299,13 @@ def simulate_batch(
     zeta,
     *,
     vehicle: Vehicle | None = None,
-    t0: float = 0.0,
-    t_final: float = 0.7,
+    t0: float,
+    t_final: float,
     dt: float = 1e-4,
     disturbances: bool = True,
     x0=None,
     freeze_at: float | None = None,
+    a_error=None,
     store_every: int = 10,
     progress=None,
 ) -> BatchSimulation:
@@ -287,9 +318,14 @@ def simulate_batch(
 
     Parameters
     ----------
+    t0, t_final : float
+        Time span (s), no default: the scenario's ``simulation_span``.
     dt : float
         Step (s). 1e-4 s keeps the engine-angle error below 1e-5 rad against Radau on
         the paper's case (tested).
+    a_error : array_like, optional
+        Relative error of a_psidelta per run, ``a(t) (1 + e(t))``: shape ``(n_runs,)``
+        (constant) or ``(n_runs, 2)`` (``e`` linear from ``t0`` to ``t_final``).
     store_every : int
         Keep every ``store_every``-th step in the output.
     progress : callable, optional
@@ -297,13 +333,13 @@ def simulate_batch(
 
     Examples
     --------
-    >>> b = simulate_batch([1.33, 1.33], 0.2, [0.001, 0.01], 0.02, 0.4)
-    >>> b.x.shape[:2]
-    (2, 7)
+    >>> b = simulate_batch([1.33, 1.33], 0.2, [0.001, 0.01], 0.02, 0.4, t0=0.3, t_final=0.7)
+    >>> b.x.shape[:2], b.info["t_span"]
+    ((2, 7), (0.3, 0.7))
     """
     vehicle = vehicle or Vehicle.paper()
     steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
-                             disturbances, x0, freeze_at)
+                             disturbances, x0, freeze_at, a_error)
     n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
     store = list(range(0, n_steps + 1, max(1, int(store_every))))
     if store[-1] != n_steps:
@@ -321,11 +357,26 @@ def simulate_batch(
     params = np.stack([kp, kd, tau1, tau2, zeta], axis=1)
     return BatchSimulation(t_out, out, params,
                            {"integrator": "implicit trapezoidal", "dt": h,
+                            "t_span": (float(t0), float(t_final)),
                             "disturbances": disturbances, "freeze_at": freeze_at})
 
 
+def _a_error(a_error, n: int, ts, t0: float, t_final: float):
+    """Per-run factor ``1 + e(t)`` of a_psidelta, shape (n_steps + 1, n), or None."""
+    if a_error is None:
+        return None
+    e = np.asarray(a_error, dtype=float)
+    if e.ndim == 1:
+        e = np.stack([e, e], axis=1)
+    if e.shape != (n, 2) or not np.all(np.isfinite(e)) or np.any(np.abs(e) >= 1.0):
+        raise ModelError(f"`a_error` must have shape ({n},) or ({n}, 2) with |e| < 1, "
+                         f"got shape {e.shape}")
+    s = ((ts - t0) / (t_final - t0))[:, None]
+    return 1.0 + e[:, 0] * (1.0 - s) + e[:, 1] * s
+
+
 def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturbances, x0,
-                     freeze_at):
+                     freeze_at, a_error=None):
     """Validate, then yield ``(n_steps, h, kp, kd, tau1, tau2, zeta)`` and every ``(k, x_k)``.
 
     The implicit trapezoidal rule shared by :func:`simulate_batch` and
@@ -358,6 +409,9 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     tt = ts if freeze_at is None else np.full_like(ts, freeze_at)
     a_t, azp_t, azd_t = (np.broadcast_to(f(tt), ts.shape)
                          for f in (vehicle.a_psidelta, vehicle.a_zpsi, vehicle.a_zdelta))
+    factor = _a_error(a_error, kp.shape[0], ts, t0, t_final)
+    if factor is not None:  # per-run a(t) (1 + e(t)): a_t[k] has shape (n_runs,)
+        a_t = a_t[:, None] * factor
     zero = np.zeros_like(ts)
     fz_t = np.broadcast_to(vehicle.F_z(tt), ts.shape) if disturbances else zero
     mz_t = np.broadcast_to(vehicle.M_z(tt), ts.shape) if disturbances else zero
@@ -408,6 +462,8 @@ class BatchExtremes:
         max over every step of |delta| (rad).
     psi_final : numpy.ndarray, shape (n_runs,)
         psi at ``t_final`` (rad).
+    delta_rate_abs_max : numpy.ndarray, shape (n_runs,)
+        max over every step of |delta'| (rad/s).
     psi_abs_integral : numpy.ndarray, shape (n_runs,)
         Integral of |psi| over the span (rad s), trapezoidal.
     params : numpy.ndarray, shape (n_runs, 5)
@@ -421,6 +477,7 @@ class BatchExtremes:
     psi_abs_integral: np.ndarray
     params: np.ndarray
     info: dict[str, Any] = field(default_factory=dict)
+    delta_rate_abs_max: np.ndarray | None = None
 
 
 def _chain_rows(vehicle, tau1, tau2, zeta, kp, kd, t):
@@ -447,39 +504,43 @@ def simulate_extremes(
     zeta,
     *,
     vehicle: Vehicle | None = None,
-    t0: float = 0.0,
-    t_final: float = 0.7,
+    t0: float,
+    t_final: float,
     dt: float = 2e-4,
     disturbances: bool = True,
     x0=None,
+    a_error=None,
 ) -> BatchExtremes:
-    """Peak |delta| (every step), final psi and integral of |psi| of many runs of eq. (20).
+    """Peak |delta| and |delta'| (every step), final psi and integral of |psi| of many runs.
 
     The same integrator as :func:`simulate_batch` (the trajectories agree step by step),
     but only running figures are kept, so tens of thousands of runs fit in memory.
-    Arguments broadcast to ``(n_runs,)``.
+    Arguments broadcast to ``(n_runs,)``; ``t0``, ``t_final`` and ``a_error`` as in
+    :func:`simulate_batch`.
 
     Examples
     --------
-    >>> e = simulate_extremes(1.33, 0.2, 0.001, 0.02, 0.4)
-    >>> bool(0.079 < e.delta_abs_max[0] < 0.083)       # paper Fig. 16: max delta 0.081
-    True
+    >>> e = simulate_extremes(1.33, 0.2, 0.001, 0.02, 0.4, t0=0.3, t_final=0.7)
+    >>> bool(0.07 < e.delta_abs_max[0] < 0.09), e.info["t_span"]
+    (True, (0.3, 0.7))
     """
     vehicle = vehicle or Vehicle.paper()
     steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
-                             disturbances, x0, None)
+                             disturbances, x0, None, a_error)
     n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
     _, x = next(steps)
     peak = np.abs(x[4])
+    rate = np.abs(x[5])
     psi_prev = np.abs(x[2])
     integral = np.zeros_like(peak)
     for _, x in steps:
         np.maximum(peak, np.abs(x[4]), out=peak)
+        np.maximum(rate, np.abs(x[5]), out=rate)
         psi_now = np.abs(x[2])
         integral += 0.5 * h * (psi_prev + psi_now)
         psi_prev = psi_now
     return BatchExtremes(peak, x[2].copy(), integral,
                          np.stack([kp, kd, tau1, tau2, zeta], axis=1),
                          {"integrator": "implicit trapezoidal", "dt": h,
-                          "t0": float(t0), "t_final": float(t_final),
-                          "disturbances": disturbances})
+                          "t_span": (float(t0), float(t_final)),
+                          "disturbances": disturbances}, rate)

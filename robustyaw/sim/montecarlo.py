@@ -13,8 +13,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.errors import ModelError
-from robustyaw.model.vehicle import Vehicle
-from robustyaw.sim.integrate import STATES, simulate_batch
+from robustyaw.sim.integrate import STATES, limit_label, simulate_batch
 from robustyaw.validation import interval
 
 __all__ = ["MonteCarloResult", "monte_carlo", "box_draws"]
@@ -58,6 +57,10 @@ class MonteCarloResult:
     kp, kd : float
     delta_limit : float
     seed : int
+    delta_rate_abs_max_per_run : numpy.ndarray, shape (n_runs,)
+        max_t |delta'| of each run (rad/s).
+
+    The simulated span is :attr:`t_span` (the scenario's ``simulation_span``).
     """
 
     t: np.ndarray
@@ -71,6 +74,12 @@ class MonteCarloResult:
     delta_limit: float
     seed: int
     info: dict[str, Any]
+    delta_rate_abs_max_per_run: np.ndarray | None = None
+
+    @property
+    def t_span(self) -> tuple[float, float]:
+        """Simulated span (s)."""
+        return (float(self.t[0]), float(self.t[-1]))
 
     @property
     def delta_abs_max(self) -> float:
@@ -114,6 +123,7 @@ class MonteCarloResult:
             "fraction_within_limit": self.fraction_within_limit,
             "worst_params": self.worst_params,
             "psi_abs_final_max": float(self.psi_abs_final_per_run.max()),
+            "t_span_s": list(self.t_span),
             **{k: v for k, v in self.info.items() if isinstance(v, (int, float, str, bool))},
         }
 
@@ -134,10 +144,12 @@ class MonteCarloResult:
             if STATES[i] == "delta":
                 for s in (1, -1):
                     ax.axhline(s * self.delta_limit, color="C3", ls="--", lw=1,
-                               label="engine limit +-5 deg" if s == 1 else None)
+                               label=limit_label(self.delta_limit) if s == 1 else None)
             ax.legend(fontsize=7, loc="best")
+        t0, t1 = self.t_span
         fig.suptitle(f"Monte Carlo envelope over the actuator box (sampled evidence), "
-                     f"Kp={self.kp:.3g}, Kd={self.kd:.3g}", fontsize=10)
+                     f"Kp={self.kp:.3g}, Kd={self.kd:.3g}, t in [{t0:g}, {t1:g}] s",
+                     fontsize=10)
         fig.tight_layout()
         return fig
 
@@ -145,29 +157,23 @@ class MonteCarloResult:
 def monte_carlo(
     kp: float,
     kd: float,
-    scenario=None,
+    scenario,
     *,
-    tau1=None,
-    tau2=None,
-    zeta=None,
-    vehicle: Vehicle | None = None,
     n: int = 1000,
     seed: int = 0,
-    t_final: float = 0.7,
     dt: float = 1e-4,
     progress=None,
 ) -> MonteCarloResult:
-    """Monte Carlo of the time-varying model (eq. 20) over the steering-machine box.
+    """Monte Carlo of the time-varying model (eq. 20) over the scenario's actuator box.
 
     Parameters
     ----------
     kp, kd : float
         Gain pair.
-    scenario : Scenario, optional
-        Supplies the boxes (``tau1``, ``tau2``, ``zeta``) and the vehicle; explicit
-        ``tau1``/``tau2``/``zeta``/``vehicle`` arguments override it. Without either,
-        the paper's box (tau1 in [0.001, 0.01] s, tau2 in [0.01, 0.03] s, zeta in
-        [0.1, 0.4]) is used.
+    scenario : Scenario
+        Supplies the box (``tau1``, ``tau2``, ``zeta``), the vehicle (its initial state
+        applied at the span's start), the span (``simulation_span``: the burn window
+        unless the scenario states another) and the deflection limit.
     n : int
         Number of runs, box corners included (>= 8).
     seed : int
@@ -175,24 +181,16 @@ def monte_carlo(
 
     Examples
     --------
-    >>> mc = monte_carlo(1.33, 0.2, n=8, dt=5e-4)
-    >>> mc.samples.shape
-    (8, 3)
+    >>> from robustyaw import Scenario
+    >>> mc = monte_carlo(1.33, 0.2, Scenario.paper(), n=8, dt=5e-4)
+    >>> mc.samples.shape, mc.t_span
+    ((8, 3), (0.3, 0.7))
     """
-    defaults = {"tau1": (0.001, 0.01), "tau2": (0.01, 0.03), "zeta": (0.1, 0.4)}
-    boxes = {}
-    for name, given in (("tau1", tau1), ("tau2", tau2), ("zeta", zeta)):
-        if given is not None:
-            boxes[name] = given
-        elif scenario is not None:
-            boxes[name] = getattr(scenario, name)
-        else:
-            boxes[name] = defaults[name]
-    if vehicle is None:
-        vehicle = getattr(scenario, "vehicle", None) or Vehicle.paper()
-    draws = box_draws(boxes["tau1"], boxes["tau2"], boxes["zeta"], n, seed)
-    sim = simulate_batch(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2], vehicle=vehicle,
-                         t_final=t_final, dt=dt, progress=progress)
+    t0, t1 = scenario.simulation_span
+    draws = box_draws(scenario.tau1, scenario.tau2, scenario.zeta, n, seed)
+    sim = simulate_batch(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2],
+                         vehicle=scenario.vehicle, t0=t0, t_final=t1, dt=dt,
+                         progress=progress)
     x = sim.x
     return MonteCarloResult(
         t=sim.t,
@@ -203,8 +201,8 @@ def monte_carlo(
         samples=draws,
         kp=float(kp),
         kd=float(kd),
-        delta_limit=vehicle.delta_limit,
+        delta_limit=float(scenario.delta_limit),
         seed=int(seed),
-        info={"integrator": sim.info["integrator"], "dt": sim.info["dt"],
-              "t_final": float(t_final)},
+        info={"integrator": sim.info["integrator"], "dt": sim.info["dt"]},
+        delta_rate_abs_max_per_run=np.abs(x[:, 5, :]).max(axis=1),
     )

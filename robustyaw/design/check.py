@@ -1,0 +1,284 @@
+"""Each stated requirement checked for one gain pair over the box: pass or fail, worst member.
+
+:func:`check_requirements` takes what the design computed for the pair (certified region
+membership, the global worst-case search of the time-domain figures, the margins over a
+sample of the frozen family, the worst damping) and, when available, the certified
+finite-burn envelope (:func:`certified_envelope`), and returns a
+:class:`RequirementCheck`: one :class:`RequirementRow` per requirement, with the value
+required, the value achieved, by how much it is met or missed, the member that is worst
+and the kind of evidence (certified, or sampled evidence).
+
+The certified envelope comes through :func:`certified_envelope`, the one adapter between
+the design and the finite-burn certificate: today it reads
+:class:`robustyaw.timevarying.finite_burn.FiniteBurnCertificate` (a peak |delta| bound);
+an envelope object with ``delta_peak_rad``, ``delta_rate_peak_rad_s`` and ``psi_t1_rad``
+is read the same way.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+__all__ = ["Verdict", "RequirementRow", "RequirementCheck", "EnvelopeBounds",
+           "certified_envelope", "check_requirements"]
+
+
+class Verdict(enum.Enum):
+    """Outcome of one requirement."""
+
+    MET = "met"
+    NOT_MET = "not met"
+    NOT_STATED = "not stated"
+    NOT_COMPUTED = "not computed"
+
+
+@dataclass(frozen=True)
+class RequirementRow:
+    """One requirement for one gain pair.
+
+    ``margin`` is positive when met (achieved beyond the requirement, in ``unit``) and
+    negative when missed, by that much.
+    """
+
+    name: str
+    label: str
+    unit: str
+    required: float | None
+    achieved: float | None
+    verdict: Verdict
+    margin: float | None
+    evidence: str
+    worst_member: dict[str, float] = field(default_factory=dict)
+    note: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready row."""
+        return {"name": self.name, "label": self.label, "unit": self.unit,
+                "required": self.required, "achieved": self.achieved,
+                "verdict": self.verdict.value, "passed": self.verdict is Verdict.MET,
+                "margin": self.margin, "evidence": self.evidence,
+                "worst_member": dict(self.worst_member), "note": self.note}
+
+
+@dataclass(frozen=True)
+class EnvelopeBounds:
+    """Certified finite-burn bounds over the box and the burn (``inf`` when not certified)."""
+
+    certified: bool
+    delta_peak_rad: float
+    delta_rate_peak_rad_s: float
+    psi_t1_rad: float
+    t_span_s: tuple[float, float]
+    method: str
+    reason: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready bounds (None for infinite)."""
+        def f(x):
+            return x if math.isfinite(x) else None
+        return {"certified": self.certified, "delta_peak_rad": f(self.delta_peak_rad),
+                "delta_rate_peak_rad_s": f(self.delta_rate_peak_rad_s),
+                "psi_t1_rad": f(self.psi_t1_rad), "t_span_s": list(self.t_span_s),
+                "method": self.method, "reason": self.reason}
+
+
+def certified_envelope(scenario, certificate) -> EnvelopeBounds:
+    """The adapter: certified bounds from a finite-burn certificate, for this scenario's claim.
+
+    ``certificate`` is a :class:`~robustyaw.timevarying.finite_burn.FiniteBurnCertificate`
+    or an envelope certificate with ``delta_peak_rad``, ``delta_rate_peak_rad_s``,
+    ``psi_t1_rad`` and ``t_span_s``. A certificate about another span than the
+    scenario's simulation span, or another box, is not counted (it proves another claim).
+    """
+    span = tuple(scenario.simulation_span)
+    inf = math.inf
+    if hasattr(certificate, "delta_peak_rad"):
+        ok = bool(certificate.certified)
+        cspan = tuple(certificate.t_span_s)
+        bounds = (certificate.delta_peak_rad, certificate.delta_rate_peak_rad_s,
+                  certificate.psi_t1_rad)
+        method = "certified finite-burn envelope (robustyaw.timevarying.envelope)"
+        reason = "" if ok else "the envelope did not certify"
+    else:
+        ok = bool(certificate.certified)
+        cspan = tuple(certificate.window)
+        bounds = (certificate.delta_bound, inf, inf)
+        method = ("finite-burn invariant ellipsoid (robustyaw.timevarying.finite_burn): a "
+                  "peak |delta| bound only")
+        reason = "" if ok else (certificate.reason or "the certificate did not re-verify")
+    same_box = tuple(map(tuple, getattr(certificate, "box", scenario.actuator_box))) == tuple(
+        map(tuple, scenario.actuator_box))
+    if ok and (cspan != span or not same_box):
+        ok, reason = False, (f"the certificate is about t in {list(cspan)} s"
+                             + ("" if same_box else " and another actuator box")
+                             + f", not the simulated span {list(span)} s")
+    if not ok:
+        bounds = (inf, inf, inf)
+    return EnvelopeBounds(ok, float(bounds[0]), float(bounds[1]), float(bounds[2]), cspan,
+                          method, reason)
+
+
+@dataclass(frozen=True)
+class RequirementCheck:
+    """Every requirement checked for one gain pair.
+
+    Attributes
+    ----------
+    kp, kd : float
+    t_span : (float, float)
+        The span of the time-domain figures (s).
+    rows : tuple of RequirementRow
+    envelope : EnvelopeBounds or None
+    """
+
+    kp: float
+    kd: float
+    t_span: tuple[float, float]
+    rows: tuple[RequirementRow, ...]
+    envelope: EnvelopeBounds | None = None
+
+    @property
+    def all_met(self) -> bool:
+        """Every stated and computed requirement met (a not-computed one is not met)."""
+        return all(r.verdict in (Verdict.MET, Verdict.NOT_STATED) for r in self.rows)
+
+    @property
+    def failed(self) -> tuple[RequirementRow, ...]:
+        """The rows not met (or not computed)."""
+        return tuple(r for r in self.rows
+                     if r.verdict in (Verdict.NOT_MET, Verdict.NOT_COMPUTED))
+
+    def row(self, name: str) -> RequirementRow:
+        """The row called ``name``."""
+        for r in self.rows:
+            if r.name == name:
+                return r
+        raise KeyError(f"no requirement {name!r}; rows: {[r.name for r in self.rows]}")
+
+    def with_envelope(self, scenario, certificate) -> RequirementCheck:
+        """The check with the certified envelope row filled from ``certificate``."""
+        env = certified_envelope(scenario, certificate)
+        lim = scenario.delta_limit
+        row = _envelope_row(env, lim)
+        rows = tuple(row if r.name == "finite_burn_envelope" else r for r in self.rows)
+        return replace(self, rows=rows, envelope=env)
+
+    def summary(self) -> str:
+        """One line per requirement."""
+        lines = [f"Requirements for Kp={self.kp:.4g}, Kd={self.kd:.4g} over t in "
+                 f"[{self.t_span[0]:g}, {self.t_span[1]:g}] s: "
+                 + ("all met" if self.all_met else
+                    "NOT MET: " + ", ".join(r.name for r in self.failed))]
+        for r in self.rows:
+            req = "-" if r.required is None else f"{r.required:.4g}"
+            ach = "-" if r.achieved is None else f"{r.achieved:.4g}"
+            lines.append(f"  {r.label}: required {req} {r.unit}, achieved {ach} {r.unit}: "
+                         f"{r.verdict.value} [{r.evidence}]")
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready check."""
+        return {"kp": self.kp, "kd_s": self.kd, "t_span_s": list(self.t_span),
+                "all_met": self.all_met, "failed": [r.name for r in self.failed],
+                "rows": [r.to_dict() for r in self.rows],
+                "envelope": None if self.envelope is None else self.envelope.to_dict()}
+
+
+def _row(name, label, unit, required, achieved, *, higher_is_better, evidence, member=None,
+         note="") -> RequirementRow:
+    if required is None or (higher_is_better and required == 0):
+        return RequirementRow(name, label, unit, required, achieved, Verdict.NOT_STATED, None,
+                              evidence, member or {}, note)
+    if achieved is None:
+        return RequirementRow(name, label, unit, required, None, Verdict.NOT_COMPUTED, None,
+                              evidence, member or {}, note)
+    margin = achieved - required if higher_is_better else required - achieved
+    return RequirementRow(name, label, unit, required, achieved,
+                          Verdict.MET if margin >= 0 else Verdict.NOT_MET, margin, evidence,
+                          member or {}, note)
+
+
+def _envelope_row(env: EnvelopeBounds | None, limit: float) -> RequirementRow:
+    label = "certified finite-burn peak |delta| bound <= limit"
+    if env is None:
+        return RequirementRow("finite_burn_envelope", label, "rad", limit, None,
+                              Verdict.NOT_COMPUTED, None, "certified",
+                              note="the certified envelope was not computed")
+    if not env.certified:
+        return RequirementRow("finite_burn_envelope", label, "rad", limit, None,
+                              Verdict.NOT_MET, None, "not certified", note=env.reason)
+    return _row("finite_burn_envelope", label, "rad", limit, env.delta_peak_rad,
+                higher_is_better=False, evidence="certified", note=env.method)
+
+
+def check_requirements(scenario, gains, *, certified: bool, fragility: float, search,
+                       margins, damping: float, envelope: EnvelopeBounds | None = None
+                       ) -> RequirementCheck:
+    """Check the scenario's requirements for ``gains`` (module docstring).
+
+    Parameters
+    ----------
+    certified, fragility
+        Membership of the certified frozen-time region and the distance to its boundary.
+    search : WorstCaseSearch
+        Global worst-case search of the time-domain figures at ``gains``.
+    margins : BoxMargins
+        Margins over a sample of the frozen family at ``gains``.
+    damping : float
+        Worst dominant damping over a sample of the family.
+    envelope : EnvelopeBounds, optional
+        Certified finite-burn bounds (:func:`certified_envelope`).
+    """
+    req = scenario.requirements
+    lim = scenario.delta_limit
+    back = req.backoff(scenario.vehicle.delta_limit)
+    psi0 = abs(scenario.vehicle.psi0)
+    ws = search.worst
+    sampled = "sampled evidence"
+
+    def mem(name):
+        return dict(ws[name].member)
+
+    def mmem(key):
+        return margins.worst(key)[1]
+
+    rows = [
+        RequirementRow("frozen_time_certified", "certified frozen-time stability (whole box)",
+                       "-", None, fragility, Verdict.MET if certified else Verdict.NOT_MET,
+                       fragility if certified else None, "certified",
+                       note="distance to the certified region's boundary in the (Kp, Kd) "
+                            "plane in the achieved column"),
+        _row("deflection", f"peak |delta| <= limit {lim:.4g} - back-off {back:.3g} rad", "rad",
+             lim - back, ws["peak_delta"].value, higher_is_better=False, evidence=sampled,
+             member=mem("peak_delta"),
+             note="worst member found by the global search (a lower bound on the true "
+                  "worst case)"),
+        _row("deflection_rate", "peak |delta'| <= rate limit", "rad/s",
+             req.delta_rate_limit_rad_per_s, ws["peak_delta_rate"].value,
+             higher_is_better=False, evidence=sampled, member=mem("peak_delta_rate")),
+        _row("phase_margin", "worst phase margin >= minimum", "deg", req.phase_margin_min_deg,
+             margins.worst("pm")[0], higher_is_better=True, evidence=sampled,
+             member=mmem("pm")),
+        _row("gain_margin", "worst upper gain margin >= minimum", "dB", req.gain_margin_min_db,
+             _db(margins.worst("gm_upper")[0]), higher_is_better=True, evidence=sampled,
+             member=mmem("gm_upper")),
+        _row("disk_margin", "worst disk margin >= minimum", "-", req.disk_margin_min,
+             margins.worst("disk_alpha")[0], higher_is_better=True, evidence=sampled,
+             member=mmem("disk_alpha")),
+        _row("damping", "worst dominant damping >= floor", "-", req.damping_min, float(damping),
+             higher_is_better=True, evidence=sampled),
+        _row("attitude", f"|psi({search.t_span[1]:g} s)| / |psi({search.t_span[0]:g} s)| <= "
+             "target", "-", req.psi_ratio_max, ws["psi_t1"].value / psi0 if psi0 else None,
+             higher_is_better=False, evidence=sampled, member=mem("psi_t1")),
+        _envelope_row(envelope, lim),
+    ]
+    return RequirementCheck(float(gains[0]), float(gains[1]), tuple(search.t_span),
+                            tuple(rows), envelope)
+
+
+def _db(ratio: float) -> float:
+    return math.inf if not math.isfinite(ratio) else (
+        -math.inf if ratio <= 0 else 20.0 * math.log10(ratio))

@@ -1,0 +1,202 @@
+"""The stated requirements as constraints on candidate gain pairs (design screening).
+
+:class:`Screen` holds the worst-case figures of candidate pairs over the design set
+(time domain: peak |delta|, peak |delta'|, |psi(t1)|/|psi(t0)|; frozen time: worst
+dominant damping, phase, gain and disk margins over a sample of the family) and
+:class:`Constraints` turns the scenario's :class:`~robustyaw.model.requirements.Requirements`
+into violations (positive: violated, in the requirement's unit), feasibility, the
+least-violating pair when none is feasible, and what each requirement costs in attitude
+correction. Every figure is sampled evidence.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from robustyaw.design.damping import screening_damping
+from robustyaw.design.margins import screening_margins
+from robustyaw.design.performance import WorstCase
+
+__all__ = ["Screen", "Constraints", "screen_pairs", "REQUIREMENT_LABELS"]
+
+#: Requirement name -> (label, unit).
+REQUIREMENT_LABELS = {
+    "deflection": ("peak |delta| <= limit - back-off", "rad"),
+    "deflection_rate": ("peak |delta'| <= rate limit", "rad/s"),
+    "phase_margin": ("worst phase margin >= minimum", "deg"),
+    "gain_margin": ("worst upper gain margin >= minimum", "dB"),
+    "disk_margin": ("worst disk margin >= minimum", "-"),
+    "damping": ("worst dominant damping >= floor", "-"),
+    "attitude": ("|psi(t1)|/|psi(t0)| <= target", "-"),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Screen:
+    """Worst-case figures of candidate pairs (arrays of shape (n,))."""
+
+    kp: np.ndarray
+    kd: np.ndarray
+    peak: np.ndarray
+    rate: np.ndarray
+    ratio: np.ndarray
+    damping: np.ndarray
+    pm: np.ndarray
+    gm: np.ndarray
+    disk: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.kp.size)
+
+    def take(self, idx) -> Screen:
+        """The pairs at ``idx``."""
+        return Screen(*(getattr(self, f)[idx] for f in _FIELDS))
+
+    def concat(self, other: Screen) -> Screen:
+        """Both sets of pairs."""
+        return Screen(*(np.concatenate([getattr(self, f), getattr(other, f)]) for f in _FIELDS))
+
+
+_FIELDS = ("kp", "kd", "peak", "rate", "ratio", "damping", "pm", "gm", "disk")
+
+
+def screen_pairs(scenario, w: WorstCase, damping=None) -> Screen:
+    """Add the frozen-time figures (damping, margins) to the time-domain worst case ``w``."""
+    damp = screening_damping(scenario, w.kp, w.kd) if damping is None else np.asarray(damping)
+    m = screening_margins(scenario, w.kp, w.kd)
+    return Screen(w.kp, w.kd, w.peak, w.rate, w.ratio, damp, m["pm"], m["gm_upper"],
+                  m["disk_alpha"])
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """The requirements in the units of the screen.
+
+    Attributes
+    ----------
+    bound : float
+        Deflection bound, ``limit - backoff`` (rad).
+    rate, pm, gm, disk, damping, ratio : float or None
+        Rate limit (rad/s), minimum phase margin (deg), minimum gain margin (ratio),
+        minimum disk margin, damping floor, attitude target; ``None`` when not stated.
+    """
+
+    limit: float
+    backoff: float
+    rate: float | None
+    pm: float | None
+    gm: float | None
+    disk: float | None
+    damping: float | None
+    ratio: float | None
+
+    @classmethod
+    def of(cls, scenario) -> Constraints:
+        """The scenario's requirements."""
+        r = scenario.requirements
+        lim = scenario.delta_limit
+        return cls(lim, r.backoff(scenario.vehicle.delta_limit), r.delta_rate_limit_rad_per_s,
+                   r.phase_margin_min_deg, r.gain_margin_min(), r.disk_margin_min,
+                   r.damping_min, r.psi_ratio_max)
+
+    @property
+    def bound(self) -> float:
+        """The deflection the design allows (rad)."""
+        return self.limit - self.backoff
+
+    def stated(self) -> list[str]:
+        """Names of the requirements that constrain the design."""
+        out = ["deflection"]
+        for name, v in (("deflection_rate", self.rate), ("phase_margin", self.pm),
+                        ("gain_margin", self.gm), ("disk_margin", self.disk),
+                        ("damping", self.damping), ("attitude", self.ratio)):
+            if v is not None and v > 0:
+                out.append(name)
+        return out
+
+    def violations(self, s: Screen) -> dict[str, np.ndarray]:
+        """Violation of each stated requirement (> 0 violated), in its unit (gain margin in dB)."""
+        out = {"deflection": s.peak - self.bound}
+        if self.rate is not None:
+            out["deflection_rate"] = s.rate - self.rate
+        if self.pm:
+            out["phase_margin"] = self.pm - s.pm
+        if self.gm:
+            with np.errstate(divide="ignore"):
+                out["gain_margin"] = 20 * np.log10(self.gm) - 20 * np.log10(
+                    np.maximum(s.gm, 1e-300))
+        if self.disk:
+            out["disk_margin"] = self.disk - s.disk
+        if self.damping:
+            out["damping"] = self.damping - s.damping
+        if self.ratio is not None:
+            out["attitude"] = s.ratio - self.ratio
+        return out
+
+    def scales(self) -> dict[str, float]:
+        """The size of each requirement (to compare violations of different units)."""
+        return {"deflection": self.bound, "deflection_rate": self.rate or 1.0,
+                "phase_margin": self.pm or 1.0,
+                "gain_margin": 20 * np.log10(self.gm) if self.gm else 1.0,
+                "disk_margin": self.disk or 1.0, "damping": self.damping or 1.0,
+                "attitude": self.ratio or 1.0}
+
+    def feasible(self, s: Screen, drop: tuple[str, ...] = ()) -> np.ndarray:
+        """Pairs meeting every stated requirement except those in ``drop``."""
+        ok = np.ones(len(s), bool)
+        for name, v in self.violations(s).items():
+            if name not in drop:
+                ok &= v <= 0
+        return ok
+
+    def least_violating(self, s: Screen) -> int:
+        """Index of the pair whose largest relative violation is smallest (ties: ratio)."""
+        sc = self.scales()
+        rel = np.max([np.maximum(v, 0) / sc[k] for k, v in self.violations(s).items()], axis=0)
+        return int(np.lexsort((s.ratio, rel))[0])
+
+    def costs(self, s: Screen) -> list[dict[str, Any]]:
+        """What each stated requirement costs: the best correction ratio with and without it."""
+        base = self.feasible(s)
+        best = float(s.ratio[base].min()) if base.any() else None
+        rows = []
+        for name in self.stated():
+            ok = self.feasible(s, drop=(name,))
+            without = float(s.ratio[ok].min()) if ok.any() else None
+            rows.append({"requirement": name, "label": REQUIREMENT_LABELS[name][0],
+                         "best_ratio_with": best, "best_ratio_without": without,
+                         "cost": None if best is None or without is None else best - without})
+        return rows
+
+    def margin_front(self, s: Screen, levels=None) -> list[dict[str, Any]]:
+        """Best correction ratio (and its peak |delta|) for each worst-phase-margin floor.
+
+        Every other stated requirement held; the phase-margin requirement replaced by each
+        level in turn (deg).
+        """
+        levels = np.arange(0.0, 91.0, 10.0) if levels is None else np.asarray(levels, float)
+        ok = self.feasible(s, drop=("phase_margin",))
+        rows = []
+        for lev in levels:
+            m = ok & (s.pm >= lev)
+            if not m.any():
+                rows.append({"pm_min_deg": float(lev), "best_ratio": None, "kp": None,
+                             "kd_s": None, "peak_delta_rad": None, "pm_deg": None})
+                continue
+            i = int(np.flatnonzero(m)[np.argmin(s.ratio[m])])
+            rows.append({"pm_min_deg": float(lev), "best_ratio": float(s.ratio[i]),
+                         "kp": float(s.kp[i]), "kd_s": float(s.kd[i]),
+                         "peak_delta_rad": float(s.peak[i]), "pm_deg": float(s.pm[i])})
+        return rows
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready constraint values."""
+        return {"delta_limit_rad": self.limit, "delta_backoff_rad": self.backoff,
+                "delta_bound_rad": self.bound, "delta_rate_limit_rad_per_s": self.rate,
+                "phase_margin_min_deg": self.pm,
+                "gain_margin_min_db": None if not self.gm else float(20 * np.log10(self.gm)),
+                "disk_margin_min": self.disk, "damping_min": self.damping,
+                "psi_ratio_max": self.ratio, "stated": self.stated()}
