@@ -77,6 +77,16 @@ class Design:
                                                                       repr=False)
     searches: dict[tuple[float, float], Any] = field(default_factory=dict, repr=False)
 
+    def requirements_by_label(self) -> dict[str, RequirementCheck]:
+        """The requirement checks keyed by ``"recommended"`` / ``"paper"``."""
+        out = {}
+        for row in self.table:
+            label = "paper" if str(row["label"]).startswith("paper") else row["label"]
+            chk = self.requirements.get((float(row["kp"]), float(row["kd"])))
+            if chk is not None:
+                out[label] = chk
+        return out
+
     @property
     def feasible(self) -> bool:
         """Some certified pair met every requirement over the design set."""

@@ -64,7 +64,7 @@ class Vehicle:
         Initial yaw angle (rad) and rate (rad/s) of the paper's simulation (section 6:
         2.5 deg = 0.044 rad and 0.044 rad/s).
     delta_limit : float
-        Engine deflection limit (rad), 5 deg.
+        Engine deflection limit (rad); the paper's vehicle: 5 deg.
     name : str
         A label for reports.
 

@@ -25,7 +25,15 @@ from robustyaw.model.published import PAPER_ACTUATOR, PAPER_GAINS
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.sim.integrate import simulate
 
-__all__ = ["PAPER_GAINS", "PAPER_ACTUATOR", "member_region", "reproduce", "FIG12_TAUS"]
+__all__ = ["PAPER_GAINS", "PAPER_ACTUATOR", "member_region", "reproduce", "FIG12_TAUS",
+           "PAPER_SIM_SPAN", "PAPER_SIM_NOTE"]
+
+#: The paper's simulation span (section 6, Figs. 15-16): 0 to 0.7 s from t = 0. Its
+#: coefficients were fitted on [0.3, 0.7] s, so t < 0.3 s extrapolates the fit; the
+#: package's own analyses run on the scenario's burn window instead.
+PAPER_SIM_SPAN: tuple[float, float] = (0.0, 0.7)
+PAPER_SIM_NOTE = ("the paper's set-up: 0 to 0.7 s from t = 0; the coefficients were fitted on "
+                  "[0.3, 0.7] s, so t < 0.3 s extrapolates the fit")
 
 #: Section 5: "variation of tau1 [or tau2] inside the interval [0.1, 0.15]" with the
 #: other fixed at 0.01 s, zeta = 0.3, drawn at t = 0.3 s (the instant the text uses).
@@ -137,7 +145,8 @@ def reproduce(out_dir: str | Path | None = None, *, figures: bool = True) -> dic
     t1, t2, z = PAPER_ACTUATOR
     kp, kd = PAPER_GAINS
     reg14 = member_region(t1, t2, z, 0.6, vehicle, bounds=((0.0, 400.0), (0.0, 25.0)))
-    sim = simulate(kp, kd, t1, t2, z, vehicle=vehicle)
+    sim = simulate(kp, kd, t1, t2, z, vehicle=vehicle, t0=PAPER_SIM_SPAN[0],
+                   t_final=PAPER_SIM_SPAN[1])
     out: dict[str, Any] = {
         "sm_open_loop_roots": _pairs(sm.open_loop_roots()),
         "sm_open_loop_roots_published": _pairs(PUBLISHED_ROOTS["open_loop"]),

@@ -27,12 +27,12 @@ from robustyaw.reproduction.paper import PAPER_GAINS
 from robustyaw.study.results import (
     SCHEMA_VERSION,
     actuator_map_data,
+    design_data,
     gain_pair_data,
     jsonable,
     paper_data,
     region_data,
     simulation_data,
-    tradeoff_data,
     tv_cell_of,
     tv_region_data,
     witness_data,
@@ -51,6 +51,7 @@ from robustyaw.study.tasks import (
     task_monte_carlo,
     task_paper,
     task_region,
+    task_requirements,
     task_simulations,
     task_time_varying,
     task_time_varying_region,
@@ -63,13 +64,13 @@ __all__ = ["StudyResults", "StudySettings", "run_study", "TASK_WEIGHTS", "TASKS"
 
 #: Task names in dependency order.
 TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_carlo",
-         "checks", "time_varying", "finite_burn", "simulation", "actuator_map")
+         "checks", "time_varying", "finite_burn", "requirements", "simulation", "actuator_map")
 
 #: Measured CPU seconds of each task in a default run of the paper scenario
 #: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
 TASK_WEIGHTS = {"region": 3.4, "paper": 1.9, "design": 15.9, "witness": 4.2,
                 "time_varying_region": 8.6, "monte_carlo": 0.1, "checks": 0.1,
-                "time_varying": 0.8, "finite_burn": 8.1, "simulation": 6.4,
+                "time_varying": 0.8, "finite_burn": 8.1, "requirements": 0.1, "simulation": 6.4,
                 "actuator_map": 1.5}
 
 
@@ -103,6 +104,9 @@ class StudyResults:
     paper : PaperReproduction or None
     actuator_map : ParameterMap or None
         Certified (tau1, zeta) map of the steering machines the recommended gains tolerate.
+    requirements : dict or None
+        :class:`~robustyaw.design.check.RequirementCheck` per gain-pair label, with the
+        certified finite-burn row filled where a certificate exists.
     reasons : dict
         Why a field is ``None`` (task name -> reason).
     timings : dict
@@ -123,6 +127,7 @@ class StudyResults:
     witness: Witness | None = None
     paper: PaperReproduction | None = None
     actuator_map: Any = None
+    requirements: dict[str, Any] | None = None
     reasons: dict[str, str] = field(default_factory=dict)
     timings: dict[str, Any] = field(default_factory=dict)
     jobs: int = 1
@@ -165,6 +170,8 @@ class StudyResults:
         data: dict[str, Any] = {
             "schema_version": SCHEMA_VERSION,
             "scenario": {**sc.to_dict(), "digest": sc.digest(), "is_paper": self.is_paper,
+                         "simulation_span_s": _span_or_none(sc),
+                         "delta_limit_rad": sc.delta_limit,
                          "a_psidelta_range_per_s2": list(sc.a_range),
                          "a_psidelta_rate_bound_per_s3": sc.a_rate_bound},
             "recommended": None if self.recommended is None else
@@ -181,17 +188,15 @@ class StudyResults:
                 label, g, design_row=rows.get(label),
                 mc=(self.monte_carlo or {}).get(label), tv=(self.time_varying or {}).get(label),
                 fb=(self.finite_burn or {}).get(label),
+                req=(self.requirements or (self.design.requirements_by_label()
+                                           if self.design is not None else {})).get(label),
+                search=None if self.design is None else self.design.searches.get(
+                    (float(g[0]), float(g[1]))),
                 checks=(self.checks or {}).get(label), check_names=CHECKS,
                 tv_cell=tv_cell_of(self.time_varying_region, g), full=full))
         data["gain_pairs"] = pairs
-        data["design"] = missing("design") if self.design is None else {
-            "available": True, "reason": None,
-            "notes": [n for n in self.design.notes if self.is_paper or "paper" not in n],
-            "method": "Pareto trade-off over certified gain pairs: the smallest worst-case "
-                      "attitude-correction ratio |psi(t1)|/psi(0) whose worst-case peak "
-                      "|delta| stays within the engine limit and whose worst dominant damping "
-                      "reaches 0.1 (box corners), confirmed by Monte Carlo",
-            "tradeoff": tradeoff_data(getattr(self.design, "tradeoff", None), self.is_paper)}
+        data["design"] = missing("design") if self.design is None else design_data(
+            self.design, sc, self.is_paper)
         if self.time_varying_region is not None:
             data["time_varying_region"] = tv_region_data(self.time_varying_region, full)
         else:
@@ -212,6 +217,14 @@ class StudyResults:
         return jsonable(data)
 
 
+def _span_or_none(sc: Scenario) -> list[float] | None:
+    """The scenario's simulation span, or None for a single-instant window without one."""
+    try:
+        return list(sc.simulation_span)
+    except ValueError:
+        return None
+
+
 def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
            skip: tuple[str, ...]) -> list[Task]:
     sc, st = scenario, settings
@@ -223,8 +236,11 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
         return out
 
     def worst(r):
-        mc = r["monte_carlo"].get("recommended")
-        return (sc, st, r["design"].recommended, None if mc is None else mc.worst_params)
+        d = r["design"]
+        s = d.searches.get((float(d.recommended[0]), float(d.recommended[1])))
+        m = None if s is None else s.worst["peak_delta"].member
+        return (sc, st, d.recommended, None if m is None else
+                {k: m[k] for k in ("tau1", "tau2", "zeta")})
 
     tasks = [
         Task("region", task_region, (), lambda r: (sc, st)),
@@ -242,7 +258,9 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
              lambda r: (sc, st, pairs(r["design"]))),
         Task("finite_burn", task_finite_burn, ("design",),
              lambda r: (sc, st, pairs(r["design"]))),
-        Task("simulation", task_simulations, ("design", "monte_carlo"), worst),
+        Task("requirements", task_requirements, ("design", "finite_burn"),
+             lambda r: (sc, st, r["design"], r["finite_burn"])),
+        Task("simulation", task_simulations, ("design",), worst),
         Task("actuator_map", task_actuator_map, ("design",),
              lambda r: (sc, st, pairs(r["design"])["recommended"])),
     ]
@@ -257,7 +275,8 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
 _FIELDS = {"region": "region", "paper": "paper", "design": "design", "witness": "witness",
            "monte_carlo": "monte_carlo", "checks": "checks", "time_varying": "time_varying",
            "time_varying_region": "time_varying_region", "finite_burn": "finite_burn",
-           "simulation": "simulations", "actuator_map": "actuator_map"}
+           "simulation": "simulations", "actuator_map": "actuator_map",
+           "requirements": "requirements"}
 
 
 def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = False,

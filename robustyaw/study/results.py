@@ -16,7 +16,7 @@ import numpy as np
 from robustyaw.region.window import window_edges_reached
 
 __all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "interval_at",
-           "tradeoff_data",
+           "tradeoff_data", "design_data",
            "witness_data", "paper_data", "simulation_data", "tv_region_data", "tv_cell_of",
            "finite_burn_data", "actuator_map_data"]
 
@@ -173,7 +173,7 @@ def tv_cell_of(tvr, gains) -> dict[str, Any] | None:
 
 
 def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=None,
-                   checks=None, check_names=(), tv_cell=None,
+                   checks=None, check_names=(), tv_cell=None, req=None, search=None,
                    full: bool = False) -> dict[str, Any]:
     """Everything known about one gain pair (recommended, or the paper's).
 
@@ -194,6 +194,11 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
             "disk_margin_alpha": row.get("worst_disk_alpha")},
         "monte_carlo": None, "time_varying": None, "checks": None, "finite_burn": None,
         "time_varying_cell": tv_cell,
+        "requirements": None if req is None else req.to_dict(),
+        "worst_case_search": None if search is None else search.to_dict(),
+        "delta_abs_max_rad": row.get("delta_abs_max"),
+        "delta_rate_abs_max_rad_per_s": row.get("delta_rate_abs_max"),
+        "worst_psi_ratio": row.get("worst_psi_ratio"),
     }
     if mc is not None:
         wp = mc.worst_params
@@ -202,6 +207,7 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
             "delta_abs_max_rad": mc.delta_abs_max, "delta_limit_rad": mc.delta_limit,
             "fraction_within_limit": mc.fraction_within_limit,
             "within_engine_limit": bool(mc.delta_abs_max <= mc.delta_limit),
+            "t_span_s": list(mc.t_span),
             "worst_actuator": {"tau1_s": wp["tau1"], "tau2_s": wp["tau2"], "zeta": wp["zeta"]}}
     if tv is not None:
         tests: dict[str, int] = {}
@@ -239,6 +245,7 @@ def simulation_data(sim, label: str) -> dict[str, Any]:
                      "actuator": {"tau1_s": p["tau1"], "tau2_s": p["tau2"], "zeta": p["zeta"]},
                      "delta_min_rad": sim.delta_min, "delta_max_rad": sim.delta_max,
                      "delta_limit_rad": sim.delta_limit, "within_limit": sim.within_limit,
+                     "t_span_s": list(sim.t_span),
                      "psi_final_rad": float(sim.x[2, -1]),
                      "psi_rate_final_rad_per_s": float(sim.x[3, -1])})
 
@@ -307,8 +314,11 @@ def paper_data(p, full: bool) -> dict[str, Any]:
     for a in p.areas:
         d = {k: v for k, v in a.items() if k != "polygons" or full}
         areas.append(d)
+    from robustyaw.reproduction.paper import PAPER_SIM_NOTE
+
     sim = simulation_data(p.simulation, "paper")
     sim["published_delta_range_rad"] = list(p.published["delta_range_rad"])
+    sim["note"] = PAPER_SIM_NOTE
     return jsonable({
         "available": True, "reason": None,
         "roots": [{"model": r["model"], "published_per_s": r["published"],
@@ -345,9 +355,33 @@ def tradeoff_data(trade, is_paper: bool) -> dict[str, Any] | None:
 
     return jsonable({
         "criterion": d.get("criterion"), "limit_rad": d.get("limit"),
+        "backoff_rad": d.get("backoff"), "t_span_s": d.get("t_span_s"),
         "min_damping": d.get("min_damping"),
         "front": thin(d["front"]), "front_damped": thin(d["front_damped"]),
-        "n_evaluated": d.get("n_evaluated"), "marks": marks})
+        "n_evaluated": d.get("n_evaluated"), "marks": marks,
+        "feasible": d.get("feasible"), "binding": d.get("binding"),
+        "constraints": d.get("constraints"), "costs": d.get("costs"),
+        "margin_front": d.get("margin_front")})
+
+
+def design_data(design, scenario, is_paper: bool) -> dict[str, Any]:
+    """The design: method, feasibility, binding requirements, trade-off and notes."""
+    trade = getattr(design, "tradeoff", None)
+    t0, t1 = scenario.simulation_span
+    return jsonable({
+        "available": True, "reason": None,
+        "notes": [n for n in design.notes if is_paper or "paper" not in n],
+        "method": f"Pareto trade-off over certified gain pairs, simulated over [{t0:g}, "
+                  f"{t1:g}] s from the vehicle's initial state at {t0:g} s: the smallest "
+                  f"worst-case attitude-correction ratio |psi({t1:g} s)|/|psi({t0:g} s)| "
+                  "among pairs meeting the scenario's requirements over the design set (box "
+                  "corners grown by the worst members a global search finds, seeded by a "
+                  "Monte Carlo)",
+        "t_span_s": [t0, t1],
+        "requirements_stated": scenario.requirements.to_dict(),
+        "feasible": design.feasible,
+        "binding": [] if trade is None else list(trade.binding),
+        "tradeoff": tradeoff_data(trade, is_paper)})
 
 
 def actuator_map_data(m, scenario) -> dict[str, Any]:

@@ -39,7 +39,8 @@ from robustyaw.timevarying.finite_burn import FiniteBurnCertificate, finite_burn
 __all__ = ["StudySettings", "PaperReproduction", "Witness", "is_paper_scenario",
            "task_region", "task_design", "task_checks", "task_time_varying",
            "task_time_varying_region", "task_finite_burn", "task_simulations", "task_monte_carlo",
-           "task_witness", "task_paper", "task_actuator_map", "actuator_map_bounds", "CHECKS",
+           "task_witness", "task_paper", "task_requirements", "task_actuator_map",
+           "actuator_map_bounds", "CHECKS",
            "PUBLISHED_DELTA_RANGE"]
 
 #: Robustness checks applied to each gain pair: (function name, short name).
@@ -138,14 +139,27 @@ def task_region(scenario: Scenario, settings: StudySettings) -> GainRegion:
 
 
 def task_design(scenario: Scenario, settings: StudySettings, region: GainRegion):
-    """Recommended gains inside the certified region (with its Monte Carlo runs).
+    """Recommended gains inside the certified region (with its Monte Carlo runs, worst-case
+    searches and requirement checks), over the scenario's simulation span.
 
-    The damping specification of the paper's gains is computed for the paper's scenario
-    only.
+    The paper's gains (and their damping specification) are compared for the paper's
+    scenario only.
     """
-    return recommend_gains(region, scenario, paper_gains=paper_mod.PAPER_GAINS,
-                           seed=settings.seed, spec=is_paper_scenario(scenario),
-                           **settings.design_options)
+    paper = is_paper_scenario(scenario)
+    return recommend_gains(region, scenario,
+                           paper_gains=paper_mod.PAPER_GAINS if paper else None,
+                           seed=settings.seed, spec=paper, **settings.design_options)
+
+
+def task_requirements(scenario: Scenario, settings: StudySettings, design,
+                      finite_burn: dict | None) -> dict[str, Any]:
+    """The requirement checks of the design's pairs, with the certified finite-burn row
+    filled from the finite-burn certificate where there is one (the recommended pair)."""
+    out = {}
+    for label, chk in design.requirements_by_label().items():
+        cert = (finite_burn or {}).get(label)
+        out[label] = chk if cert is None else chk.with_envelope(scenario, cert)
+    return out
 
 
 def actuator_map_bounds(scenario: Scenario) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -240,14 +254,18 @@ def task_monte_carlo(scenario: Scenario, settings: StudySettings,
 
 def task_simulations(scenario: Scenario, settings: StudySettings, gains: tuple[float, float],
                      worst: dict[str, float] | None) -> dict[str, SimulationResult]:
-    """Simulations of the recommended gains: box-centre actuator and the Monte Carlo worst."""
+    """Simulations of the recommended gains over the scenario's simulation span (initial
+    state at its start): box-centre actuator and the worst actuator of the peak |delta|
+    found by the global search."""
     centre = {k: 0.5 * (lo + hi) for k, (lo, hi) in
               zip(("tau1", "tau2", "zeta"), scenario.actuator_box, strict=True)}
     cases = {"box centre": centre}
     if worst is not None:
-        cases["Monte Carlo worst actuator"] = worst
+        cases["worst actuator (search)"] = worst
+    t0, t1 = scenario.simulation_span
     return {label: simulate(gains[0], gains[1], a["tau1"], a["tau2"], a["zeta"],
-                            vehicle=scenario.vehicle, rtol=settings.sim_rtol,
+                            vehicle=scenario.vehicle, t0=t0, t_final=t1,
+                            delta_limit=scenario.delta_limit, rtol=settings.sim_rtol,
                             atol=settings.sim_atol) for label, a in cases.items()}
 
 
@@ -290,13 +308,14 @@ def task_witness(scenario: Scenario, settings: StudySettings,
     if w is None:
         return None
     inside = bool(region.certified.contains(w["kp"], w["kd"]))
-    t_final = float(min(20.0, max(0.7, 4.0 / w["abscissa"])))  # about e^4 growth
+    duration = float(min(20.0, max(0.4, 4.0 / w["abscissa"])))  # about e^4 growth
+    t0 = scenario.t[0]  # a frozen (time-invariant) member: the origin only labels the axis
     r = simulate(w["kp"], w["kd"], w["tau1"], w["tau2"], w["zeta"], vehicle=scenario.vehicle,
-                 freeze_at=w["t"], t_final=t_final, disturbances=False,
+                 freeze_at=w["t"], t0=t0, t_final=t0 + duration, disturbances=False,
                  rtol=settings.sim_rtol, atol=settings.sim_atol)
     psi = np.abs(r.x[2])
     growth = float(psi[-1] / max(psi[0], 1e-300))
-    return Witness(w, r, inside, t_final, growth, n)
+    return Witness(w, r, inside, duration, growth, n)
 
 
 # ----------------------------------------------------------------------------- paper
@@ -391,8 +410,9 @@ def task_paper(scenario: Scenario, settings: StudySettings) -> PaperReproduction
                       "kp_max": reg.max_k1, "kd_max_s": reg.max_k2,
                       "polygons": [np.asarray(p).tolist() for p in reg.polygons]})
     kp, kd = paper_mod.PAPER_GAINS
-    sim = simulate(kp, kd, t1, t2, z, vehicle=vehicle, rtol=settings.sim_rtol,
-                   atol=settings.sim_atol)
+    span = paper_mod.PAPER_SIM_SPAN  # the paper's own set-up (extrapolates before 0.3 s)
+    sim = simulate(kp, kd, t1, t2, z, vehicle=vehicle, t0=span[0], t_final=span[1],
+                   rtol=settings.sim_rtol, atol=settings.sim_atol)
     published = {"delta_range_rad": list(PUBLISHED_DELTA_RANGE),
                  "fig14": {"kp_max": 340.0, "kd_max_s": 22.0},
                  "fig12_t_s": t12, "fig12_zeta": z12}

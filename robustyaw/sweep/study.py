@@ -264,13 +264,13 @@ class MonteCarloSpec:
     draws_per_task: int = 500
     seed: int = 0
     dt: float = 1e-4
-    t_final: float = 0.7
+    t_span: tuple[float, float] | None = None  # None: the scenario's simulation span
 
     @classmethod
     def from_dict(cls, data: dict) -> MonteCarloSpec:
         """Validated spec from the ``[monte_carlo]`` table."""
         p = "monte_carlo."
-        _reject_unknown(data, ("gains", "n", "draws_per_task", "seed", "dt", "t_final"), p)
+        _reject_unknown(data, ("gains", "n", "draws_per_task", "seed", "dt", "t_span"), p)
         kw: dict[str, Any] = {}
         if "gains" in data:
             kw["gains"] = _gain_pairs(data["gains"], p + "gains")
@@ -280,16 +280,23 @@ class MonteCarloSpec:
             kw["draws_per_task"] = _int(data["draws_per_task"], p + "draws_per_task", 8)
         if "seed" in data:
             kw["seed"] = _int(data["seed"], p + "seed", 0)
-        for k in ("dt", "t_final"):
-            if k in data:
-                kw[k] = _positive(data[k], p + k)
+        if "dt" in data:
+            kw["dt"] = _positive(data["dt"], p + "dt")
+        if "t_span" in data:
+            span = data["t_span"]
+            if isinstance(span, (str, bytes)) or not hasattr(span, "__len__") or len(span) != 2:
+                raise StudyError(f"`{p}t_span` must be [t0, t1] (s), got {span!r}")
+            t0, t1 = (finite_float(x, f"{p}t_span[{i}]", StudyError) for i, x in enumerate(span))
+            if not t1 > t0:
+                raise StudyError(f"`{p}t_span` must have t1 > t0, got {list(span)}")
+            kw["t_span"] = (float(t0), float(t1))
         return cls(**kw)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data."""
         return {"gains": [list(g) for g in self.gains], "n": self.n,
                 "draws_per_task": self.draws_per_task, "seed": self.seed, "dt": self.dt,
-                "t_final": self.t_final}
+                **({} if self.t_span is None else {"t_span": list(self.t_span)})}
 
 
 _SPECS = {StudyKind.TOLERANCE_MAP: ToleranceMapSpec, StudyKind.SCENARIOS: ScenarioSweepSpec,

@@ -173,8 +173,10 @@ def _mc_rows(study: Study, task: Task) -> dict[str, Any]:
         draws = box_draws(sc.tau1, sc.tau2, sc.zeta, max(n, 8), seed)[:n]
     else:
         draws = box_draws(sc.tau1, sc.tau2, sc.zeta, n + 8, seed)[8:]
+    t0, t1 = spec.t_span or sc.simulation_span
+    sc.vehicle.check_window((t0, t1), "monte_carlo.t_span")
     sim = simulate_batch(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2], vehicle=sc.vehicle,
-                         t_final=spec.t_final, dt=spec.dt)
+                         t0=t0, t_final=t1, dt=spec.dt)
     dmax = np.abs(sim.x[:, 4, :]).max(axis=1)
     w = int(np.argmax(dmax))
     limit = sc.vehicle.delta_limit
