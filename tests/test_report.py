@@ -79,7 +79,7 @@ def test_results_json_validates_against_the_shipped_schema(which, request):
     data = json.loads(rep.to_json())
     jsonschema.Draft202012Validator.check_schema(results_schema())
     jsonschema.validate(data, results_schema())
-    assert data["schema_version"] == "1.1"
+    assert data["schema_version"] == "1.2"
     assert len(rep.to_json().encode()) < 300_000
     # the scenario once: the manifest only names it
     assert "scenario" not in data["manifest"] and "scenario" not in data["region"]

@@ -123,7 +123,7 @@ def results_schema() -> dict[str, Any]:
     Examples
     --------
     >>> results_schema()["properties"]["schema_version"]["const"]
-    '1.1'
+    '1.2'
     """
     import json
     from importlib import resources

@@ -12,7 +12,8 @@ from typing import Any
 
 from robustyaw.report.data import Evidence, fmt, gain_text, interval_text, pct
 
-__all__ = ["answer", "LEGEND", "finite_burn_text", "tv_region_text", "window_edges_text"]
+__all__ = ["answer", "LEGEND", "finite_burn_text", "tv_region_text", "window_edges_text",
+           "tv_statements_text", "requirements_text"]
 
 #: Compact legend: (evidence value, short label, meaning).
 LEGEND = (
@@ -58,6 +59,51 @@ def finite_burn_text(fb: dict, mc: dict | None) -> str:
                 f"{mc_deg:.2f} deg)")
     tail = "" if mc is None else (f" (limit {lim:.3g} deg; Monte Carlo max {mc_deg:.2f} deg)")
     return head + peak + tail
+
+
+def tv_statements_text(pair: dict) -> tuple[str, bool]:
+    """Which of the two time-varying statements holds for a gain pair, and whether one does.
+
+    Examples
+    --------
+    >>> tv_statements_text({"time_varying": {"certified": False}, "finite_burn": None})[1]
+    False
+    """
+    tv, cell = pair.get("time_varying") or {}, pair.get("time_varying_cell")
+    asym = bool(tv.get("certified")) or cell is not None
+    fb = pair.get("finite_burn") or {}
+    req = pair.get("requirements") or {}
+    env = next((r for r in req.get("rows", []) if r["name"] == "finite_burn_envelope"), None)
+    burn = bool(fb.get("certified"))
+    within = env is not None and env["verdict"] == "met"
+    parts = [("HOLDS" if asym else "not certified")
+             + ": asymptotic (stable for every a(t) within the rate bound, for all time)",
+             ("HOLDS" if burn else "not certified")
+             + ": finite-burn envelope (bounded growth and peak |delta| over the burn window)"
+             + ("" if not burn else (", bound within the deflection limit" if within
+                                     else ", but its |delta| bound exceeds the limit"))]
+    return "; ".join(parts), asym or burn
+
+
+def requirements_text(req: dict | None) -> str:
+    """The requirement check of a pair in one line."""
+    if not req:
+        return "not checked"
+    if req["all_met"]:
+        return "all met over the box (see the design section for the evidence of each)"
+    parts = []
+    for r in req["rows"]:
+        if r["name"] not in req["failed"]:
+            continue
+        if r["margin"] is not None:
+            by = abs(r["margin"])
+            unit = r["unit"]
+            amount = (f"{math.degrees(by):.3g} deg" if unit == "rad" else
+                      f"{fmt(by, 3)} {unit}" if unit != "-" else fmt(by, 3))
+            parts.append(f"{r['label']} (missed by {amount})")
+        else:
+            parts.append(f"{r['label']} ({r['verdict']})")
+    return "NOT met: " + "; ".join(parts)
 
 
 def window_edges_text(edges: list[dict]) -> str:
@@ -110,7 +156,7 @@ def _ranges(region: dict, rec: dict | None, tvr: dict | None = None) -> list[dic
     return rows
 
 
-def _recommended(d: dict) -> list[dict[str, str]]:
+def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per statement
     rec = d.get("recommended")
     if rec is None:
         return [_row("recommended gains",
@@ -159,15 +205,31 @@ def _recommended(d: dict) -> list[dict[str, str]]:
                          f"x {fmt(m['gain_margin_upper'], 3)} / {fmt(m['phase_margin_deg'], 3)} "
                          f"deg / {fmt(m['delay_margin_s'], 3)} s", Evidence.SAMPLED))
     mc = pair.get("monte_carlo")
+    peak = pair.get("delta_abs_max_rad")
+    limit = d["scenario"].get("delta_limit_rad")
+    span = d["scenario"].get("simulation_span_s")
+    if peak is not None:
+        rows.append(_row("worst max |delta| over the box (global search)",
+                         f"{fmt(peak, 3)} rad = {_deg(peak)} (limit {_deg(limit)}; over t in "
+                         f"[{fmt(span[0])}, {fmt(span[1])}] s from the initial state at "
+                         f"{fmt(span[0])} s)" if span else f"{fmt(peak, 3)} rad",
+                         Evidence.SAMPLED))
     if mc is not None:
-        rows.append(_row("max |delta| (engine deflection)",
+        rows.append(_row("max |delta| (Monte Carlo)",
                          f"{fmt(mc['delta_abs_max_rad'], 3)} rad = {_deg(mc['delta_abs_max_rad'])}"
                          f" (limit {_deg(mc['delta_limit_rad'])}; {mc['n_runs']} runs, "
                          f"{pct(mc['fraction_within_limit'])} within)", Evidence.SAMPLED))
+    if pair.get("requirements") is not None or "requirements" in pair:
+        req = pair.get("requirements")
+        rows.append(_row("stated requirements", requirements_text(req),
+                         Evidence.SAMPLED if req and req["all_met"] else Evidence.NOT_CERTIFIED))
     fb = pair.get("finite_burn")
     if fb is not None:
         rows.append(_row("finite burn: growth and peak |delta|", finite_burn_text(fb, mc),
                          Evidence.CERTIFIED if fb["certified"] else Evidence.NOT_CERTIFIED))
+    text, holds = tv_statements_text(pair)
+    rows.append(_row("time-varying statements for these gains", text,
+                     Evidence.CERTIFIED if holds else Evidence.NOT_CERTIFIED))
     return rows
 
 

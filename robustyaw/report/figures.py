@@ -329,7 +329,8 @@ def pareto_figure(trade: dict) -> Figure:
     ax.plot(fd["peak_delta_rad"], fd["psi_ratio"], "-", color="C0", lw=1.8,
             label=f"Pareto front, worst damping >= {trade.get('min_damping') or 0:g}")
     if trade.get("limit_rad"):
-        ax.axvline(trade["limit_rad"], color="#b03a2e", ls="--", lw=1.2, label="engine limit")
+        ax.axvline(trade["limit_rad"], color="#b03a2e", ls="--", lw=1.2,
+                   label=f"engine limit {np.degrees(trade['limit_rad']):.3g} deg")
     styles = {"recommended": ("D", 8), "paper": ("*", 13)}
     for m in trade["marks"]:
         marker, size = styles.get(m["label"], ("s", 8))
@@ -340,7 +341,9 @@ def pareto_figure(trade: dict) -> Figure:
     ax.set_xlim(0.0, min(max(xs + [0.0]) * 1.05 + 1e-9, 3.2 * (trade.get("limit_rad") or 1)))
     ax.set_ylim(bottom=0.0)
     ax.set_xlabel("worst peak |delta| (rad)")
-    ax.set_ylabel("worst |psi(t1)| / psi(0)")
+    t0, t1 = trade.get("t_span_s") or ("t0", "t1")
+    ax.set_ylabel(f"worst |psi({t1:g} s)| / |psi({t0:g} s)|" if trade.get("t_span_s")
+                  else "worst |psi(t1)| / |psi(t0)|")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", framealpha=0.92)
     return fig

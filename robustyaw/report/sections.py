@@ -13,6 +13,14 @@ import numpy as np
 
 from robustyaw.report.answer import finite_burn_text, tv_region_text
 from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, interval_text, pct
+from robustyaw.report.design_tables import (
+    cost_table,
+    feasibility_text,
+    margin_front_table,
+    requirement_tables,
+    search_table,
+    span_text,
+)
 from robustyaw.report.figures import (
     actuator_map_figure,
     damping_figure,
@@ -135,31 +143,44 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
     if d.get("recommended") is None:
         return sec.mark_unavailable(d["design"].get("reason"))
     rows = []
+    limit = d["scenario"].get("delta_limit_rad") or d["scenario"]["vehicle"]["delta_limit"]
     for p in _pair_rows(d):
-        mc = p.get("monte_carlo") or {}
         m = p.get("margins") or {}
+        peak = p.get("delta_abs_max_rad")
         rows.append((pair_name(p), fmt(p["certified_frozen_time"]),
                      fmt(p["worst_damping"], 3), fmt(p["worst_real_part_per_s"], 3),
-                     fmt(mc.get("delta_abs_max_rad"), 3), fmt(mc.get("within_engine_limit")),
+                     fmt(peak, 4), fmt(None if peak is None else peak <= limit),
+                     fmt(p.get("worst_psi_ratio"), 4),
                      fmt(p["fragility_radius"], 3), fmt(m.get("phase_margin_deg"), 3),
                      fmt(m.get("delay_margin_s"), 3)))
     rec = d["recommended"]
+    des = d["design"]
+    rec_pair = next((p for p in _pair_rows(d) if p["label"] == "recommended"), {})
     sec.paragraphs = [
         f"Recommended gains Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s. "
-        f"Method: {d['design']['method']}. Membership of the certified region is a proof of "
-        "robust frozen-time stability; worst damping and worst real part are over a sample of "
-        "the family and max |delta| comes from the Monte Carlo of the time-varying model: both "
-        "are sampled evidence. The margin to the boundary is the distance to the certified "
-        "region's boundary in the gain plane; the phase and delay margins are the worst over "
-        "sampled members with the loop broken at the actuator input (sampled evidence).",
-        *d["design"]["notes"],
+        f"Method: {des['method']}. Every time-domain figure of this section is over "
+        f"t in {span_text(des.get('t_span_s'))} with the vehicle's initial state applied at "
+        "the span's start. Membership of the certified region is a proof of robust "
+        "frozen-time stability; worst damping, margins (loop broken at the actuator input, "
+        "over sampled members) and the worst peak |delta| and |psi(t1)| (a global search of "
+        "the box seeded by its corners and the Monte Carlo: a lower bound on the true worst "
+        "case) are sampled evidence. The margin to the boundary is the distance to the "
+        "certified region's boundary in the gain plane.",
+        feasibility_text(des, rec_pair.get("requirements")),
+        *des["notes"],
     ]
     sec.tables = [Table("Gain pairs", (
         "gain pair", "in the certified region", "worst damping (sampled)",
-        "worst Re s, 1/s (sampled)", "max |delta|, rad (Monte Carlo)",
-        "within the engine limit (sampled)", "margin to the boundary",
+        "worst Re s, 1/s (sampled)", "worst peak |delta|, rad (search)",
+        "within the engine limit (sampled)", "worst |psi(t1)|/|psi(t0)| (search)",
+        "margin to the boundary",
         "worst phase margin, deg (sampled)", "worst delay margin, s (sampled)"), tuple(rows))]
-    trade = d["design"].get("tradeoff")
+    sec.tables += requirement_tables(_pair_rows(d), pair_name)
+    trade = des.get("tradeoff")
+    for t in (search_table(_pair_rows(d), pair_name), cost_table(trade),
+              margin_front_table(trade)):
+        if t is not None:
+            sec.tables.append(t)
     if trade and trade["front"]["peak_delta_rad"]:
         sec.figures.append(render(
             pareto_figure(trade), key="design_tradeoff",
@@ -258,11 +279,13 @@ def time_varying_section(d: dict[str, Any]) -> Section:
     if not rec["time_varying"]["certified"] and rec.get("time_varying_cell") is None:
         sec.evidence = Evidence.NOT_CERTIFIED
     sec.paragraphs = [
-        "The guarantee covers the real burn: a_psidelta varies with time in its range (with "
-        "|a'| bounded for the rate-bounded parameter-dependent test) while the actuator "
-        "parameters are constant but unknown in the box. A sub-box of the box counts only when "
-        "its Lyapunov certificate was re-verified from its own numbers; a gain pair is certified "
-        "when every sub-box is.",
+        "Asymptotic statement: stable for every a(t) within the rate bound, for all time. "
+        "a_psidelta may vary with time anywhere in its range (with |a'| bounded for the "
+        "rate-bounded parameter-dependent test) while the actuator parameters are constant but "
+        "unknown in the box; this asks more than the burn does (its a(t) is a known trajectory "
+        "over a finite window: see the finite-burn statement below). A sub-box of the box "
+        "counts only when its Lyapunov certificate was re-verified from its own numbers; a gain "
+        "pair is certified when every sub-box is.",
     ]
     for p in pairs:
         cell = p.get("time_varying_cell")
@@ -289,15 +312,17 @@ def time_varying_section(d: dict[str, Any]) -> Section:
     for p in pairs:
         fb = p.get("finite_burn")
         if fb is not None:
-            sec.paragraphs.append(f"Finite burn, {pair_name(p)} (certified growth over the window "
-                                  "and peak engine deflection from the initial values, every "
+            sec.paragraphs.append(f"Finite-burn statement, {pair_name(p)} (certified growth over "
+                                  f"t in {span_text(fb.get('window_s'))} and peak engine "
+                                  "deflection from the initial state at its start, every "
                                   "actuator of the box, bounded |M_z|): "
                                   + finite_burn_text(fb, p.get("monte_carlo")) + ".")
     tvr = d.get("time_varying_region") or {}
     if tvr.get("available") and tvr.get("kind") == "certified cells" and d["region"].get(
             "available"):
         sec.paragraphs.append(
-            "Time-varying gain region, certified (union of cells proven by one LMI each): "
+            "Time-varying gain region, certified (union of cells proven by one LMI each; "
+            "stable for every a(t) within the rate bound, for all time): "
             "each cell carries one Lyapunov function, affine in the gains and the actuator "
             "parameters, that decreases for every gain pair of the cell, every actuator of "
             "the box and every a(t) of the burn with the rate bound; every cell was "

@@ -10,9 +10,11 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from matplotlib.figure import Figure
 
 from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, pct
+from robustyaw.report.design_tables import span_text
 from robustyaw.report.figures import render, witness_figure
 from robustyaw.report.sections import pair_name
 
@@ -44,13 +46,18 @@ def monte_carlo_section(d: dict[str, Any], study: Any) -> Section:
                 fig, key=f"monte_carlo_{p['label']}",
                 title=f"Monte Carlo envelope, {pair_name(p)}",
                 caption=f"Pointwise envelope of {mc['n_runs']} time-varying runs (box corners "
-                        f"plus uniform draws, seed {mc['seed']}); dashed: engine limit.",
+                        f"plus uniform draws, seed {mc['seed']}) over t in "
+                        f"{span_text(mc.get('t_span_s'))}; dashed: engine limit "
+                        f"{np.degrees(mc['delta_limit_rad']):.3g} deg.",
                 evidence=Evidence.SAMPLED.label))
     n = pairs[0]["monte_carlo"]["n_runs"]
+    span = span_text(pairs[0]["monte_carlo"].get("t_span_s"))
     sec.paragraphs = [
         f"{n} runs per gain pair (the 8 corners of the actuator box and uniform draws) of the "
-        "time-varying model with its disturbances. The largest |delta| over the runs is sampled "
-        "evidence about the engine limit, not a bound: an untried actuator could deflect more.",
+        f"time-varying model with its disturbances over t in {span}, from the vehicle's initial "
+        "state at the span's start. The largest |delta| over the runs is sampled evidence about "
+        "the engine limit, not a bound: an untried actuator could deflect more (the design "
+        "section lists the worst members found by a global search seeded by these runs).",
     ]
     sec.tables = [Table("Monte Carlo, engine deflection", (
         "gain pair", "runs", "max |delta| (rad)", "limit (rad)", "runs within the limit",
@@ -79,13 +86,17 @@ def simulation_section(d: dict[str, Any], study: Any) -> Section:
             sec.figures.append(render(
                 fig, key=f"simulation_{r['label'].replace(' ', '_')}",
                 title=f"Simulation, {r['label']} actuator",
-                caption="Time-varying model with disturbances from the scenario's initial yaw "
-                        "state; dashed: engine limit. One simulated case, not a proof.",
+                caption="Time-varying model with disturbances over t in "
+                        f"{span_text(r.get('t_span_s'))} from the vehicle's initial yaw state "
+                        f"at its start; dashed: engine limit "
+                        f"{np.degrees(r['delta_limit_rad']):.3g} deg. One simulated case, "
+                        "not a proof.",
                 evidence=Evidence.SIMULATION.label))
     sec.paragraphs = [
-        "The recommended gains simulated over the burn with the coefficients varying in time "
-        "and the disturbances F_z(t), M_z(t): with the actuator at the centre of the box, and "
-        "with the actuator that gave the largest |delta| in the Monte Carlo.",
+        "The recommended gains simulated over the scenario's span with the coefficients varying "
+        "in time and the disturbances F_z(t), M_z(t), from the vehicle's initial state at the "
+        "span's start: with the actuator at the centre of the box, and with the worst actuator "
+        "of the peak |delta| found by the global search.",
     ]
     sec.tables = [Table("Engine deflection delta in the simulations", (
         "actuator", "parameters", "delta min (rad)", "delta max (rad)", "psi at the end (rad)",

@@ -21,7 +21,7 @@ __all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "inter
            "finite_burn_data", "actuator_map_data"]
 
 #: Version of the ``results.json`` layout (see ``robustyaw/report/schema/``).
-SCHEMA_VERSION = "1.1"
+SCHEMA_VERSION = "1.2"
 
 
 def jsonable(x: Any) -> Any:
