@@ -49,7 +49,7 @@ def dense_trapezoid(kp, kd, tau1, tau2, zeta, dt, t_final=0.7, vehicle=None):
        tau2=st.floats(0.005, 0.06), zeta=st.floats(0.05, 0.9))
 def test_chain_step_equals_dense_solve(kp, kd, tau1, tau2, zeta):
     ref = dense_trapezoid(kp, kd, tau1, tau2, zeta, dt=2e-3)
-    b = simulate_batch(kp, kd, tau1, tau2, zeta, dt=2e-3, store_every=1)
+    b = simulate_batch(kp, kd, tau1, tau2, zeta, dt=2e-3, store_every=1, t0=0.0, t_final=0.7)
     scale = np.abs(ref).max(axis=1, keepdims=True) + 1e-300
     assert np.all(np.abs(b.x[0] - ref) <= 1e-9 * scale)
 
@@ -57,8 +57,9 @@ def test_chain_step_equals_dense_solve(kp, kd, tau1, tau2, zeta):
 def test_extremes_equal_batch_trajectory_figures():
     args = ([1.33, 1.0, 5.0], [0.2, 0.1, 1.5], [0.001, 0.01, 0.004], [0.02, 0.01, 0.03],
             [0.4, 0.1, 0.2])
-    b = simulate_batch(*args, dt=2e-4, store_every=1)
-    e = simulate_extremes(*args, dt=2e-4)
+    b = simulate_batch(*args, dt=2e-4, store_every=1, t0=0.3, t_final=0.7)
+    e = simulate_extremes(*args, dt=2e-4, t0=0.3, t_final=0.7)
+    assert np.allclose(e.delta_rate_abs_max, np.abs(b.x[:, 5]).max(axis=1), rtol=0, atol=1e-15)
     assert np.allclose(e.delta_abs_max, np.abs(b.x[:, 4]).max(axis=1), rtol=0, atol=1e-15)
     assert np.allclose(e.psi_final, b.x[:, 2, -1], rtol=0, atol=1e-15)
     iae = np.trapezoid(np.abs(b.x[:, 2]), b.t, axis=1)
@@ -67,12 +68,12 @@ def test_extremes_equal_batch_trajectory_figures():
 
 def test_extremes_match_radau_on_the_paper_case():
     # Paper section 6 case; Radau IIA at tight tolerance, dense output every 0.1 ms.
-    ref = simulate(1.33, 0.2, 0.001, 0.02, 0.4, n_out=7001)
-    e = simulate_extremes(1.33, 0.2, 0.001, 0.02, 0.4, dt=1e-4)
+    ref = simulate(1.33, 0.2, 0.001, 0.02, 0.4, n_out=7001, t0=0.0, t_final=0.7)
+    e = simulate_extremes(1.33, 0.2, 0.001, 0.02, 0.4, dt=1e-4, t0=0.0, t_final=0.7)
     assert e.delta_abs_max[0] == pytest.approx(np.abs(ref.delta).max(), abs=1e-5)
     assert e.psi_final[0] == pytest.approx(ref.psi[-1], abs=1e-6)
 
 
 def test_extremes_reject_bad_actuator():
     with pytest.raises(ModelError, match="tau1"):
-        simulate_extremes(1.0, 0.1, -0.001, 0.02, 0.4)
+        simulate_extremes(1.0, 0.1, -0.001, 0.02, 0.4, t0=0.3, t_final=0.7)

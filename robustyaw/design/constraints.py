@@ -63,12 +63,25 @@ class Screen:
 _FIELDS = ("kp", "kd", "peak", "rate", "ratio", "damping", "pm", "gm", "disk")
 
 
-def screen_pairs(scenario, w: WorstCase, damping=None) -> Screen:
-    """Add the frozen-time figures (damping, margins) to the time-domain worst case ``w``."""
-    damp = screening_damping(scenario, w.kp, w.kd) if damping is None else np.asarray(damping)
-    m = screening_margins(scenario, w.kp, w.kd)
-    return Screen(w.kp, w.kd, w.peak, w.rate, w.ratio, damp, m["pm"], m["gm_upper"],
-                  m["disk_alpha"])
+def screen_pairs(scenario, w: WorstCase, damping=None, *, peak_cap: float | None = None
+                 ) -> Screen:
+    """Add the frozen-time figures (damping, margins) to the time-domain worst case ``w``.
+
+    With ``peak_cap``, the margins (the costly part) are computed only for pairs whose
+    peak |delta| is at most ``peak_cap``; the others get NaN (never feasible).
+    """
+    n = w.kp.size
+    keep = np.ones(n, bool) if peak_cap is None else w.peak <= peak_cap
+    damp = np.full(n, np.nan)
+    if damping is not None:
+        damp = np.asarray(damping, float)
+    elif keep.any():
+        damp[keep] = screening_damping(scenario, w.kp[keep], w.kd[keep])
+    pm, gm, disk = (np.full(n, np.nan) for _ in range(3))
+    if keep.any():
+        m = screening_margins(scenario, w.kp[keep], w.kd[keep])
+        pm[keep], gm[keep], disk[keep] = m["pm"], m["gm_upper"], m["disk_alpha"]
+    return Screen(w.kp, w.kd, w.peak, w.rate, w.ratio, damp, pm, gm, disk)
 
 
 @dataclass(frozen=True)
@@ -159,7 +172,11 @@ class Constraints:
         return int(np.lexsort((s.ratio, rel))[0])
 
     def costs(self, s: Screen) -> list[dict[str, Any]]:
-        """What each stated requirement costs: the best correction ratio with and without it."""
+        """What each stated requirement costs: the best correction ratio with and without it.
+
+        Over the screened pairs (margins are known for pairs whose peak |delta| is within
+        the design's screening cap, 1.5 times the deflection bound).
+        """
         base = self.feasible(s)
         best = float(s.ratio[base].min()) if base.any() else None
         rows = []

@@ -380,7 +380,7 @@ def box_margins(
     return BoxMargins(kp, kd, skew, mem, stable, vals, omega)
 
 
-def screening_margins(scenario, kp, kd, *, n_omega: int = 400, chunk: int = 20000):
+def screening_margins(scenario, kp, kd, *, n_omega: int = 240, chunk: int = 20000):
     """Worst phase margin, upper gain margin and disk margin of many gain pairs (design search).
 
     Over a small sample of the family: the 8 box corners at the smallest, middle and

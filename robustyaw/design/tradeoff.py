@@ -213,7 +213,7 @@ class ParetoDesign:
         return ax
 
 
-def _screen(region, scenario, acts, kp, kd, dt) -> Screen | None:
+def _screen(region, scenario, acts, kp, kd, dt, cap) -> Screen | None:
     """Screen of the certified pairs among ``(kp, kd)`` (None when none is certified)."""
     ok = (kp >= scenario.kp_range[0]) & (kd >= scenario.kd_range[0])
     ok &= np.asarray(region.certified.contains(kp, kd), bool)
@@ -221,7 +221,7 @@ def _screen(region, scenario, acts, kp, kd, dt) -> Screen | None:
         return None
     w = worst_case_performance(kp[ok], kd[ok], acts, vehicle=scenario.vehicle,
                                t_span=scenario.simulation_span, dt=dt)
-    return screen_pairs(scenario, w)
+    return screen_pairs(scenario, w, peak_cap=cap)
 
 
 def _zoom(region, scenario, acts, start, step, cons: Constraints, *, dt, gain_tol,
@@ -236,7 +236,8 @@ def _zoom(region, scenario, acts, start, step, cons: Constraints, *, dt, gain_to
         size = n
         P, D = np.meshgrid(kp + sp * off, kd + sd * off)
         coarse = dt_coarse is not None and max(sp, sd) > 16 * gain_tol
-        s = _screen(region, scenario, acts, P.ravel(), D.ravel(), dt_coarse if coarse else dt)
+        s = _screen(region, scenario, acts, P.ravel(), D.ravel(), dt_coarse if coarse else dt,
+                    cons.bound)
         feas = np.zeros(0, bool) if s is None else cons.feasible(s, drop)
         if feas.any():
             i = int(np.argmin(np.where(feas, s.ratio, np.inf)))
@@ -340,7 +341,8 @@ def pareto_design(
     for _ in range(int(max_rounds) + 1):
         front = pareto_front(region, scenario, design_set=acts, n_grid=n_grid, levels=levels,
                              dt=dt_screen, min_damping=cons.damping or 0.0)
-        screen = screen_pairs(scenario, front.candidates, front.damping)
+        screen = screen_pairs(scenario, front.candidates, front.damping,
+                              peak_cap=1.5 * cons.bound)
         feas = cons.feasible(screen)
         if not feas.any():
             rec = None
