@@ -12,8 +12,15 @@ Prints, in one run:
    specification that would make the paper's gains meet the engine limit;
 3. margins over the box (vectorised) against python-control looping over the members
    (``stability_margins`` + ``disk_margins`` per member, timed on 40 members and scaled);
-4. the same design on a non-paper scenario (tau1 in [0.002, 0.02] s, tau2 in
-   [0.01, 0.04] s, zeta in [0.2, 0.6], burn window [0.35, 0.65] s).
+4. the global worst-case search against the Monte Carlo worst (1,000 runs) and a
+   brute-force 15^3 grid of the box: worst values and times, at the recommended and the
+   paper's gains;
+5. the same design on a non-paper scenario (tau1 in [0.002, 0.02] s, tau2 in
+   [0.01, 0.04] s, zeta in [0.2, 0.6], burn window [0.35, 0.65] s) and on
+   examples/scenarios/other_vehicle.toml (burn 1-3 s, 7 deg limit).
+
+Every figure is over the scenario's simulation span (its burn window), from the vehicle's
+initial state at the span's start.
 
 Seeded; every figure is sampled evidence except region membership.
 """
@@ -49,7 +56,8 @@ def front_vs_brute(sc, region, n_grid, levels):
     kp, kd = kp[keep], kd[keep]
     ok = region.certified.contains(kp, kd)
     kp, kd = kp[ok], kd[ok]
-    w = worst_case_performance(kp, kd, f.design_set, vehicle=v, dt=f.dt)
+    w = worst_case_performance(kp, kd, f.design_set, vehicle=v, dt=f.dt,
+                               t_span=sc.simulation_span)
     damp = screening_damping(sc, kp, kd)
     t_brute = time.perf_counter() - t0
     gaps, best = [], []
@@ -76,18 +84,55 @@ def front_vs_brute(sc, region, n_grid, levels):
     return w, kp, kd, damp
 
 
-def design_report(sc, region, label, t_span=(0.0, 0.7)):
+def design_report(sc, region, label):
     t0 = time.perf_counter()
-    d = pareto_design(region, sc, t_span=t_span,
-                      extra_marks={"previous recommendation": (0.2975, 0.825)}
-                      if label == "paper" else None)
+    d = pareto_design(region, sc, paper_gains=(1.33, 0.2) if label == "paper" else None,
+                      extra_marks={"previous recommendation (0.9428, 0.2253)":
+                                   (0.9428, 0.2253)} if label == "paper" else None)
     t_design = time.perf_counter() - t0
     print(f"  pareto_design in {t_design:.1f} s")
     print("  " + d.summary().replace("\n", "\n  "))
-    t0 = time.perf_counter()
-    z = zeta_spec(sc, t_span=t_span)
-    print(f"  zeta spec in {time.perf_counter() - t0:.1f} s: {z.summary()}")
+    for c in d.costs():
+        print(f"  cost of {c['label']}: best ratio {c['best_ratio_with']} with, "
+              f"{c['best_ratio_without']} without")
+    for r in d.margin_front():
+        print(f"  phase margin >= {r['pm_min_deg']:g} deg: best ratio {r['best_ratio']} at "
+              f"({r['kp']}, {r['kd_s']}), peak {r['peak_delta_rad']}")
+    if label == "paper":
+        t0 = time.perf_counter()
+        z = zeta_spec(sc)
+        print(f"  zeta spec in {time.perf_counter() - t0:.1f} s: {z.summary()}")
     return d
+
+
+def search_vs_monte_carlo(sc, kp, kd, n_grid=15):
+    """Global search against the Monte Carlo worst and a brute-force grid of the box."""
+    from robustyaw.sim.integrate import simulate_extremes
+    from robustyaw.sim.montecarlo import monte_carlo
+    from robustyaw.sim.worst import worst_case_search
+
+    t0 = time.process_time()
+    mc = monte_carlo(kp, kd, sc, n=1000)
+    t_mc = time.process_time() - t0
+    t0 = time.process_time()
+    s = worst_case_search(kp, kd, sc, seeds=mc.samples)
+    t_s = time.process_time() - t0
+    g = [np.linspace(lo, hi, n_grid) for lo, hi in sc.actuator_box]
+    T1, T2, Z = (x.ravel() for x in np.meshgrid(*g, indexing="ij"))
+    t0 = time.process_time()
+    e = simulate_extremes(kp, kd, T1, T2, Z, vehicle=sc.vehicle, t0=sc.simulation_span[0],
+                          t_final=sc.simulation_span[1], dt=1e-4)
+    t_g = time.process_time() - t0
+    print(f"  ({kp:.4g}, {kd:.4g}) over t in {list(sc.simulation_span)} s:")
+    print(f"    peak |delta|: search {s.value('peak_delta'):.6f} rad ({s.n_evaluations} runs, "
+          f"{t_s:.2f} s CPU), Monte Carlo {mc.delta_abs_max:.6f} (1000 runs, {t_mc:.2f} s), "
+          f"grid {n_grid}^3 {e.delta_abs_max.max():.6f} ({t_g:.2f} s)")
+    print(f"    peak |delta'|: search {s.value('peak_delta_rate'):.4f} rad/s, Monte Carlo "
+          f"{mc.delta_rate_abs_max_per_run.max():.4f}, grid {e.delta_rate_abs_max.max():.4f}")
+    print(f"    |psi(t1)|: search {s.value('psi_t1'):.6f} rad, Monte Carlo "
+          f"{mc.psi_abs_final_per_run.max():.6f}, grid {np.abs(e.psi_final).max():.6f}")
+    for w in s.worst.values():
+        print(f"    worst {w.figure}: {w.member} ({'corner' if w.at_corner else 'interior'})")
 
 
 def margins_vs_control(sc, kp, kd):
@@ -124,9 +169,12 @@ def main(quick: bool = False) -> None:
     print("3. Margins")
     margins_vs_control(sc, *d.recommended)
     margins_vs_control(sc, 1.33, 0.2)
+    print("4. Global worst-case search against the Monte Carlo and a grid")
+    for g in (d.recommended, (1.33, 0.2), (0.9428, 0.2253)):
+        search_vs_monte_carlo(sc, *g)
     if quick:
         return
-    print("4. Non-paper scenario")
+    print("5. Non-paper scenarios")
     wide = Scenario(tau1=(0.002, 0.02), tau2=(0.01, 0.04), zeta=(0.2, 0.6), t=(0.35, 0.65),
                     name="tau1 [0.002, 0.02], tau2 [0.01, 0.04], zeta [0.2, 0.6], t [0.35, 0.65]")
     region_w = robust_gain_region(wide)
@@ -134,8 +182,12 @@ def main(quick: bool = False) -> None:
     front_vs_brute(wide, region_w, 13, 3)
     dw = design_report(wide, region_w, "wide")
     margins_vs_control(wide, *dw.recommended)
-    print("  the same over the burn window only (t_span = [0.35, 0.65] s):")
-    design_report(wide, region_w, "wide", t_span=wide.t)
+    from pathlib import Path
+    other = Scenario.from_toml(Path(__file__).resolve().parents[1] / "examples" / "scenarios"
+                               / "other_vehicle.toml")
+    region_o = robust_gain_region(other)
+    do = design_report(other, region_o, "other vehicle")
+    search_vs_monte_carlo(other, *do.recommended)
 
 
 if __name__ == "__main__":

@@ -236,6 +236,17 @@ _TEMPLATE_HEADER = """\
 #   t            burn window (s), inside vehicle.fit_window
 #   kp_range, kd_range   gain window to map (positive width)
 #   a_rel_error  relative error on a_psidelta, in [0, 1)
+#   sim_span     optional [t0, t1] (s) of every simulation and design criterion; default
+#                the burn window t; must lie inside vehicle.fit_window
+#   [requirements]  what the gains must meet over the box (docs/scenario.md):
+#     delta_limit_rad             peak |delta| limit (default: vehicle.delta_limit)
+#     delta_backoff_rad           margin kept from it (default 5 % of the limit)
+#     delta_rate_limit_rad_per_s  peak |delta'| limit (default: none)
+#     phase_margin_min_deg        worst phase margin (default 30; 0 removes it)
+#     gain_margin_min_db          worst upper gain margin (default 6 dB; 0 removes it)
+#     disk_margin_min             worst balanced disk margin alpha (default: none)
+#     damping_min                 worst dominant yaw-mode damping (default 0.1)
+#     psi_ratio_max               attitude target |psi(t1)|/|psi(t0)| (default: none)
 #   [vehicle]    yaw-plane coefficients (docs/model.md), ascending powers of t
 """
 

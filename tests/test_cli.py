@@ -162,6 +162,11 @@ def test_scenario_write_round_trips_atomically_and_refuses_to_overwrite(tmp_path
     assert Scenario.from_toml(f) == Scenario.paper()
     assert f.read_text().startswith("# robustyaw scenario")
     assert "tau1 = [0.001, 0.01]" in f.read_text()
+    # the requirements are written, with a comment for every key
+    text = f.read_text()
+    assert "[requirements]" in text and "phase_margin_min_deg = 30.0" in text
+    for key in ("delta_backoff_rad", "delta_rate_limit_rad_per_s", "psi_ratio_max", "sim_span"):
+        assert f"#     {key}" in text or f"#   {key}" in text
     assert main(["scenario", "--write", str(f)]) == 2
     _one_error_line(capsys.readouterr().err, "--force")
     assert main(["scenario", "--write", str(f), "--force"]) == 0

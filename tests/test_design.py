@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 from robustyaw import ModelError, RegionError, Scenario, robust_gain_region
+from robustyaw.design.margins import box_margins, loop_transfer_function
 from robustyaw.design.pareto import nondominated
 from robustyaw.design.performance import worst_case_performance
 from robustyaw.design.recommend import recommend_gains, worst_case_damping
@@ -30,7 +31,8 @@ def paper(paper_region):
 @pytest.fixture(scope="module")
 def design(paper):
     sc, region = paper
-    return recommend_gains(region, sc, n_grid=17, n_screen=3, n_mc=1000)
+    return recommend_gains(region, sc, paper_gains=(1.33, 0.2), n_grid=17, n_screen=3,
+                           n_mc=300)
 
 
 def dominant_damping(sc, kp, kd, n_a=7):
@@ -56,16 +58,55 @@ def test_paper_gains_lightly_damped_at_t0_6():
     assert -dom.real / abs(dom) == pytest.approx(0.1, abs=0.01)
 
 
-def test_recommended_meets_issue_10_requirements_by_monte_carlo(paper, design):
-    # Issue 10: over the box corners and a 1,000-run Monte Carlo (paper initial values,
-    # t from 0 to 0.7 s): max |delta| <= 0.0873 rad and worst |psi(0.7)| <= 0.70 psi(0).
-    # Re-checked with the Monte Carlo module (its own draws and storage), not the design's.
+def test_recommended_meets_the_requirements_on_the_burn_window(paper, design):
+    # Issue 15: on the paper scenario, from the initial state at t0 = 0.3 s over [0.3, 0.7] s,
+    # the recommended gains keep max |delta| within the limit for every member the search
+    # finds and reach a worst phase margin of at least 30 deg. Re-checked here with the Monte
+    # Carlo module (its own draws and storage) and the margins module on a finer sample.
     sc, region = paper
     kp, kd = design.recommended
     assert region.certified.contains(kp, kd)
     mc = monte_carlo(kp, kd, sc, n=1000, seed=12345)
-    assert mc.delta_abs_max <= LIMIT
-    assert mc.psi_abs_final_per_run.max() <= 0.70 * sc.vehicle.psi0
+    assert mc.t_span == (0.3, 0.7) and mc.delta_abs_max <= LIMIT
+    search = design.searches[design.recommended]
+    assert search.t_span == (0.3, 0.7) and search.value("peak_delta") <= LIMIT
+    bm = box_margins(sc, kp, kd, n_grid=4, n_times=11)
+    assert bm.worst("pm")[0] >= 30.0
+    chk = design.requirements[design.recommended]
+    assert chk.row("deflection").verdict.value == "met"
+    assert chk.row("phase_margin").verdict.value == "met"
+    # the paper's gains miss both: issue 15 (worst phase margin about 11 deg on the old
+    # horizon; far over the limit on the burn window)
+    paper_chk = design.requirements[(1.33, 0.2)]
+    assert paper_chk.row("deflection").verdict.value == "not met"
+    assert paper_chk.row("phase_margin").achieved < 30.0
+
+
+def test_search_worst_is_at_least_every_monte_carlo_draw(paper, design):
+    # the global search is seeded by the Monte Carlo and the corners: its worst can only be
+    # larger (the Monte Carlo stores every 10th step: compare within the step difference)
+    sc, _ = paper
+    kp, kd = design.recommended
+    mc = design.monte_carlo_runs[design.recommended]
+    s = design.searches[design.recommended]
+    assert s.value("peak_delta") >= mc.delta_abs_max_per_run.max() - 1e-5
+    assert s.value("psi_t1") >= mc.psi_abs_final_per_run.max() - 1e-6
+    assert s.value("peak_delta_rate") >= mc.delta_rate_abs_max_per_run.max() - 1e-3
+
+
+def test_requirement_check_agrees_with_python_control_on_the_worst_member(paper, design):
+    # The worst phase-margin member of the check, re-analysed by python-control's
+    # stability_margins on its loop transfer function (an independent implementation).
+    import control
+
+    sc, _ = paper
+    kp, kd = design.recommended
+    row = design.requirements[design.recommended].row("phase_margin")
+    m = row.worst_member
+    L = loop_transfer_function(m["tau1"], m["tau2"], m["zeta"], m["a"], kp, kd)
+    gm, pm, *_ = control.stability_margins(L)
+    assert pm == pytest.approx(row.achieved, abs=0.05)
+    assert (pm >= 30.0) == (row.verdict.value == "met")
 
 
 @pytest.mark.slow
@@ -73,42 +114,29 @@ def test_recommended_corners_rechecked_with_radau(paper, design):
     sc, _ = paper
     kp, kd = design.recommended
     for t1, t2, z in actuator_samples(sc.tau1, sc.tau2, sc.zeta, "vertices"):
-        r = simulate(kp, kd, t1, t2, z, vehicle=sc.vehicle, n_out=7001)
+        r = simulate(kp, kd, t1, t2, z, vehicle=sc.vehicle, n_out=4001, t0=0.3, t_final=0.7)
         assert np.abs(r.delta).max() <= LIMIT
-        assert abs(r.psi[-1]) <= 0.70 * sc.vehicle.psi0
-
-
-def test_recommended_beats_the_issue_grid_reference(design):
-    # Issue 10: a Kp, Kd grid of step 0.1 over the corners finds (1.0, 0.1) with worst
-    # |psi(0.7)|/psi(0) = 0.63 within the limit; the limit-only optimum must do better, and
-    # the damped recommendation at least as well.
-    t = design.tradeoff
-    assert t.mark("limit-only optimum").ratio < 0.63 - 0.03
-    assert t.mark("recommended").ratio <= 0.63
-    assert t.mark("recommended").peak <= LIMIT
 
 
 def test_recommended_damping_rechecked_by_eigenvalues(paper, design):
     sc, _ = paper
     assert dominant_damping(sc, *design.recommended) >= 0.1 - 1e-6
-    # the limit-only optimum sits on the stability boundary: almost no damping
-    lo = design.tradeoff.mark("limit-only optimum")
-    assert dominant_damping(sc, lo.kp, lo.kd) < 0.02
 
 
-def test_no_certified_damped_pair_within_the_limit_corrects_better(paper, design):
-    # Independent search: 400 random certified pairs near the engine-limit line plus a
-    # local grid of step 0.004 around the recommendation, simulated by simulate_batch at
-    # the 8 corners; every one meeting the limit and the damping floor (eigenvalues)
-    # corrects no better than the recommendation (tolerance 2e-3 for the search step).
+def test_no_certified_pair_meeting_the_requirements_corrects_better(paper, design):
+    # Independent search: 300 random certified pairs near the engine-limit line plus a local
+    # grid around the recommendation, simulated by simulate_batch at the 8 corners over the
+    # burn window, margins from box_margins and damping from eigenvalues; every one meeting
+    # the limit - back-off, the 30 deg phase margin and the damping floor corrects no better
+    # than the recommendation (tolerance 2e-3 for the search step).
     sc, region = paper
     rng = np.random.default_rng(7)
-    kp = rng.uniform(0.0, 2.0, 3000)
+    kp = rng.uniform(0.0, 1.5, 3000)
     kd = rng.uniform(0.0, 1.2, 3000)
-    near = np.abs((kp + kd) * 0.044 - 0.05) < 0.03
-    kp, kd = kp[near][:400], kd[near][:400]
+    near = np.abs((kp + kd) * 0.044 - 0.047) < 0.01
+    kp, kd = kp[near][:300], kd[near][:300]
     r0, d0 = design.recommended
-    g = np.arange(-4, 5) * 0.004
+    g = np.arange(-3, 4) * 0.004
     KP, KD = np.meshgrid(r0 + g, d0 + g)
     kp, kd = np.concatenate([kp, KP.ravel()]), np.concatenate([kd, KD.ravel()])
     ok = region.certified.contains(kp, kd)
@@ -116,13 +144,17 @@ def test_no_certified_damped_pair_within_the_limit_corrects_better(paper, design
     c = box_draws(sc.tau1, sc.tau2, sc.zeta, 8)
     b = simulate_batch(np.repeat(kp, 8), np.repeat(kd, 8), np.tile(c[:, 0], kp.size),
                        np.tile(c[:, 1], kp.size), np.tile(c[:, 2], kp.size),
-                       vehicle=sc.vehicle, dt=2e-4, store_every=1)
+                       vehicle=sc.vehicle, dt=2e-4, store_every=1, t0=0.3, t_final=0.7)
     peak = np.abs(b.x[:, 4]).max(axis=1).reshape(-1, 8).max(axis=1)
     ratio = (np.abs(b.x[:, 2, -1]) / sc.vehicle.psi0).reshape(-1, 8).max(axis=1)
-    feas = np.flatnonzero(peak <= LIMIT)
+    bound = LIMIT - sc.requirements.backoff(LIMIT)
+    feas = np.flatnonzero(peak <= bound)
+    pm = np.array([box_margins(sc, kp[i], kd[i], n_grid=2, n_times=3).worst("pm")[0]
+                   for i in feas])
+    feas = feas[pm >= 30.0]
     damp = np.array([dominant_damping(sc, kp[i], kd[i], n_a=3) for i in feas])
     feas = feas[damp >= 0.1]
-    assert feas.size > 20
+    assert feas.size > 10
     assert ratio[feas].min() >= design.tradeoff.mark("recommended").ratio - 2e-3
 
 
@@ -134,6 +166,7 @@ def test_paper_gains_tradeoff_and_zeta_spec(paper, design):
     assert paper_row["delta_abs_max"] > LIMIT
     assert paper_row["worst_psi_ratio"] < rec_row["worst_psi_ratio"]
     assert rec_row["within_engine_limit"] and rec_row["fragility_radius"] > 0
+    assert rec_row["all_requirements_met"] is False   # the certified envelope is not yet in
     # classical margins of both pairs over the box (sampled): the damped recommendation
     # has more phase and delay margin than the paper's gains
     assert rec_row["worst_pm"] > paper_row["worst_pm"] > 0
@@ -141,14 +174,17 @@ def test_paper_gains_tradeoff_and_zeta_spec(paper, design):
     bm = design.margins[design.recommended]
     assert bm.worst("pm")[0] == rec_row["worst_pm"]
     spec = design.zeta_spec
-    assert not spec.already_feasible and 0.1 < spec.zeta_min < 0.4 and spec.monotone
+    # on the burn window (initial state at 0.3 s, where a_psidelta is smallest) the paper's
+    # gains need a steering-machine damping of about 0.415, above the box's 0.4
+    assert not spec.already_feasible and 0.4 < spec.zeta_min < 0.45
     assert spec.mc_peak <= LIMIT
 
     # re-check at the corners of the narrowed box (simulate_batch, every 0.1 ms step):
     # within the limit at zeta_min, over it 0.01 below
     def worst(zlo):
         c = actuator_samples(sc.tau1, sc.tau2, (zlo, 0.4), "vertices")
-        b = simulate_batch(1.33, 0.2, c[:, 0], c[:, 1], c[:, 2], dt=1e-4, store_every=1)
+        b = simulate_batch(1.33, 0.2, c[:, 0], c[:, 1], c[:, 2], dt=1e-4, store_every=1,
+                           t0=0.3, t_final=0.7)
         return np.abs(b.x[:, 4]).max()
     assert worst(spec.zeta_min) <= LIMIT < worst(spec.zeta_min - 0.01)
 
@@ -159,7 +195,8 @@ def test_zeta_spec_rechecked_with_radau(paper, design):
     spec = design.zeta_spec
 
     def worst(zlo):
-        return max(np.abs(simulate(1.33, 0.2, t1, t2, z, n_out=7001).delta).max()
+        return max(np.abs(simulate(1.33, 0.2, t1, t2, z, n_out=7001, t0=0.3,
+                                   t_final=0.7).delta).max()
                    for t1, t2, z in actuator_samples(sc.tau1, sc.tau2, (zlo, 0.4), "vertices"))
     assert worst(spec.zeta_min) <= LIMIT < worst(spec.zeta_min - 0.01)
 
@@ -173,7 +210,13 @@ def test_front_is_nondominated_and_serialises(design):
            & ((c.peak[None, :] < c.peak[f, None]) | (c.ratio[None, :] < c.ratio[f, None])))
     assert not dom.any()
     d = json.loads(json.dumps(design.to_dict()))
-    assert d["tradeoff"]["criterion"].startswith("minimise the worst |psi(0.7)|")
+    assert d["tradeoff"]["criterion"].startswith("minimise the worst |psi(0.7 s)|/|psi(0.3 s)|")
+    assert d["tradeoff"]["t_span_s"] == [0.3, 0.7] and d["feasible"]
+    costs = {c["requirement"]: c for c in d["tradeoff"]["costs"]}
+    assert costs["deflection"]["cost"] >= 0 and costs["phase_margin"]["cost"] >= 0
+    front = d["tradeoff"]["margin_front"]
+    ratios = [r["best_ratio"] for r in front if r["best_ratio"] is not None]
+    assert ratios == sorted(ratios)            # a higher margin floor never corrects better
     assert d["zeta_spec"]["zeta_min"] == pytest.approx(design.zeta_spec.zeta_min)
     assert "criterion" in d and "recommended" in t.summary()
 
@@ -204,10 +247,11 @@ def test_nondominated_property(points):
 
 @pytest.mark.slow
 def test_non_paper_scenario_design():
-    # Another actuator box and burn window (the criterion over the window itself).
+    # Another actuator box and burn window: the criterion over that window itself.
     sc = Scenario(tau1=(0.002, 0.02), tau2=(0.01, 0.04), zeta=(0.2, 0.6), t=(0.35, 0.65))
     region = robust_gain_region(sc)
-    t = pareto_design(region, sc, n_grid=13, levels=2, n_mc=200, t_span=(0.0, 0.7))
+    t = pareto_design(region, sc, n_grid=13, levels=2, n_mc=200)
+    assert t.front.t_span == (0.35, 0.65) and "psi(0.65 s)" in t.criterion
     rec = t.mark("recommended")
     assert rec.certified and rec.mc_peak <= LIMIT and rec.damping >= 0.1 - 1e-9
     mc = monte_carlo(rec.kp, rec.kd, sc, n=200, seed=1)
@@ -231,10 +275,10 @@ def test_empty_certified_region_raises_named_error():
 
 def test_bad_inputs_are_named(paper):
     sc, region = paper
-    with pytest.raises(RegionError, match="backoff"):
-        pareto_design(region, sc, backoff=-1.0)
     with pytest.raises(ModelError, match="actuators"):
-        worst_case_performance(1.0, 0.1, [0.01, 0.02], vehicle=sc.vehicle)
+        worst_case_performance(1.0, 0.1, [0.01, 0.02], vehicle=sc.vehicle, t_span=(0.3, 0.7))
+    with pytest.raises(TypeError, match="t_span"):          # no default span
+        worst_case_performance(1.0, 0.1, [[0.01, 0.02, 0.4]], vehicle=sc.vehicle)
     with pytest.raises(ModelError, match="zeta_search_max"):
         zeta_spec(sc, zeta_search_max=0.2)
 

@@ -87,3 +87,35 @@ def test_report_follows_this_vehicle(study, scenario):
     html = render_report(study).to_html().lower()
     assert "paper" not in html and "gain window too small" in html
     assert "7 deg" in html or "7.00 deg" in html
+
+
+def test_every_time_axis_and_criterion_is_on_this_burn(study, scenario):
+    """Issue 15: on this vehicle every simulation, Monte Carlo, search and criterion runs on
+    its 1-3 s burn from the vehicle's initial state at 1 s, and the limit lines say 7 deg."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    d = study.to_dict()
+    assert d["scenario"]["simulation_span_s"] == [1.0, 3.0]
+    for run in d["simulations"]["runs"]:
+        assert run["t_span_s"] == [1.0, 3.0]
+    for pair in d["gain_pairs"]:
+        assert pair["monte_carlo"]["t_span_s"] == [1.0, 3.0]
+        assert pair["worst_case_search"]["t_span_s"] == [1.0, 3.0]
+        assert pair["requirements"]["t_span_s"] == [1.0, 3.0]
+    assert d["design"]["t_span_s"] == [1.0, 3.0]
+    assert "|psi(3 s)|/|psi(1 s)|" in d["design"]["tradeoff"]["criterion"]
+    sim = next(iter(study.simulations.values()))
+    assert sim.t[0] == 1.0 and sim.t[-1] == 3.0
+    assert sim.psi[0] == scenario.vehicle.psi0 and sim.psi_rate[0] == scenario.vehicle.psi_rate0
+    labels = [t.get_text() for ax in sim.plot().axes if ax.get_legend()
+              for t in ax.get_legend().get_texts()]
+    assert "engine limit +-7 deg" in labels
+    mc = study.monte_carlo["recommended"]
+    assert mc.t_span == (1.0, 3.0)
+    labels = [t.get_text() for ax in mc.plot().axes if ax.get_legend()
+              for t in ax.get_legend().get_texts()]
+    assert "engine limit +-7 deg" in labels
+    ax = study.design.tradeoff.plot()
+    assert ax.get_ylabel() == "worst |psi(3 s)| / |psi(1 s)|"
+    assert any("7 deg" in t.get_text() for t in ax.get_legend().get_texts())

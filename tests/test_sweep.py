@@ -162,7 +162,7 @@ _JSONISH = st.recursive(st.none() | st.booleans() | st.integers(-5, 50) | st.flo
                         | st.dictionaries(st.text(max_size=5), kids, max_size=3), max_leaves=8)
 _KEYS = {"tolerance_map": ["grid", "kp_range", "kd_range", "s_max", "tol", "cells_per_task"],
          "scenarios": ["list", "grid", "resolution"],
-         "monte_carlo": ["gains", "n", "draws_per_task", "seed", "dt", "t_final"]}
+         "monte_carlo": ["gains", "n", "draws_per_task", "seed", "dt", "t_span"]}
 
 
 @settings(max_examples=150, deadline=None)

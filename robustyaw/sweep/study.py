@@ -284,7 +284,7 @@ class MonteCarloSpec:
             kw["dt"] = _positive(data["dt"], p + "dt")
         if "t_span" in data:
             span = data["t_span"]
-            if isinstance(span, (str, bytes)) or not hasattr(span, "__len__") or len(span) != 2:
+            if not isinstance(span, (list, tuple)) or len(span) != 2:
                 raise StudyError(f"`{p}t_span` must be [t0, t1] (s), got {span!r}")
             t0, t1 = (finite_float(x, f"{p}t_span[{i}]", StudyError) for i, x in enumerate(span))
             if not t1 > t0:
