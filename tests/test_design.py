@@ -180,9 +180,9 @@ def test_paper_gains_tradeoff_and_zeta_spec(paper, design):
     assert spec.mc_peak <= LIMIT
 
     # re-check at the corners of the narrowed box (simulate_batch, every 0.1 ms step):
-    # within the limit at zeta_min, over it 0.01 below
+    # within the limit at zeta_min, over it 0.01 below (zeta above 0.4: a box of one zeta)
     def worst(zlo):
-        c = actuator_samples(sc.tau1, sc.tau2, (zlo, 0.4), "vertices")
+        c = actuator_samples(sc.tau1, sc.tau2, (zlo, max(zlo, 0.4)), "vertices")
         b = simulate_batch(1.33, 0.2, c[:, 0], c[:, 1], c[:, 2], dt=1e-4, store_every=1,
                            t0=0.3, t_final=0.7)
         return np.abs(b.x[:, 4]).max()
@@ -197,7 +197,8 @@ def test_zeta_spec_rechecked_with_radau(paper, design):
     def worst(zlo):
         return max(np.abs(simulate(1.33, 0.2, t1, t2, z, n_out=7001, t0=0.3,
                                    t_final=0.7).delta).max()
-                   for t1, t2, z in actuator_samples(sc.tau1, sc.tau2, (zlo, 0.4), "vertices"))
+                   for t1, t2, z in actuator_samples(sc.tau1, sc.tau2, (zlo, max(zlo, 0.4)),
+                                                     "vertices"))
     assert worst(spec.zeta_min) <= LIMIT < worst(spec.zeta_min - 0.01)
 
 
