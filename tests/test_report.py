@@ -464,3 +464,26 @@ def test_actuator_map_of_the_recommended_gains_is_sound_by_eigenvalues(paper_stu
                                                          *paper_study.recommended)).real.max()
                     for t2_ in sc.tau2 for z_ in (2, 3) for b_ in sc.b_range)
         assert worst >= 0
+
+
+def test_every_run_in_results_json_states_its_span_inside_the_burn(paper_report):
+    """Issue 15: every simulation run, Monte Carlo, search and requirement check of
+    results.json states its span, inside the burn window [0.3, 0.7] s of the paper's
+    scenario; only the reproduction of the paper keeps the paper's 0-0.7 s set-up, labelled
+    as the paper's."""
+    d = paper_report.data
+    t0, t1 = d["scenario"]["t"]
+    inside = [run["t_span_s"] for run in d["simulations"]["runs"]]
+    for p in d["gain_pairs"]:
+        inside += [p["monte_carlo"]["t_span_s"], p["worst_case_search"]["t_span_s"],
+                   p["requirements"]["t_span_s"]]
+    inside.append(d["design"]["t_span_s"])
+    assert inside and all(t0 <= a < b <= t1 for a, b in inside)
+    sim = d["paper_reproduction"]["simulation"]
+    assert sim["t_span_s"] == [0.0, 0.7] and "extrapolates" in sim["note"]
+    # the first screen says which time-varying statement holds, and the requirements
+    rows = {r["item"]: r for r in paper_report.display["answer"]["recommended"]}
+    tv = rows["time-varying statements for these gains"]["value"]
+    assert "stable for every a(t) within the rate bound, for all time" in tv
+    assert "finite-burn envelope" in tv
+    assert "stated requirements" in rows
