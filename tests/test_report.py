@@ -27,7 +27,7 @@ from shapely.geometry import Polygon
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.report import OUTPUT_FILES, render_report, results_schema
-from robustyaw.report.answer import answer
+from robustyaw.report.answer import TV_ASYMPTOTIC, answer
 from robustyaw.report.figures import MIN_FONT_PT, pdf_scale, region_figure, render
 from robustyaw.study import run_study
 from robustyaw.study.results import tv_cell_of
@@ -419,10 +419,10 @@ def test_a_pair_inside_a_certified_time_varying_cell_is_certified_for_the_burn(p
     rec.update(kp=centre[0], kd_s=centre[1], time_varying_cell=cell)
     rec["time_varying"] = {**rec["time_varying"], "certified": False,
                            "certified_fraction": 0.25, "verdict": "not certified"}
-    row = next(r for r in answer(d)["recommended"] if r["item"] == "time-varying burn (LMI)")
+    row = next(r for r in answer(d)["recommended"] if r["item"] == TV_ASYMPTOTIC)
     assert row["evidence"] == "certified" and "inside the certified gain cell" in row["value"]
     rec["time_varying_cell"] = None
-    row = next(r for r in answer(d)["recommended"] if r["item"] == "time-varying burn (LMI)")
+    row = next(r for r in answer(d)["recommended"] if r["item"] == TV_ASYMPTOTIC)
     assert row["evidence"] == "not certified" and "25 %" in row["value"]
 
 
@@ -483,7 +483,9 @@ def test_every_run_in_results_json_states_its_span_inside_the_burn(paper_report)
     assert sim["t_span_s"] == [0.0, 0.7] and "extrapolates" in sim["note"]
     # the first screen says which time-varying statement holds, and the requirements
     rows = {r["item"]: r for r in paper_report.display["answer"]["recommended"]}
-    tv = rows["time-varying statements for these gains"]["value"]
-    assert "stable for every a(t) within the rate bound, for all time" in tv
-    assert "finite-burn envelope" in tv
+    assert "stable for every a(t) within the rate bound, for all time" in TV_ASYMPTOTIC
+    assert TV_ASYMPTOTIC in rows
+    assert "time-varying, finite burn (envelope over the burn window)" in rows
+    gains = rows["gains"]["value"]
+    assert "time-varying statements: asymptotic" in gains and "finite-burn envelope" in gains
     assert "stated requirements" in rows

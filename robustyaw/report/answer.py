@@ -25,6 +25,11 @@ LEGEND = (
 )
 
 
+#: The first-screen label of the asymptotic time-varying statement.
+TV_ASYMPTOTIC = ("time-varying, asymptotic (LMI: stable for every a(t) within the rate bound, "
+                 "for all time)")
+
+
 def _deg(rad: float | None) -> str:
     return "-" if rad is None else f"{math.degrees(rad):.2f} deg"
 
@@ -76,12 +81,10 @@ def tv_statements_text(pair: dict) -> tuple[str, bool]:
     env = next((r for r in req.get("rows", []) if r["name"] == "finite_burn_envelope"), None)
     burn = bool(fb.get("certified"))
     within = env is not None and env["verdict"] == "met"
-    parts = [("HOLDS" if asym else "not certified")
-             + ": asymptotic (stable for every a(t) within the rate bound, for all time)",
-             ("HOLDS" if burn else "not certified")
-             + ": finite-burn envelope (bounded growth and peak |delta| over the burn window)"
-             + ("" if not burn else (", bound within the deflection limit" if within
-                                     else ", but its |delta| bound exceeds the limit"))]
+    parts = ["asymptotic " + ("HOLDS" if asym else "not certified"),
+             "finite-burn envelope " + ("not certified" if not burn else (
+                 "HOLDS, its |delta| bound within the limit" if within
+                 else "HOLDS, but its |delta| bound exceeds the limit"))]
     return "; ".join(parts), asym or burn
 
 
@@ -162,8 +165,9 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
         return [_row("recommended gains",
                      f"not available: {d['design'].get('reason')}", Evidence.UNAVAILABLE)]
     pair = next((p for p in d["gain_pairs"] if p["label"] == "recommended"), {})
-    rows = [_row("gains", f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s",
-                 None)]
+    statements, _ = tv_statements_text(pair)
+    rows = [_row("gains", f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s; "
+                 f"time-varying statements: {statements}", None)]
     cert = pair.get("certified_frozen_time")
     rows.append(_row("frozen-time stability, whole box",
                      "inside the certified region" if cert else "NOT inside the certified "
@@ -171,7 +175,7 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
     tv = pair.get("time_varying")
     cell = pair.get("time_varying_cell")
     if tv is not None and not tv["certified"] and cell is not None:
-        rows.append(_row("time-varying burn (LMI)", "certified by the time-varying region: "
+        rows.append(_row(TV_ASYMPTOTIC, "certified by the time-varying region: "
                          "inside the certified gain cell Kp "
                          f"{interval_text(cell['cell'][:2])}, Kd "
                          f"{interval_text(cell['cell'][2:], 's')} (the LMI for this pair "
@@ -185,10 +189,10 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
             text += f" ({pct(tv['certified_fraction'], 0)} of the box certified"
             text += ("; the time budget ran out before the box was covered)"
                      if tv.get("budget_exhausted") else ")")
-        rows.append(_row("time-varying burn (LMI)", text,
+        rows.append(_row(TV_ASYMPTOTIC, text,
                          Evidence.CERTIFIED if tv["certified"] else Evidence.NOT_CERTIFIED))
     else:
-        rows.append(_row("time-varying burn (LMI)",
+        rows.append(_row(TV_ASYMPTOTIC,
                          f"not available: {d['unavailable'].get('time_varying')}",
                          Evidence.UNAVAILABLE))
     if pair.get("fragility_radius") is not None:
@@ -208,28 +212,25 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
     peak = pair.get("delta_abs_max_rad")
     limit = d["scenario"].get("delta_limit_rad")
     span = d["scenario"].get("simulation_span_s")
-    if peak is not None:
-        rows.append(_row("worst max |delta| over the box (global search)",
-                         f"{fmt(peak, 3)} rad = {_deg(peak)} (limit {_deg(limit)}; over t in "
-                         f"[{fmt(span[0])}, {fmt(span[1])}] s from the initial state at "
-                         f"{fmt(span[0])} s)" if span else f"{fmt(peak, 3)} rad",
-                         Evidence.SAMPLED))
-    if mc is not None:
-        rows.append(_row("max |delta| (Monte Carlo)",
-                         f"{fmt(mc['delta_abs_max_rad'], 3)} rad = {_deg(mc['delta_abs_max_rad'])}"
-                         f" (limit {_deg(mc['delta_limit_rad'])}; {mc['n_runs']} runs, "
-                         f"{pct(mc['fraction_within_limit'])} within)", Evidence.SAMPLED))
+    if peak is not None or mc is not None:
+        text = "" if peak is None else f"{fmt(peak, 3)} rad = {_deg(peak)} by the global search"
+        if mc is not None:
+            text += ("; " if text else "") + (
+                f"Monte Carlo {mc['n_runs']} runs {_deg(mc['delta_abs_max_rad'])}, "
+                f"{pct(mc['fraction_within_limit'])} within")
+        text += f" (limit {_deg(limit if limit is not None else mc['delta_limit_rad'])}"
+        text += (f"; t in [{fmt(span[0])}, {fmt(span[1])}] s from the initial state at "
+                 f"{fmt(span[0])} s)" if span else ")")
+        rows.append(_row("worst max |delta| over the box", text, Evidence.SAMPLED))
     if pair.get("requirements") is not None or "requirements" in pair:
         req = pair.get("requirements")
         rows.append(_row("stated requirements", requirements_text(req),
                          Evidence.SAMPLED if req and req["all_met"] else Evidence.NOT_CERTIFIED))
     fb = pair.get("finite_burn")
     if fb is not None:
-        rows.append(_row("finite burn: growth and peak |delta|", finite_burn_text(fb, mc),
+        rows.append(_row("time-varying, finite burn (envelope over the burn window)",
+                         finite_burn_text(fb, mc),
                          Evidence.CERTIFIED if fb["certified"] else Evidence.NOT_CERTIFIED))
-    text, holds = tv_statements_text(pair)
-    rows.append(_row("time-varying statements for these gains", text,
-                     Evidence.CERTIFIED if holds else Evidence.NOT_CERTIFIED))
     return rows
 
 
