@@ -1,0 +1,10 @@
+"""Time-varying analyses of the burn: asymptotic regions, finite-burn bounds, the envelope."""
+
+from robustyaw.timevarying.envelope import (
+    EnvelopeCertificate,
+    EnvelopeClaim,
+    EnvelopeStatus,
+    burn_envelope,
+)
+
+__all__ = ["EnvelopeCertificate", "EnvelopeClaim", "EnvelopeStatus", "burn_envelope"]
