@@ -55,7 +55,7 @@ from robustyaw.validation import finite_float
 
 __all__ = ["EnvelopeClaim", "EnvelopeCertificate", "EnvelopeStatus", "burn_envelope"]
 
-DEFAULT_MAX_BOXES = 160
+DEFAULT_MAX_BOXES = 32
 """Default budget: sub-boxes evaluated by the branch and bound."""
 N_SEG = 8
 DEGREE = 24

@@ -1,0 +1,187 @@
+"""Tests of the certified finite-burn envelope (robustyaw.timevarying.envelope)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from robustyaw.errors import CertificateError
+from robustyaw.model.scenario import Scenario
+from robustyaw.model.vehicle import PAPER_COEFFICIENTS, Vehicle
+from robustyaw.sim.integrate import simulate_batch
+from robustyaw.timevarying import EnvelopeCertificate, EnvelopeClaim, burn_envelope
+from robustyaw.timevarying.envelope_core import loop_matrix
+
+GAINS = (1.33, 0.2)  # the paper's gains (section 6)
+SMALL = Scenario(tau1=(0.002, 0.003), tau2=(0.02, 0.022), zeta=(0.3, 0.35), t=(0.5, 0.6),
+                 name="a small box on the paper's vehicle")
+
+
+@pytest.fixture(scope="module")
+def small_env():
+    return burn_envelope(SMALL, GAINS, max_boxes=4)
+
+
+def _members(sc: Scenario, n: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    box = np.array(sc.actuator_box)
+    corners = np.array(np.meshgrid(*box, indexing="ij")).reshape(3, -1).T
+    draws = box[:, 0] + rng.random((n, 3)) * (box[:, 1] - box[:, 0])
+    return np.concatenate([corners, draws])
+
+
+def _check_sound(env: EnvelopeCertificate, sc: Scenario, members: np.ndarray) -> None:
+    """No simulated member exceeds the certified envelope at any time (sim error 1e-5)."""
+    kp, kd = env.claim.gains
+    b = simulate_batch(kp, kd, members[:, 0], members[:, 1], members[:, 2], vehicle=sc.vehicle,
+                       t0=sc.t[0], t_final=sc.t[1], dt=5e-5, store_every=1)
+    nodes = env.nodes
+    step = np.clip(np.searchsorted(nodes, b.t, side="right") - 1, 0, len(nodes) - 2)
+    tol = 1e-5
+    assert np.all(np.abs(b.x[:, 4, :]) <= env.envelope[0][step][None] + tol)
+    assert np.all(np.abs(b.x[:, 5, :]) <= env.envelope[1][step][None] + 1e-3)
+    assert np.abs(b.x[:, 4, :]).max() <= env.delta_peak_rad + tol
+    assert np.abs(b.x[:, 5, :]).max() <= env.delta_rate_peak_rad_s + 1e-3
+    assert np.abs(b.x[:, 2, -1]).max() <= env.psi_t1_rad + tol
+
+
+def test_small_box_certified_and_sound(small_env):
+    assert small_env.certified
+    assert small_env.verify()
+    assert small_env.verify(rigorous=True)
+    assert small_env.t_span_s == (0.5, 0.6)
+    _check_sound(small_env, SMALL, _members(SMALL, 60))
+
+
+def test_exact_lti_solution():
+    """Constant a, no disturbance, one steering machine: x(t) = expm(A (t - t0)) x0 exactly."""
+    coeffs = dict(PAPER_COEFFICIENTS)
+    coeffs["a_psidelta"] = (-2.0,)
+    coeffs["M_z"] = (0.0,)
+    veh = Vehicle(coefficients=coeffs, fit_window=(0.0, 1.0))
+    sc = Scenario(tau1=(0.004, 0.004), tau2=(0.02, 0.02), zeta=(0.5, 0.5), t=(0.2, 0.5),
+                  vehicle=veh)
+    env = burn_envelope(sc, GAINS, max_boxes=1)
+    assert env.certified and len(env.boxes) == 1
+    A = loop_matrix(*GAINS, np.array([250.0, 50.0, 0.5]), -2.0)
+    kp, kd = GAINS
+    z0 = np.array([veh.psi0, veh.psi_rate0, 0.0, 0.0, -kp * veh.psi0 - kd * veh.psi_rate0])
+    n = 30000
+    step = scipy.linalg.expm(A * (0.3 / n))
+    traj = np.empty((n + 1, 5))
+    traj[0] = z0
+    for k in range(n):
+        traj[k + 1] = step @ traj[k]
+    delta = np.abs(traj[:, 2]).max()
+    rate = np.abs(50.0 * traj[:, 3]).max()
+    psi1 = abs(traj[-1, 0])
+    # the bound holds and, for a single member, is the exact value up to the numerics
+    assert delta <= env.delta_peak_rad <= delta * (1 + 2e-5)
+    assert rate <= env.delta_rate_peak_rad_s <= rate * (1 + 2e-4)
+    assert psi1 <= env.psi_t1_rad <= psi1 * (1 + 3e-6)          # margin 1e-6
+
+
+def _tampered(env: EnvelopeCertificate):
+    claim = env.claim
+    box = [list(b) for b in claim.box]
+    smaller = ((box[0][0], 0.5 * (box[0][0] + box[0][1])),) + tuple(map(tuple, box[1:]))
+    yield "sub-box removed", dataclasses.replace(
+        env, boxes=env.boxes[1:], mu=env.mu[1:], bounds=env.bounds[1:])
+    yield "smaller box", dataclasses.replace(env, claim=dataclasses.replace(claim, box=smaller),
+                                             boxes=env.boxes[:1], mu=env.mu[:1],
+                                             bounds=env.bounds[:1])
+    yield "shortened window", dataclasses.replace(
+        env, claim=dataclasses.replace(claim, window=(claim.window[0], claim.window[1] - 0.01)))
+    yield "narrower a band", dataclasses.replace(
+        env, claim=dataclasses.replace(claim, a_rel_error=0.0))
+    yield "other gains", dataclasses.replace(
+        env, claim=dataclasses.replace(claim, gains=(claim.gains[0] * 1.01, claim.gains[1])))
+    yield "initial state", dataclasses.replace(
+        env, claim=dataclasses.replace(claim, x0=(claim.x0[0] * 0.5, claim.x0[1])))
+    low = env.bounds.copy()
+    low[:, 0] *= 0.9
+    yield "lowered bound", dataclasses.replace(env, bounds=low)
+    low_env = env.envelope.copy()
+    low_env[0] *= 0.9
+    yield "lowered envelope", dataclasses.replace(env, envelope=low_env)
+    yield "zero margin", dataclasses.replace(env, margin=0.0)
+    yield "negative margin", dataclasses.replace(env, margin=-1e-3)
+    yield "zero eps", dataclasses.replace(env, eps=0.0)
+    yield "negative eps", dataclasses.replace(env, eps=-1.0)
+    yield "forged mu", dataclasses.replace(env, mu=env.mu - 5.0)
+    W = env.weight.copy()
+    W[0, 0] *= 50.0
+    yield "forged weight", dataclasses.replace(env, weight=W)
+
+
+@pytest.fixture(scope="module")
+def banded_env():
+    sc = dataclasses.replace(SMALL, a_rel_error=0.02)
+    return sc, burn_envelope(sc, GAINS, max_boxes=2)
+
+
+@pytest.mark.parametrize("rigorous", [False, True])
+@pytest.mark.parametrize("roundtrip", [False, True])
+def test_tampering_fails(banded_env, rigorous, roundtrip):
+    sc, env = banded_env
+    claim = EnvelopeClaim.of(sc, GAINS)
+    assert env.verify(claim, rigorous=rigorous)
+    for name, bad in _tampered(env):
+        if roundtrip:
+            bad = EnvelopeCertificate.from_dict(json.loads(json.dumps(bad.to_dict())))
+        rep = bad.verify(claim, rigorous=rigorous)
+        assert not rep, f"forgery {name!r} verified"
+        assert rep.reason
+
+
+def test_claim_mismatch_and_json(small_env):
+    again = EnvelopeCertificate.from_dict(json.loads(json.dumps(small_env.to_dict())))
+    assert again.verify(EnvelopeClaim.of(SMALL, GAINS))
+    assert again.delta_peak_rad == small_env.delta_peak_rad
+    assert not small_env.verify(EnvelopeClaim.of(SMALL, (1.0, 0.2)))
+    wide = dataclasses.replace(SMALL, zeta=(0.3, 0.4))
+    assert not small_env.verify(EnvelopeClaim.of(wide, GAINS))
+    with pytest.raises(CertificateError, match="EnvelopeClaim"):
+        small_env.verify(SMALL)
+    with pytest.raises(CertificateError, match="malformed"):
+        EnvelopeCertificate.from_dict({"grid": [1, 2]})
+    with pytest.raises(CertificateError, match="max_boxes"):
+        burn_envelope(SMALL, GAINS, max_boxes=0)
+
+
+def test_summary_and_plot(small_env):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    assert "certified" in small_env.summary()
+    ax = small_env.plot(limit_rad=SMALL.vehicle.delta_limit, limit_label="engine limit 5 deg")
+    assert ax.get_ylabel() == "|delta| [deg]"
+    assert math.isfinite(small_env.delta_peak_rad)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("which", ["paper", "other"])
+def test_sound_on_scenarios(which):
+    """200 random members and the corners stay under the envelope (paper and other vehicle)."""
+    if which == "paper":
+        sc, gains = Scenario.paper(), (0.9428, 0.2253)
+    else:
+        sc, gains = Scenario.from_toml("examples/scenarios/other_vehicle.toml"), (1.645, 0.2623)
+    env = burn_envelope(sc, gains, max_boxes=16)
+    assert env.certified
+    _check_sound(env, sc, _members(sc, 200, seed=1))
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="target of issue 15 not reached: the envelope is sound "
+                   "but several times above the searched worst case on the full paper box")
+def test_tightness_target_paper():
+    sc = Scenario.paper()
+    env = burn_envelope(sc, (0.9428, 0.2253))
+    # searched worst case >= 0.0920 rad (issue 15: tau1 = 0.00108, tau2 = 0.03, zeta = 0.1)
+    assert env.delta_peak_rad <= 1.15 * 0.0920
