@@ -50,6 +50,7 @@ from robustyaw.errors import CertificateError
 from robustyaw.model.scenario import Scenario
 from robustyaw.timevarying import envelope_core as core
 from robustyaw.timevarying.envelope_checks import log_norms, weight_norms
+from robustyaw.timevarying.envelope_modal import metzler, modal_data, modal_transform
 from robustyaw.timevarying.envelope_weight import common_weight
 from robustyaw.validation import finite_float
 
@@ -193,7 +194,13 @@ class EnvelopeCertificate:
     weight : numpy.ndarray, shape (5, 5)
         ``T`` of the norm ``|v|_P = |T v|_2`` (natural coordinates).
     mu : numpy.ndarray, shape (B, n_seg)
-        Log-norm bounds (1/s) per sub-box and time segment.
+        Log-norm bounds (1/s) per sub-box and time segment (nominal error).
+    modal : numpy.ndarray, shape (B, 5, 5)
+        ``W`` per sub-box: the remainder's modal coordinates ``y = W R``.
+    blocks : numpy.ndarray of int, shape (B, 5)
+        Block of each modal coordinate.
+    metzler : numpy.ndarray, shape (B, n_seg, 5, 5)
+        Bounds of the block comparison system (1/s) per sub-box and segment.
     bounds : numpy.ndarray, shape (B, 3)
         Stated bounds per sub-box (delta rad, delta' rad/s, psi(t1) rad).
     envelope : numpy.ndarray, shape (2, n_steps)
@@ -215,6 +222,9 @@ class EnvelopeCertificate:
     boxes: np.ndarray
     weight: np.ndarray
     mu: np.ndarray
+    modal: np.ndarray
+    blocks: np.ndarray
+    metzler: np.ndarray
     bounds: np.ndarray
     envelope: np.ndarray
     grid: tuple[int, int, int, int]
@@ -323,7 +333,9 @@ class EnvelopeCertificate:
         return {"kind": "finite-burn envelope", "claim": self.claim.to_dict(),
                 "status": self.status.value, "reason": self.reason,
                 "boxes": self.boxes.tolist(), "weight": self.weight.tolist(),
-                "mu": self.mu.tolist(), "bounds": self.bounds.tolist(),
+                "mu": self.mu.tolist(), "modal": self.modal.tolist(),
+                "blocks": self.blocks.tolist(), "metzler": self.metzler.tolist(),
+                "bounds": self.bounds.tolist(),
                 "envelope": self.envelope.tolist(), "grid": list(self.grid), "eps": self.eps,
                 "margin": self.margin, "lower": self.lower.tolist(), "work": dict(self.work),
                 "t_span_s": list(self.t_span_s),
@@ -341,11 +353,15 @@ class EnvelopeCertificate:
             grid = tuple(int(x) for x in d["grid"])
             if len(grid) != 4:
                 raise ValueError("grid must hold 4 integers")
-            arr = {k: np.array(d[k], dtype=float) for k in ("boxes", "weight", "mu", "bounds",
-                                                             "envelope", "lower")}
+            arr = {k: np.array(d[k], dtype=float) for k in (
+                "boxes", "weight", "mu", "modal", "metzler", "bounds", "envelope", "lower")}
+            blocks = np.array(d["blocks"])
+            if blocks.dtype.kind not in "iu":
+                raise ValueError("blocks must be integers")
             return cls(EnvelopeClaim.from_dict(d["claim"]), EnvelopeStatus(d["status"]),
                        str(d["reason"]), arr["boxes"].reshape(-1, 3, 2), arr["weight"],
-                       arr["mu"], arr["bounds"].reshape(-1, 3), arr["envelope"], grid,
+                       arr["mu"], arr["modal"], blocks, arr["metzler"],
+                       arr["bounds"].reshape(-1, 3), arr["envelope"], grid,
                        float(d["eps"]), float(d["margin"]), arr["lower"], dict(d.get("work", {})))
         except (KeyError, TypeError, ValueError) as exc:
             raise CertificateError(f"malformed envelope certificate: {exc}") from None
@@ -378,15 +394,21 @@ class EnvelopeCertificate:
 
 
 def _evaluate(claim: EnvelopeClaim, grid, tau: np.ndarray, T: np.ndarray, eps: float):
-    """Bounds of a batch of sub-boxes (float), their mu and per-step envelopes."""
+    """Bounds of a batch of sub-boxes (float), their certificates and per-step envelopes."""
     kp, kd = claim.gains
     boxes = core.make_boxes(tau)
     mu = log_norms(kp, kd, boxes, T, grid.a_lo, grid.a_hi) + 2.0 * eps
     norms = weight_norms(kp, kd, boxes, T, rigorous=False)
+    a_mid = 0.5 * (float(grid.a_lo.min()) + float(grid.a_hi.max()))
+    W, blk = modal_transform(kp, kd, boxes, a_mid)
+    M = metzler(kp, kd, boxes, W, blk, grid.a_lo, grid.a_hi)
+    M = M + eps * (1.0 + np.abs(M))
+    modal = modal_data(W, blk, M, grid, rigorous=False)
     z0 = np.array([claim.x0[0], claim.x0[1], 0.0, 0.0, 0.0])
-    out = core.propagate(kp, kd, z0, grid, boxes, norms, mu, degree=DEGREE, samples=SAMPLES)
+    out = core.propagate(kp, kd, z0, grid, boxes, norms, mu, degree=DEGREE, samples=SAMPLES,
+                         modal=modal)
     bounds = np.stack([out["delta"].max(axis=1), out["rate"].max(axis=1), out["psi_t1"]], axis=1)
-    return mu, bounds, out
+    return (mu, W, blk, M), bounds, out
 
 
 def make_grid(claim: EnvelopeClaim, grid_shape) -> core.EnvelopeGrid:
@@ -439,7 +461,9 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
     T, reason = common_weight(kp, kd, core.make_boxes(box[None]), float(grid.a_lo.min()),
                               float(grid.a_hi.max()))
     empty = EnvelopeCertificate(claim, EnvelopeStatus.NOT_CERTIFIED, reason, box[None],
-                                np.eye(5), np.zeros((1, shape[0])), np.full((1, 3), np.inf),
+                                np.eye(5), np.zeros((1, shape[0])), np.eye(5)[None],
+                                np.arange(5)[None], np.zeros((1, shape[0], 5, 5)),
+                                np.full((1, 3), np.inf),
                                 np.full((2, shape[0] * shape[1]), np.inf), shape, eps, margin)
     if T is None:
         return empty
@@ -477,20 +501,20 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
         rounds += 1
         lower = np.maximum(lower, out_n["lower"].max(axis=0))
         tau = np.concatenate([tau[keep], new])
-        mu = np.concatenate([mu[keep], mu_n])
+        mu = tuple(np.concatenate([a[keep], b]) for a, b in zip(mu, mu_n, strict=True))
         bounds = np.concatenate([bounds[keep], bounds_n])
         env = np.concatenate([env[keep], np.stack([out_n["delta"], out_n["rate"]], axis=1)])
         out = {"contrib": np.concatenate([out["contrib"][keep], out_n["contrib"]])}
     if not np.all(np.isfinite(bounds)):
         return EnvelopeCertificate(claim, EnvelopeStatus.NOT_CERTIFIED,
-                                   "not certified: a sub-box bound is not finite", tau, T, mu,
+                                   "not certified: a sub-box bound is not finite", tau, T, *mu,
                                    np.full(bounds.shape, np.inf), np.full(env.shape[1:], np.inf),
                                    shape, eps, margin, lower)
     stated = core.round_up(bounds * (1.0 + margin))
     env_stated = core.round_up(env.max(axis=0) * (1.0 + margin))
     work = {"evaluated": int(evaluated), "rounds": int(rounds), "max_boxes": int(max_boxes),
-            "tol": tol, "converged": bool(converged), "weight_mu": float(mu.max())}
-    return EnvelopeCertificate(claim, EnvelopeStatus.CERTIFIED, "", tau, T, mu, stated,
+            "tol": tol, "converged": bool(converged), "weight_mu": float(mu[0].max())}
+    return EnvelopeCertificate(claim, EnvelopeStatus.CERTIFIED, "", tau, T, *mu, stated,
                                env_stated, shape, eps, margin, lower, work)
 
 

@@ -326,7 +326,8 @@ def _pnorm(absT: np.ndarray, V: np.ndarray) -> np.ndarray:
 
 def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: BoxSet,
               norms: dict[str, np.ndarray], mu: np.ndarray, *, degree: int,
-              samples: int, phi_table: np.ndarray | None = None) -> dict[str, np.ndarray]:
+              samples: int, modal: dict[str, np.ndarray],
+              phi_table: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Bounds of delta, delta', psi over every step for every box (see the module docstring).
 
     Parameters
@@ -344,6 +345,12 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         Certified log-norm bounds.
     degree, samples : int
         Taylor degree ``m`` and samples per step ``S``.
+    modal : dict
+        The remainder's comparison system (:mod:`robustyaw.timevarying.envelope_modal`):
+        ``Wabs`` (B, 5, 5) ``|W|``, ``onehot`` (B, 5, 5) state-to-block map, ``oc`` (B, 3, 5)
+        output norms per block, ``Eh`` (B, n_seg, n_h, 5, 5) bounds of ``exp(M h)`` for the
+        distinct exact steps ``hidx`` (n,), ``Phi1`` and ``Ssup`` (B, n_seg, 5, 5) bounds of
+        ``int_0^h exp(M u) du`` and ``sup_{s <= h} exp(M s)``.
     phi_table : numpy.ndarray, shape (B, n), optional
         Upper bounds of ``exp(mu h_up)`` per box and step (proven ones, from balls);
         default numpy's ``exp`` rounded up by :data:`UP`.
@@ -373,7 +380,11 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     err0[:, 4] = _up(GAMMA * (abs(kp * z0[0]) + abs(kd * z0[1])))
     E = np.zeros((B, N_BLOCKS))
     E[:, 0] = _pnorm(absT, err0)
-    rho = np.zeros(B)
+    rho = np.zeros((B, 5))
+    rho_k = np.zeros((B, 3, 5))       # split heuristic: remainder per parameter
+    share = np.zeros((B, 3, 3))
+    Wabs, onehot, oc = modal["Wabs"], modal["onehot"], modal["oc"]
+    Eh, hidx, Phi1, Ssup = modal["Eh"], modal["hidx"], modal["Phi1"], modal["Ssup"]
     n = grid.n_steps
     out_delta = np.empty((B, n))
     out_rate = np.empty((B, n))
@@ -436,23 +447,41 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         # componentwise sup of x_c and s_k on the step
         Xs = _up(Vsup.reshape(B, N_BLOCKS, 5) + dinv[:, None, :] * Es[:, :, None])
         X, Sk = Xs[:, 0], Xs[:, 1:]
-        rg, rz = r[:, 0], r[:, 2]
-        f = _up(rw * rz * _pnorm(absT, _abs_apply("wz", X, kp, kd, q_c)))
+        rz = r[:, 2]
+        wz_x = rw[:, None] * rz[:, None] * _abs_apply("wz", X, kp, kd, q_c)
+        F = wz_x
+        Fk = np.zeros((B, 3, 5))          # the forcing attributed to each parameter
+        Fk[:, 1] += 0.5 * wz_x
+        Fk[:, 2] += 0.5 * wz_x
         for k in range(3):
-            s = Sk[:, k]
-            inner = (rg * _pnorm(absT, _abs_apply("g", s, kp, kd, q_c))
-                     + rw * _pnorm(absT, _abs_apply("w", s, kp, kd, q_c))
-                     + rz * _pnorm(absT, _abs_apply("z", s, kp, kd, q_c))
-                     + rw * rz * _pnorm(absT, _abs_apply("wz", s, kp, kd, q_c)))
-            f = _up(f + r[:, k] * _up(inner))
+            sk = Sk[:, k]
+            parts = [r[:, j, None] * _abs_apply(nm, sk, kp, kd, q_c)
+                     for j, nm in enumerate(("g", "w", "z"))]
+            parts[2] = parts[2] + (rw * rz)[:, None] * _abs_apply("wz", sk, kp, kd, q_c)
+            for j in range(3):
+                Fk[:, k] += 0.5 * r[:, k, None] * parts[j]
+                Fk[:, j] += 0.5 * r[:, k, None] * parts[j]
+            F = _up(F + r[:, k, None] * _up(parts[0] + parts[1] + parts[2]))
         beta = float(grid.band[i])
         if beta > 0:
-            band = _pnorm(absT, _abs_apply("a", X, kp, kd, q_c))
+            band = _abs_apply("a", X, kp, kd, q_c)
             for k in range(3):
-                band = band + r[:, k] * _pnorm(absT, _abs_apply("a", Sk[:, k], kp, kd, q_c))
-            f = _up(f + beta * _up(band))
-        rho_s = _up(phip * (rho + hu * f))
-        rho_n = _up(phi * rho + phip * hu * f)
+                band = band + r[:, k, None] * _abs_apply("a", Sk[:, k], kp, kd, q_c)
+            F = _up(F + beta * _up(band))
+        G = _up(np.einsum("bij,bj->bi", Wabs, F))
+        phib = _up(np.sqrt(_up(np.einsum("bi,bik->bk", G * G, onehot))))
+        sg = grid.segment[i]
+        forced = np.einsum("bij,bj->bi", Phi1[:, sg], phib)
+        rho_s = _up(np.einsum("bij,bj->bi", Ssup[:, sg], rho) + forced)
+        rho_n = _up(np.einsum("bij,bj->bi", Eh[:, sg, hidx[i]], rho) + forced)
+        rem_s = _up(np.einsum("bok,bk->bo", oc, rho_s))
+        rem_n = _up(np.einsum("bok,bk->bo", oc, rho_n))
+        Gk = np.einsum("bij,bkj->bki", Wabs, Fk)
+        phik = np.sqrt(np.einsum("bki,bil->bkl", Gk * Gk, onehot))
+        fk = np.einsum("bij,bkj->bki", Phi1[:, sg], phik)
+        rho_k_s = np.einsum("bij,bkj->bki", Ssup[:, sg], rho_k) + fk
+        rho_k = np.einsum("bij,bkj->bki", Eh[:, sg, hidx[i]], rho_k) + fk
+        share = np.maximum(share, np.einsum("bol,bkl->bok", oc, rho_k_s))
         # outputs at the samples
         sp = (frac * h)[:, None] ** pw[None, :m + 1]                     # (S+1, m+1)
         vals = np.einsum("jk,kbi->jbi", sp, C)                            # (S+1, B, 20)
@@ -460,14 +489,14 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         av = _up(np.abs(vals) + verr)
         x = av[..., 0:5]
         s = [av[..., 5 * k:5 * k + 5] for k in (1, 2, 3)]
-        tail = _up(Es[:, 0] + (r * Es[:, 1:]).sum(axis=1) + rho_s)   # (B,)
+        tail = _up(Es[:, 0] + (r * Es[:, 1:]).sum(axis=1))   # (B,)
         spacing = hu / S
         curv = spacing**2 / 8.0
         dd = d2.reshape(B, N_BLOCKS, 5)
         # delta = z2
         yd = x[..., 2] + sum(r[:, k] * s[k][..., 2] for k in range(3))
         yd2 = dd[:, 0, 2] + sum(r[:, k] * dd[:, k + 1, 2] for k in range(3))
-        out_delta[:, i] = _up(yd.max(axis=0) + curv * yd2 + cstar[:, 0] * tail)
+        out_delta[:, i] = _up(yd.max(axis=0) + curv * yd2 + cstar[:, 0] * tail + rem_s[:, 0])
         # delta' = omega w, omega = wc + dw
         xw = x[..., 3]
         sw = [s[k][..., 3] for k in range(3)]
@@ -475,11 +504,13 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
               + rw * sum(r[:, k] * sw[k] for k in range(3)))
         ddw = [dd[:, k, 3] for k in range(4)]
         yr2 = (wc + rw) * (ddw[0] + sum(r[:, k] * ddw[k + 1] for k in range(3)))
-        out_rate[:, i] = _up(yr.max(axis=0) + curv * yr2 + (wc + rw) * cstar[:, 1] * tail)
+        out_rate[:, i] = _up(yr.max(axis=0) + curv * yr2
+                             + (wc + rw) * (cstar[:, 1] * tail + rem_s[:, 1]))
         # psi(t1) at the last node
         if i == n - 1:
             yp = x[-1, :, 0] + sum(r[:, k] * s[k][-1, :, 0] for k in range(3))
-            psi_t1 = _up(yp + cstar[:, 2] * _up(En[:, 0] + (r * En[:, 1:]).sum(axis=1) + rho_n))
+            psi_t1 = _up(yp + cstar[:, 2] * _up(En[:, 0] + (r * En[:, 1:]).sum(axis=1))
+                         + rem_n[:, 2])
             lower[:, 2] = np.abs(vals[-1, :, 0])
         lower[:, 0] = np.maximum(lower[:, 0], np.abs(vals[..., 2]).max(axis=0))
         lower[:, 1] = np.maximum(lower[:, 1], np.abs(wc * vals[..., 3]).max(axis=0))
@@ -498,5 +529,6 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         E = _up(En + Jb)
         rho = rho_n
         Y = Ynext
+    share[:, 1] *= (wc + rw)[:, None]
     return {"delta": out_delta, "rate": out_rate, "psi_t1": psi_t1, "lower": lower,
-            "contrib": contrib}
+            "contrib": contrib + share}

@@ -22,6 +22,7 @@ from robustyaw.analyses.balls import precision, proven_definite
 from robustyaw.analyses.verification import Check, VerificationReport, partition_check
 from robustyaw.timevarying import envelope_core as core
 from robustyaw.timevarying.envelope_checks import mu_check, weight_norms
+from robustyaw.timevarying.envelope_modal import metzler_check, modal_data
 from robustyaw.timevarying.envelope_weight import exp_upper
 
 __all__ = ["verify_envelope"]
@@ -40,13 +41,17 @@ def _structure(cert) -> str:
     if not 1 <= B <= MAX_BOXES or cert.boxes.shape != (B, 3, 2):
         return f"boxes of shape {cert.boxes.shape}"
     shapes = {"mu": (B, n_seg), "bounds": (B, 3), "envelope": (2, n_seg * per),
-              "weight": (5, 5)}
+              "weight": (5, 5), "modal": (B, 5, 5), "blocks": (B, 5), "metzler": (B, n_seg, 5, 5)}
     for name, shape in shapes.items():
         arr = getattr(cert, name)
         if arr.shape != shape:
             return f"`{name}` has shape {arr.shape}, expected {shape}"
         if not np.all(np.isfinite(arr)):
             return f"`{name}` holds non-finite numbers"
+    if cert.blocks.dtype.kind not in "iu" or cert.blocks.min() < 0 or cert.blocks.max() > 4:
+        return "`blocks` must be integers 0 to 4"
+    if np.any(np.abs(np.linalg.det(cert.modal)) < 1e-300):
+        return "a modal basis is singular"
     return ""
 
 
@@ -94,13 +99,20 @@ def verify_envelope(cert, claim, rigorous: bool) -> VerificationReport:
         checks.append(Check.at_most("log-norm bounds at every vertex", worst, 0.0))
     if not checks[-1].passed:
         return VerificationReport.from_checks(checks, rigorous=rigorous)
+    mworst = metzler_check(kp, kd, boxes, cert.modal, cert.blocks, grid.a_lo, grid.a_hi,
+                           cert.metzler, rigorous)
+    checks.append(Check.at_most("comparison-system bounds at every vertex"
+                                + (" (balls)" if rigorous else ""), mworst, 0.0))
+    if not checks[-1].passed:
+        return VerificationReport.from_checks(checks, rigorous=rigorous)
+    modal = modal_data(cert.modal, cert.blocks, cert.metzler, grid, rigorous)
     norms = weight_norms(kp, kd, boxes, T, rigorous)
     phi = exp_upper(cert.mu[:, grid.segment] * grid.h_up[None, :]) if rigorous else None
     z0 = np.array([cert.claim.x0[0], cert.claim.x0[1], 0.0, 0.0, 0.0])
     _, _, degree, samples = cert.grid
     with np.errstate(over="ignore", invalid="ignore"):
         out = core.propagate(kp, kd, z0, grid, boxes, norms, cert.mu, degree=degree,
-                             samples=samples, phi_table=phi)
+                             samples=samples, modal=modal, phi_table=phi)
     rec = np.stack([out["delta"].max(axis=1), out["rate"].max(axis=1), out["psi_t1"]], axis=1)
     env = np.stack([out["delta"].max(axis=0), out["rate"].max(axis=0)])
     with np.errstate(divide="ignore", invalid="ignore"):
