@@ -74,6 +74,9 @@ _U = 2.0**-53
 GAMMA = 256 * _U                     # >= gamma_K for every K <= 200 operations
 UP = 1.0 + 2.0**-40                  # upward rounding of a non-negative computed quantity
 B_DIST = (0.0, 1.0, 0.0, 0.0)        # disturbance direction, last entry -Kd
+D_IDX = np.array([2, 7, 12, 17])     # delta in each block of the 20 states
+P_IDX = D_IDX - 1                    # psi'' = a delta
+E_IDX = D_IDX + 2                    # eps' = ... - Kd a delta
 
 
 def _up(x):
@@ -366,12 +369,8 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     m = int(degree)
     S = int(samples)
     q_c, r = boxes.q_c, boxes.r
-    M, Ea = _system(kp, kd, q_c)
+    M, _ = _system(kp, kd, q_c)
     absM = np.abs(M)
-    absEa = np.abs(Ea)
-    gdir = np.zeros(20)
-    gdir[:4] = B_DIST
-    gdir[4] = -kd
     absT, cstar, dinv, nA = norms["absT"], norms["cstar"], norms["dinv"], norms["nA"]
     Y = np.zeros((B, 20))
     Y[:, :5] = z0
@@ -401,36 +400,63 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         mz, mzr = grid.mz[i], grid.mz_rad[i]
         coef = np.zeros((n_def + 2, B, 20))
         coef[0] = Y
-        mag_def = np.zeros((n_def + 1, B, 20))
-        res = np.zeros((n_def + 1, B, 20))
-        for k in range(n_def + 1):
-            Yk = coef[k]
-            acc = np.einsum("bij,bj->bi", M, Yk)
-            mag = np.einsum("bij,bj->bi", absM, np.abs(Yk))
-            ja = min(k, len(al) - 1)
-            conv = sum(al[j] * coef[k - j] for j in range(ja + 1))
-            aconv = sum((abs(al[j]) + alr[j]) * np.abs(coef[k - j]) for j in range(ja + 1))
-            radconv = sum(alr[j] * np.abs(coef[k - j]) for j in range(ja + 1))
-            acc = acc + conv @ Ea.T
-            mag = mag + aconv @ absEa.T
-            rad = radconv @ absEa.T
+        na = len(al)
+        for k in range(m):
+            acc = np.matmul(M, coef[k][:, :, None])[:, :, 0]
+            conv = al[0] * coef[k][:, D_IDX]
+            for j in range(1, min(k, na - 1) + 1):
+                conv = conv + al[j] * coef[k - j][:, D_IDX]
+            acc[:, P_IDX] += conv
+            acc[:, E_IDX] -= kd * conv
             if k < len(mz):
-                acc = acc + mz[k] * gdir
-                mag = mag + (abs(mz[k]) + mzr[k]) * np.abs(gdir)
-                rad = rad + mzr[k] * np.abs(gdir)
-            if k < m:
-                coef[k + 1] = acc / (k + 1)
-            # defect coefficient r_k = (k+1) Y_{k+1} - acc, its rounding and data radii
-            res[k] = np.abs((k + 1) * coef[k + 1] - acc)
-            mag_def[k] = (k + 1) * np.abs(coef[k + 1]) + mag
-            mag_def[k] = GAMMA * mag_def[k] + rad
+                acc[:, 1] += mz[k]
+                acc[:, 4] -= kd * mz[k]
+            coef[k + 1] = acc / (k + 1)
+        # defect coefficients r_k = (k+1) Y_{k+1} - (A Y)_k - g_k, all k at once, with the
+        # rounding of their float evaluation (gamma times the same sums in absolute value)
+        # and the radii of the exact data (a and M_z coefficients)
+        cf = coef[:n_def + 1]
+        acf = np.abs(cf)
+        acc = np.einsum("bij,kbj->kbi", M, cf)
+        mag = np.einsum("bij,kbj->kbi", absM, acf)
+        conv = np.zeros((n_def + 1, B, 4))
+        aconv = np.zeros((n_def + 1, B, 4))
+        radconv = np.zeros((n_def + 1, B, 4))
+        for j in range(na):
+            conv[j:] += al[j] * cf[:n_def + 1 - j][:, :, D_IDX]
+            aconv[j:] += (abs(al[j]) + alr[j]) * acf[:n_def + 1 - j][:, :, D_IDX]
+            radconv[j:] += alr[j] * acf[:n_def + 1 - j][:, :, D_IDX]
+        acc[:, :, P_IDX] += conv
+        acc[:, :, E_IDX] -= kd * conv
+        mag[:, :, P_IDX] += aconv
+        mag[:, :, E_IDX] += abs(kd) * aconv
+        rad = np.zeros_like(mag)
+        rad[:, :, P_IDX] = radconv
+        rad[:, :, E_IDX] = abs(kd) * radconv
+        nm_ = len(mz)
+        acc[:nm_, :, 1] += mz[:, None]
+        acc[:nm_, :, 4] -= kd * mz[:, None]
+        mag[:nm_, :, 1] += (np.abs(mz) + mzr)[:, None]
+        mag[:nm_, :, 4] += abs(kd) * (np.abs(mz) + mzr)[:, None]
+        rad[:nm_, :, 1] += mzr[:, None]
+        rad[:nm_, :, 4] += abs(kd) * mzr[:, None]
+        kk = np.arange(1, n_def + 2, dtype=float)[:, None, None]
+        nxt = coef[1:n_def + 2]
+        res = np.abs(kk * nxt - acc)
+        mag_def = GAMMA * (kk * np.abs(nxt) + mag) + rad
         hp = hu ** pw
         D = _up(np.einsum("k,kbi->bi", hp, _up(res + mag_def)))          # sup |r| (B, 20)
         C = coef[:m + 1]
         absC = np.abs(C)
-        Vsup = _up(np.einsum("k,kbi->bi", hp[:m + 1], absC))            # sup |p| on the step
         d1 = _up(np.einsum("k,kbi->bi", pw[1:m + 1] * hp[:m], absC[1:]))   # sup |p'|
         d2 = _up(np.einsum("k,kbi->bi", pw[2:m + 1] * pw[1:m] * hp[:m - 1], absC[2:]))
+        # outputs at the samples
+        sp = (frac * h)[:, None] ** pw[None, :m + 1]                     # (S+1, m+1)
+        vals = np.einsum("jk,kbi->jbi", sp, C)                            # (S+1, B, 20)
+        verr = _up(GAMMA * np.einsum("jk,kbi->jbi", sp, absC) + grid.dh[i] * d1[None])
+        av = _up(np.abs(vals) + verr)
+        # sup on the step: within half a sample spacing of a sample, |p'| at most d1
+        Vsup = _up(av.max(axis=0) + (0.5 * hu / S) * d1)
         # nominal error (P-norm per block), Gronwall on the step
         mu_i = mu[:, grid.segment[i]]
         phi = _up(np.exp(mu_i * hu)) if phi_table is None else phi_table[:, i]
@@ -482,11 +508,6 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         rho_k_s = np.einsum("bij,bkj->bki", Ssup[:, sg], rho_k) + fk
         rho_k = np.einsum("bij,bkj->bki", Eh[:, sg, hidx[i]], rho_k) + fk
         share = np.maximum(share, np.einsum("bol,bkl->bok", oc, rho_k_s))
-        # outputs at the samples
-        sp = (frac * h)[:, None] ** pw[None, :m + 1]                     # (S+1, m+1)
-        vals = np.einsum("jk,kbi->jbi", sp, C)                            # (S+1, B, 20)
-        verr = _up(GAMMA * np.einsum("jk,kbi->jbi", sp, absC) + grid.dh[i] * d1[None])
-        av = _up(np.abs(vals) + verr)
         x = av[..., 0:5]
         s = [av[..., 5 * k:5 * k + 5] for k in (1, 2, 3)]
         tail = _up(Es[:, 0] + (r * Es[:, 1:]).sum(axis=1))   # (B,)
