@@ -53,7 +53,7 @@ def log_norms(kp: float, kd: float, boxes: BoxSet, T: np.ndarray, a_lo, a_hi) ->
     """Float ``max_vertex lambda_max(sym(T A T^-1))`` per box and segment, (B, n_seg)."""
     Ti = np.linalg.inv(T)
     V = vertex_matrices(kp, kd, boxes, a_lo, a_hi)
-    M = T @ V @ Ti
+    M = np.einsum("ij,bsvjk,kl->bsvil", T, V, Ti)
     return np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, -1, -2)))[..., -1].max(axis=2)
 
 

@@ -402,7 +402,7 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         coef[0] = Y
         na = len(al)
         for k in range(m):
-            acc = np.matmul(M, coef[k][:, :, None])[:, :, 0]
+            acc = np.einsum("bij,bj->bi", M, coef[k])
             conv = al[0] * coef[k][:, D_IDX]
             for j in range(1, min(k, na - 1) + 1):
                 conv = conv + al[j] * coef[k - j][:, D_IDX]

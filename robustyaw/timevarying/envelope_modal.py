@@ -100,7 +100,7 @@ def metzler(kp, kd, boxes: BoxSet, W, blk, a_lo, a_hi) -> np.ndarray:
     """Float vertex maxima of the Metzler entries, (B, n_seg, 5, 5)."""
     V = vertex_matrices(kp, kd, boxes, a_lo, a_hi)                 # (B, S, 16, 5, 5)
     Wi = np.linalg.inv(W)
-    At = W[:, None, None] @ V @ Wi[:, None, None]
+    At = np.einsum("bij,bsvjk,bkl->bsvil", W, V, Wi)
     return np.stack([_block_bounds(At[b], _blocks(blk[b])).max(axis=1)
                      for b in range(len(boxes))])
 
