@@ -277,27 +277,32 @@ def vertex_matrices(kp: float, kd: float, boxes: BoxSet, a_lo, a_hi) -> np.ndarr
     return np.stack(verts, axis=2)
 
 
-def _system(kp, kd, q_c):
-    """The 20-state matrix without a (B, 20, 20), and the a part (20, 20)."""
-    B = len(q_c)
-    g, w, z = q_c[:, 0], q_c[:, 1], q_c[:, 2]
-    A0 = loop_matrix(kp, kd, q_c, np.zeros(B))
-    M = np.zeros((B, 20, 20))
-    for k in range(N_BLOCKS):
-        M[:, 5 * k:5 * k + 5, 5 * k:5 * k + 5] = A0
-    # couplings s_k' += A_k x: A_g x = -x4 e4; A_w x = x3 e2 + (kp x0 + kd x1 - x2 - 2 z x3
-    # + x4) e3; A_z x = -2 w x3 e3
-    M[:, 5 + 4, 4] = -1.0
-    M[:, 10 + 2, 3] = 1.0
-    M[:, 10 + 3, 0:5] = np.stack([np.full(B, kp), np.full(B, kd), -np.ones(B), -2.0 * z,
-                                  np.ones(B)], axis=1)
-    M[:, 15 + 3, 3] = -2.0 * w
-    Ea = np.zeros((20, 20))
-    for k in range(N_BLOCKS):
-        Ea[5 * k + 1, 5 * k + 2] = 1.0
-        Ea[5 * k + 4, 5 * k + 2] = -kd
-    del g
-    return M, Ea
+def _block_apply(A0: np.ndarray, Y: np.ndarray, kp: float, kd: float, q_c: np.ndarray,
+                 absolute: bool = False) -> np.ndarray:
+    """The a-free part of the 20-state matrix applied to ``Y`` (..., B, 20).
+
+    Four diagonal blocks ``A(q_c, 0)`` (``A0``, (B, 5, 5)) and the couplings
+    ``s_k' += A_k x``: ``A_g x = -x4 e4``, ``A_w x = x3 e2 + (kp x0 + kd x1 - x2 - 2 zeta
+    x3 + x4) e3``, ``A_z x = -2 omega x3 e3``. With ``absolute`` the same sums with every
+    term in absolute value (``|A| |Y|``, for the rounding bounds).
+    """
+    Yb = Y.reshape(Y.shape[:-1] + (N_BLOCKS, 5))
+    out = np.einsum("bij,...bkj->...bki", A0, Yb)
+    x = Yb[..., 0, :]
+    z, w = q_c[:, 2], q_c[:, 1]
+    if absolute:
+        out[..., 1, 4] += x[..., 4]
+        out[..., 2, 2] += x[..., 3]
+        out[..., 2, 3] += (abs(kp) * x[..., 0] + abs(kd) * x[..., 1] + x[..., 2]
+                           + 2.0 * z * x[..., 3] + x[..., 4])
+        out[..., 3, 3] += 2.0 * w * x[..., 3]
+    else:
+        out[..., 1, 4] -= x[..., 4]
+        out[..., 2, 2] += x[..., 3]
+        out[..., 2, 3] += kp * x[..., 0] + kd * x[..., 1] - x[..., 2] - 2.0 * z * x[..., 3] \
+            + x[..., 4]
+        out[..., 3, 3] -= 2.0 * w * x[..., 3]
+    return out.reshape(Y.shape)
 
 
 def _abs_apply(name: str, V: np.ndarray, kp: float, kd: float, q_c: np.ndarray) -> np.ndarray:
@@ -369,8 +374,8 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     m = int(degree)
     S = int(samples)
     q_c, r = boxes.q_c, boxes.r
-    M, _ = _system(kp, kd, q_c)
-    absM = np.abs(M)
+    A0 = loop_matrix(kp, kd, q_c, np.zeros(B))
+    absA0 = np.abs(A0)
     absT, cstar, dinv, nA = norms["absT"], norms["cstar"], norms["dinv"], norms["nA"]
     Y = np.zeros((B, 20))
     Y[:, :5] = z0
@@ -402,7 +407,7 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         coef[0] = Y
         na = len(al)
         for k in range(m):
-            acc = np.einsum("bij,bj->bi", M, coef[k])
+            acc = _block_apply(A0, coef[k], kp, kd, q_c)
             conv = al[0] * coef[k][:, D_IDX]
             for j in range(1, min(k, na - 1) + 1):
                 conv = conv + al[j] * coef[k - j][:, D_IDX]
@@ -417,8 +422,8 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         # and the radii of the exact data (a and M_z coefficients)
         cf = coef[:n_def + 1]
         acf = np.abs(cf)
-        acc = np.einsum("bij,kbj->kbi", M, cf)
-        mag = np.einsum("bij,kbj->kbi", absM, acf)
+        acc = _block_apply(A0, cf, kp, kd, q_c)
+        mag = _block_apply(absA0, acf, kp, kd, q_c, absolute=True)
         conv = np.zeros((n_def + 1, B, 4))
         aconv = np.zeros((n_def + 1, B, 4))
         radconv = np.zeros((n_def + 1, B, 4))
