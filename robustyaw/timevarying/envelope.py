@@ -15,7 +15,7 @@ centre member, integrated by a Taylor series method whose defect is bounded a
 posteriori, with a rigorous second-order remainder (Gronwall's lemma in a weighted
 norm whose log-norm is certified at the vertices of the sub-box);
 :mod:`robustyaw.timevarying.envelope_core` states the method. The sub-box with the
-largest bound relative to the best simulated member is bisected until every bound is
+largest bound relative to the estimated worst member is bisected until every bound is
 within ``tol`` of it or the budget of boxes (work, never seconds) is spent: identical
 runs give identical certificates.
 
@@ -61,6 +61,7 @@ DEFAULT_MAX_BOXES = 32
 N_SEG = 8
 DEGREE = 24
 SAMPLES = 16
+SPLIT_FRACTION = 0.34     # share of the sub-boxes bisected per round (the largest bounds)
 STEP_NORM = 2.5          # step x (largest rate of the loop matrix)
 OUTPUTS = ("delta", "delta_rate", "psi_t1")
 
@@ -431,7 +432,8 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
     max_boxes : int
         Budget: sub-boxes evaluated by the branch and bound (work, not time).
     tol : float
-        Stop when every bound is within ``1 + tol`` of the best simulated sub-box centre.
+        Stop when every bound is within ``1 + tol`` of the first-order model's estimate
+        of the worst member (an estimate that steers the search; it proves nothing).
     eps, margin : float
         Log-norm margin (1/s) and relative margin of the stated bounds (> 0).
 
@@ -471,6 +473,7 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
     mu, bounds, out = _evaluate(claim, grid, tau, T, eps)
     env = np.stack([out["delta"], out["rate"]], axis=1)       # (B, 2, n)
     lower = out["lower"].max(axis=0)
+    pred = np.maximum(out["predicted"].max(axis=0), lower)
     evaluated, rounds = 1, 0
     while True:
         if not np.all(np.isfinite(bounds)):
@@ -483,7 +486,8 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
         room = (max_boxes - evaluated) // 2
         if converged or room <= 0 or len(cand) == 0:
             break
-        cand = cand[np.argsort(-worst[cand], kind="stable")][:room]
+        take = min(room, max(1, math.ceil(SPLIT_FRACTION * len(tau))))
+        cand = cand[np.argsort(-worst[cand], kind="stable")][:take]
         children = []
         for b in cand:
             o = int(np.argmax(ratio[b]))
@@ -500,6 +504,7 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
         evaluated += len(new)
         rounds += 1
         lower = np.maximum(lower, out_n["lower"].max(axis=0))
+        pred = np.maximum(pred, np.maximum(out_n["predicted"].max(axis=0), lower))
         tau = np.concatenate([tau[keep], new])
         mu = tuple(np.concatenate([a[keep], b]) for a, b in zip(mu, mu_n, strict=True))
         bounds = np.concatenate([bounds[keep], bounds_n])

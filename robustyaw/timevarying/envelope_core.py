@@ -367,8 +367,10 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     -------
     dict
         ``delta`` and ``rate`` (B, n) bounds per step, ``psi_t1`` (B,), the centre
-        member's sampled values ``lower`` (B, 3) and the first-order contributions
-        ``contrib`` (B, 3 outputs, 3 parameters).
+        member's sampled values ``lower`` (B, 3), the first-order model's maximum over
+        the box ``predicted`` (B, 3; an estimate, not a bound) and the contribution of
+        each parameter (first order plus its share of the remainder) ``contrib``
+        (B, 3 outputs, 3 parameters), for the choice of the bisection.
     """
     B = len(boxes)
     m = int(degree)
@@ -394,6 +396,7 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     out_rate = np.empty((B, n))
     lower = np.zeros((B, 3))
     contrib = np.zeros((B, 3, 3))
+    predicted = np.zeros((B, 3))
     n_def = m + max(grid.alpha.shape[1], grid.mz.shape[1])
     pw = np.arange(n_def + 1, dtype=float)
     frac = np.linspace(0.0, 1.0, S + 1)
@@ -523,6 +526,7 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         yd = x[..., 2] + sum(r[:, k] * s[k][..., 2] for k in range(3))
         yd2 = dd[:, 0, 2] + sum(r[:, k] * dd[:, k + 1, 2] for k in range(3))
         out_delta[:, i] = _up(yd.max(axis=0) + curv * yd2 + cstar[:, 0] * tail + rem_s[:, 0])
+        predicted[:, 0] = np.maximum(predicted[:, 0], yd.max(axis=0))
         # delta' = omega w, omega = wc + dw
         xw = x[..., 3]
         sw = [s[k][..., 3] for k in range(3)]
@@ -530,6 +534,7 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
               + rw * sum(r[:, k] * sw[k] for k in range(3)))
         ddw = [dd[:, k, 3] for k in range(4)]
         yr2 = (wc + rw) * (ddw[0] + sum(r[:, k] * ddw[k + 1] for k in range(3)))
+        predicted[:, 1] = np.maximum(predicted[:, 1], yr.max(axis=0))
         out_rate[:, i] = _up(yr.max(axis=0) + curv * yr2
                              + (wc + rw) * (cstar[:, 1] * tail + rem_s[:, 1]))
         # psi(t1) at the last node
@@ -538,6 +543,7 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
             psi_t1 = _up(yp + cstar[:, 2] * _up(En[:, 0] + (r * En[:, 1:]).sum(axis=1))
                          + rem_n[:, 2])
             lower[:, 2] = np.abs(vals[-1, :, 0])
+            predicted[:, 2] = yp
         lower[:, 0] = np.maximum(lower[:, 0], np.abs(vals[..., 2]).max(axis=0))
         lower[:, 1] = np.maximum(lower[:, 1], np.abs(wc * vals[..., 3]).max(axis=0))
         for k in range(3):
@@ -557,4 +563,4 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         Y = Ynext
     share[:, 1] *= (wc + rw)[:, None]
     return {"delta": out_delta, "rate": out_rate, "psi_t1": psi_t1, "lower": lower,
-            "contrib": contrib + share}
+            "predicted": predicted, "contrib": contrib + share}

@@ -31,7 +31,7 @@ from robustyaw.timevarying.envelope_core import UP, BoxSet, loop_matrix, vertex_
 __all__ = ["common_weight", "exp_upper"]
 
 KAPPA = 1e6
-BISECTIONS = 12
+BISECTIONS = 8
 
 
 def _feasible(Vs: np.ndarray, mu: float):
