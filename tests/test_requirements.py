@@ -206,3 +206,24 @@ def test_unmeetable_requirements_are_reported_with_the_binding_one():
     assert "|psi(0.7 s)| / |psi(0.3 s)| &lt;= target" in html or \
         "|psi(0.7 s)| / |psi(0.3 s)| <= target" in html
     assert "missed by" in html
+
+
+def test_real_envelope_through_the_adapter_is_claim_checked():
+    """The adapter reads robustyaw.timevarying.envelope's certificate: its bounds count for
+    the claim it was computed for (these gains, this scenario), never for another."""
+    from robustyaw.timevarying.envelope import burn_envelope
+
+    sc = Scenario(tau1=(0.002, 0.003), tau2=(0.02, 0.022), zeta=(0.3, 0.35), t=(0.5, 0.6))
+    env = burn_envelope(sc, (1.33, 0.2), max_boxes=4)
+    b = certified_envelope(sc, env, (1.33, 0.2))
+    assert b.certified and b.delta_peak_rad == env.delta_peak_rad
+    assert b.psi_t1_rad == env.psi_t1_rad
+    other = certified_envelope(sc, env, (1.0, 0.2))           # other gains: not this claim
+    assert not other.certified and "another claim" in other.reason
+    wider = Scenario(tau1=(0.002, 0.004), tau2=(0.02, 0.022), zeta=(0.3, 0.35), t=(0.5, 0.6))
+    assert not certified_envelope(wider, env, (1.33, 0.2)).certified
+    # with several certificates each bound is the smallest certified one
+    loose = type("C", (), {"delta_peak_rad": 10.0, "delta_rate_peak_rad_s": 0.1,
+                           "psi_t1_rad": 10.0, "t_span_s": (0.5, 0.6), "certified": True})()
+    both = certified_envelope(sc, [env, loose], (1.33, 0.2))
+    assert both.delta_peak_rad == env.delta_peak_rad and both.delta_rate_peak_rad_s == 0.1

@@ -9,10 +9,12 @@ required, the value achieved, by how much it is met or missed, the member that i
 and the kind of evidence (certified, or sampled evidence).
 
 The certified envelope comes through :func:`certified_envelope`, the one adapter between
-the design and the finite-burn certificate: today it reads
-:class:`robustyaw.timevarying.finite_burn.FiniteBurnCertificate` (a peak |delta| bound);
-an envelope object with ``delta_peak_rad``, ``delta_rate_peak_rad_s`` and ``psi_t1_rad``
-is read the same way.
+the design and the finite-burn certificates: it reads
+:class:`robustyaw.timevarying.envelope.EnvelopeCertificate` (peak |delta|, peak
+|delta'|, |psi(t1)|), re-verified against the claim of this scenario and these gains,
+and :class:`robustyaw.timevarying.finite_burn.FiniteBurnCertificate` (a peak |delta|
+bound), checked for the same gains, box and window; given several, each bound is the
+smallest of the certified ones (every one is a sound upper bound).
 """
 
 from __future__ import annotations
@@ -85,14 +87,28 @@ class EnvelopeBounds:
                 "method": self.method, "reason": self.reason}
 
 
-def certified_envelope(scenario, certificate) -> EnvelopeBounds:
-    """The adapter: certified bounds from a finite-burn certificate, for this scenario's claim.
+def certified_envelope(scenario, certificate, gains=None) -> EnvelopeBounds:
+    """The adapter: certified bounds from finite-burn certificates, for this scenario's claim.
 
-    ``certificate`` is a :class:`~robustyaw.timevarying.finite_burn.FiniteBurnCertificate`
-    or an envelope certificate with ``delta_peak_rad``, ``delta_rate_peak_rad_s``,
-    ``psi_t1_rad`` and ``t_span_s``. A certificate about another span than the
-    scenario's simulation span, or another box, is not counted (it proves another claim).
+    ``certificate`` is an :class:`~robustyaw.timevarying.envelope.EnvelopeCertificate`
+    (verified against ``EnvelopeClaim.of(scenario, gains)`` when ``gains`` are given), a
+    :class:`~robustyaw.timevarying.finite_burn.FiniteBurnCertificate`, or a list of them
+    (each bound: the smallest certified one). A certificate about another span than the
+    scenario's simulation span, another box or other gains is not counted (it proves
+    another claim).
     """
+    if isinstance(certificate, (list, tuple)):
+        parts = [certified_envelope(scenario, c, gains) for c in certificate]
+        good = [p for p in parts if p.certified]
+        if not good:
+            return parts[0] if parts else EnvelopeBounds(
+                False, math.inf, math.inf, math.inf, tuple(scenario.simulation_span), "none",
+                "no certificate")
+        best = [min(getattr(p, k) for p in good)
+                for k in ("delta_peak_rad", "delta_rate_peak_rad_s", "psi_t1_rad")]
+        return EnvelopeBounds(True, *best, good[0].t_span_s,
+                              "; ".join(p.method for p in good),
+                              "; ".join(p.reason for p in parts if not p.certified))
     span = tuple(scenario.simulation_span)
     inf = math.inf
     if hasattr(certificate, "delta_peak_rad"):
@@ -101,8 +117,23 @@ def certified_envelope(scenario, certificate) -> EnvelopeBounds:
         bounds = (certificate.delta_peak_rad, certificate.delta_rate_peak_rad_s,
                   certificate.psi_t1_rad)
         method = "certified finite-burn envelope (robustyaw.timevarying.envelope)"
-        reason = "" if ok else "the envelope did not certify"
+        reason = "" if ok else (getattr(certificate, "reason", "") or
+                                "the envelope did not certify")
+        claim = getattr(certificate, "claim", None)
+        if ok and gains is not None and claim is not None:
+            from robustyaw.timevarying.envelope import EnvelopeClaim
+
+            # ``certified`` re-verified the certificate against its own claim; that claim
+            # must be the one it is used for here (box, window, band, gains, x0, vehicle)
+            if claim != EnvelopeClaim.of(scenario, gains):
+                ok, reason = False, "the envelope is about another claim (box, window, band, "\
+                                    "gains, initial state or vehicle)"
     else:
+        if gains is not None and (float(certificate.kp), float(certificate.kd)) != (
+                float(gains[0]), float(gains[1])):
+            return EnvelopeBounds(False, inf, inf, inf, tuple(certificate.window),
+                                  "finite-burn invariant ellipsoid",
+                                  "the certificate is about other gains")
         ok = bool(certificate.certified)
         cspan = tuple(certificate.window)
         bounds = (certificate.delta_bound, inf, inf)
@@ -159,8 +190,9 @@ class RequirementCheck:
         raise KeyError(f"no requirement {name!r}; rows: {[r.name for r in self.rows]}")
 
     def with_envelope(self, scenario, certificate) -> RequirementCheck:
-        """The check with the certified envelope row filled from ``certificate``."""
-        env = certified_envelope(scenario, certificate)
+        """The check with the certified envelope row filled from ``certificate`` (one or a
+        list, see :func:`certified_envelope`), verified for these gains."""
+        env = certified_envelope(scenario, certificate, (self.kp, self.kd))
         lim = scenario.delta_limit
         row = _envelope_row(env, lim)
         rows = tuple(row if r.name == "finite_burn_envelope" else r for r in self.rows)

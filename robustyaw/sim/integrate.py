@@ -252,7 +252,8 @@ def simulate(
     The paper's gains and actuator on its burn window (the paper's own 0-0.7 s run is in
     :mod:`robustyaw.reproduction.paper`):
 
-    >>> r = simulate(1.33, 0.2, 0.001, 0.02, 0.4, t0=0.3, t_final=0.7)
+    >>> t0, t1 = (0.3, 0.7)                       # Scenario.paper().simulation_span
+    >>> r = simulate(1.33, 0.2, 0.001, 0.02, 0.4, t0=t0, t_final=t1)
     >>> r.t_span, bool(0.07 < r.delta_max < 0.09)
     ((0.3, 0.7), True)
     """
@@ -333,7 +334,8 @@ def simulate_batch(
 
     Examples
     --------
-    >>> b = simulate_batch([1.33, 1.33], 0.2, [0.001, 0.01], 0.02, 0.4, t0=0.3, t_final=0.7)
+    >>> t0, t1 = (0.3, 0.7)                       # Scenario.paper().simulation_span
+    >>> b = simulate_batch([1.33, 1.33], 0.2, [0.001, 0.01], 0.02, 0.4, t0=t0, t_final=t1)
     >>> b.x.shape[:2], b.info["t_span"]
     ((2, 7), (0.3, 0.7))
     """
@@ -520,7 +522,8 @@ def simulate_extremes(
 
     Examples
     --------
-    >>> e = simulate_extremes(1.33, 0.2, 0.001, 0.02, 0.4, t0=0.3, t_final=0.7)
+    >>> t0, t1 = (0.3, 0.7)                       # Scenario.paper().simulation_span
+    >>> e = simulate_extremes(1.33, 0.2, 0.001, 0.02, 0.4, t0=t0, t_final=t1)
     >>> bool(0.07 < e.delta_abs_max[0] < 0.09), e.info["t_span"]
     (True, (0.3, 0.7))
     """

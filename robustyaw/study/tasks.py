@@ -75,13 +75,15 @@ class StudySettings:
     finite_burn_lambdas: tuple[float, ...] | None = None
     sim_rtol: float = 1e-6
     sim_atol: float = 1e-9
+    envelope_max_boxes: int = 32
 
     @classmethod
     def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
         """Default settings, or the coarse ones when ``fast``."""
         if fast:
             return cls(fast=True, seed=seed, tv_time_budget_s=2.0, tv_decay_tol_per_s=None,
-                       tv_region_budget_s=4.0, finite_burn_lambdas=(-0.25, 0.0))
+                       tv_region_budget_s=4.0, finite_burn_lambdas=(-0.25, 0.0),
+                       envelope_max_boxes=4)
         return cls(fast=False, seed=seed)
 
     @property
@@ -112,7 +114,8 @@ class StudySettings:
                                  "finite_burn_lambdas_per_s": (
                                      None if self.finite_burn_lambdas is None
                                      else list(self.finite_burn_lambdas))},
-                "simulation": {"rtol": self.sim_rtol, "atol": self.sim_atol}}
+                "simulation": {"rtol": self.sim_rtol, "atol": self.sim_atol},
+                "envelope_max_boxes": self.envelope_max_boxes}
 
 
 def is_paper_scenario(scenario: Scenario) -> bool:
@@ -157,9 +160,33 @@ def task_requirements(scenario: Scenario, settings: StudySettings, design,
     filled from the finite-burn certificate where there is one (the recommended pair)."""
     out = {}
     for label, chk in design.requirements_by_label().items():
-        cert = (finite_burn or {}).get(label)
-        out[label] = chk if cert is None else chk.with_envelope(scenario, cert)
+        certs = [c for c in ((finite_burn or {}).get(label),) if c is not None]
+        if label == "recommended" and settings.envelope_max_boxes:
+            from robustyaw.timevarying.envelope import burn_envelope
+
+            try:
+                certs.append(burn_envelope(scenario, (chk.kp, chk.kd),
+                                           max_boxes=settings.envelope_max_boxes))
+            except (ArithmeticError, ValueError) as exc:  # recorded, never a silent pass
+                certs.append(_FailedEnvelope(scenario, f"{type(exc).__name__}: {exc}"))
+        out[label] = chk if not certs else chk.with_envelope(scenario, certs)
     return out
+
+
+@dataclass(frozen=True)
+class _FailedEnvelope:
+    """Stands for an envelope computation that raised (not certified, with the reason)."""
+
+    scenario: Scenario
+    reason: str
+    certified: bool = False
+    delta_peak_rad: float = float("inf")
+    delta_rate_peak_rad_s: float = float("inf")
+    psi_t1_rad: float = float("inf")
+
+    @property
+    def t_span_s(self) -> tuple[float, float]:
+        return tuple(self.scenario.t)
 
 
 def actuator_map_bounds(scenario: Scenario) -> tuple[tuple[float, float], tuple[float, float]]:
