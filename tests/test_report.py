@@ -483,9 +483,9 @@ def test_every_run_in_results_json_states_its_span_inside_the_burn(paper_report)
     assert sim["t_span_s"] == [0.0, 0.7] and "extrapolates" in sim["note"]
     # the first screen says which time-varying statement holds, and the requirements
     rows = {r["item"]: r for r in paper_report.display["answer"]["recommended"]}
-    assert "stable for every a(t) within the rate bound, for all time" in TV_ASYMPTOTIC
-    assert TV_ASYMPTOTIC in rows
-    assert "time-varying, finite burn (envelope over the burn window)" in rows
-    gains = rows["gains"]["value"]
-    assert "time-varying statements: asymptotic" in gains and "finite-burn envelope" in gains
+    asym = rows[TV_ASYMPTOTIC]["value"]
+    assert asym.startswith("stable for every a(t) within the rate bound, for all time: ")
+    assert ("HOLDS" in asym) == (rows[TV_ASYMPTOTIC]["evidence"] == "certified")
+    burn = rows["time-varying, finite burn"]["value"]
+    assert burn.startswith("bounded growth and peak |delta| over the burn window: ")
     assert "stated requirements" in rows

@@ -13,7 +13,7 @@ from typing import Any
 from robustyaw.report.data import Evidence, fmt, gain_text, interval_text, pct
 
 __all__ = ["answer", "LEGEND", "finite_burn_text", "tv_region_text", "window_edges_text",
-           "tv_statements_text", "requirements_text"]
+           "tv_statements_text", "requirements_text", "TV_ASYMPTOTIC", "TV_FINITE_BURN"]
 
 #: Compact legend: (evidence value, short label, meaning).
 LEGEND = (
@@ -26,8 +26,16 @@ LEGEND = (
 
 
 #: The first-screen label of the asymptotic time-varying statement.
-TV_ASYMPTOTIC = ("time-varying, asymptotic (LMI: stable for every a(t) within the rate bound, "
-                 "for all time)")
+TV_ASYMPTOTIC = "time-varying, asymptotic (LMI)"
+#: What the asymptotic statement says (the first words of its row).
+TV_ASYMPTOTIC_MEANS = "stable for every a(t) within the rate bound, for all time"
+#: The first-screen label of the finite-burn statement, and what it says.
+TV_FINITE_BURN = "time-varying, finite burn"
+TV_FINITE_BURN_MEANS = "bounded growth and peak |delta| over the burn window"
+
+
+def _holds(ok: bool) -> str:
+    return "HOLDS" if ok else "not certified"
 
 
 def _deg(rad: float | None) -> str:
@@ -88,24 +96,32 @@ def tv_statements_text(pair: dict) -> tuple[str, bool]:
     return "; ".join(parts), asym or burn
 
 
+_SHORT = {"frozen_time_certified": "frozen-time certificate", "deflection": "peak |delta|",
+          "deflection_rate": "peak |delta'|", "phase_margin": "phase margin",
+          "gain_margin": "gain margin", "disk_margin": "disk margin", "damping": "damping",
+          "attitude": "|psi(t1)|/|psi(t0)| target",
+          "finite_burn_envelope": "certified |delta| bound within the limit"}
+
+
 def requirements_text(req: dict | None) -> str:
     """The requirement check of a pair in one line."""
     if not req:
         return "not checked"
     if req["all_met"]:
-        return "all met over the box (see the design section for the evidence of each)"
+        return "all met (the design section gives the evidence of each)"
     parts = []
     for r in req["rows"]:
         if r["name"] not in req["failed"]:
             continue
+        name = _SHORT.get(r["name"], r["name"])
         if r["margin"] is not None:
             by = abs(r["margin"])
             unit = r["unit"]
             amount = (f"{math.degrees(by):.3g} deg" if unit == "rad" else
                       f"{fmt(by, 3)} {unit}" if unit != "-" else fmt(by, 3))
-            parts.append(f"{r['label']} (missed by {amount})")
+            parts.append(f"{name} (by {amount})")
         else:
-            parts.append(f"{r['label']} ({r['verdict']})")
+            parts.append(f"{name} ({r['verdict']})")
     return "NOT met: " + "; ".join(parts)
 
 
@@ -165,9 +181,8 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
         return [_row("recommended gains",
                      f"not available: {d['design'].get('reason')}", Evidence.UNAVAILABLE)]
     pair = next((p for p in d["gain_pairs"] if p["label"] == "recommended"), {})
-    statements, _ = tv_statements_text(pair)
-    rows = [_row("gains", f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s; "
-                 f"time-varying statements: {statements}", None)]
+    rows = [_row("gains", f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s",
+                 None)]
     cert = pair.get("certified_frozen_time")
     rows.append(_row("frozen-time stability, whole box",
                      "inside the certified region" if cert else "NOT inside the certified "
@@ -175,7 +190,8 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
     tv = pair.get("time_varying")
     cell = pair.get("time_varying_cell")
     if tv is not None and not tv["certified"] and cell is not None:
-        rows.append(_row(TV_ASYMPTOTIC, "certified by the time-varying region: "
+        rows.append(_row(TV_ASYMPTOTIC, f"{TV_ASYMPTOTIC_MEANS}: HOLDS, by the time-varying "
+                         "region: "
                          "inside the certified gain cell Kp "
                          f"{interval_text(cell['cell'][:2])}, Kd "
                          f"{interval_text(cell['cell'][2:], 's')} (the LMI for this pair "
@@ -189,25 +205,30 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
             text += f" ({pct(tv['certified_fraction'], 0)} of the box certified"
             text += ("; the time budget ran out before the box was covered)"
                      if tv.get("budget_exhausted") else ")")
-        rows.append(_row(TV_ASYMPTOTIC, text,
+        rows.append(_row(TV_ASYMPTOTIC,
+                         f"{TV_ASYMPTOTIC_MEANS}: {_holds(tv['certified'])} ({text})",
                          Evidence.CERTIFIED if tv["certified"] else Evidence.NOT_CERTIFIED))
     else:
         rows.append(_row(TV_ASYMPTOTIC,
-                         f"not available: {d['unavailable'].get('time_varying')}",
+                         f"{TV_ASYMPTOTIC_MEANS}: not available: "
+                         f"{d['unavailable'].get('time_varying')}",
                          Evidence.UNAVAILABLE))
     if pair.get("fragility_radius") is not None:
         rows.append(_row("margin to the certified boundary",
                          f"{fmt(pair['fragility_radius'], 3)} (distance in the (Kp, Kd) plane)",
                          Evidence.CERTIFIED))
-    if pair.get("worst_damping") is not None:
-        rows.append(_row("worst dominant damping / worst Re s",
-                         f"{fmt(pair['worst_damping'], 3)} / "
-                         f"{fmt(pair['worst_real_part_per_s'], 3)} 1/s", Evidence.SAMPLED))
     m = pair.get("margins")
-    if m is not None:
-        rows.append(_row("worst gain / phase / delay margin",
-                         f"x {fmt(m['gain_margin_upper'], 3)} / {fmt(m['phase_margin_deg'], 3)} "
-                         f"deg / {fmt(m['delay_margin_s'], 3)} s", Evidence.SAMPLED))
+    if pair.get("worst_damping") is not None or m is not None:
+        parts = []
+        if pair.get("worst_damping") is not None:
+            parts.append(f"damping {fmt(pair['worst_damping'], 3)}, Re s "
+                         f"{fmt(pair['worst_real_part_per_s'], 3)} 1/s")
+        if m is not None:
+            parts.append(f"gain x {fmt(m['gain_margin_upper'], 3)}, phase "
+                         f"{fmt(m['phase_margin_deg'], 3)} deg, delay "
+                         f"{fmt(m['delay_margin_s'], 3)} s")
+        rows.append(_row("worst damping / margins over the box", "; ".join(parts),
+                         Evidence.SAMPLED))
     mc = pair.get("monte_carlo")
     peak = pair.get("delta_abs_max_rad")
     limit = d["scenario"].get("delta_limit_rad")
@@ -228,8 +249,9 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
                          Evidence.SAMPLED if req and req["all_met"] else Evidence.NOT_CERTIFIED))
     fb = pair.get("finite_burn")
     if fb is not None:
-        rows.append(_row("time-varying, finite burn (envelope over the burn window)",
-                         finite_burn_text(fb, mc),
+        rows.append(_row(TV_FINITE_BURN,
+                         f"{TV_FINITE_BURN_MEANS}: {_holds(bool(fb['certified']))}; "
+                         + finite_burn_text(fb, mc),
                          Evidence.CERTIFIED if fb["certified"] else Evidence.NOT_CERTIFIED))
     return rows
 
