@@ -487,5 +487,5 @@ def test_every_run_in_results_json_states_its_span_inside_the_burn(paper_report)
     assert asym.startswith("stable for every a(t) within the rate bound, for all time: ")
     assert ("HOLDS" in asym) == (rows[TV_ASYMPTOTIC]["evidence"] == "certified")
     burn = rows["time-varying, finite burn"]["value"]
-    assert burn.startswith("bounded growth and peak |delta| over the burn window: ")
+    assert burn.startswith("bounded peak |delta| over the burn window: ")
     assert "stated requirements" in rows

@@ -31,7 +31,7 @@ TV_ASYMPTOTIC = "time-varying, asymptotic (LMI)"
 TV_ASYMPTOTIC_MEANS = "stable for every a(t) within the rate bound, for all time"
 #: The first-screen label of the finite-burn statement, and what it says.
 TV_FINITE_BURN = "time-varying, finite burn"
-TV_FINITE_BURN_MEANS = "bounded growth and peak |delta| over the burn window"
+TV_FINITE_BURN_MEANS = "bounded peak |delta| over the burn window"
 
 
 def _holds(ok: bool) -> str:
@@ -184,9 +184,12 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
     rows = [_row("gains", f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s",
                  None)]
     cert = pair.get("certified_frozen_time")
+    frag = pair.get("fragility_radius")
     rows.append(_row("frozen-time stability, whole box",
-                     "inside the certified region" if cert else "NOT inside the certified "
-                     "region", Evidence.CERTIFIED if cert else Evidence.NOT_CERTIFIED))
+                     ("inside the certified region" + ("" if frag is None else
+                                                       f", {fmt(frag, 3)} from its boundary"))
+                     if cert else "NOT inside the certified region",
+                     Evidence.CERTIFIED if cert else Evidence.NOT_CERTIFIED))
     tv = pair.get("time_varying")
     cell = pair.get("time_varying_cell")
     if tv is not None and not tv["certified"] and cell is not None:
@@ -199,32 +202,26 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
                          Evidence.CERTIFIED))
     elif tv is not None:
         decay = tv.get("decay_rate_per_s")
-        text = tv["verdict"] + ("" if decay is None else
-                                f", decay rate >= {fmt(decay, 3)} 1/s")
-        if not tv["certified"]:
-            text += f" ({pct(tv['certified_fraction'], 0)} of the box certified"
-            text += ("; the time budget ran out before the box was covered)"
-                     if tv.get("budget_exhausted") else ")")
-        rows.append(_row(TV_ASYMPTOTIC,
-                         f"{TV_ASYMPTOTIC_MEANS}: {_holds(tv['certified'])} ({text})",
+        if tv["certified"]:
+            text = "HOLDS" + ("" if decay is None else f", decay rate >= {fmt(decay, 3)} 1/s")
+        else:
+            text = (f"not certified ({pct(tv['certified_fraction'], 0)} of the box"
+                    + ("; budget ran out)" if tv.get("budget_exhausted") else ")"))
+        rows.append(_row(TV_ASYMPTOTIC, f"{TV_ASYMPTOTIC_MEANS}: {text}",
                          Evidence.CERTIFIED if tv["certified"] else Evidence.NOT_CERTIFIED))
     else:
         rows.append(_row(TV_ASYMPTOTIC,
                          f"{TV_ASYMPTOTIC_MEANS}: not available: "
                          f"{d['unavailable'].get('time_varying')}",
                          Evidence.UNAVAILABLE))
-    if pair.get("fragility_radius") is not None:
-        rows.append(_row("margin to the certified boundary",
-                         f"{fmt(pair['fragility_radius'], 3)} (distance in the (Kp, Kd) plane)",
-                         Evidence.CERTIFIED))
     m = pair.get("margins")
     if pair.get("worst_damping") is not None or m is not None:
         parts = []
         if pair.get("worst_damping") is not None:
-            parts.append(f"damping {fmt(pair['worst_damping'], 3)}, Re s "
+            parts.append(f"zeta {fmt(pair['worst_damping'], 3)}, Re s "
                          f"{fmt(pair['worst_real_part_per_s'], 3)} 1/s")
         if m is not None:
-            parts.append(f"gain x {fmt(m['gain_margin_upper'], 3)}, phase "
+            parts.append(f"GM x{fmt(m['gain_margin_upper'], 3)}, PM "
                          f"{fmt(m['phase_margin_deg'], 3)} deg, delay "
                          f"{fmt(m['delay_margin_s'], 3)} s")
         rows.append(_row("worst damping / margins over the box", "; ".join(parts),
@@ -234,13 +231,13 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
     limit = d["scenario"].get("delta_limit_rad")
     span = d["scenario"].get("simulation_span_s")
     if peak is not None or mc is not None:
-        text = "" if peak is None else f"{fmt(peak, 3)} rad = {_deg(peak)} by the global search"
+        text = "" if peak is None else f"{_deg(peak)} by the global search"
         if mc is not None:
             text += ("; " if text else "") + (
-                f"Monte Carlo {mc['n_runs']} runs {_deg(mc['delta_abs_max_rad'])}, "
-                f"{pct(mc['fraction_within_limit'])} within")
+                f"{mc['n_runs']}-run Monte Carlo {_deg(mc['delta_abs_max_rad'])}, "
+                f"{pct(mc['fraction_within_limit'], 0)} within")
         text += f" (limit {_deg(limit if limit is not None else mc['delta_limit_rad'])}"
-        text += (f"; t in [{fmt(span[0])}, {fmt(span[1])}] s from the initial state at "
+        text += (f"; t in [{fmt(span[0])}, {fmt(span[1])}] s, initial state at "
                  f"{fmt(span[0])} s)" if span else ")")
         rows.append(_row("worst max |delta| over the box", text, Evidence.SAMPLED))
     if pair.get("requirements") is not None or "requirements" in pair:
@@ -249,9 +246,10 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
                          Evidence.SAMPLED if req and req["all_met"] else Evidence.NOT_CERTIFIED))
     fb = pair.get("finite_burn")
     if fb is not None:
+        text = finite_burn_text(fb, mc)
         rows.append(_row(TV_FINITE_BURN,
-                         f"{TV_FINITE_BURN_MEANS}: {_holds(bool(fb['certified']))}; "
-                         + finite_burn_text(fb, mc),
+                         f"{TV_FINITE_BURN_MEANS}: "
+                         + (f"HOLDS; {text}" if fb["certified"] else text),
                          Evidence.CERTIFIED if fb["certified"] else Evidence.NOT_CERTIFIED))
     return rows
 
