@@ -259,7 +259,7 @@ def witness_data(w) -> dict[str, Any]:
                    "a_psidelta_per_s2": m["a_psidelta"]},
         "abscissa_per_s": m["abscissa"], "roots_per_s": list(m["roots"]),
         "inside_certified_region": w.inside_certified, "t_final_s": w.t_final,
-        "t_span_s": list(w.simulation.t_span),
+        "frozen_simulation_span_s": list(w.simulation.t_span),  # frozen LTI member
         "frozen_at_s": m["t"],
         "psi_growth": w.psi_growth, "grid": w.grid})
 
