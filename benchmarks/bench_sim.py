@@ -13,24 +13,28 @@ import time
 
 import numpy as np
 
+from robustyaw import Scenario
 from robustyaw.sim.integrate import simulate, simulate_batch
 from robustyaw.sim.montecarlo import box_draws, monte_carlo
 
 
 def main(n: int = 1000) -> None:
-    box = ((0.001, 0.01), (0.01, 0.03), (0.1, 0.4))
+    sc = Scenario.paper()
+    box = sc.actuator_box
+    span = {"t0": sc.simulation_span[0], "t_final": sc.simulation_span[1]}  # the burn window
     t0 = time.perf_counter()
-    mc = monte_carlo(1.33, 0.2, n=n, seed=0)
+    mc = monte_carlo(1.33, 0.2, sc, n=n, seed=0)
     t_batch = time.perf_counter() - t0
     draws = box_draws(*box, 20, seed=0)
     t0 = time.perf_counter()
     for t1, t2, z in draws:
-        simulate(1.33, 0.2, t1, t2, z, n_out=701)
+        simulate(1.33, 0.2, t1, t2, z, n_out=401, **span)
     t_radau = (time.perf_counter() - t0) / len(draws)
-    ref = simulate(1.33, 0.2, 0.001, 0.02, 0.4, n_out=701)
-    b = simulate_batch(1.33, 0.2, 0.001, 0.02, 0.4)
+    ref = simulate(1.33, 0.2, 0.001, 0.02, 0.4, n_out=401, **span)
+    b = simulate_batch(1.33, 0.2, 0.001, 0.02, 0.4, **span)
     err = float(np.abs(b.x[0, 4] - ref.delta).max())
-    print(f"batched Monte Carlo, {n} runs (trapezoidal, dt = 1e-4 s): {t_batch:.2f} s "
+    print(f"batched Monte Carlo, {n} runs over t in {list(sc.simulation_span)} s (trapezoidal, "
+          f"dt = 1e-4 s): {t_batch:.2f} s "
           f"({1e3 * t_batch / n:.2f} ms/run)")
     print(f"baseline scipy Radau, one run at a time: {1e3 * t_radau:.1f} ms/run "
           f"-> {n * t_radau:.1f} s for {n} runs")
