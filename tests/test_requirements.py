@@ -205,7 +205,7 @@ def test_unmeetable_requirements_are_reported_with_the_binding_one():
     assert "NO certified gain pair meets them all" in html
     assert "|psi(0.7 s)| / |psi(0.3 s)| &lt;= target" in html or \
         "|psi(0.7 s)| / |psi(0.3 s)| <= target" in html
-    assert "missed by" in html
+    assert "NOT MET (by " in html             # the requirement table: by how much
 
 
 def test_real_envelope_through_the_adapter_is_claim_checked():

@@ -136,7 +136,7 @@ def zeta_spec(
     --------
     >>> from robustyaw import Scenario
     >>> s = zeta_spec(Scenario.paper(), resolution=5e-3, n_mc=8)
-    >>> bool(0.1 < s.zeta_min < 0.4)
+    >>> bool(0.4 < s.zeta_min < 0.45)        # on the burn window: above the box's 0.4
     True
     """
     kp, kd = (float(g) for g in gains)
