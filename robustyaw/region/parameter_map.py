@@ -31,6 +31,7 @@ import shapely
 from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
+from robustyaw.family.delay import DelayFamily
 from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
@@ -78,6 +79,9 @@ class ParameterMap:
     undecided: np.ndarray
     oracle: Any
     details: dict = field(default_factory=dict)
+    #: For a delay family: ``(anchor certificates, anchor_of)`` (see
+    #: :mod:`robustyaw.region.delay`); None otherwise.
+    anchors: Any = None
 
     @property
     def area(self) -> float:
@@ -136,6 +140,14 @@ class ParameterMap:
             kind = "ball arithmetic" if rigorous else "floating point"
             checks.append(_flag(f"zero exclusion re-checked ({kind}): "
                                           f"{int(ok.sum())} of {n} cells", bool(ok.all())))
+            if isinstance(fam, DelayFamily):
+                from robustyaw.region.delay import verify_anchors
+
+                a = self.anchors
+                aok = a is not None and bool(verify_anchors(
+                    self.oracle, np.broadcast_to(gains_cell, (n, 4)), expect, a[0], a[1],
+                    rigorous=rigorous).all())
+                checks.append(_flag("every cell's zero-delay anchor re-checked", aok))
         return VerificationReport.from_checks(tuple(checks), rigorous=rigorous)
 
     def summary(self) -> str:
@@ -273,6 +285,11 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                 for k in vals):
             raise RegionError(f"`{key}` must be integer(s) in [{lo}, {hi}], got {v!r}")
     g = gains_vector(family, gains)
+    delay = isinstance(family, DelayFamily)
+    if oracle is None and delay:
+        from robustyaw.region.delay_oracle import DelayOracle
+
+        oracle = DelayOracle(family)
     orc = BernsteinOracle(family) if oracle is None else oracle
     if orc.family is not family:
         raise RegionError("`oracle` was built for another family")
@@ -284,6 +301,7 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     base = np.stack([family.lower, family.upper], axis=1)
     gains_cell = np.array([[g[0], g[0], g[1], g[1]]])
     good, parts, bad, wit, undecided = [], [], [], [], []
+    anchor_parts, anchor_of = [], []
     stopped = False
     for depth in range(max_depth + 1):
         if not cells.shape[0]:
@@ -298,6 +316,9 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
                                  settings=settings, boxes=boxes,
                                  deadline=t0 + time_budget)
+        if delay and ok.any():
+            ok, cert = _with_anchors(orc, ok, cert, boxes, settings, t0 + time_budget,
+                                     anchor_parts, anchor_of)
         if ok.any():
             good.append(cells[ok])
             parts.append(cert)
@@ -307,7 +328,12 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         owner, q = _member_samples(family, ix, iy, failed)
         gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
             if family.n_gains else None
-        stable = hurwitz_stable(family.coefficients(q, gg))
+        if delay:
+            from robustyaw.region.delay import sampled_stable
+
+            stable = sampled_stable(family, q, g)
+        else:
+            stable = hurwitz_stable(family.coefficients(q, gg))
         n_stable = np.bincount(owner, weights=stable, minlength=failed.shape[0])
         none = q.shape[0]
         first_bad = np.full(failed.shape[0], none)
@@ -335,8 +361,41 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         return np.concatenate(arrays) if arrays else np.zeros((0, width))
 
     certificates = CellCertificates.concatenate(parts)
+    anchors = None
+    if delay:
+        offs = np.cumsum([0] + [a.cells.shape[0] for a in anchor_parts[:-1]])
+        anchors = (CellCertificates.concatenate(anchor_parts) if anchor_parts else
+                   _empty_boxed(family.n_params),
+                   np.concatenate([np.where(a >= 0, a + o, -1) for a, o in
+                                   zip(anchor_of, offs, strict=True)])
+                   if anchor_of else np.zeros(0, int))
     pm = ParameterMap(family, x, y, g, (bx, by), stack(good, 4), certificates,
                       stack(bad, 4), stack(wit, family.n_params), stack(undecided, 4), orc,
                       {"grid": list(grid), "max_depth": max_depth, "stopped": stopped,
-                       "time_s": time.perf_counter() - t0, "oracle": orc.name})
+                       "time_s": time.perf_counter() - t0, "oracle": orc.name}, anchors)
     return pm
+
+
+def _empty_boxed(m):
+    e = CellCertificates.concatenate([])
+    return CellCertificates(e.cells, e.cutoff, e.cell, e.code, e.length, e.direction,
+                            e.margin, {}, np.zeros((0, m, 2)))
+
+
+def _with_anchors(orc, ok, cert, boxes, settings, deadline, anchor_parts, anchor_of):
+    """Certify the zero-delay anchors of the passed cells (delay families); cells whose
+    anchor fails are dropped. Appends the anchors (with per-map numbering) in place."""
+    from robustyaw.region.delay import certify_anchors
+
+    passed = np.flatnonzero(ok)
+    a_ok, a_cert, a_of = certify_anchors(orc, cert.cells, cert.boxes, settings=settings,
+                                         deadline=deadline)
+    keep = np.flatnonzero(a_ok)
+    ok = ok.copy()
+    ok[passed[~a_ok]] = False
+    cert = cert.select(keep)
+    if a_cert.boxes is None:
+        a_cert = _empty_boxed(cert.boxes.shape[1])
+    anchor_parts.append(a_cert)
+    anchor_of.append(a_of[keep])
+    return ok, cert

@@ -18,7 +18,8 @@ A third-order loop ``s^3 + a2 s^2 + a1 s + a0`` whose coefficients depend on one
 parameter polynomially (``a1 = 2 + q**2``): with ``q in [0.5, 1]`` and ``a2 = 3``,
 ``a0 = 4`` every member satisfies ``a2 a1 > a0``.
 
->>> from robustyaw.family.parametric import ParametricFamily
+>>> from robustyaw.family.delay import DelayFamily
+from robustyaw.family.parametric import ParametricFamily
 >>> fam = ParametricFamily(["1", "3", "2 + q**2", "4"], params={"q": (0.5, 1.0)})
 >>> robust_stability(fam).verdict.name
 'CERTIFIED_STABLE'
@@ -39,6 +40,7 @@ from robustyaw.analyses.dpartition import stability_region
 from robustyaw.analyses.polynomials import hurwitz_stable, roots
 from robustyaw.analyses.results import RobustnessResult, Verdict
 from robustyaw.errors import ModelError, RegionError
+from robustyaw.family.delay import DelayFamily
 from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.certified import CertifiedRegion, RefinementBudget, certified_region
 from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
@@ -53,6 +55,10 @@ THEOREM = "zero exclusion (branch and bound over the parameter box)"
 
 def _oracle(family, oracle):
     if oracle is None:
+        if isinstance(family, DelayFamily):
+            from robustyaw.region.delay_oracle import DelayOracle
+
+            return DelayOracle(family)
         return BernsteinOracle(family)
     if oracle.family is not family:
         raise RegionError("`oracle` was built for another family")
@@ -107,6 +113,11 @@ def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
         raise RegionError(f"`family` must be a ParametricFamily, got {type(family).__name__}")
     g = gains_vector(family, gains)
     orc = _oracle(family, oracle)
+    if isinstance(family, DelayFamily):
+        from robustyaw.region.delay import delay_robust_stability
+
+        return delay_robust_stability(family, g, orc, settings=settings,
+                                      n_random=min(n_random, 500), seed=seed)
     cell = np.array([[g[0], g[0], g[1], g[1]]])
     t0 = time.perf_counter()
     ok, cert = certify_cells(orc, cell, settings=settings)
@@ -243,14 +254,21 @@ def robust_region(family: ParametricFamily, bounds, *, oracle=None, n_samples: i
                           f"{bounds!r}") from None
     orc = _oracle(family, oracle)
     t0 = time.perf_counter()
-    q = sample_members(family, n_samples)
-    p0s, p1s, p2s = _member_polys(family, q)
-    geom = shapely.box(b1[0], b2[0], b1[1], b2[1])
-    for k in range(q.shape[0]):
-        reg = stability_region(p0s[k], p1s[k], p2s[k], (b1, b2), n_freq=n_freq)
-        geom = shapely.intersection(geom, reg.geometry)
-        if geom.is_empty:
-            break
+    if isinstance(family, DelayFamily):
+        from robustyaw.region.delay import check_region_delays, delay_sampled_region
+
+        check_region_delays(family)
+        q = sample_members(family, min(n_samples, 2))
+        geom = delay_sampled_region(family, b1, b2, n_samples=min(n_samples, 2))
+    else:
+        q = sample_members(family, n_samples)
+        p0s, p1s, p2s = _member_polys(family, q)
+        geom = shapely.box(b1[0], b2[0], b1[1], b2[1])
+        for k in range(q.shape[0]):
+            reg = stability_region(p0s[k], p1s[k], p2s[k], (b1, b2), n_freq=n_freq)
+            geom = shapely.intersection(geom, reg.geometry)
+            if geom.is_empty:
+                break
     t1 = time.perf_counter()
     cert = certified_region(orc, (b1, b2), sampled=geom, budget=budget, settings=settings,
                             progress=progress)
