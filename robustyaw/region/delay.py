@@ -16,13 +16,28 @@ continuously on the member and never meet that region's boundary, so their numbe
 constant on ``D``, and 0 by (3). This holds at zero delay too (retarded type: the roots
 that appear as a delay leaves 0 come from ``Re s = -inf``), so the stable member of (3)
 can be the **zero-delay member** at the centre, a polynomial checked by Routh (exactly,
-in the rigorous re-check). When every delay interval of ``D`` starts at 0 that member
-lies in ``D``; otherwise an **anchor** is certified as well: the same proof over
-``D* = {centre gains} x {centre parameters} x [0, T_lo]``, which meets ``D`` (at
-``T = T_lo``) and contains the zero-delay member, so ``D u D*`` is connected.
+in the rigorous re-check), when every delay interval of ``D`` starts at 0. Otherwise
+the stable member is the cell's **centre member** (every delay at its centre), proven
+stable by an **anchor**: a zero-exclusion cover of ``[0, W]`` at that one member, whose
+directions ``d_k`` confine ``arg p(jw)`` to ``arg d_k +- pi/2`` on consecutive frequency
+intervals. Lifting them continuously from ``arg p(0)`` (``p(0)`` real) to the cut-off,
+where ``arg p(jw)`` stays within ``pi/2`` of ``arg(c_n j^n)`` for every ``w >= W``,
+gives the exact change ``Delta`` of ``arg p(jw)`` over ``[0, inf)`` and the number of
+roots in ``Re s > 0``, ``n/2 - Delta/pi`` (the argument principle for ``p / (s+1)^n``,
+analytic in the closed right half-plane and tending to ``c_n`` there; Stepan 1989). The
+anchor is stable when that number is 0. This certifies pockets of stability that are
+not connected to zero delay (delay-induced stability switches).
 
-Sampled evidence (never a proof) comes from the argument principle
-(:func:`robustyaw.analyses.quasipolynomial.unstable_root_count`).
+Sampled evidence (never a proof) comes from the argument principle on a frequency
+grid (:func:`robustyaw.analyses.quasipolynomial.unstable_root_count`).
+
+References
+----------
+J. K. Hale, S. M. Verduyn Lunel, *Introduction to Functional Differential Equations*,
+Springer 1993, ch. 12.
+W. Michiels, S.-I. Niculescu, *Stability and Stabilization of Time-Delay Systems*,
+SIAM 2007, ch. 1.
+G. Stepan, *Retarded Dynamical Systems*, Longman 1989, ch. 2.
 """
 
 from __future__ import annotations
@@ -40,7 +55,8 @@ from robustyaw.errors import RegionError
 from robustyaw.family.delay import DelayFamily
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 
-__all__ = ["sampled_stable", "anchor_problems", "certify_anchors", "verify_anchors",
+__all__ = ["sampled_stable", "anchor_problems", "anchor_root_counts", "certify_anchors",
+           "verify_anchors",
            "delay_robust_stability", "delay_sampled_region", "THEOREM_DELAY"]
 
 THEOREM_DELAY = ("zero exclusion for retarded quasi-polynomials (dominance cut-off, "
@@ -64,8 +80,8 @@ def anchor_problems(family: DelayFamily, cells: np.ndarray, boxes: np.ndarray | 
     """Anchors needed by main cells: ``(owner, anchor cells (A, 4), anchor boxes (A, m, 2))``.
 
     A main cell needs an anchor when one of its delay intervals does not start at 0; the
-    anchor is the centre gains (a point cell), the centre of every non-delay parameter
-    (degenerate intervals) and each delay over ``[0, T_lo]``.
+    anchor is its centre member: the centre gains (a point cell) and every parameter and
+    delay at its centre (degenerate intervals).
     """
     cells = np.asarray(cells, dtype=float).reshape(-1, 4)
     n = cells.shape[0]
@@ -80,9 +96,65 @@ def anchor_problems(family: DelayFamily, cells: np.ndarray, boxes: np.ndarray | 
     ac[:, 2] = ac[:, 3] = gc
     mid = 0.5 * (B[need, :, 0] + B[need, :, 1])
     ab = np.stack([mid, mid], axis=2)
-    ab[:, di, 0] = 0.0
-    ab[:, di, 1] = B[need][:, di, 0]
     return need, ac, ab
+
+
+def anchor_root_counts(oracle, anchors: CellCertificates) -> np.ndarray:
+    """Roots in ``Re s > 0`` of each anchor member from its cover's directions
+    (see the module docstring); -1 where the count cannot be derived."""
+    from fractions import Fraction
+
+    from robustyaw.region.engine import full_boxes, replay_boxes
+
+    fam = oracle.family
+    n = anchors.cells.shape[0]
+    out = -np.ones(n, dtype=int)
+    if not n:
+        return out
+    vlo, vhi = full_boxes(fam, anchors.cells, anchors.boxes)
+    zlo, zhi = replay_boxes(vlo, vhi, anchors.cutoff, anchors.cell, anchors.code,
+                            anchors.length)
+    entries = fam.exact_tensor_entries()
+    deg = fam.degree
+    for a in range(n):
+        rows = np.flatnonzero(anchors.cell == a)
+        if not rows.size or not np.all(vlo[a] == vhi[a]):
+            continue
+        order = rows[np.argsort(zlo[rows, 0])]
+        wl, wh = zlo[order, 0], zhi[order, 0]
+        d = anchors.direction[order]
+        if wl[0] != 0 or wh[-1] != anchors.cutoff[a] or np.any(wl[1:] != wh[:-1]) \
+                or np.any(d == 0):
+            continue
+        z = [Fraction(float(x)) for x in vlo[a]]
+        c = [Fraction(0)] * (deg + 1)
+        for idx, val in entries:
+            v = val
+            for k, e in enumerate(idx[1:]):
+                if e:
+                    v *= z[k] ** e
+            c[idx[0]] += v
+        if c[0] == 0 or c[deg] == 0:
+            continue
+        phi = np.angle(d)
+        step = np.angle(np.exp(1j * np.diff(phi)))          # wrapped to (-pi, pi]
+        if np.any(np.abs(step) > np.pi - 1e-6):
+            continue
+        lift = phi[0] + np.concatenate([[0.0], np.cumsum(step)])
+        a0 = 0.0 if c[0] > 0 else np.pi
+        a0 += 2 * np.pi * np.round((phi[0] - a0) / (2 * np.pi))
+        if abs(phi[0] - a0) > np.pi / 2 - 1e-6:
+            continue
+        psi = (0.0 if c[deg] > 0 else np.pi) + deg * np.pi / 2
+        k = np.round((lift[-1] - psi) / (2 * np.pi))
+        if abs(lift[-1] - psi - 2 * np.pi * k) > np.pi - 1e-6:
+            continue
+        delta = psi + 2 * np.pi * k - a0
+        count = deg / 2 - delta / np.pi
+        if abs(count - round(count)) > 1e-6 or round(count) < 0:
+            continue
+        out[a] = int(round(count))
+    return out
 
 
 def certify_anchors(oracle, cells, boxes, *, settings: EngineSettings | None = None,
@@ -97,6 +169,11 @@ def certify_anchors(oracle, cells, boxes, *, settings: EngineSettings | None = N
     if not owner.size:
         return ok, CellCertificates.concatenate([]), anchor_of
     good, cert = certify_cells(oracle, ac, settings=settings, deadline=deadline, boxes=ab)
+    stable = anchor_root_counts(oracle, cert) == 0
+    if not stable.all():
+        passed = np.flatnonzero(good)
+        good[passed[~stable]] = False
+        cert = cert.select(np.flatnonzero(stable))
     ok[owner[~good]] = False
     anchor_of[owner[good]] = np.arange(int(good.sum()))
     return ok, cert, anchor_of
@@ -134,7 +211,8 @@ def verify_anchors(oracle, cells, boxes, anchors: CellCertificates, anchor_of,
     j = idx[valid]
     same = np.all(anchors.cells[j] == ac[valid], axis=1) & \
         np.all(anchors.boxes[j] == ab[valid], axis=(1, 2))
-    re = verify_cells(oracle, anchors, rigorous=rigorous)
+    re = verify_cells(oracle, anchors, rigorous=rigorous) & \
+        (anchor_root_counts(oracle, anchors) == 0)
     ok[sel] &= same & re[j]
     return ok
 

@@ -61,7 +61,16 @@ def delay_cutoff_from_bounds(lead_lo, lead_hi, amax) -> np.ndarray:
 
 
 class DelayOracle:
-    """Sound bounds of ``Re(conj(d) p(jw))`` for a delay family (see the module text)."""
+    """Sound bounds of ``Re(conj(d) p(jw))`` for a delay family (see the module text).
+
+    Two lower bounds per box and direction, the larger used: the first-order one of the
+    module text, and a second-order one that keeps the phase's linear part,
+    ``exp(-j delta) = 1 - j delta + e``, ``|e| <= delta^2 / 2``, where ``delta = w D_i(T)
+    - c_i`` is a polynomial in ``(w, T)``: ``Re(conj(v_i) P_i (1 - j delta))`` is
+    enclosed by Bernstein coefficients (degree one higher in ``w`` and each delay) and
+    ``max |P_i| r_i^2 / 2`` subtracted. The first wins where the principal term
+    dominates (wide phases at high frequency), the second near crossings.
+    """
 
     name = "delay-bernstein"
 
@@ -72,68 +81,135 @@ class DelayOracle:
         self._terms = family.term_families()
         self._weights = family.delay_weights()
         t = self._terms[0].tensor
-        self._shape = (family.degree + 1, *t.shape[1:])
-        j = np.arange(family.degree + 1)
+        n = family.degree
+        dl = set(int(family.names.index(x)) for x in family.delay_names)
+        self._shape = (n + 2, *t.shape[1:3], *(2 if i in dl else t.shape[3 + i]
+                                              for i in range(family.n_params)))
+        j = np.arange(n + 1)
         re = np.array([1.0, 0.0, -1.0, 0.0])[j % 4]
         im = np.array([0.0, 1.0, 0.0, -1.0])[j % 4]
         extra = (None,) * (t.ndim - 1)
-        self._parts = [(re[(slice(None), *extra)] * f.tensor, im[(slice(None), *extra)]
-                        * f.tensor) for f in self._terms]
+        stack = []
+        for i, f in enumerate(self._terms):
+            R = re[(slice(None), *extra)] * f.tensor
+            I = im[(slice(None), *extra)] * f.tensor
+            for part in (R, I):
+                e = np.zeros(self._shape)
+                e[(slice(0, n + 1),) + tuple(slice(0, k) for k in part.shape[1:])] = part
+                stack.append(e)
+            for part in (R, I):          # w * D_i(T) * part
+                e = np.zeros(self._shape)
+                for l, wgt in enumerate(self._weights[i]):
+                    if wgt:
+                        sl = [slice(1, n + 2)] + [slice(0, k) for k in part.shape[1:]]
+                        sl[3 + l] = slice(1, 2)
+                        e[tuple(sl)] += wgt * part
+                stack.append(e)
+        self._stack = np.stack(stack)          # (4 * n_terms, *shape): R, I, wDR, wDI
 
     @property
     def chunk(self) -> int:
         """Boxes per call (bounds the memory of the prepared Bernstein arrays)."""
-        return int(max(100, 4_000_000 // (8 * len(self._terms) * int(np.prod(self._shape)))))
+        return int(max(100, 2_000_000 // (3 * self._stack.shape[0]
+                                         * int(np.prod(self._shape)))))
 
     def _phases(self, wlo, whi, zlo, zhi):
         """Per term: phase midpoint and half-width (K, n_terms)."""
         tlo = zlo[:, 3:] @ self._weights.T
         thi = zhi[:, 3:] @ self._weights.T
         a, b = wlo[:, None] * tlo, whi[:, None] * thi
-        return 0.5 * (a + b), np.minimum(0.5 * (b - a), 2.0)
+        return 0.5 * (a + b), 0.5 * (b - a)
+
+    def _transform(self, zlo, zhi, absolute=False):
+        """Bernstein coefficients of the stacked parts: ``(box, at w_c)`` (K, P, G)."""
+        from robustyaw.analyses.bernstein import bernstein_matrices
+
+        K = zlo.shape[0]
+        S = np.abs(self._stack) if absolute else self._stack
+        out = np.broadcast_to(S, (K, *S.shape))
+        for ax in range(1, len(self._shape)):
+            n = self._shape[ax] - 1
+            if n == 0:
+                continue
+            M = bernstein_matrices(zlo[:, ax], zhi[:, ax], n)
+            if absolute:
+                M = np.abs(M)
+            moved = np.moveaxis(out, 2 + ax, -1)
+            shp = moved.shape
+            out = np.moveaxis(np.matmul(moved.reshape(K, -1, n + 1), M).reshape(shp), -1,
+                              2 + ax)
+        n = self._shape[0] - 1
+        wc = 0.5 * (zlo[:, 0] + zhi[:, 0])
+        res = []
+        for lo, hi in ((zlo[:, 0], zhi[:, 0]), (wc, wc)):
+            M = bernstein_matrices(lo, hi, n)
+            if absolute:
+                M = np.abs(M)
+            moved = np.moveaxis(out, 2, -1)
+            shp = moved.shape
+            r = np.moveaxis(np.matmul(moved.reshape(K, -1, n + 1), M).reshape(shp), -1, 2)
+            res.append(np.ascontiguousarray(r).reshape(K, S.shape[0], -1))
+            if absolute:
+                break
+        return res
 
     def prepare(self, zlo, zhi) -> dict:
-        """Bernstein coefficients of every term's ``Re P_i``, ``Im P_i`` on every box."""
-        K = zlo.shape[0]
+        """Bernstein coefficients of every term's parts on every box (and at ``w_c``)."""
         wc = 0.5 * (zlo[:, 0] + zhi[:, 0])
-        lo2, hi2 = zlo.copy(), zhi.copy()
-        lo2[:, 0] = hi2[:, 0] = wc
-        out = {"zlo": zlo, "zhi": zhi, "wc": wc, "terms": []}
+        B, Braw = self._transform(zlo, zhi)
+        (Babs,) = self._transform(zlo, zhi, absolute=True)
+        out = {"zlo": zlo, "zhi": zhi, "wc": wc, "B": B, "Braw": Braw, "Babs": Babs}
         out["c"], out["r"] = self._phases(zlo[:, 0], zhi[:, 0], zlo, zhi)
         out["craw"], out["rraw"] = self._phases(wc, wc, zlo, zhi)
-        for R, I in self._parts:
-            d = {}
-            for key, T in (("R", R), ("I", I)):
-                Tk = np.broadcast_to(T, (K, *T.shape))
-                d[key] = bernstein_transform(Tk, zlo, zhi).reshape(K, -1)
-                d[key + "abs"] = bernstein_transform(Tk, zlo, zhi, absolute=True).reshape(K, -1)
-                d[key + "raw"] = bernstein_transform(Tk, lo2, hi2).reshape(K, -1)
-            d["pmax"] = np.hypot(np.abs(d["R"]).max(axis=1), np.abs(d["I"]).max(axis=1))
-            d["pmaxraw"] = np.hypot(np.abs(d["Rraw"]).max(axis=1),
-                                    np.abs(d["Iraw"]).max(axis=1))
-            out["terms"].append(d)
+        nt = len(self._terms)
+        out["pmax"] = np.stack([np.hypot(np.abs(B[:, 4 * i]).max(axis=1),
+                                         np.abs(B[:, 4 * i + 1]).max(axis=1))
+                                for i in range(nt)], axis=1)
+        out["pmaxraw"] = np.stack([np.hypot(np.abs(Braw[:, 4 * i]).max(axis=1),
+                                            np.abs(Braw[:, 4 * i + 1]).max(axis=1))
+                                   for i in range(nt)], axis=1)
         return out
 
-    def bound(self, d, ctx, idx):
-        """``(lb, mag, support, raw)`` for boxes ``idx`` (see the module docstring)."""
-        b = 0.0
-        braw = 0.0
-        mag = 0.0
-        rem = np.zeros(idx.size)
-        remraw = np.zeros(idx.size)
-        for i, t in enumerate(ctx["terms"]):
-            v = d * np.exp(1j * ctx["c"][idx, i])
+    @staticmethod
+    def _combine(d, B, c, r, pmax, Babs=None):
+        """First- and second-order lower bounds (and the magnitude) from prepared data."""
+        K = B.shape[0]
+        b1 = np.zeros((K, B.shape[2]))
+        b2 = np.zeros((K, B.shape[2]))
+        mag = np.zeros((K, B.shape[2])) if Babs is not None else None
+        rem1 = np.zeros(K)
+        rem2 = np.zeros(K)
+        for i in range(c.shape[1]):
+            v = d * np.exp(1j * c[:, i])
             vr, vi = v.real[:, None], v.imag[:, None]
-            b = b + vr * t["R"][idx] + vi * t["I"][idx]
-            mag = mag + np.abs(vr) * t["Rabs"][idx] + np.abs(vi) * t["Iabs"][idx]
-            rem += t["pmax"][idx] * ctx["r"][idx, i]
-            u = d * np.exp(1j * ctx["craw"][idx, i])
-            braw = braw + u.real[:, None] * t["Rraw"][idx] + u.imag[:, None] * t["Iraw"][idx]
-            remraw += t["pmaxraw"][idx] * ctx["rraw"][idx, i]
-        j = np.argmin(b, axis=1)
-        lb = b[np.arange(b.shape[0]), j] - rem
-        mag = mag.max(axis=1) + rem
-        raw = braw.min(axis=1) - remraw
+            ci = c[:, i][:, None]
+            R, I, QR, QI = (B[:, 4 * i + k] for k in range(4))
+            b1 += vr * R + vi * I
+            b2 += vr * (R - ci * I + QI) + vi * (I + ci * R - QR)
+            rem1 += pmax[:, i] * np.minimum(r[:, i], 2.0)
+            rem2 += pmax[:, i] * 0.5 * r[:, i] ** 2
+            if Babs is not None:
+                Ra, Ia, QRa, QIa = (Babs[:, 4 * i + k] for k in range(4))
+                ca = np.abs(ci)
+                mag += np.abs(vr) * (Ra + ca * Ia + QIa) + np.abs(vi) * (Ia + ca * Ra + QRa)
+        return b1, rem1, b2, rem2, mag
+
+    def bound(self, d, ctx, idx):
+        """``(lb, mag, support, raw)`` for boxes ``idx`` (see the class docstring)."""
+        b1, rem1, b2, rem2, mag = self._combine(d, ctx["B"][idx], ctx["c"][idx],
+                                                ctx["r"][idx], ctx["pmax"][idx],
+                                                ctx["Babs"][idx])
+        rows = np.arange(idx.size)
+        j1, j2 = np.argmin(b1, axis=1), np.argmin(b2, axis=1)
+        lb1 = b1[rows, j1] - rem1
+        lb2 = b2[rows, j2] - rem2
+        use2 = lb2 > lb1
+        lb = np.where(use2, lb2, lb1)
+        j = np.where(use2, j2, j1)
+        mag = mag.max(axis=1) + np.where(use2, rem2, rem1)
+        c1, q1, c2, q2, _ = self._combine(d, ctx["Braw"][idx], ctx["craw"][idx],
+                                          ctx["rraw"][idx], ctx["pmaxraw"][idx])
+        raw = np.maximum(c1.min(axis=1) - q1, c2.min(axis=1) - q2)
         zc = grid_point(j, self._shape, ctx["zlo"][idx], ctx["zhi"][idx])
         support = self.family.image(ctx["wc"][idx], zc[:, 1:])
         return lb, mag, support, raw
@@ -171,6 +247,30 @@ class DelayOracle:
             out.append(ent)
         return out
 
+    def _arb_stack(self):
+        """Per term the four parts ``R, I, wDR, wDI`` as sparse arb tensors (exact input)."""
+        import flint
+
+        re4, im4 = [1, 0, -1, 0], [0, 1, 0, -1]
+        wts = self.family.exact_delay_weights()
+        out = []
+        for i, ent in enumerate(self._arb_term_parts()):
+            parts: list[dict] = [{}, {}, {}, {}]
+            for idx, val in ent:
+                j = idx[0] % 4
+                k, sign = (0, re4[j]) if re4[j] else (1, im4[j])
+                full = idx + (0,) * (len(self._shape) - len(idx))
+                parts[k][full] = parts[k].get(full, flint.arb(0)) + sign * val
+                for l, wgt in wts[i].items():
+                    q = list(full)
+                    q[0] += 1
+                    q[3 + l] = 1
+                    q = tuple(q)
+                    parts[2 + k][q] = parts[2 + k].get(q, flint.arb(0)) + sign * val * \
+                        flint.arb(flint.fmpq(wgt.numerator, wgt.denominator))
+            out.append(parts)
+        return out
+
     def _arb_transform(self, F, zlo_r, zhi_r):
         for ax, size in enumerate(self._shape):
             if size > 1:
@@ -179,52 +279,59 @@ class DelayOracle:
         return F
 
     def rigorous_bound(self, d, zlo, zhi) -> np.ndarray:
-        """The float bound's argument in arb balls: True where it proves ``f_d > 0``."""
+        """Both float bounds re-derived in arb balls: True where one proves ``f_d > 0``."""
         import flint
 
-        terms = self._arb_term_parts()
+        stack = self._arb_stack()
         wts = self.family.exact_delay_weights()
         out = np.zeros(zlo.shape[0], dtype=bool)
-        re4 = [1, 0, -1, 0]
-        im4 = [0, 1, 0, -1]
         for r in range(zlo.shape[0]):
             dr, di = flint.arb(float(d[r].real)), flint.arb(float(d[r].imag))
             wlo, whi = flint.arb(float(zlo[r, 0])), flint.arb(float(zhi[r, 0]))
-            F: dict = {}
-            rem = flint.arb(0)
-            for i, ent in enumerate(terms):
-                tlo = sum((flint.arb(flint.fmpq(c.numerator, c.denominator))
-                           * flint.arb(float(zlo[r, 3 + k])) for k, c in wts[i].items()),
-                          flint.arb(0))
-                thi = sum((flint.arb(flint.fmpq(c.numerator, c.denominator))
-                           * flint.arb(float(zhi[r, 3 + k])) for k, c in wts[i].items()),
-                          flint.arb(0))
+            F1: dict = {}
+            F2: dict = {}
+            rem1 = flint.arb(0)
+            rem2 = flint.arb(0)
+
+            def add(F, part, coef):
+                for idx, val in part.items():
+                    F[idx] = F.get(idx, flint.arb(0)) + coef * val
+
+            for i, (R, I, QR, QI) in enumerate(stack):
+                tlo = flint.arb(0)
+                thi = flint.arb(0)
+                for k, c in wts[i].items():
+                    m = flint.arb(flint.fmpq(c.numerator, c.denominator))
+                    tlo += m * flint.arb(float(zlo[r, 3 + k]))
+                    thi += m * flint.arb(float(zhi[r, 3 + k]))
                 a, b = wlo * tlo, whi * thi
-                cf = 0.5 * (float(a.mid()) + float(b.mid()))
-                c = flint.arb(cf)
-                half = max((b - c).upper(), (c - a).upper(), key=float)
-                rad = flint.arb(half) if float(half) < 2 else flint.arb(2)
+                c = flint.arb(0.5 * (float(a.mid()) + float(b.mid())))
+                rad = flint.arb(max((b - c).upper(), (c - a).upper(), key=float))
                 cs, sn = c.cos(), c.sin()
                 vr = dr * cs - di * sn
                 vi = dr * sn + di * cs
-                Rd: dict = {}
-                Id: dict = {}
-                for idx, val in ent:
-                    j = idx[0] % 4
-                    F[idx] = F.get(idx, flint.arb(0)) + val * (vr * re4[j] + vi * im4[j])
-                    if re4[j]:
-                        Rd[idx] = val * re4[j]
-                    else:
-                        Id[idx] = val * im4[j]
-                pmax_sq = flint.arb(0)
-                for part in (Rd, Id):
+                add(F1, R, vr)
+                add(F1, I, vi)
+                add(F2, R, vr + vi * c)
+                add(F2, I, vi - vr * c)
+                add(F2, QI, vr)
+                add(F2, QR, -vi)
+                pm = flint.arb(0)
+                for part in (R, I):
                     if part:
-                        B = self._arb_transform(_dense(part, self._shape), zlo[r], zhi[r])
-                        mx = max((abs(x).upper() for x in B), key=float)
-                        pmax_sq += mx * mx
-                rem += pmax_sq.sqrt() * rad
-            B = self._arb_transform(_dense(F, self._shape), zlo[r], zhi[r])
-            out[r] = all(x - rem > 0 for x in B)
+                        Bp = self._arb_transform(_dense(part, self._shape), zlo[r], zhi[r])
+                        mx = max((abs(x).upper() for x in Bp), key=float)
+                        pm += mx * mx
+                pm = pm.sqrt()
+                rem1 += pm * (rad if rad < 2 else flint.arb(2))
+                rem2 += pm * rad * rad / 2
+            ok = False
+            for F, rem in ((F2, rem2), (F1, rem1)):
+                Bf = self._arb_transform(_dense(F, self._shape), zlo[r], zhi[r])
+                if all(x - rem > 0 for x in Bf):
+                    ok = True
+                    break
+            out[r] = ok
         return out
 
     def rigorous_modulus(self, zlo, zhi) -> np.ndarray:
@@ -244,7 +351,8 @@ class DelayOracle:
             lead_lo = lead_hi = None
             for i, ent in enumerate(terms):
                 for j in range(n + 1):
-                    part = {idx[1:]: v for idx, v in ent if idx[0] == j}
+                    part = {idx[1:] + (0,) * (len(sub) - len(idx) + 1): v
+                            for idx, v in ent if idx[0] == j}
                     if not part:
                         continue
                     B = _dense(part, sub)

@@ -313,9 +313,13 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         boxes = np.broadcast_to(base, (cells.shape[0],) + base.shape).copy()
         boxes[:, ix] = cells[:, 0:2]
         boxes[:, iy] = cells[:, 2:4]
-        ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
-                                 settings=settings, boxes=boxes,
-                                 deadline=t0 + time_budget)
+        if delay:   # a cell with a sampled unstable member cannot pass: no engine run
+            ok, cert = _certify_delay_cells(family, orc, ix, iy, g, cells, gains_cell,
+                                            boxes, settings, t0 + time_budget)
+        else:
+            ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
+                                     settings=settings, boxes=boxes,
+                                     deadline=t0 + time_budget)
         if delay and ok.any():
             ok, cert = _with_anchors(orc, ok, cert, boxes, settings, t0 + time_budget,
                                      anchor_parts, anchor_of)
@@ -374,6 +378,24 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                       {"grid": list(grid), "max_depth": max_depth, "stopped": stopped,
                        "time_s": time.perf_counter() - t0, "oracle": orc.name}, anchors)
     return pm
+
+
+def _certify_delay_cells(family, orc, ix, iy, g, cells, gains_cell, boxes, settings,
+                         deadline):
+    """The engine on the cells whose sampled members are all stable (the others fail)."""
+    from robustyaw.region.delay import sampled_stable
+
+    owner, q = _member_samples(family, ix, iy, cells)
+    stable = sampled_stable(family, q, g)
+    try_ = np.bincount(owner, weights=~stable, minlength=cells.shape[0]) == 0
+    ok = np.zeros(cells.shape[0], dtype=bool)
+    sel = np.flatnonzero(try_)
+    if not sel.size:
+        return ok, _empty_boxed(family.n_params)
+    ok_sel, cert = certify_cells(orc, np.repeat(gains_cell, sel.size, axis=0),
+                                 settings=settings, boxes=boxes[sel], deadline=deadline)
+    ok[sel] = ok_sel
+    return ok, cert
 
 
 def _empty_boxed(m):
