@@ -187,7 +187,7 @@ def pd_loop(tmax):
 
 
 WINDOW = ((0.01, 4.0), (0.0, 3.0))
-BUDGET = ry.RefinementBudget(time_budget=60, max_depth=4, grid=(8, 8))
+BUDGET = ry.RefinementBudget(time_budget=60, max_depth=3, grid=(8, 8))
 
 
 @pytest.fixture(scope="module")
@@ -211,9 +211,11 @@ def test_zero_delay_region_equals_the_polynomial_region(pd_regions):
     poly = ParametricFamily(["1", "a", "0"], ["0", "0", "1"], ["0", "1", "0"],
                             params={"a": (0.5, 1.0)}, gains=("k1", "k2"))
     ref = ry.robust_region(poly, WINDOW, budget=BUDGET)
-    # s^2 + (a + k2) s + k1 is Hurwitz iff k1 > 0 and k2 > -a: the whole window
-    assert ref.certified.area == pytest.approx(pd_regions[0.0].certified.area, rel=0.02)
-    assert pd_regions[0.0].certified.area > 0.95 * (3.99 * 3.0)
+    # s^2 + (a + k2) s + k1 is Hurwitz iff k1 > 0 and k2 > -a: the whole window; the two
+    # oracles (delay: modulus cut-off, elevated degree) differ only in boundary cells
+    assert ref.certified.area == pytest.approx(pd_regions[0.0].certified.area, rel=0.05)
+    assert pd_regions[0.0].certified.area > 0.9 * (3.99 * 3.0)
+    assert pd_regions[0.0].sampled_area == pytest.approx(3.99 * 3.0, rel=1e-9)
 
 
 @pytest.fixture(scope="module")

@@ -61,14 +61,14 @@ def unstable_root_count(coeffs, delays, *, points_per_radian: float = 8.0,
     # grid per member: uniform on [0, 2W] fine enough for the fastest phase, then
     # geometric to 1e4 W (no phase ambiguity there: the principal term dominates)
     npts = np.clip(np.ceil(2 * W * np.maximum(tmax, 1.0 / np.maximum(W, 1e-300))
-                           * points_per_radian), 2000, max_points).astype(int)
+                           * points_per_radian), 800, max_points).astype(int)
     order = np.argsort(npts)
     for g in np.array_split(order, max(1, int(np.ceil(K * npts.max() / chunk)))):
         if not g.size:
             continue
         m = int(npts[g].max())
         u = np.linspace(0.0, 1.0, m)
-        tail = np.geomspace(1.0, 1e4, 400)[1:]
+        tail = np.geomspace(1.0, 1e4, 200)[1:]
         w = np.concatenate([2 * W[g, None] * u[None, :], 2 * W[g, None] * tail[None, :]],
                            axis=1)                                # (k, G)
         s = 1j * w
