@@ -307,6 +307,8 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
     n = cells.shape[0]
     vlo, vhi = full_boxes(fam, cells, boxes)
     alive = _degree_ok(fam, vlo, vhi) & _centre_ok(fam, vlo, vhi)
+    if hasattr(oracle, "member_ok"):      # a region other than the left half-plane
+        alive &= oracle.member_ok(vlo, vhi, rigorous=False)
     W = np.full(n, np.inf)
     if alive.any():
         z0lo = np.concatenate([np.zeros((n, 1)), vlo], axis=1)
@@ -472,6 +474,8 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
         ok &= exact_centre_and_degree(fam, vlo, vhi)
     else:
         ok &= _degree_ok(fam, vlo, vhi) & _centre_ok(fam, vlo, vhi)
+    if hasattr(oracle, "member_ok"):      # a region other than the left half-plane
+        ok &= oracle.member_ok(vlo, vhi, rigorous=rigorous)
     z0lo = np.concatenate([np.zeros((n, 1)), vlo], axis=1)
     z0hi = np.concatenate([cert.cutoff[:, None], vhi], axis=1)
     if rigorous:
