@@ -31,7 +31,7 @@ from robustyaw.errors import ModelError
 from robustyaw.family.expr import parse
 from robustyaw.family.parametric import ParametricFamily
 
-__all__ = ["YawFamily", "YAW_P0", "YAW_P1", "YAW_P2", "YAW_PARAMS", "YAW_GAINS",
+__all__ = ["YawFamily", "yaw_delay_family", "yaw_family_for", "YAW_P0", "YAW_P1", "YAW_P2", "YAW_PARAMS", "YAW_GAINS",
            "yaw_polynomials", "OVERBOUND_PARAMS", "OVERBOUND_POLYS"]
 
 #: Names of the uncertain parameters, in the order of every yaw-family array.
@@ -123,3 +123,38 @@ class YawFamily(ParametricFamily):
 def _rebuild_yaw(box, name):
     """Unpickling helper."""
     return YawFamily(*box, name=name)
+
+
+def yaw_delay_family(tau1, tau2, zeta, b, loop_delay, *, name: str = "yaw PD loop, delayed"):
+    """The yaw loop with the flight computer's latency ``T`` in ``loop_delay`` (s):
+
+        p(s) = s^2 D(s) + b exp(-s T) (Kp + Kd s)        (eq. 18, the PD terms delayed)
+
+    a :class:`~robustyaw.family.delay.DelayFamily` with parameters ``tau1, tau2, zeta, b, T``.
+
+    Examples
+    --------
+    >>> fam = yaw_delay_family((0.001, 0.01), (0.01, 0.03), (0.1, 0.4), (1.0, 2.8), (0, 0.02))
+    >>> fam.names, fam.delay_names
+    (('tau1', 'tau2', 'zeta', 'b', 'T'), ('T',))
+    """
+    from robustyaw.family.delay import DelayFamily
+
+    for key, iv in (("tau1", tau1), ("tau2", tau2), ("zeta", zeta), ("b", b)):
+        if not float(iv[0]) > 0:
+            raise ModelError(f"`{key}` must be > 0 over its interval, got lower bound "
+                             f"{float(iv[0])!r}")
+    zero = ["0"] * len(YAW_P0)
+    return DelayFamily(YAW_P0, zero, zero, delayed=[{"delay": "T", "p1": YAW_P1,
+                                                     "p2": YAW_P2}],
+                       params={"tau1": tau1, "tau2": tau2, "zeta": zeta, "b": b,
+                               "T": loop_delay}, gains=YAW_GAINS, name=name)
+
+
+def yaw_family_for(scenario):
+    """The scenario's yaw family: :class:`YawFamily`, or :func:`yaw_delay_family` when
+    the scenario has a loop delay."""
+    if getattr(scenario, "loop_delay", None) is None:
+        return YawFamily.from_scenario(scenario)
+    return yaw_delay_family(scenario.tau1, scenario.tau2, scenario.zeta, scenario.b_range,
+                            scenario.loop_delay, name=f"{scenario.name} (loop delay)")

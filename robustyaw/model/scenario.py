@@ -55,7 +55,9 @@ MAX_COEFFICIENTS = 64
 """Most coefficients of one vehicle polynomial (``vehicle.coefficients.*``)."""
 
 _INTERVAL_KEYS = ("tau1", "tau2", "zeta", "t", "kp_range", "kd_range")
-_KEYS = (*_INTERVAL_KEYS, "a_rel_error", "name", "vehicle")
+_KEYS = (*_INTERVAL_KEYS, "a_rel_error", "name", "vehicle", "loop_delay")
+#: Longest loop delay (s) a scenario accepts.
+MAX_LOOP_DELAY = 10.0
 _VEHICLE_KEYS = ("coefficients", "fit_window", "psi0", "psi_rate0", "delta_limit", "name")
 
 
@@ -117,6 +119,9 @@ class Scenario:
         Time-varying coefficients; default the paper's eq. (15).
     name : str
         A label for reports.
+    loop_delay : (float, float), optional
+        The flight computer's latency interval (s), ``0 <= lo <= hi <= 10``: the PD
+        terms act as ``exp(-s T) (Kp + Kd s)``. Default None (no delay).
 
     Examples
     --------
@@ -136,8 +141,15 @@ class Scenario:
     a_rel_error: float = 0.0
     vehicle: Vehicle = field(default_factory=Vehicle.paper)
     name: str = "custom scenario"
+    loop_delay: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
+        if self.loop_delay is not None:
+            d = _interval(self.loop_delay, "loop_delay", positive=False, degenerate=True)
+            if d[0] < 0.0 or d[1] > MAX_LOOP_DELAY:
+                raise ScenarioError(f"`loop_delay` must lie in [0, {MAX_LOOP_DELAY:g}] s, got "
+                                    f"{list(d)}")
+            object.__setattr__(self, "loop_delay", d)
         for key in ("tau1", "tau2", "zeta"):
             object.__setattr__(
                 self, key, _interval(getattr(self, key), key, positive=True, degenerate=True)
@@ -230,7 +242,7 @@ class Scenario:
     def to_dict(self) -> dict[str, Any]:
         """JSON- and TOML-ready plain data; ``Scenario.from_dict`` inverts it."""
         v = self.vehicle
-        return {
+        out = {
             "name": self.name,
             **{k: list(getattr(self, k)) for k in _INTERVAL_KEYS},
             "a_rel_error": self.a_rel_error,
@@ -243,6 +255,9 @@ class Scenario:
                 "coefficients": {k: list(c) for k, c in sorted(v.coefficients.items())},
             },
         }
+        if self.loop_delay is not None:     # absent otherwise: digests stay unchanged
+            out["loop_delay"] = list(self.loop_delay)
+        return out
 
     def to_toml(self, path: str | Path) -> None:
         """Write the scenario as TOML (round-trips through :meth:`from_toml`)."""
@@ -298,7 +313,9 @@ class Scenario:
             f"Scenario {self.name!r}: tau1 in {list(self.tau1)} s, tau2 in {list(self.tau2)} s, "
             f"zeta in {list(self.zeta)}, t in {list(self.t)} s (a_psidelta in "
             f"[{a0:.4g}, {a1:.4g}] 1/s^2, rel. error {self.a_rel_error:g}); gain window "
-            f"Kp {list(self.kp_range)}, Kd {list(self.kd_range)} s; digest {self.digest()[:12]}"
+            f"Kp {list(self.kp_range)}, Kd {list(self.kd_range)} s"
+            + (f"; loop delay {list(self.loop_delay)} s" if self.loop_delay else "")
+            + f"; digest {self.digest()[:12]}"
         )
 
 
