@@ -15,7 +15,11 @@ import numpy as np
 import pytest
 
 import robustyaw as ry
-from robustyaw.analyses.quasipolynomial import spectral_abscissa, spectral_roots, unstable_root_count
+from robustyaw.analyses.quasipolynomial import (
+    spectral_abscissa,
+    spectral_roots,
+    unstable_root_count,
+)
 from robustyaw.analyses.results import Verdict
 from robustyaw.errors import ModelError, RegionError
 from robustyaw.family.delay import DelayFamily

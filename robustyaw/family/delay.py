@@ -162,7 +162,7 @@ class DelayFamily(ParametricFamily):
             if not hi <= MAX_DELAY:
                 raise ModelError(f"delay `{n}` must be at most {MAX_DELAY:g}, got upper bound "
                                  f"{hi!r} (its phase w*{n} cannot be resolved in floats)")
-        for d, parts in terms:
+        for _d, parts in terms:
             for x in parts:
                 for p in x:
                     e = p.degrees()
@@ -173,7 +173,7 @@ class DelayFamily(ParametricFamily):
         n0 = _term_degree(principal)
         if n0 < 1:
             raise ModelError("the undelayed term p0 (+ gains) must have degree >= 1 in s")
-        for i, (d, parts) in enumerate(terms[1:]):
+        for i, (_d, parts) in enumerate(terms[1:]):
             dk = _term_degree(parts)
             if dk >= n0:
                 kind = "neutral" if dk == n0 else "advanced"
@@ -311,7 +311,7 @@ class DelayFamily(ParametricFamily):
         out: dict[str, Any] = {k: [repr(p) for p in x] for k, x in zip(keys, principal,
                                                                        strict=False)}
         out["delayed"] = []
-        for (d, parts), (text, _) in zip(self._terms[1:], self.term_summary()[1:],
+        for (_d, parts), (text, _) in zip(self._terms[1:], self.term_summary()[1:],
                                          strict=True):
             term = {"delay": text}
             term.update({k: [repr(p) for p in x] for k, x in zip(keys, parts, strict=False)})

@@ -31,8 +31,8 @@ from robustyaw.errors import ModelError
 from robustyaw.family.expr import parse
 from robustyaw.family.parametric import ParametricFamily
 
-__all__ = ["YawFamily", "yaw_delay_family", "yaw_family_for", "YAW_P0", "YAW_P1", "YAW_P2", "YAW_PARAMS", "YAW_GAINS",
-           "yaw_polynomials", "OVERBOUND_PARAMS", "OVERBOUND_POLYS"]
+__all__ = ["YawFamily", "yaw_delay_family", "yaw_family_for", "YAW_P0", "YAW_P1", "YAW_P2",
+           "YAW_PARAMS", "YAW_GAINS", "yaw_polynomials", "OVERBOUND_PARAMS", "OVERBOUND_POLYS"]
 
 #: Names of the uncertain parameters, in the order of every yaw-family array.
 YAW_PARAMS = ("tau1", "tau2", "zeta", "b")

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robustyaw.analyses.bernstein import bernstein_transform, grid_point
+from robustyaw.analyses.bernstein import grid_point
 from robustyaw.errors import RegionError
 from robustyaw.family.delay import DelayFamily
 from robustyaw.region.oracles import _arb_matrix, _dense, _transform_axis

@@ -43,7 +43,7 @@ from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.expr import Polynomial
 from robustyaw.family.parametric import ParametricFamily
-from robustyaw.region.certified import CertifiedRegion, RefinementBudget, certified_region
+from robustyaw.region.certified import RefinementBudget, certified_region
 from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
 from robustyaw.region.exact import exact_routh
 from robustyaw.region.oracles import BernsteinOracle, _arb_matrix, _dense, _transform_axis
@@ -307,9 +307,8 @@ class GammaRegion:
         if self.damping is not None:
             p = self.parts.get("damping")
             o = None if p is None else p.oracle
-            good = isinstance(o, SectorOracle) and o.zeta >= self.damping \
-                and -o.ur == Fraction(o.zeta) and o.ur * o.ur + o.ui * o.ui == 1 \
-                and o.ui > 0 and _same_family(o.family, want)
+            good = isinstance(o, SectorOracle) and _sector_claims(o, self.damping) \
+                and _same_family(o.family, want)
             checks.append(_flag(f"damping part proves zeta >= {self.damping:g} for this family",
                                 bool(good)))
             if good:
@@ -363,6 +362,13 @@ class GammaRegion:
                             label=label if i == 0 else None)
         ax.legend(loc="best")
         return ax
+
+
+def _sector_claims(o, zeta) -> bool:
+    """The oracle's exact ray direction is on the unit circle with damping >= ``zeta``."""
+    return bool(o.ur * o.ur + o.ui * o.ui == 1 and o.ui > 0
+                and -o.ur >= Fraction(float(zeta)) and o.zeta == float(-o.ur)
+                and o._pow == _upow(o.ur, o.ui, o.family.degree))
 
 
 def _same_family(fam, data) -> bool:
@@ -450,7 +456,7 @@ class CertifiedBound:
             return False
         o = self.oracle
         if self.kind == "damping":
-            good = isinstance(o, SectorOracle) and o.zeta >= self.value and \
+            good = isinstance(o, SectorOracle) and _sector_claims(o, self.value) and \
                 _same_family(o.family, family.to_dict())
         else:
             good = type(o) is BernsteinOracle and _same_family(
