@@ -21,7 +21,7 @@ from robustyaw.analyses.quasipolynomial import (
     unstable_root_count,
 )
 from robustyaw.analyses.results import Verdict
-from robustyaw.errors import ModelError, RegionError
+from robustyaw.errors import ModelError
 from robustyaw.family.delay import DelayFamily
 from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.delay import sampled_stable
@@ -312,5 +312,25 @@ def test_robust_region_of_a_delay_family_is_sound(pd_regions):
         co, de = fam.term_coefficients(qq, g)
         assert (unstable_root_count(co, de) == 0).all()
         assert spectral_abscissa(co[0], de[0], nodes=40) < 0
-    with pytest.raises(RegionError, match="start at 0"):
-        ry.robust_region(fam.with_box({"T": (0.1, 0.3)}), WINDOW)
+
+
+
+def test_robust_region_with_a_delay_away_from_zero_uses_anchors():
+    fam = pd_loop(0.8).with_box({"T": (0.4, 0.5)})
+    reg = ry.robust_region(fam, WINDOW, budget=ry.RefinementBudget(time_budget=30,
+                                                                    max_depth=2))
+    orc = reg.certified.oracle
+    assert reg.certified.cells.shape[0] > 0 and len(orc.anchors) > 0
+    assert reg.certified.verify()
+    # a forged anchor (moved off its cell's centre) fails the re-check of its cell
+    key = next(iter(orc.anchors))
+    cert = orc.anchors[key]
+    orc.anchors[key] = dataclasses.replace(cert, boxes=cert.boxes + 0.01)
+    assert not reg.certified.verify()
+    orc.anchors[key] = cert
+    rng = np.random.default_rng(7)
+    g = np.stack([rng.uniform(0.01, 4, 300), rng.uniform(0, 3, 300)], axis=1)
+    g = g[reg.certified.contains(g[:, 0], g[:, 1])]
+    for a, t in ((0.5, 0.4), (1.0, 0.5)):
+        co, de = fam.term_coefficients(np.broadcast_to([a, t], (g.shape[0], 2)), g)
+        assert (unstable_root_count(co, de) == 0).all()

@@ -301,15 +301,3 @@ def delay_sampled_region(family: DelayFamily, b1, b2, *, n_samples: int = 2,
                      sel[:, 1] + h2 / 2)
     win = shapely.box(b1[0], b2[0], b1[1], b2[1])
     return shapely.intersection(shapely.union_all(sq), win)
-
-
-def check_region_delays(family: DelayFamily) -> None:
-    """``robust_region`` certifies gain cells with the zero-delay member as the stable
-    one, so every delay interval must start at 0 (map a delay axis with
-    :func:`~robustyaw.region.parameter_map.parameter_map`)."""
-    bad = [n for n, (lo, _) in zip(family.delay_names, family.delay_box, strict=True)
-           if lo > 0]
-    if bad:
-        raise RegionError(f"`robust_region` of a delay family needs every delay interval to "
-                          f"start at 0, got {bad[0]} in {family.delay_box[0]!r}; map a delay "
-                          "axis with parameter_map")

@@ -74,10 +74,13 @@ class DelayOracle:
 
     name = "delay-bernstein"
 
-    def __init__(self, family: DelayFamily):
+    def __init__(self, family: DelayFamily, *, anchors: bool = False):
         if not isinstance(family, DelayFamily):
             raise RegionError(f"`family` must be a DelayFamily, got {type(family).__name__}")
         self.family = family
+        if anchors:         # the engine's one-member hook: see member_ok
+            self.anchors: dict = {}
+            self.member_ok = self._member_ok
         self._terms = family.term_families()
         self._weights = family.delay_weights()
         t = self._terms[0].tensor
@@ -332,6 +335,37 @@ class DelayOracle:
                     ok = True
                     break
             out[r] = ok
+        return out
+
+    def _member_ok(self, vlo, vhi, rigorous: bool = False) -> np.ndarray:
+        """One stable member per cell (``anchors=True``): true where every delay interval
+        starts at 0 (the engine's zero-delay Routh member lies in the cell), else the
+        cell's centre member's anchor certificate (:mod:`robustyaw.region.delay`) is
+        found or, when stored, re-checked (its phase count must give 0 roots in
+        ``Re s > 0``). Stored anchors are keyed by the exact centre member."""
+        from robustyaw.region.delay import anchor_root_counts
+        from robustyaw.region.engine import certify_cells, verify_cells
+
+        di = [2 + self.family.names.index(n) for n in self.family.delay_names]
+        out = np.ones(vlo.shape[0], dtype=bool)
+        if not hasattr(self, "_plain"):
+            self._plain = DelayOracle(self.family)
+        for r in np.flatnonzero((vlo[:, di] > 0).any(axis=1)):
+            zc = 0.5 * (vlo[r] + vhi[r])
+            key = tuple(float(x) for x in zc)
+            cell = np.array([[zc[0], zc[0], zc[1], zc[1]]])
+            box = np.stack([zc[2:], zc[2:]], axis=1)[None]
+            cert = self.anchors.get(key)
+            if cert is None:
+                ok, cert = certify_cells(self._plain, cell, boxes=box)
+                if not ok[0]:
+                    out[r] = False
+                    continue
+                self.anchors[key] = cert
+            good = cert.cells.shape == (1, 4) and np.array_equal(cert.cells, cell) \
+                and cert.boxes is not None and np.array_equal(cert.boxes, box)
+            out[r] = bool(good and verify_cells(self._plain, cert, rigorous=rigorous)[0]
+                          and anchor_root_counts(self._plain, cert)[0] == 0)
         return out
 
     def rigorous_modulus(self, zlo, zhi) -> np.ndarray:

@@ -255,9 +255,12 @@ def robust_region(family: ParametricFamily, bounds, *, oracle=None, n_samples: i
     orc = _oracle(family, oracle)
     t0 = time.perf_counter()
     if isinstance(family, DelayFamily):
-        from robustyaw.region.delay import check_region_delays, delay_sampled_region
+        from robustyaw.region.delay import delay_sampled_region
 
-        check_region_delays(family)
+        if any(lo > 0 for lo, _ in family.delay_box) and oracle is None:
+            from robustyaw.region.delay_oracle import DelayOracle
+
+            orc = DelayOracle(family, anchors=True)
         q = sample_members(family, min(n_samples, 2))
         geom = delay_sampled_region(family, b1, b2, n_samples=min(n_samples, 2))
     else:
