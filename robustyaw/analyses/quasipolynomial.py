@@ -54,6 +54,8 @@ def unstable_root_count(coeffs, delays, *, points_per_radian: float = 8.0,
     coeffs = np.asarray(coeffs, dtype=float)
     delays = np.asarray(delays, dtype=float)
     K, nt, n1 = coeffs.shape
+    if K == 0:
+        return np.zeros(0, dtype=int)
     n = n1 - 1
     W = _dominance_frequency(coeffs)
     tmax = delays.max(axis=1)

@@ -51,7 +51,6 @@ import shapely
 from robustyaw.analyses.polynomials import roots
 from robustyaw.analyses.quasipolynomial import unstable_root_count
 from robustyaw.analyses.results import RobustnessResult, Verdict
-from robustyaw.errors import RegionError
 from robustyaw.family.delay import DelayFamily
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 

@@ -130,9 +130,19 @@ class DelayOracle:
         K = zlo.shape[0]
         S = np.abs(self._stack) if absolute else self._stack
         out = np.broadcast_to(S, (K, *S.shape))
+        shape = list(self._shape)
         for ax in range(1, len(self._shape)):
             n = self._shape[ax] - 1
             if n == 0:
+                continue
+            if np.all(zlo[:, ax] == zhi[:, ax]):
+                # a point on this axis in every box: evaluate instead of a Bernstein grid
+                pw = zlo[:, ax][:, None] ** np.arange(n + 1)
+                if absolute:
+                    pw = np.abs(pw)
+                moved = np.moveaxis(out, 2 + ax, -1)
+                out = np.expand_dims(np.einsum("k...i,ki->k...", moved, pw), 2 + ax)
+                shape[ax] = 1
                 continue
             M = bernstein_matrices(zlo[:, ax], zhi[:, ax], n)
             if absolute:
@@ -154,6 +164,7 @@ class DelayOracle:
             res.append(np.ascontiguousarray(r).reshape(K, S.shape[0], -1))
             if absolute:
                 break
+        self._last_shape = tuple(shape)
         return res
 
     def prepare(self, zlo, zhi) -> dict:
@@ -161,7 +172,8 @@ class DelayOracle:
         wc = 0.5 * (zlo[:, 0] + zhi[:, 0])
         B, Braw = self._transform(zlo, zhi)
         (Babs,) = self._transform(zlo, zhi, absolute=True)
-        out = {"zlo": zlo, "zhi": zhi, "wc": wc, "B": B, "Braw": Braw, "Babs": Babs}
+        out = {"zlo": zlo, "zhi": zhi, "wc": wc, "B": B, "Braw": Braw, "Babs": Babs,
+               "shape": self._last_shape}
         out["c"], out["r"] = self._phases(zlo[:, 0], zhi[:, 0], zlo, zhi)
         out["craw"], out["rraw"] = self._phases(wc, wc, zlo, zhi)
         nt = len(self._terms)
@@ -213,7 +225,7 @@ class DelayOracle:
         c1, q1, c2, q2, _ = self._combine(d, ctx["Braw"][idx], ctx["craw"][idx],
                                           ctx["rraw"][idx], ctx["pmaxraw"][idx])
         raw = np.maximum(c1.min(axis=1) - q1, c2.min(axis=1) - q2)
-        zc = grid_point(j, self._shape, ctx["zlo"][idx], ctx["zhi"][idx])
+        zc = grid_point(j, ctx["shape"], ctx["zlo"][idx], ctx["zhi"][idx])
         support = self.family.image(ctx["wc"][idx], zc[:, 1:])
         return lb, mag, support, raw
 
@@ -350,22 +362,39 @@ class DelayOracle:
         out = np.ones(vlo.shape[0], dtype=bool)
         if not hasattr(self, "_plain"):
             self._plain = DelayOracle(self.family)
-        for r in np.flatnonzero((vlo[:, di] > 0).any(axis=1)):
-            zc = 0.5 * (vlo[r] + vhi[r])
-            key = tuple(float(x) for x in zc)
-            cell = np.array([[zc[0], zc[0], zc[1], zc[1]]])
-            box = np.stack([zc[2:], zc[2:]], axis=1)[None]
-            cert = self.anchors.get(key)
-            if cert is None:
-                ok, cert = certify_cells(self._plain, cell, boxes=box)
-                if not ok[0]:
-                    out[r] = False
-                    continue
-                self.anchors[key] = cert
-            good = cert.cells.shape == (1, 4) and np.array_equal(cert.cells, cell) \
-                and cert.boxes is not None and np.array_equal(cert.boxes, box)
-            out[r] = bool(good and verify_cells(self._plain, cert, rigorous=rigorous)[0]
-                          and anchor_root_counts(self._plain, cert)[0] == 0)
+        rows = np.flatnonzero((vlo[:, di] > 0).any(axis=1))
+        if not rows.size:
+            return out
+        zc = 0.5 * (vlo[rows] + vhi[rows])
+        cells = np.stack([zc[:, 0], zc[:, 0], zc[:, 1], zc[:, 1]], axis=1)
+        boxes = np.stack([zc[:, 2:], zc[:, 2:]], axis=2)
+        keys = [tuple(float(x) for x in z) for z in zc]
+        new = [i for i, k in enumerate(keys) if k not in self.anchors]
+        if new and not rigorous:
+            ok, cert = certify_cells(self._plain, cells[new], boxes=boxes[new])
+            for j, i in enumerate(np.array(new)[ok]):
+                self.anchors[keys[i]] = cert.select([j])
+        have = [i for i, k in enumerate(keys) if k in self.anchors]
+        if len(have) < len(keys):
+            out[rows[[i for i in range(len(keys)) if i not in set(have)]]] = False
+        if not have:
+            return out
+        from robustyaw.region.engine import CellCertificates
+
+        stored = CellCertificates.concatenate([self.anchors[keys[i]] for i in have])
+        good = (stored.boxes is not None and stored.cells.shape == (len(have), 4)
+                and np.array_equal(stored.cells, cells[have])
+                and np.array_equal(stored.boxes, boxes[have]))
+        if not good:      # compare one by one (a forged entry fails only its own cell)
+            same = np.array([np.array_equal(self.anchors[keys[i]].cells, cells[i:i + 1])
+                             and self.anchors[keys[i]].boxes is not None
+                             and np.array_equal(self.anchors[keys[i]].boxes, boxes[i:i + 1])
+                             for i in have])
+        else:
+            same = np.ones(len(have), dtype=bool)
+        re = verify_cells(self._plain, stored, rigorous=rigorous) & \
+            (anchor_root_counts(self._plain, stored) == 0)
+        out[rows[have]] = same & re
         return out
 
     def rigorous_modulus(self, zlo, zhi) -> np.ndarray:
