@@ -83,7 +83,9 @@ def shifted_family(family: ParametricFamily, sigma: float) -> ParametricFamily:
         for i in range(n + 1):
             acc = Polynomial.constant(family.names, 0)
             for j in range(i, n + 1):
-                acc = acc + asc[j] * (comb(j, i) * (-sg) ** (j - i))
+                f = comb(j, i) * (-sg) ** (j - i)
+                acc = acc + (asc[j] * f if family.n_params else Polynomial.constant(
+                    family.names, asc[j].constant_value() * f))
             new.append(acc)
         out.append(new[::-1])
     return ParametricFamily(*out, params=dict(zip(family.names, family.box, strict=True)),
