@@ -21,7 +21,7 @@ from robustyaw.analyses.quasipolynomial import (
     unstable_root_count,
 )
 from robustyaw.analyses.results import Verdict
-from robustyaw.errors import ModelError
+from robustyaw.errors import ModelError, RegionError
 from robustyaw.family.delay import DelayFamily
 from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.delay import sampled_stable
@@ -72,6 +72,11 @@ def test_hostile_delay_input_one_line_error(kwargs, needle):
     with pytest.raises(ModelError) as exc:
         DelayFamily(["1", "1"], **kwargs)
     assert needle in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_map_refuses_negative_delay_bounds():
+    with pytest.raises(RegionError, match="must lie in"):
+        ry.parameter_map(lescher(), "delta", "T", bounds=((-1, 1), (-1, 5)))
 
 
 def test_members_are_not_polynomials_and_round_trip():

@@ -118,9 +118,10 @@ class DelayOracle:
 
     def _phases(self, wlo, whi, zlo, zhi):
         """Per term: phase midpoint and half-width (K, n_terms)."""
-        tlo = zlo[:, 3:] @ self._weights.T
+        tlo = zlo[:, 3:] @ self._weights.T          # weights >= 0
         thi = zhi[:, 3:] @ self._weights.T
-        a, b = wlo[:, None] * tlo, whi[:, None] * thi
+        c = [wlo[:, None] * tlo, wlo[:, None] * thi, whi[:, None] * tlo, whi[:, None] * thi]
+        a, b = np.minimum.reduce(c), np.maximum.reduce(c)   # any signs (a forged box too)
         return 0.5 * (a + b), 0.5 * (b - a)
 
     def _transform(self, zlo, zhi, absolute=False):
@@ -248,7 +249,10 @@ class DelayOracle:
         ranges = self._ranges(zlo, zhi)
         amax = sum(np.maximum(np.abs(lo[:, :n]), np.abs(hi[:, :n])) for lo, hi in ranges)
         lo0, hi0 = ranges[0]
-        return delay_cutoff_from_bounds(lo0[:, n], hi0[:, n], amax)
+        W = delay_cutoff_from_bounds(lo0[:, n], hi0[:, n], amax)
+        # |exp(-s T)| <= 1 in the right half-plane needs T >= 0: no cut-off otherwise
+        di = [3 + self.family.names.index(x) for x in self.family.delay_names]
+        return np.where((zlo[:, di] >= 0).all(axis=1), W, np.inf)
 
     # ------------------------------------------------------------- rigorous
     def _arb_term_parts(self):
@@ -319,8 +323,10 @@ class DelayOracle:
                     m = flint.arb(flint.fmpq(c.numerator, c.denominator))
                     tlo += m * flint.arb(float(zlo[r, 3 + k]))
                     thi += m * flint.arb(float(zhi[r, 3 + k]))
-                a, b = wlo * tlo, whi * thi
-                c = flint.arb(0.5 * (float(a.mid()) + float(b.mid())))
+                prods = [wlo * tlo, wlo * thi, whi * tlo, whi * thi]
+                a = min((x.lower() for x in prods), key=float)
+                b = max((x.upper() for x in prods), key=float)
+                c = flint.arb(0.5 * (float(a) + float(b)))
                 rad = flint.arb(max((b - c).upper(), (c - a).upper(), key=float))
                 cs, sn = c.cos(), c.sin()
                 vr = dr * cs - di * sn
@@ -428,7 +434,9 @@ class DelayOracle:
                     elif i == 0:
                         lead_lo = min((x.lower() for x in B), key=float)
                         lead_hi = max((x.upper() for x in B), key=float)
-            if lead_lo is None or not (lead_lo > 0 or lead_hi < 0):
+            if lead_lo is None or not (lead_lo > 0 or lead_hi < 0) or any(
+                    zlo[r, 3 + self.family.names.index(x)] < 0
+                    for x in self.family.delay_names):
                 continue
             lead = lead_lo if lead_lo > 0 else -lead_hi
             Wb = flint.arb(float(W[r]))

@@ -286,6 +286,13 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
             raise RegionError(f"`{key}` must be integer(s) in [{lo}, {hi}], got {v!r}")
     g = gains_vector(family, gains)
     delay = isinstance(family, DelayFamily)
+    if delay:
+        from robustyaw.family.delay import MAX_DELAY
+
+        for key, v, b in (("x", x, bx), ("y", y, by)):
+            if v in family.delay_names and not (b[0] >= 0 and b[1] <= MAX_DELAY):
+                raise RegionError(f"`bounds` of the delay `{v}` must lie in [0, "
+                                  f"{MAX_DELAY:g}], got {list(b)}")
     if oracle is None and delay:
         from robustyaw.region.delay_oracle import DelayOracle
 
