@@ -1,0 +1,74 @@
+"""The time-delay examples of glob_stab's suite (tests/data/delay_suite.toml).
+
+Each example cites its source paper in the data. Checked here (cheap versions; the side
+by side with the peer is benchmarks/bench_peer_delays.py): every example builds, the
+zero-delay member is the published undelayed polynomial, and coarse maps are sound
+against the argument principle and a Chebyshev collocation at sampled points.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import robustyaw as ry
+from robustyaw.analyses.quasipolynomial import spectral_abscissa, unstable_root_count
+from robustyaw.family.delay import DelayFamily
+
+SUITE = tomllib.loads((Path(__file__).parent / "data" / "delay_suite.toml").read_text())
+EXAMPLES = {e["name"]: e for e in SUITE["example"]}
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLES))
+def test_every_example_builds_and_cites_its_source(name):
+    ex = EXAMPLES[name]
+    fam = DelayFamily.from_dict(ex["family"])
+    assert fam.delay_names and len(ex["source"]) > 20
+    assert ex["kind"] in ("region", "map")
+
+
+def test_crane_zero_delay_member_is_the_undelayed_crane():
+    """Ackermann's crane, l s^4 mc + k2 l s^3 + ((ml + mc) g + k1 l - k3) s^2 - k4 s^3
+    + k2 g s + k1 g at T = 0 (mc = 5, k1 = 1, k4 = 2, g = 10)."""
+    fam = DelayFamily.from_dict(EXAMPLES["crane_td1_2d2"]["family"])
+    zd = fam.zero_delay()
+    l, ml, k2, k3 = 0.1, 5.0, 20.0, 30.0
+    got = zd.coefficients({"l": l, "ml": ml}, [k2, k3])[0]
+    want = [l * 5, k2 * l - 2, (ml + 5) * 10 + l - k3, k2 * 10, 10]
+    assert np.allclose(got, want)
+
+
+@pytest.mark.parametrize("name", ["haag2009ex5", "haag2009ex6", "lescher2011ex1"])
+def test_coarse_maps_are_sound(name):
+    ex = EXAMPLES[name]
+    fam = DelayFamily.from_dict(ex["family"])
+    m = ry.parameter_map(fam, ex["x"], ex["y"], bounds=ex["bounds"], grid=(4, 4),
+                         max_depth=2)
+    assert m.verify()
+    rng = np.random.default_rng(11)
+    (x0, x1), (y0, y1) = ex["bounds"]
+    p = np.stack([rng.uniform(x0, x1, 2000), rng.uniform(y0, y1, 2000)], axis=1)
+    p = p[m.contains(p[:, 0], p[:, 1])][:300]
+    ix, iy = fam.names.index(ex["x"]), fam.names.index(ex["y"])
+    q = np.broadcast_to(fam.centre(), (p.shape[0], fam.n_params)).copy()
+    q[:, ix], q[:, iy] = p[:, 0], p[:, 1]
+    co, de = fam.term_coefficients(q, None)
+    assert (unstable_root_count(co, de) == 0).all()
+    for c, d in zip(co[:5], de[:5], strict=True):
+        assert spectral_abscissa(c, d, nodes=40) < 0
+    for w in m.witnesses[:5]:
+        co, de = fam.term_coefficients(w[None], None)
+        assert spectral_abscissa(co[0], de[0], nodes=60) > 0
+
+
+def test_haag_ex5_delay_free_corner_is_stable_and_far_corner_not():
+    """Haag et al. 2009, example 5: s + exp(-s T1) + 2 exp(-s T2) is stable at zero
+    delay (s + 3) and unstable when both delays are large (by collocation)."""
+    fam = DelayFamily.from_dict(EXAMPLES["haag2009ex5"]["family"])
+    co, de = fam.term_coefficients({"T_d1": 0.0, "T_d2": 0.0}, None)
+    assert spectral_abscissa(co[0], de[0]) == pytest.approx(-3.0)
+    co, de = fam.term_coefficients({"T_d1": 4.0, "T_d2": 4.0}, None)
+    assert spectral_abscissa(co[0], de[0], nodes=60) > 0
