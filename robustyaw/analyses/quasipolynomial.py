@@ -71,8 +71,9 @@ def unstable_root_count(coeffs, delays, *, points_per_radian: float = 8.0,
         m = int(npts[g].max())
         u = np.linspace(0.0, 1.0, m)
         tail = np.geomspace(1.0, 1e4, 200)[1:]
-        w = np.concatenate([2 * W[g, None] * u[None, :], 2 * W[g, None] * tail[None, :]],
-                           axis=1)                                # (k, G)
+        logu = np.geomspace(1e-7, 1.0, 1500)          # low frequencies, relative to 2W
+        w = np.concatenate([2 * W[g, None] * np.sort(np.concatenate([u, logu]))[None, :],
+                            2 * W[g, None] * tail[None, :]], axis=1)      # (k, G)
         s = 1j * w
         val = np.zeros(w.shape, complex)
         for i in range(nt):
