@@ -41,7 +41,9 @@ def test_crane_zero_delay_member_is_the_undelayed_crane():
     assert np.allclose(got, want)
 
 
-@pytest.mark.parametrize("name", ["haag2009ex5", "haag2009ex6", "lescher2011ex1"])
+@pytest.mark.parametrize("name", [pytest.param("haag2009ex5", marks=pytest.mark.slow),
+                                  pytest.param("haag2009ex6", marks=pytest.mark.slow),
+                                  "lescher2011ex1"])
 def test_coarse_maps_are_sound(name):
     ex = EXAMPLES[name]
     fam = DelayFamily.from_dict(ex["family"])
