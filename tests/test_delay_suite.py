@@ -8,11 +8,11 @@ against the argument principle and a Chebyshev collocation at sampled points.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
+import tomllib
 
 import robustyaw as ry
 from robustyaw.analyses.quasipolynomial import spectral_abscissa, unstable_root_count
