@@ -289,7 +289,7 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     if delay:
         from robustyaw.family.delay import MAX_DELAY
 
-        for key, v, b in (("x", x, bx), ("y", y, by)):
+        for v, b in ((x, bx), (y, by)):
             if v in family.delay_names and not (b[0] >= 0 and b[1] <= MAX_DELAY):
                 raise RegionError(f"`bounds` of the delay `{v}` must lie in [0, "
                                   f"{MAX_DELAY:g}], got {list(b)}")
