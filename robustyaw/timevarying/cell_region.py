@@ -36,11 +36,12 @@ from typing import Any
 import numpy as np
 
 from robustyaw.analyses.verification import Check, VerificationReport
-from robustyaw.errors import RegionError
+from robustyaw.errors import CertificateError, RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import GainRegion
 from robustyaw.region.window import cells_contain
+from robustyaw.timevarying.claim import BurnClaim
 from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell, transfer_certificate
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
@@ -128,6 +129,10 @@ class TimeVaryingRegion:
     scenario_name : str
     a_range : (float, float)
     a_rate : float
+    box : ((float, float), (float, float), (float, float))
+        The actuator box every cell is certified for. With ``a_range`` and ``a_rate``
+        it is the region's claim (:attr:`claim`), which :meth:`verify_all` checks every
+        cell certificate against.
     n_solves : int
         LMIs solved (cells and seed points).
     elapsed : float
@@ -149,6 +154,7 @@ class TimeVaryingRegion:
     scenario_name: str
     a_range: tuple[float, float]
     a_rate: float
+    box: tuple[tuple[float, float], ...]
     n_solves: int = 0
     elapsed: float = 0.0
     cpu_time: float = 0.0
@@ -179,22 +185,49 @@ class TimeVaryingRegion:
         """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast)."""
         return cells_contain(self.cells, kp, kd)
 
-    def verify_all(self, rigorous: bool = False) -> VerificationReport:
-        """Re-check every cell certificate; truthy when all pass.
+    @property
+    def claim(self) -> BurnClaim:
+        """What the region claims for every cell: its box, a range and rate bound."""
+        return BurnClaim(self.box, self.a_range, self.a_rate)
 
-        numpy eigenvalues (margin eps/2) by default; with ``rigorous`` every inequality is
-        then proven in ball arithmetic over the exact parameter box (about 0.1 s a cell).
+    def verify_all(self, rigorous: bool = False, *,
+                   scenario: Scenario | None = None) -> VerificationReport:
+        """Re-check every cell certificate against the region's claim; truthy when all pass.
+
+        Each certificate must prove its cell for the region's whole box, a range and
+        rate bound (:meth:`CellCertificate.verify` with :attr:`claim` for that cell),
+        not a smaller claim; the cells must be disjoint (the area adds them up). With
+        ``scenario``, the region's claim must also cover the scenario's (its actuator
+        box, a range and rate bound). numpy eigenvalues (margin eps/2) by default; with
+        ``rigorous`` every inequality is then proven in ball arithmetic over the exact
+        parameter box (about 0.1 s a cell).
         """
-        checks = []
+        try:
+            claim = self.claim
+        except CertificateError as exc:
+            return VerificationReport.failure(f"the region's claim is malformed: {exc}",
+                                              rigorous=rigorous)
+        parts = []
+        if scenario is not None:
+            if not isinstance(scenario, Scenario):
+                raise RegionError(f"`scenario` must be a Scenario, got "
+                                  f"{type(scenario).__name__}")
+            parts.append(("scenario", VerificationReport.from_checks(
+                BurnClaim.from_scenario(scenario).covered_by(claim), rigorous=rigorous)))
+        if not self.certificates:
+            return VerificationReport.failure("no certified cell to check", rigorous=rigorous)
+        parts.append(("cells disjoint", VerificationReport.from_checks(
+            [_disjoint(self.cells)], rigorous=rigorous)))
         for i, c in enumerate(self.certificates):
-            report = c.verify(rigorous=rigorous)
-            worst = report.worst
-            if worst is None or not report.passed:
-                checks.append(Check.at_most(f"cell {i} Kp {c.kp} Kd {c.kd}: "
-                                       f"{worst.name if worst else 'no checks'}", 1.0, 0.0))
-            else:
-                checks.extend(report.checks)
-        return VerificationReport.from_checks(tuple(checks), rigorous=rigorous)
+            report = c.verify(claim.for_cell(c.kp, c.kd), rigorous=rigorous)
+            if report.passed:
+                parts.append((f"cell {i}", report))
+            else:     # keep the report short: the failing check only
+                worst = report.failed[0] if report.failed else None
+                parts.append((f"cell {i} Kp {c.kp} Kd {c.kd}", VerificationReport.failure(
+                    report.reason, rigorous=rigorous,
+                    checks=() if worst is None else (worst,))))
+        return VerificationReport.combine(parts)
 
     def summary(self) -> str:
         """Readable account: area, frozen-time ratio, cells, budget."""
@@ -228,6 +261,7 @@ class TimeVaryingRegion:
             "area_ratio": None if math.isnan(self.area_ratio) else self.area_ratio,
             "a_range": list(self.a_range),
             "a_rate": self.a_rate,
+            "box": [list(b) for b in self.box],
             "settings": {"cell": list(s.cell), "max_depth": s.max_depth,
                          "time_budget": s.time_budget, "n_pieces": s.n_pieces,
                          "window": None if s.window is None else [list(w) for w in s.window],
@@ -266,6 +300,22 @@ class TimeVaryingRegion:
                      + ("" if math.isnan(self.area_ratio)
                         else f" ({100 * self.area_ratio:.1f} % of frozen-time)"))
         return ax
+
+
+def _disjoint(cells: np.ndarray) -> Check:
+    """No two cells overlap in an open set (shared edges are fine)."""
+    c = np.asarray(cells, dtype=float).reshape(-1, 4)
+    ok_cells = bool(np.all(np.isfinite(c)) and np.all(c[:, 0] <= c[:, 1])
+                    and np.all(c[:, 2] <= c[:, 3]))
+    n_over = 0
+    if ok_cells and c.shape[0] > 1:
+        i, j = np.triu_indices(c.shape[0], 1)
+        over = ((np.minimum(c[i, 1], c[j, 1]) > np.maximum(c[i, 0], c[j, 0]))
+                & (np.minimum(c[i, 3], c[j, 3]) > np.maximum(c[i, 2], c[j, 2])))
+        n_over = int(over.sum())
+    ok = ok_cells and n_over == 0
+    return Check(f"cells are finite, ordered and disjoint ({n_over} overlapping pairs)",
+                 0.0 if ok else math.inf, 0.0, ok)
 
 
 def _frozen_unstable(kp, kd, box, a_range) -> np.ndarray:
@@ -446,5 +496,5 @@ def time_varying_gain_region(
     untested = [entry[-3] for entry in heap]
     return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),
                              np.array(untested).reshape(-1, 4), frozen_area, s, scenario.name,
-                             a_range, a_rate, n_solves, time.perf_counter() - t0,
+                             a_range, a_rate, box, n_solves, time.perf_counter() - t0,
                              time.process_time() - c0, n_reused=n_reused)

@@ -59,6 +59,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.analyses.certificate import SolverStatus
+from robustyaw.analyses.claims import interval_ok, positive
 from robustyaw.analyses.lmi import balancing_scaling
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError
@@ -70,6 +71,7 @@ from robustyaw.timevarying.cell_geometry import (
     q_box,
     unique,
 )
+from robustyaw.timevarying.claim import BurnClaim
 from robustyaw.timevarying.sdp import SDP
 from robustyaw.validation import finite_float, interval
 
@@ -159,6 +161,11 @@ class CellCertificate:
             if getattr(self, name).shape != shape:
                 raise CertificateError(f"`{name}` must have shape {shape}, got "
                                        f"{getattr(self, name).shape}")
+        for name in ("kp", "kd"):
+            lo, hi = getattr(self, name)
+            if lo > hi:      # NaN is left to verify(), which fails on it
+                raise CertificateError(f"`{name}` must be an interval lo <= hi, got "
+                                       f"{getattr(self, name)!r}")
         if not isinstance(self.method, CellMethod):
             raise CertificateError(f"`method` must be a CellMethod, got {self.method!r}")
         if not isinstance(self.coordinates, Coordinates):
@@ -185,10 +192,50 @@ class CellCertificate:
         return CellGeometry.build(self.kp, self.kd, self.box, self.a_nodes, self.scaling,
                                   self.coordinates)
 
-    def verify(self, rigorous: bool = False) -> VerificationReport:
+    @property
+    def claim(self) -> BurnClaim:
+        """What this certificate proves: its gain cell, box, a range (the nodes' span)
+        and rate (any rate for ``"quadratic"``, stated as its ``a_rate``)."""
+        return BurnClaim(self.box, (float(self.a_nodes[0]), float(self.a_nodes[-1])),
+                         self.a_rate, self.kp, self.kd)
+
+    def claim_checks(self, claim: BurnClaim | None) -> list[Check]:
+        """The certificate's own well-posedness, then (with ``claim``) its coverage of it.
+
+        Own: ``eps > 0`` (the margin that makes every LMI strict), a finite
+        ``a_rate >= 0``, finite ordered gain and box intervals. Claim: the cell, box
+        and a range contain the claimed ones and ``a_rate`` is at least the claimed
+        rate (not compared for ``"quadratic"``: one P holds at any rate).
+        """
+        checks = [positive("eps", self.eps)]
+        rate = float(self.a_rate)
+        checks.append(Check("a_rate is a finite number >= 0",
+                            -rate if math.isfinite(rate) and rate >= 0 else math.inf, 0.0,
+                            bool(math.isfinite(rate) and rate >= 0)))
+        own = [("kp", self.kp), ("kd", self.kd)] + [(f"box[{i}]", b)
+                                                   for i, b in enumerate(self.box)]
+        bad = [name for name, iv in own if not interval_ok(iv)]
+        bad += [] if len(self.box) == 3 and all(interval_ok(b) and b[0] > 0 for b in self.box) \
+            else ["box (three positive intervals)"]
+        checks.append(Check(f"finite ordered intervals{': ' + ', '.join(bad) if bad else ''}",
+                            math.inf if bad else 0.0, 0.0, not bad))
+        if claim is not None:
+            if not isinstance(claim, BurnClaim):
+                raise CertificateError(f"`claim` must be a BurnClaim, got "
+                                       f"{type(claim).__name__}")
+            checks += claim.checks(box=self.box, a_range=(self.a_nodes[0], self.a_nodes[-1]),
+                                   a_rate=self.a_rate, kp=self.kp, kd=self.kd,
+                                   any_rate=self.method is CellMethod.QUADRATIC)
+        return checks
+
+    def verify(self, claim: BurnClaim | None = None, *,
+               rigorous: bool = False) -> VerificationReport:
         """Re-check every inequality with numpy from the cell's own numbers (margin eps/2).
 
-        With ``rigorous`` the same inequalities are then proven in ball arithmetic over
+        With ``claim`` (what the certificate is used for, e.g. a region's box, a range
+        and rate for this cell) the certificate must also cover it
+        (:meth:`claim_checks`); without, only its own statement is checked. With
+        ``rigorous`` the same inequalities are then proven in ball arithmetic over
         the exact parameter box (:func:`robustyaw.timevarying.cell_balls.
         verify_cell_rigorous`).
 
@@ -197,10 +244,21 @@ class CellCertificate:
         stays sound when the slack conditions hold only approximately: their
         violations are added to the derivative bound.
         """
+        pre = VerificationReport.from_checks(self.claim_checks(claim), rigorous=rigorous)
+        if not pre:
+            return VerificationReport.failure(f"the certificate does not cover the claim: "
+                                              f"{pre.reason}", rigorous=rigorous,
+                                              checks=pre.checks)
         if rigorous:
             from robustyaw.timevarying.cell_balls import verify_cell_rigorous
 
-            return verify_cell_rigorous(self)
+            lmis = verify_cell_rigorous(self)
+        else:
+            lmis = self._verify_float()
+        return VerificationReport.combine([("claim", pre), ("LMIs", lmis)])
+
+    def _verify_float(self) -> VerificationReport:
+        """The numpy re-check of every LMI (margin eps/2); see :meth:`verify`."""
         arrays = (self.Q0, self.Q, self.M, self.scaling)
         if not all(np.all(np.isfinite(a)) for a in arrays) or np.any(self.scaling <= 0):
             return VerificationReport.failure("the certificate holds non-finite numbers")
@@ -287,6 +345,8 @@ class CellCertificate:
             depends = tuple(coords.parameters.index(name) for name in data["depends"])
             arrays = {k: np.array(data[k], dtype=float) for k in ("a_nodes", "Q0", "Q", "M",
                                                                    "scaling")}
+            if arrays["Q"].size == 0:       # no P_i (quadratic): JSON keeps no inner shape
+                arrays["Q"] = np.zeros((arrays["a_nodes"].shape[0], len(depends), 5, 5))
         except (ValueError, TypeError) as exc:
             raise CertificateError(f"cell certificate is malformed: {exc}") from None
         margin = data.get("margin")
