@@ -13,6 +13,7 @@ is never presented as a tight answer.
 from __future__ import annotations
 
 import enum
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -21,11 +22,13 @@ from typing import Any
 import numpy as np
 import shapely
 
+from robustyaw.analyses.claims import covers_box
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
+from robustyaw.region.window import cells_disjoint, cells_well_formed
 
-__all__ = ["Tightness", "RefinementBudget", "CertifiedRegion", "certified_region"]
+__all__ = ["Tightness", "RefinementBudget", "CertifiedRegion", "certified_region", "family_covers"]
 
 
 class Tightness(enum.Enum):
@@ -103,6 +106,13 @@ class CertifiedRegion:
     undecided_share: float
     details: dict
 
+    def __post_init__(self) -> None:
+        c = np.asarray(self.certificates.cells, dtype=float).reshape(-1, 4)
+        if np.any(c[:, 0] > c[:, 1]) or np.any(c[:, 2] > c[:, 3]):
+            bad = int(np.flatnonzero((c[:, 0] > c[:, 1]) | (c[:, 2] > c[:, 3]))[0])
+            raise RegionError(f"`certificates.cells[{bad}]` = {c[bad].tolist()} is inverted "
+                              f"(expected lo <= hi on both gains)")
+
     @property
     def cells(self) -> np.ndarray:
         """``(N, 4)`` cell bounds."""
@@ -115,8 +125,8 @@ class CertifiedRegion:
 
     @property
     def area(self) -> float:
-        """Total area of the (disjoint) certified cells."""
-        c = self.cells
+        """Total area of the (disjoint) certified cells (a non-finite cell adds nothing)."""
+        c = self.cells[cells_well_formed(self.cells)]
         return float(np.sum((c[:, 1] - c[:, 0]) * (c[:, 3] - c[:, 2])))
 
     @property
@@ -169,35 +179,96 @@ class CertifiedRegion:
                 not 0 <= i < self.cells.shape[0]:
             raise IndexError(f"`cell_index` must be in [0, {self.cells.shape[0]}), got {i!r}")
 
+    def claim_checks(self, family=None) -> list[Check]:
+        """Does the region's proof cover its claim (and ``family``'s, when given)?
+
+        The claim is the region's family over its whole parameter box (or ``family``:
+        the same polynomials over a box the region's family box must contain). Every
+        per-cell parameter box stored with the certificates must contain that box: a
+        cell proven on a sub-box proves nothing for the claim. The cells must be
+        finite, ordered and disjoint (:attr:`area` adds them up).
+        """
+        fam = self.family
+        checks = []
+        if family is not None:
+            checks += family_covers(fam, family)
+            want_lo, want_hi = np.asarray(family.lower), np.asarray(family.upper)
+        else:
+            want_lo, want_hi = fam.lower, fam.upper
+        ok = self._boxes_cover(want_lo, want_hi)
+        checks.append(Check(f"every per-cell parameter box contains the claimed box "
+                            f"({int((~ok).sum())} cells do not)", 0.0 if ok.all() else math.inf,
+                            0.0, bool(ok.all())))
+        good = cells_well_formed(self.cells)
+        n_over = cells_disjoint(self.cells) if good.all() else 0
+        checks.append(Check(f"cells finite, ordered and disjoint ({int((~good).sum())} "
+                            f"malformed, {n_over} overlapping pairs)",
+                            0.0 if good.all() and not n_over else math.inf, 0.0,
+                            bool(good.all() and not n_over)))
+        return checks
+
+    def _boxes_cover(self, lo, hi) -> np.ndarray:
+        """Per cell: its member box (per-cell box, or the family's) contains ``[lo, hi]``."""
+        n = self.cells.shape[0]
+        b = self.certificates.boxes
+        if b is None:
+            cover = bool(np.all(self.family.lower <= lo) and np.all(hi <= self.family.upper))
+            return np.full(n, cover)
+        b = np.asarray(b, dtype=float)
+        if b.shape != (n, len(lo), 2):
+            return np.zeros(n, dtype=bool)
+        return np.all((b[:, :, 0] <= lo) & (hi <= b[:, :, 1]), axis=1)
+
     def verify(self, cell_index: int | None = None, *, rigorous: bool = False,
-               jobs: int = 1) -> VerificationReport:
+               jobs: int = 1, family=None) -> VerificationReport:
         """Re-check one cell (or, without ``cell_index``, every cell) from the stored
-        certificates, no search; the report is falsy when any cell fails."""
+        certificates, no search; the report is falsy when any cell fails.
+
+        The region's claim is checked first (:meth:`claim_checks`; ``family``: the
+        family the region is used for, e.g. the scenario's), then every cell's zero
+        exclusion (:func:`~robustyaw.region.engine.verify_cells`; ``rigorous``: ball
+        arithmetic) with its member box held to the claim.
+        """
+        claim = VerificationReport.from_checks(self.claim_checks(family), rigorous=rigorous)
         if cell_index is None:
-            ok = self.verify_all(rigorous=rigorous, jobs=jobs)
+            ok = self.verify_all(rigorous=rigorous, jobs=jobs, family=family)
             which = np.arange(ok.size)
         else:
             self._check(cell_index)
-            sub = self.certificates.select([int(cell_index)])
-            ok = verify_cells(self.oracle, sub, rigorous=rigorous)
             which = np.array([int(cell_index)])
+            ok = self.verify_all(rigorous=rigorous, family=family, only=which)
         kind = "ball arithmetic" if rigorous else "floating point"
         checks = tuple(Check(f"cell {int(i)}: zero exclusion re-checked in {kind}",
                              0.0 if good else 1.0, 0.0, bool(good))
                        for i, good in zip(which[:200], ok[:200], strict=True))
-        if ok.size and ok.all():
-            return VerificationReport(True, checks or (), "", rigorous)
         if not ok.size:
             return VerificationReport.failure("no certified cell to check", rigorous=rigorous)
+        if not claim:
+            return VerificationReport.failure(f"the region does not cover its claim: "
+                                              f"{claim.reason}", rigorous=rigorous,
+                                              checks=claim.checks + checks)
+        if ok.all():
+            return VerificationReport(True, checks or (), "", rigorous)
         bad = which[~ok]
         return VerificationReport.failure(
             f"{bad.size} of {ok.size} cell(s) failed the re-check (first: cell {int(bad[0])})",
             rigorous=rigorous, checks=checks)
 
-    def verify_all(self, *, rigorous: bool = False, jobs: int = 1) -> np.ndarray:
-        """Re-check every cell; a bool per cell (``rigorous``: ball arithmetic;
-        ``jobs``: processes)."""
-        return verify_cells(self.oracle, self.certificates, rigorous=rigorous, jobs=jobs)
+    def verify_all(self, *, rigorous: bool = False, jobs: int = 1, family=None,
+                   only: np.ndarray | None = None) -> np.ndarray:
+        """Re-check every cell (or the cells ``only``); a bool per cell (``rigorous``: ball
+        arithmetic; ``jobs``: processes). A cell passes when it is finite and ordered,
+        its member box contains the claimed box (``family``'s, default the region's
+        family's) and its zero exclusion re-checks."""
+        fam = self.family if family is None else family
+        idx = np.arange(self.cells.shape[0]) if only is None else np.asarray(only, dtype=int)
+        ok = (cells_well_formed(self.cells) & self._boxes_cover(np.asarray(fam.lower),
+                                                                np.asarray(fam.upper)))[idx]
+        run = idx[ok]
+        if run.size:
+            ok[ok] = verify_cells(self.oracle, self.certificates.select(run),
+                                  rigorous=rigorous, jobs=jobs)
+        return ok
 
     def certificate(self, cell_index: int) -> dict[str, Any]:
         """The stored certificate of one cell, as plain data."""
@@ -254,6 +325,25 @@ class CertifiedRegion:
         if cells:
             out["cells"] = self.cells.tolist()
         return out
+
+
+def family_covers(have, want, skip: tuple[str, ...] = ()) -> list[Check]:
+    """Checks that the family ``have`` (a certificate's) covers ``want`` (the claim's):
+    the same polynomials in the same parameters and gains, and a box containing the
+    claimed one (parameters in ``skip`` are not compared)."""
+    try:
+        same = (tuple(want.names) == tuple(have.names)
+                and tuple(want.gain_names) == tuple(have.gain_names)
+                and all(want.to_dict().get(k) == have.to_dict().get(k) for k in ("p0", "p1", "p2")))
+    except (AttributeError, KeyError, TypeError):
+        same = False
+    checks = [Check("the certified family has the claimed polynomials, parameters and gains",
+                    0.0 if same else math.inf, 0.0, bool(same))]
+    if same:
+        keep = [i for i, n in enumerate(have.names) if n not in skip]
+        checks += covers_box("family box", [have.box[i] for i in keep],
+                             [want.box[i] for i in keep], [have.names[i] for i in keep])
+    return checks
 
 
 def _grid(bounds, n):

@@ -36,6 +36,7 @@ from shapely.geometry import box as shapely_box
 from shapely.geometry.polygon import orient
 
 from robustyaw.analyses.dpartition import Region, stability_region
+from robustyaw.analyses.verification import VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
 from robustyaw.family.yaw import YawFamily
@@ -442,6 +443,12 @@ class GainRegion:
     def conservatism(self) -> float:
         """``certified.area / sampled.area`` (1 means nothing lost to the proof)."""
         return self.certified.area / self.sampled.area if self.sampled.area > 0 else float("nan")
+
+    def verify(self, *, rigorous: bool = False, jobs: int = 1) -> VerificationReport:
+        """Re-check the certified part against the scenario's own family (its actuator box
+        and b range): :meth:`CertifiedRegion.verify` with that family as the claim."""
+        return self.certified.verify(rigorous=rigorous, jobs=jobs,
+                                     family=YawFamily.from_scenario(self.scenario))
 
     @property
     def worst_members(self) -> list[dict[str, Any]]:

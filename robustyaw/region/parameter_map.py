@@ -32,10 +32,11 @@ from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.parametric import ParametricFamily
+from robustyaw.region.certified import family_covers
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.robust import gains_vector
-from robustyaw.region.window import cells_contain
+from robustyaw.region.window import cells_contain, cells_disjoint, cells_well_formed
 from robustyaw.validation import interval
 
 __all__ = ["ParameterMap", "parameter_map"]
@@ -102,19 +103,32 @@ class ParameterMap:
         """True where ``(x, y)`` lies in a certified cell (closed cells; broadcast)."""
         return cells_contain(self.cells, x, y)
 
-    def verify(self, *, rigorous: bool = False) -> VerificationReport:
+    def verify(self, *, rigorous: bool = False, family: ParametricFamily | None = None
+               ) -> VerificationReport:
         """Re-check every certified cell without search; truthy when all pass.
 
-        Checks that each certificate is for this family's gains and for the member box
-        its cell claims (the cell's ``x``, ``y`` intervals, every other parameter over
-        its whole interval), then the engine's re-check of every certificate
-        (:func:`~robustyaw.region.engine.verify_cells`; ``rigorous``: ball arithmetic).
+        Checks that the oracle's family is the map's (same polynomials and box), that
+        each certificate is for this family's gains and for the member box its cell
+        claims (the cell's ``x``, ``y`` intervals, every other parameter over its whole
+        interval), that the cells are finite, ordered and disjoint, then the engine's
+        re-check of every certificate (:func:`~robustyaw.region.engine.verify_cells`;
+        ``rigorous``: ball arithmetic). With ``family`` (the claim the map is used
+        for), the map's family must have the same polynomials and a box containing
+        ``family``'s in every parameter other than ``x`` and ``y``.
         """
         n = self.cells.shape[0]
         cert = self.certificates
         if n == 0:
             return VerificationReport.failure("no certified cell to check", rigorous=rigorous)
         fam = self.family
+        pre = family_covers(getattr(self.oracle, "family", None), fam)
+        if family is not None:
+            pre += family_covers(fam, family, skip=(self.x, self.y))
+        good = cells_well_formed(self.cells)
+        pre.append(_flag("cells finite, ordered and disjoint",
+                         bool(good.all()) and cells_disjoint(self.cells) == 0))
+        if not all(c.passed for c in pre):
+            return VerificationReport.from_checks(tuple(pre), rigorous=rigorous)
         ix, iy = fam.names.index(self.x), fam.names.index(self.y)
         expect = np.broadcast_to(np.stack([fam.lower, fam.upper], axis=1), (n, fam.n_params, 2))
         expect = expect.copy()
@@ -124,7 +138,7 @@ class ParameterMap:
         gains_cell = np.array([g[0], g[0], g[1], g[1]])
         shape_ok = cert.cells.shape == (n, 4) and cert.boxes is not None \
             and cert.boxes.shape == expect.shape
-        checks = [_flag("one certificate per certified cell", bool(shape_ok))]
+        checks = pre + [_flag("one certificate per certified cell", bool(shape_ok))]
         if shape_ok:
             checks.append(_flag("certificates are for the fixed gains",
                                           bool(np.array_equal(cert.cells,

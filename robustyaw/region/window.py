@@ -8,7 +8,7 @@ import numpy as np
 from shapely.geometry import LineString
 from shapely.geometry import box as shapely_box  # noqa: F401  (used in the example)
 
-__all__ = ["window_edges_reached", "cells_contain"]
+__all__ = ["window_edges_reached", "cells_contain", "cells_well_formed", "cells_disjoint"]
 
 
 def window_edges_reached(geometry, kp_range, kd_range, rtol: float = 1e-3
@@ -67,3 +67,32 @@ def cells_contain(cells, x, y) -> np.ndarray:
     inside = ((x[..., None] >= c[:, 0]) & (x[..., None] <= c[:, 1])
               & (y[..., None] >= c[:, 2]) & (y[..., None] <= c[:, 3]))
     return inside.any(axis=-1)
+
+
+def cells_well_formed(cells) -> np.ndarray:
+    """Per cell ``(x_lo, x_hi, y_lo, y_hi)``: finite bounds with ``lo <= hi`` on both axes."""
+    c = np.asarray(cells, dtype=float).reshape(-1, 4)
+    return np.all(np.isfinite(c), axis=1) & (c[:, 0] <= c[:, 1]) & (c[:, 2] <= c[:, 3])
+
+
+def cells_disjoint(cells, chunk: int = 512) -> int:
+    """Number of pairs of closed rectangles ``cells`` (N, 4) whose interiors overlap.
+
+    Shared edges and corners do not count; 0 means the area of the union is the sum
+    of the areas. Pairwise in chunks of ``chunk`` rows (numpy; N = 5000 takes about
+    0.1 s).
+
+    Examples
+    --------
+    >>> cells_disjoint(np.array([[0, 1, 0, 1], [1, 2, 0, 1], [0.5, 1.5, 0.5, 2]]))
+    2
+    """
+    c = np.asarray(cells, dtype=float).reshape(-1, 4)
+    n = 0
+    for i0 in range(0, c.shape[0], chunk):
+        a = c[i0:i0 + chunk, None, :]
+        over = ((np.minimum(a[..., 1], c[None, :, 1]) > np.maximum(a[..., 0], c[None, :, 0]))
+                & (np.minimum(a[..., 3], c[None, :, 3]) > np.maximum(a[..., 2], c[None, :, 2])))
+        rows = np.arange(i0, i0 + a.shape[0])[:, None]
+        n += int(np.sum(over & (np.arange(c.shape[0])[None, :] > rows)))
+    return n

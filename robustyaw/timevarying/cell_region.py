@@ -40,7 +40,7 @@ from robustyaw.errors import CertificateError, RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import GainRegion
-from robustyaw.region.window import cells_contain
+from robustyaw.region.window import cells_contain, cells_disjoint, cells_well_formed
 from robustyaw.timevarying.claim import BurnClaim
 from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell, transfer_certificate
 
@@ -304,15 +304,8 @@ class TimeVaryingRegion:
 
 def _disjoint(cells: np.ndarray) -> Check:
     """No two cells overlap in an open set (shared edges are fine)."""
-    c = np.asarray(cells, dtype=float).reshape(-1, 4)
-    ok_cells = bool(np.all(np.isfinite(c)) and np.all(c[:, 0] <= c[:, 1])
-                    and np.all(c[:, 2] <= c[:, 3]))
-    n_over = 0
-    if ok_cells and c.shape[0] > 1:
-        i, j = np.triu_indices(c.shape[0], 1)
-        over = ((np.minimum(c[i, 1], c[j, 1]) > np.maximum(c[i, 0], c[j, 0]))
-                & (np.minimum(c[i, 3], c[j, 3]) > np.maximum(c[i, 2], c[j, 2])))
-        n_over = int(over.sum())
+    ok_cells = bool(cells_well_formed(cells).all())
+    n_over = cells_disjoint(cells) if ok_cells else 0
     ok = ok_cells and n_over == 0
     return Check(f"cells are finite, ordered and disjoint ({n_over} overlapping pairs)",
                  0.0 if ok else math.inf, 0.0, ok)
