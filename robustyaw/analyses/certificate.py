@@ -52,11 +52,13 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.analyses.claims import at_least, covers_box, positive
 from robustyaw.analyses.lmi_checks import box_vertices, verify_certificate
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError
 
-__all__ = ["SolverStatus", "Check", "VerificationReport", "LyapunovCertificate", "METHODS"]
+__all__ = ["SolverStatus", "Check", "VerificationReport", "LyapunovCertificate", "LmiClaim",
+           "METHODS"]
 
 METHODS = ("quadratic", "pdlf-multiconvex", "d-stability")
 
@@ -90,6 +92,33 @@ class SolverStatus(enum.Enum):
             "infeasible": cls.INFEASIBLE,
             "infeasible_inaccurate": cls.INFEASIBLE,
         }.get(status or "", cls.ERROR)
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays: identity equality
+class LmiClaim:
+    """What a :class:`LyapunovCertificate` is used for.
+
+    Attributes
+    ----------
+    matrices : tuple of numpy.ndarray
+        Unscaled vertex matrices (quadratic, d-stability) or ``(A0, A1, ..., Ak)``
+        of the affine ``A(theta)`` (PDLF).
+    param_box, rate_box : tuple of (float, float)
+        PDLF only: the claimed box of theta and of its rates.
+    decay : float
+        The claimed decay rate (0: plain stability).
+    zeta_min : float or None
+        The claimed damping cone (d-stability).
+    """
+
+    matrices: tuple[np.ndarray, ...]
+    param_box: tuple[tuple[float, float], ...] = ()
+    rate_box: tuple[tuple[float, float], ...] = ()
+    decay: float = 0.0
+    zeta_min: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "matrices", tuple(_ro(m) for m in self.matrices))
 
 
 def _ro(a: Any) -> np.ndarray:
@@ -230,8 +259,46 @@ class LyapunovCertificate:
             out.append(m)
         return tuple(out)
 
-    def verify(self, rigorous: bool = True) -> VerificationReport:
+    def claim_checks(self, claim: LmiClaim | None) -> list[Check]:
+        """``eps > 0``, then (with ``claim``) that the certificate covers the claim.
+
+        Quadratic and d-stability: every claimed vertex, scaled by the certificate's
+        ``scaling``, is one of the stored vertices (bit for bit); PDLF: the stored
+        ``(A0, A1, ...)`` are the claimed ones scaled, the parameter and rate boxes
+        contain the claimed boxes. The decay rate (and the damping cone) are at least
+        the claimed ones.
+        """
+        checks = [positive("eps", self.eps)]
+        if claim is None:
+            return checks
+        if not isinstance(claim, LmiClaim):
+            raise CertificateError(f"`claim` must be an LmiClaim, got {type(claim).__name__}")
+        t = self.scaling
+        want = [(m / t[:, None]) * t[None, :] for m in claim.matrices]
+        if self.method == "pdlf-multiconvex":
+            same = len(want) == len(self.matrices) and all(
+                np.array_equal(a, b) for a, b in zip(want, self.matrices, strict=True))
+            checks.append(Check("stored A0, A1, ... are the claimed ones (scaled)",
+                                0.0 if same else math.inf, 0.0, bool(same)))
+            checks += covers_box("parameter box", self.param_box, claim.param_box)
+            checks += covers_box("rate box", self.rate_box, claim.rate_box)
+        else:
+            missing = sum(not any(np.array_equal(w, m) for m in self.matrices) for w in want)
+            checks.append(Check(f"every claimed vertex is a stored vertex ({missing} missing)",
+                                0.0 if not missing and want else math.inf, 0.0,
+                                bool(want) and not missing))
+        checks.append(at_least("decay rate", self.decay, claim.decay))
+        if claim.zeta_min is not None:
+            z = math.nan if self.zeta_min is None else self.zeta_min
+            checks.append(at_least("damping cone zeta_min", z, claim.zeta_min))
+        return checks
+
+    def verify(self, claim: LmiClaim | None = None, *,
+               rigorous: bool = True) -> VerificationReport:
         """Re-check every LMI from the stored numbers; the report is falsy when it fails.
+
+        With ``claim`` (what the certificate is used for: the matrices, boxes and rates
+        of the container) the certificate must also cover it (:meth:`claim_checks`).
 
         No solver is called and nothing is re-derived: the stored matrices and P are
         the numbers checked (:mod:`robustyaw.analyses.lmi_checks` lists the LMIs,
@@ -254,7 +321,17 @@ class LyapunovCertificate:
             ``bool(report)`` is ``report.passed``; ``report.rigorous`` tells whether
             the checks are proofs.
         """
-        return verify_certificate(self, rigorous=rigorous)
+        if isinstance(claim, bool):
+            raise CertificateError("pass `rigorous` by keyword: verify(rigorous=...)")
+        pre = VerificationReport.from_checks(self.claim_checks(claim), rigorous=rigorous)
+        if not pre:
+            return VerificationReport.failure(
+                f"the certificate does not cover the claim: {pre.reason}", rigorous=rigorous,
+                checks=pre.checks)
+        lmis = verify_certificate(self, rigorous=rigorous)
+        if claim is None or not lmis:
+            return lmis
+        return VerificationReport(True, pre.checks + lmis.checks, "", lmis.rigorous)
 
     @property
     def certified(self) -> bool:

@@ -182,7 +182,7 @@ class StudyResults:
                 mc=(self.monte_carlo or {}).get(label), tv=(self.time_varying or {}).get(label),
                 fb=(self.finite_burn or {}).get(label),
                 checks=(self.checks or {}).get(label), check_names=CHECKS,
-                tv_cell=tv_cell_of(self.time_varying_region, g), full=full))
+                tv_cell=tv_cell_of(self.time_varying_region, g, sc), full=full, scenario=sc))
         data["gain_pairs"] = pairs
         data["design"] = missing("design") if self.design is None else {
             "available": True, "reason": None,
@@ -193,7 +193,7 @@ class StudyResults:
                       "reaches 0.1 (box corners), confirmed by Monte Carlo",
             "tradeoff": tradeoff_data(getattr(self.design, "tradeoff", None), self.is_paper)}
         if self.time_varying_region is not None:
-            data["time_varying_region"] = tv_region_data(self.time_varying_region, full)
+            data["time_varying_region"] = tv_region_data(self.time_varying_region, full, sc)
         else:
             data["time_varying_region"] = missing("time_varying_region")
         data["simulations"] = missing("simulation") if not self.simulations else {

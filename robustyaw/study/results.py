@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.region.window import window_edges_reached
+from robustyaw.timevarying.claim import BurnClaim
 
 __all__ = ["SCHEMA_VERSION", "jsonable", "region_data", "gain_pair_data", "interval_at",
            "tradeoff_data",
@@ -158,23 +159,25 @@ def _check_evidence(name: str, verdict: str) -> str:
     return "sampled evidence" if name == "worst_member_search" else "not certified"
 
 
-def tv_cell_of(tvr, gains) -> dict[str, Any] | None:
+def tv_cell_of(tvr, gains, scenario=None) -> dict[str, Any] | None:
     """The certified cell of the time-varying region ``tvr`` that contains ``gains``
     (its certificate covers every gain pair of the cell), re-verified in ball
-    arithmetic; None if none."""
+    arithmetic against the region's claim (and ``scenario``'s: its box, a range and
+    rate bound); None if none."""
     if tvr is None or not tvr.certificates:
         return None
+    claim = tvr.claim if scenario is None else BurnClaim.from_scenario(scenario)
     inside = [c for c in tvr.certificates
               if c.kp[0] <= gains[0] <= c.kp[1] and c.kd[0] <= gains[1] <= c.kd[1]]
     for cert in inside:
-        if cert.verify(rigorous=True):
+        if cert.verify(claim.for_cell(cert.kp, cert.kd), rigorous=True):
             return {"cell": [cert.kp[0], cert.kp[1], cert.kd[0], cert.kd[1]], "verified": True}
     return None
 
 
 def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=None,
                    checks=None, check_names=(), tv_cell=None,
-                   full: bool = False) -> dict[str, Any]:
+                   full: bool = False, scenario=None) -> dict[str, Any]:
     """Everything known about one gain pair (recommended, or the paper's).
 
     ``tv_cell``: from :func:`tv_cell_of`, the certified time-varying gain cell holding
@@ -208,8 +211,12 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
         for b in tv.sub_boxes:
             key = "none" if b.test is None else str(b.test)
             tests[key] = tests.get(key, 0) + 1
+        claim = None if scenario is None else BurnClaim.from_scenario(scenario).for_cell(
+            (tv.kp, tv.kp), (tv.kd, tv.kd))
         out["time_varying"] = {
-            "verdict": tv.verdict.value, "certified": bool(tv.certified),
+            "verdict": tv.verdict.value,
+            # certified: the verdict, re-verified in balls against the scenario's claim
+            "certified": bool(tv.certified and tv.verify(claim, rigorous=True)),
             "certified_fraction": tv.certified_fraction,
             "decay_rate_per_s": None if math.isnan(tv.decay_rate) else tv.decay_rate,
             "a_rate_bound_per_s3": tv.a_rate, "n_sub_boxes": len(tv.sub_boxes),
@@ -218,7 +225,7 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
         if full:
             out["time_varying"]["full"] = jsonable(tv.to_dict())
     if fb is not None:
-        out["finite_burn"] = finite_burn_data(fb, full)
+        out["finite_burn"] = finite_burn_data(fb, full, scenario)
     if checks is not None:
         rows = []
         for (name, short), r in zip(check_names, checks, strict=True):
@@ -255,9 +262,10 @@ def witness_data(w) -> dict[str, Any]:
         "psi_growth": w.psi_growth, "grid": w.grid})
 
 
-def finite_burn_data(fb, full: bool) -> dict[str, Any]:
+def finite_burn_data(fb, full: bool, scenario=None) -> dict[str, Any]:
     """A finite-burn certificate: certified growth factor and peak |delta| bound."""
-    ok = bool(fb.certified)
+    # certified: the verdict, and a proof in balls that covers the scenario's claim
+    ok = fb.verdict.value == "certified" and bool(fb.verify(scenario, rigorous=True))
     gamma = fb.gamma if ok and math.isfinite(fb.gamma) else None
     bound = fb.delta_bound if ok and math.isfinite(fb.delta_bound) else None
     out = {"certified": ok, "verdict": fb.verdict.value,
@@ -273,7 +281,7 @@ def finite_burn_data(fb, full: bool) -> dict[str, Any]:
     return jsonable(out)
 
 
-def tv_region_data(tvr, full: bool) -> dict[str, Any]:
+def tv_region_data(tvr, full: bool, scenario=None) -> dict[str, Any]:
     """The certified time-varying gain region (union of LMI-certified cells), summarised.
 
     The cells are listed; the per-cell certificates only with ``full`` (they are
@@ -285,7 +293,8 @@ def tv_region_data(tvr, full: bool) -> dict[str, Any]:
            "kind": "certified cells",
            "label": "certified (union of cells proven by one LMI each)",
            # every listed cell re-verified from its numbers (vacuously true with none)
-           "verified": bool(tvr.verify_all(rigorous=True)) if tvr.certificates else True,
+           "verified": bool(tvr.verify_all(rigorous=True, scenario=scenario))
+           if tvr.certificates else True,
            "verification": "ball arithmetic (python-flint), exact parameter box",
            "area_s": tvr.area, "frozen_area_s": tvr.frozen_area,
            "area_ratio": None if math.isnan(ratio) else ratio,

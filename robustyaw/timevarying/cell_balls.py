@@ -33,7 +33,7 @@ from robustyaw.analyses.balls import identity, precision, proven_definite, symme
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.timevarying.cell_geometry import N_STATES, Coordinates, q_box
 
-__all__ = ["verify_cell_rigorous", "ball_cell_matrix"]
+__all__ = ["verify_cell_rigorous", "ball_cell_matrix", "BallTerms", "upper_lmax", "prove_at_most"]
 
 #: Relative slacks tried above a float estimate when proving an eigenvalue bound.
 _SLACKS = (2.0**-50, 2.0**-40, 2.0**-30, 2.0**-20, 2.0**-12)
@@ -70,6 +70,17 @@ def _upper_lmax(m: flint.arb_mat) -> float:
         if proven_definite(eye * trial - s):
             return trial
     return math.inf
+
+
+def upper_lmax(m: flint.arb_mat) -> float:
+    """A proven upper bound of ``lambda_max(sym(m))`` (``inf`` when none is proven)."""
+    return _upper_lmax(m)
+
+
+def prove_at_most(name: str, m: flint.arb_mat, extra: flint.arb, tol: float) -> Check:
+    """Prove ``lambda_max(sym m) + extra <= tol`` (a :class:`Check`, passed only with a
+    proof)."""
+    return _check(name, m, extra, tol)
 
 
 def ball_cell_matrix(q, a, coords: Coordinates) -> flint.arb_mat:
@@ -162,90 +173,116 @@ def verify_cell_rigorous(cert: Any) -> VerificationReport:
 
 
 def _rigorous(cert, quad: bool) -> VerificationReport:
-    geo = cert.geometry()
-    signs = geo.signs                              # the float check's vertices
-    qf = np.array(q_box(cert.kp, cert.kd, cert.box, cert.coordinates))
-    cf, rf = 0.5 * (qf[:, 0] + qf[:, 1]), 0.5 * (qf[:, 1] - qf[:, 0])
-    ex = _exact_box(cert)
-    dep = list(cert.depends)
-    # P in the coordinates of the exact box: Q0' = Q0 + sum shift_k Q_k, Q_k' = ratio_k Q_k
-    shift = [((ex[i][0] + ex[i][1]) / 2 - _a(cf[i])) / _a(rf[i]) for i in dep]
-    ratio = [((ex[i][1] - ex[i][0]) / 2) / _a(rf[i]) for i in dep]
-    n_nodes = len(cert.a_nodes)
-    Q0 = []
-    Qk = []
-    for n in range(n_nodes):
-        base = _amat(cert.Q0[n])
-        for k in range(len(dep)):
-            base = base + _amat(cert.Q[n, k]) * shift[k]
-        Q0.append(base)
-        Qk.append([_amat(cert.Q[n, k]) * ratio[k] for k in range(len(dep))])
-
-    def P_at(node: int, v: int) -> flint.arb_mat:
-        p = Q0[node]
-        for k, i in enumerate(dep):
-            if signs[v, i] != 0:
-                p = p + Qk[node][k] * int(signs[v, i])
-        return symmetrised(p)
-
-    def q_of(v: int, i_free: int | None = None, end: int = 0) -> list[flint.arb]:
-        q = []
-        for i in range(5):
-            lo, hi = ex[i]
-            s = signs[v, i]
-            if i == i_free:
-                q.append(hi if end else lo)
-            elif s == 0:
-                q.append(lo.union(hi))
-            else:
-                q.append(hi if s > 0 else lo)
-        return q
-
-    nv = signs.shape[0]
-    a = [_a(x) for x in cert.a_nodes]
-    A = [[_scaled(cert, q_of(v), a[n]) for v in range(nv)] for n in range(n_nodes)]
-    Aa = [_scaled(cert, q_of(v), 1) - _scaled(cert, q_of(v), 0) for v in range(nv)]
-    grads = {i: [[(_scaled(cert, q_of(v, i, 1), a[n]) - _scaled(cert, q_of(v, i, 0), a[n]))
-                  * 0.5 for v in range(nv)] for n in range(n_nodes)]
-             for i in dep if float(rf[i]) > 0}
     tol = -0.5 * float(cert.eps)
-    zero = flint.arb(0)
+    terms = BallTerms(cert, quad)
     checks = [_check(f"P > 0 at the exact box's centre, a={cert.a_nodes[0]:.4g}",
-                     -Q0[0], zero, tol)]
-    for j in range(n_nodes - 1):
-        w = a[j + 1] - a[j]
-        dP = [P_at(j + 1, v) - P_at(j, v) for v in range(nv)]
-        extra = flint.arb(0)
-        slack = flint.arb_mat(N_STATES, N_STATES)
-        if not quad:
-            for k, i in enumerate(dep):
-                Mi = symmetrised(_amat(cert.M[j, k]) * (ratio[k] * ratio[k]))
-                worst = -math.inf
-                for node in (j, j + 1):
-                    for v in range(nv):
-                        G = grads[i][node][v]
-                        C = Mi + symmetrised(G.transpose() * Qk[node][k] + Qk[node][k] * G)
-                        worst = max(worst, _upper_lmax(-C))     # >= -lambda_min(C)
-                extra += _a(max(0.0, worst))            # sums in balls: no rounding down
-                extra += _a(max(0.0, _upper_lmax(-Mi)))
-                slack = slack + Mi
-            Ma = symmetrised(_amat(cert.M[j, -1]))
-            worst = -math.inf
-            for v in range(nv):
-                C = Ma * w + symmetrised(Aa[v].transpose() * dP[v] + dP[v] * Aa[v])
-                worst = max(worst, _upper_lmax(-C))
-            quarter = w * w / 4
-            # max(0, -curv) with -curv = max_v lambda_max(-C_v) / w (w > 0)
-            curv_term = _a(worst) / w if worst > 0 else flint.arb(0)
-            extra += quarter * (curv_term + _a(max(0.0, _upper_lmax(-Ma))))
-            slack = slack + Ma * quarter
-        rates = (0.0,) if quad else (-cert.a_rate, cert.a_rate)
+                     -terms.Q0[0], flint.arb(0), tol)]
+    rates = (0.0,) if quad else (-cert.a_rate, cert.a_rate)
+    for j in range(len(cert.a_nodes) - 1):
+        w, dP, extra, slack = terms.piece(j)
         for node in (j, j + 1):
-            for v in range(nv):
-                P = P_at(node, v)
-                F = A[node][v].transpose() * P + P * A[node][v] + slack
+            for v in range(terms.nv):
+                P = terms.P_at(node, v)
+                F = terms.A[node][v].transpose() * P + P * terms.A[node][v] + slack
                 for nu in rates:
                     X = F + dP[v] * (_a(nu) / w)
                     checks.append(_check(f"piece {j}, a={cert.a_nodes[node]:.4g}, vertex {v}, "
                                          f"a'={nu:+.4g}: dV/dt < 0", X, extra, tol))
     return VerificationReport.from_checks(tuple(checks), rigorous=True)
+
+
+class BallTerms:
+    """The ball matrices of a cell Lyapunov function over the exact parameter box.
+
+    ``cert`` has the fields of :class:`~robustyaw.timevarying.gain_cell.CellCertificate`
+    (``kp``, ``kd``, ``box``, ``coordinates``, ``depends``, ``a_nodes``, ``Q0``, ``Q``,
+    ``M`` per piece, ``scaling``, ``geometry()``). The function is re-expressed in the
+    coordinates of the exact box (module doc); :meth:`P_at` gives ``P`` at a node and
+    a vertex, :attr:`A` the scaled vertex matrices, :meth:`piece` the slope of P, the
+    proven curvature allowance and the slack of one piece. Call inside
+    :func:`robustyaw.analyses.balls.precision`.
+    """
+
+    def __init__(self, cert, quad: bool) -> None:
+        self.cert, self.quad = cert, quad
+        geo = cert.geometry()
+        self.signs = signs = geo.signs                 # the float check's vertices
+        qf = np.array(q_box(cert.kp, cert.kd, cert.box, cert.coordinates))
+        cf, rf = 0.5 * (qf[:, 0] + qf[:, 1]), 0.5 * (qf[:, 1] - qf[:, 0])
+        ex = _exact_box(cert)
+        self.dep = dep = list(cert.depends)
+        # P in the exact box's coordinates: Q0' = Q0 + sum shift_k Q_k, Q_k' = ratio_k Q_k
+        shift = [((ex[i][0] + ex[i][1]) / 2 - _a(cf[i])) / _a(rf[i]) for i in dep]
+        self.ratio = ratio = [((ex[i][1] - ex[i][0]) / 2) / _a(rf[i]) for i in dep]
+        n_nodes = len(cert.a_nodes)
+        self.Q0, self.Qk = [], []
+        for n in range(n_nodes):
+            base = _amat(cert.Q0[n])
+            for k in range(len(dep)):
+                base = base + _amat(cert.Q[n, k]) * shift[k]
+            self.Q0.append(base)
+            self.Qk.append([_amat(cert.Q[n, k]) * ratio[k] for k in range(len(dep))])
+
+        def q_of(v: int, i_free: int | None = None, end: int = 0) -> list[flint.arb]:
+            q = []
+            for i in range(5):
+                lo, hi = ex[i]
+                s = signs[v, i]
+                if i == i_free:
+                    q.append(hi if end else lo)
+                elif s == 0:
+                    q.append(lo.union(hi))
+                else:
+                    q.append(hi if s > 0 else lo)
+            return q
+
+        self.nv = nv = signs.shape[0]
+        self.a = a = [_a(x) for x in cert.a_nodes]
+        self.A = [[_scaled(cert, q_of(v), a[n]) for v in range(nv)] for n in range(n_nodes)]
+        self.Aa = [_scaled(cert, q_of(v), 1) - _scaled(cert, q_of(v), 0) for v in range(nv)]
+        self.grads = {i: [[(_scaled(cert, q_of(v, i, 1), a[n])
+                            - _scaled(cert, q_of(v, i, 0), a[n])) * 0.5 for v in range(nv)]
+                          for n in range(n_nodes)]
+                      for i in dep if float(rf[i]) > 0}
+
+    def P_at(self, node: int, v: int) -> flint.arb_mat:
+        """``P`` at a node of a and vertex ``v`` of the exact box (symmetrised balls)."""
+        p = self.Q0[node]
+        for k, i in enumerate(self.dep):
+            if self.signs[v, i] != 0:
+                p = p + self.Qk[node][k] * int(self.signs[v, i])
+        return symmetrised(p)
+
+    def piece(self, j: int):
+        """``(w, dP per vertex, extra, slack)`` of piece ``j``: its width, the change of P
+        across it, the proven curvature allowance (a ball) and the slack matrix."""
+        cert = self.cert
+        w = self.a[j + 1] - self.a[j]
+        dP = [self.P_at(j + 1, v) - self.P_at(j, v) for v in range(self.nv)]
+        extra = flint.arb(0)
+        slack = flint.arb_mat(N_STATES, N_STATES)
+        if self.quad:
+            return w, dP, extra, slack
+        for k, i in enumerate(self.dep):
+            Mi = symmetrised(_amat(cert.M[j, k]) * (self.ratio[k] * self.ratio[k]))
+            worst = -math.inf
+            for node in (j, j + 1):
+                for v in range(self.nv):
+                    G = self.grads[i][node][v]
+                    C = Mi + symmetrised(G.transpose() * self.Qk[node][k]
+                                         + self.Qk[node][k] * G)
+                    worst = max(worst, _upper_lmax(-C))     # >= -lambda_min(C)
+            extra += _a(max(0.0, worst))            # sums in balls: no rounding down
+            extra += _a(max(0.0, _upper_lmax(-Mi)))
+            slack = slack + Mi
+        Ma = symmetrised(_amat(cert.M[j, -1]))
+        worst = -math.inf
+        for v in range(self.nv):
+            C = Ma * w + symmetrised(self.Aa[v].transpose() * dP[v] + dP[v] * self.Aa[v])
+            worst = max(worst, _upper_lmax(-C))
+        quarter = w * w / 4
+        # max(0, -curv) with -curv = max_v lambda_max(-C_v) / w (w > 0)
+        curv_term = _a(worst) / w if worst > 0 else flint.arb(0)
+        extra += quarter * (curv_term + _a(max(0.0, _upper_lmax(-Ma))))
+        slack = slack + Ma * quarter
+        return w, dP, extra, slack

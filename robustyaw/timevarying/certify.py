@@ -38,9 +38,10 @@ from robustyaw.analyses.certificate import LyapunovCertificate
 from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability
 from robustyaw.analyses.results import Verdict
 from robustyaw.analyses.verification import VerificationReport
-from robustyaw.errors import RegionError
+from robustyaw.errors import CertificateError, RegionError
 from robustyaw.model.published import PAPER_BOX
 from robustyaw.model.vehicle import Vehicle
+from robustyaw.timevarying.claim import BurnClaim
 from robustyaw.timevarying.embedding import OVERBOUNDING, YawEmbedding, cascade_matrix
 from robustyaw.timevarying.verify import verify_result, verify_sub_box
 from robustyaw.validation import finite_float, interval
@@ -160,8 +161,18 @@ class TimeVaryingResult:
         """True only for a ``CERTIFIED_STABLE`` verdict."""
         return self.verdict is Verdict.CERTIFIED_STABLE
 
-    def verify(self, rigorous: bool = True) -> VerificationReport:
+    @property
+    def claim(self) -> BurnClaim:
+        """What the result proves: its gains (as points), box, a range and rate."""
+        return BurnClaim(self.box, self.a_range, self.a_rate, (self.kp, self.kp),
+                         (self.kd, self.kd))
+
+    def verify(self, claim: BurnClaim | None = None, *,
+               rigorous: bool = True) -> VerificationReport:
         """Re-verify the guarantee from the stored numbers; falsy unless it holds.
+
+        With ``claim`` (e.g. ``BurnClaim.from_scenario(sc).for_cell((kp, kp), (kd, kd))``)
+        the result's box, a range, rate bound and gains must also cover it.
 
         Passes only for a ``CERTIFIED_STABLE`` verdict whose sub-boxes tile the box
         exactly and whose every certificate is ``OPTIMAL``, proves its LMIs (ball
@@ -175,7 +186,21 @@ class TimeVaryingResult:
         >>> bool(res.verify())
         True
         """
-        return verify_result(self, rigorous)
+        if isinstance(claim, bool):
+            raise RegionError("pass `rigorous` by keyword: verify(rigorous=...)")
+        try:
+            own = self.claim
+        except CertificateError as exc:
+            return VerificationReport.failure(f"the result's claim is malformed: {exc}",
+                                              rigorous=rigorous)
+        parts = []
+        if claim is not None:
+            if not isinstance(claim, BurnClaim):
+                raise RegionError(f"`claim` must be a BurnClaim, got {type(claim).__name__}")
+            parts.append(("claim", VerificationReport.from_checks(claim.covered_by(own),
+                                                                  rigorous=rigorous)))
+        parts.append(("proof", verify_result(self, rigorous)))
+        return parts[0][1] if len(parts) == 1 else VerificationReport.combine(parts)
 
     @property
     def uncovered(self) -> tuple[Box, ...]:

@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.analyses.certificate import SolverStatus
+from robustyaw.analyses.claims import at_least, positive
 from robustyaw.analyses.lmi import balancing_scaling
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError
@@ -50,6 +51,7 @@ from robustyaw.timevarying.cell_geometry import (
     cell_matrix,
     q_box,
 )
+from robustyaw.timevarying.claim import BurnClaim
 from robustyaw.timevarying.sdp import SDP
 from robustyaw.validation import finite_float
 
@@ -59,6 +61,8 @@ N = 5
 COORDS = Coordinates.NATURAL
 C_DELTA = np.eye(N)[2]
 LAMBDAS = (-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 2.0, 4.0)
+#: Relative margin of a stated bound over its float recomputation.
+STATED_MARGIN = 1e-9
 
 
 class BurnVerdict(enum.Enum):
@@ -218,11 +222,74 @@ class FiniteBurnCertificate:
                    + part.mu * self.w_max**2 * _growth_factor(part.lam, T))
         return checks, math.sqrt(r * vmax)
 
-    def verify(self) -> VerificationReport:
-        """Re-check both bounds from the stored numbers (numpy only); truthy when they hold.
+    def claim_checks(self, claim: Scenario | None = None) -> list[Check]:
+        """Own well-posedness, then (with ``claim``) coverage of the scenario's claim.
 
-        Each stored bound must be at least the one recomputed from its matrices.
+        Own: ``eps > 0``, a finite ``a_rate >= 0`` and ``w_max >= 0``, finite ``lambda``
+        and ``mu >= 0`` in every stored bound. Claim: the certificate's box, a range
+        and rate cover the scenario's (:class:`~robustyaw.timevarying.claim.BurnClaim`),
+        its window is the scenario's burn window, its ``w_max`` at least the scenario's
+        bound on ``|M_z|`` over it, and its initial state the vehicle's.
         """
+        checks = [positive("eps", self.eps)]
+        for name, x in (("a_rate", self.a_rate), ("w_max", self.w_max)):
+            x = float(x)
+            good = math.isfinite(x) and x >= 0
+            checks.append(Check(f"{name} is a finite number >= 0", -x if good else math.inf,
+                                0.0, bool(good)))
+        for part in (self.growth, self.peak):
+            if part is not None:
+                good = math.isfinite(part.lam) and math.isfinite(part.mu) and part.mu >= 0
+                checks.append(Check(f"{part.kind}: finite lambda, mu >= 0",
+                                    0.0 if good else math.inf, 0.0, bool(good)))
+        if claim is None:
+            return checks
+        if not isinstance(claim, Scenario):
+            raise CertificateError(f"`claim` must be a Scenario, got {type(claim).__name__}")
+        want = BurnClaim.from_scenario(claim).for_cell((self.kp, self.kp), (self.kd, self.kd))
+        checks += want.checks(box=self.box, a_range=self.a_range, a_rate=self.a_rate,
+                              kp=(self.kp, self.kp), kd=(self.kd, self.kd))
+        same = tuple(map(float, self.window)) == tuple(map(float, claim.t))
+        checks.append(Check(f"window {list(self.window)} is the scenario's {list(claim.t)}",
+                            0.0 if same else math.inf, 0.0, bool(same)))
+        if self.peak is not None:
+            lo, hi = claim.vehicle.coefficient_range("M_z", claim.t)
+            checks.append(at_least("|M_z| bound", self.w_max, max(abs(lo), abs(hi))))
+        veh = claim.vehicle
+        x0 = np.array([veh.psi0, veh.psi_rate0, 0.0, 0.0, 0.0])
+        same = bool(np.array_equal(np.asarray(self.x0, dtype=float), x0))
+        checks.append(Check("initial state is the vehicle's (psi0, psi_rate0, 0, 0, 0)",
+                            0.0 if same else math.inf, 0.0, same))
+        return checks
+
+    def verify(self, claim: Scenario | None = None, *,
+               rigorous: bool = False) -> VerificationReport:
+        """Re-check both bounds from the stored numbers; truthy when they hold.
+
+        Each stored bound must be at least the one recomputed from its matrices. With
+        ``claim`` (the scenario the bounds are used for) the certificate must cover it
+        (:meth:`claim_checks`). With ``rigorous`` the float re-check is followed by a
+        proof in outward-rounded ball arithmetic
+        (:func:`robustyaw.timevarying.burn_balls.verify_burn_rigorous`).
+        """
+        if isinstance(claim, bool):
+            raise CertificateError("pass `rigorous` by keyword: verify(rigorous=...)")
+        pre = VerificationReport.from_checks(self.claim_checks(claim), rigorous=rigorous)
+        if not pre:
+            return VerificationReport.failure(
+                f"the certificate does not cover the claim: {pre.reason}", rigorous=rigorous,
+                checks=pre.checks)
+        floats = self._verify_float()
+        if not rigorous or not floats:
+            return (VerificationReport.failure(floats.reason, rigorous=rigorous,
+                                               checks=floats.checks)
+                    if rigorous else floats)
+        from robustyaw.timevarying.burn_balls import verify_burn_rigorous
+
+        return verify_burn_rigorous(self)
+
+    def _verify_float(self) -> VerificationReport:
+        """The numpy re-check of :meth:`verify`."""
         if self.growth is None and self.peak is None:
             return VerificationReport.failure("no bound to check")
         geo = self._geometry()
@@ -237,7 +304,7 @@ class FiniteBurnCertificate:
             cks, value = self._check(part, geo)
             checks += cks
             checks.append(Check.at_most(f"{part.kind}: recomputed bound <= stated bound", value,
-                                   part.value * (1.0 + 1e-9)))
+                                   part.value))
         return VerificationReport.from_checks(tuple(checks))
 
     def summary(self) -> str:
@@ -256,6 +323,14 @@ class FiniteBurnCertificate:
         if self.reason:
             lines.append(f"  {self.reason}")
         return "\n".join(lines)
+
+    @classmethod
+    def from_dict(cls, data: Any) -> FiniteBurnCertificate:
+        """Rebuild from :meth:`to_dict` data (see
+        :func:`robustyaw.timevarying.burn_io.certificate_from_dict`)."""
+        from robustyaw.timevarying.burn_io import certificate_from_dict
+
+        return certificate_from_dict(data)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (every number :meth:`verify` needs)."""
@@ -454,6 +529,9 @@ def finite_burn_certificate(
         cks, value = _with(base, kind, part, math.inf)._check(part, geo)
         if not all(c.passed for c in cks) or not math.isfinite(value):
             continue
+        # stated with a relative 1e-9 above the float value, so that the proof in balls
+        # (outward-rounded eigenvalue bounds) fits under it
+        value = value * (1.0 + STATED_MARGIN)
         if best[kind] is None or value < best[kind].value:
             best[kind] = BoundPart(kind, part.lam, part.mu, part.Q0, part.Q, part.M, value)
     missing = [k for k, v in best.items() if v is None]
