@@ -8,6 +8,7 @@ published in the paper's section 5).
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -50,7 +51,10 @@ def test_single_instant_window_and_fixed_actuator():
     # a_psidelta(0.3) = -1.048 is published (paper section 5).
     sc = Scenario(tau1=(0.001, 0.001), tau2=(0.02, 0.02), zeta=(0.4, 0.4), t=(0.3, 0.3))
     lo, hi = sc.a_range
-    assert lo == hi == pytest.approx(-1.048, abs=5e-4)
+    assert lo == pytest.approx(-1.048, abs=5e-4)
+    # outer bounds around the exact decimal value of eq. 15 at t = 0.3 (a few ulps wide)
+    exact = Fraction("-1.0479522")
+    assert Fraction(lo) <= exact <= Fraction(hi) and 0 <= hi - lo < 1e-12
 
 
 def test_relative_error_widens_range():

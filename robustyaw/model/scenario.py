@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from robustyaw.errors import ModelError, ScenarioError
+from robustyaw.model.enclosure import scaled_up, widened
 from robustyaw.model.published import PAPER_BOX, PAPER_BURN, PAPER_GAIN_WINDOW
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import brief, finite_float, interval
@@ -272,8 +273,7 @@ class Scenario:
         Both bounds are negative; ``a_min (1 + e) <= a <= a_max (1 - e)``.
         """
         lo, hi = self.vehicle.coefficient_range("a_psidelta", self.t)
-        e = self.a_rel_error
-        return lo * (1.0 + e), hi * (1.0 - e)
+        return widened(lo, hi, self.a_rel_error)         # outer bounds, rounded outward
 
     @property
     def b_range(self) -> tuple[float, float]:
@@ -284,7 +284,8 @@ class Scenario:
     @property
     def a_rate_bound(self) -> float:
         """Bound on ``|d a_psidelta / dt|`` over the window (1/s^3), times ``1 + e``."""
-        return self.vehicle.coefficient_rate_bound("a_psidelta", self.t) * (1.0 + self.a_rel_error)
+        return scaled_up(self.vehicle.coefficient_rate_bound("a_psidelta", self.t),
+                         1.0 + self.a_rel_error)
 
     @property
     def actuator_box(self) -> tuple[tuple[float, float], ...]:

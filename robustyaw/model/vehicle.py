@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robustyaw.errors import ModelError
+from robustyaw.model.enclosure import derivative_bound, polynomial_range
 from robustyaw.validation import finite_float, interval
 
 __all__ = ["Vehicle", "PAPER_COEFFICIENTS"]
@@ -30,16 +31,6 @@ PAPER_COEFFICIENTS: dict[str, tuple[float, ...]] = {
     "F_z": (6.679e-3, -0.062, 0.218, -0.333, 0.19),
     "M_z": (0.216, -2.009, 6.912, -10.246, 5.594),
 }
-
-
-def _poly_range(coeffs: tuple[float, ...], t0: float, t1: float) -> tuple[float, float]:
-    """Exact range of a polynomial (ascending powers) on [t0, t1] via its critical points."""
-    p = np.polynomial.Polynomial(coeffs)
-    crit = p.deriv().roots()
-    crit = crit[np.abs(crit.imag) < 1e-12].real
-    pts = np.concatenate([[t0, t1], crit[(crit > t0) & (crit < t1)]])
-    vals = p(pts)
-    return float(vals.min()), float(vals.max())
 
 
 @dataclass(frozen=True)
@@ -129,7 +120,11 @@ class Vehicle:
         return self._eval("M_z", t)
 
     def coefficient_range(self, key: str, window: tuple[float, float]) -> tuple[float, float]:
-        """Exact range (min, max) of a coefficient over a time window inside the fit.
+        """Outer bounds (min, max) of a coefficient over a time window inside the fit.
+
+        Outward-rounded floats holding the exact range, for the coefficients and the
+        window ends read as floats or as the decimals they were written as
+        (:func:`robustyaw.model.enclosure.polynomial_range`).
 
         Examples
         --------
@@ -140,14 +135,15 @@ class Vehicle:
         if key not in self.coefficients:
             raise ModelError(f"`key` must be one of {sorted(self.coefficients)}, got {key!r}")
         t0, t1 = self.check_window(window)
-        return _poly_range(self.coefficients[key], t0, t1)
+        return polynomial_range(self.coefficients[key], (t0, t1))
 
     def coefficient_rate_bound(self, key: str, window: tuple[float, float]) -> float:
-        """Exact max |d coefficient / dt| over a time window (1/s^3 for a_psidelta)."""
+        """Outer bound of max |d coefficient / dt| over a time window (1/s^3 for
+        a_psidelta), rounded up (:func:`robustyaw.model.enclosure.derivative_bound`)."""
+        if key not in self.coefficients:
+            raise ModelError(f"`key` must be one of {sorted(self.coefficients)}, got {key!r}")
         t0, t1 = self.check_window(window)
-        d = np.polynomial.Polynomial(self.coefficients[key]).deriv().coef
-        lo, hi = _poly_range(tuple(d), t0, t1)
-        return max(abs(lo), abs(hi))
+        return derivative_bound(self.coefficients[key], (t0, t1))
 
     def check_window(
         self, window: tuple[float, float], name: str = "window"

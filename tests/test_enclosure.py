@@ -1,0 +1,100 @@
+"""Outer bounds of the burn's ranges against exact rational values (issue 16).
+
+The exact values are those of the paper's eq. 15 (decimal coefficients) at decimal
+window ends, computed here with ``fractions.Fraction``; the range ends of a_psidelta
+on a window that holds no critical point are its end values, its rate bound the
+largest ``|a'|`` at the ends or at the exact critical point of ``a'`` (a rational
+root of the quadratic ``a''``, bracketed by bisection in rationals). Every bound
+must hold *exactly* (compared as rationals), for several windows, and stay within
+1e-12 of the exact value.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from fractions import Fraction as F
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from robustyaw.model.enclosure import polynomial_range, widened
+from robustyaw.model.scenario import Scenario
+from robustyaw.model.vehicle import PAPER_COEFFICIENTS
+
+A = [F(repr(c)) for c in PAPER_COEFFICIENTS["a_psidelta"]]
+
+
+def _p(c, t):
+    return sum(ci * t**i for i, ci in enumerate(c))
+
+
+def _d(c):
+    return [i * ci for i, ci in enumerate(c)][1:]
+
+
+def _extrema(c, t0, t1, n=4000):
+    """Exact min and max of the polynomial ``c`` on [t0, t1] up to 1e-15: the ends and the
+    critical points, each bracketed in rationals by bisection of the derivative's sign."""
+    d = _d(c)
+    pts = [t0, t1]
+    grid = [t0 + (t1 - t0) * F(k, n) for k in range(n + 1)]
+    for a, b in zip(grid, grid[1:], strict=False):
+        if _p(d, a) == 0:
+            pts.append(a)
+        elif _p(d, a) * _p(d, b) < 0:
+            for _ in range(60):
+                m = (a + b) / 2
+                a, b = (m, b) if _p(d, a) * _p(d, m) > 0 else (a, m)
+            pts.append((a + b) / 2)
+    vals = [_p(c, t) for t in pts]
+    return min(vals), max(vals)
+
+
+@pytest.mark.parametrize("window", [("0.6", "0.7"), ("0.3", "0.7"), ("0.3", "0.4"),
+                                    ("0.45", "0.55"), ("0.5", "0.5")])
+def test_b_range_and_rate_are_outer_bounds_of_the_exact_values(window):
+    t0, t1 = (F(w) for w in window)
+    sc = dataclasses.replace(Scenario.paper(), t=(float(t0), float(t1)))
+    lo, hi = _extrema(A, t0, t1)
+    b0, b1 = sc.b_range
+    assert F(b0) <= -hi and -lo <= F(b1)                         # b = -a
+    assert float(-hi - F(b0)) < 1e-12 and float(F(b1) + lo) < 1e-12
+    dlo, dhi = _extrema(_d(A), t0, t1)
+    rate = max(-dlo, dhi)
+    assert F(sc.a_rate_bound) >= rate and float(F(sc.a_rate_bound) - rate) < 1e-11
+
+
+def test_issue_16_numbers_on_0_6_to_0_7():
+    """Issue 16: b_range started at 1.7840352000000124 > exact 1.7840352, and the rate
+    bound was 23.63406399999991 < exact 23.634064."""
+    sc = dataclasses.replace(Scenario.paper(), t=(0.6, 0.7))
+    assert F(sc.b_range[0]) <= F("1.7840352")
+    assert F(sc.a_rate_bound) >= F("23.634064")
+
+
+def test_other_vehicle_ranges_are_outer_bounds():
+    sc = Scenario.from_toml("examples/scenarios/other_vehicle.toml")
+    c = [F(repr(x)) for x in sc.vehicle.coefficients["a_psidelta"]]
+    t0, t1 = (F(repr(x)) for x in sc.t)
+    lo, hi = _extrema(c, t0, t1)
+    a0, a1 = sc.a_range
+    e = F(repr(sc.a_rel_error))
+    assert F(a0) <= lo - e * abs(lo) and hi + e * abs(hi) <= F(a1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-100, 100), min_size=1, max_size=5),
+       st.floats(0.0, 1.0), st.floats(0.0, 0.5))
+def test_range_holds_every_sampled_value_exactly(coefs, t0, w):
+    """Hypothesis: every exact value p(t) at rational t in the window lies in the bounds."""
+    lo, hi = polynomial_range(tuple(coefs), (t0, t0 + w))
+    c = [F(x) for x in coefs]
+    for k in range(11):
+        t = F(t0) + F(t0 + w) * 0 + (F(t0 + w) - F(t0)) * F(k, 10)
+        assert F(lo) <= _p(c, t) <= F(hi)
+
+
+def test_widened_is_outward():
+    lo, hi = widened(-2.0, -1.0, 0.1)
+    assert F(lo) <= F(-2) * F("1.1") and F(-1) * F("0.9") <= F(hi)
