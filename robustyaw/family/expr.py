@@ -29,6 +29,7 @@ robustyaw.errors.ModelError: coefficient 'tau1 + sin(tau2)': unknown name 'sin' 
 from __future__ import annotations
 
 import inspect
+import math
 import re
 from collections.abc import Callable, Sequence
 from fractions import Fraction
@@ -37,13 +38,25 @@ from numbers import Real
 import numpy as np
 
 from robustyaw.errors import ModelError
+from robustyaw.validation import brief
 
-__all__ = ["Polynomial", "parse", "as_polynomial", "MAX_TEXT", "MAX_POWER"]
+__all__ = ["Polynomial", "parse", "as_polynomial", "MAX_TEXT", "MAX_POWER", "MAX_DIGITS",
+           "MAX_EXPONENT", "MAX_DEPTH", "MAX_TERMS", "MAX_BITS"]
 
 #: Longest coefficient text accepted (characters).
 MAX_TEXT = 2000
 #: Largest exponent accepted after ``**`` and largest total degree per parameter.
 MAX_POWER = 32
+#: Most digits in one number literal (mantissa, before and after the point).
+MAX_DIGITS = 40
+#: Largest decimal exponent (in absolute value) of a number literal (``1e300``).
+MAX_EXPONENT = 300
+#: Deepest nesting of parentheses, signs and powers in coefficient text.
+MAX_DEPTH = 64
+#: Most terms of a polynomial, checked before a product or power is expanded.
+MAX_TERMS = 20_000
+#: Largest size (bits of numerator or denominator) of an exact coefficient.
+MAX_BITS = 16_384
 
 _TOKEN = re.compile(
     r"\s*(?:(?P<num>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)|(?P<name>[A-Za-z_]\w*)"
@@ -88,8 +101,12 @@ class Polynomial:
         if isinstance(other, bool) or not isinstance(other, (Real, Fraction)):
             raise ModelError(f"a coefficient must be a polynomial in the parameters; got an "
                              f"operation with {type(other).__name__} {other!r}")
-        if not np.isfinite(float(other)):
-            raise ModelError(f"a coefficient must be finite, got {other!r}")
+        try:
+            finite = bool(np.isfinite(float(other)))
+        except (OverflowError, ValueError):
+            finite = False
+        if not finite:
+            raise ModelError(f"a coefficient must be finite, got {brief(other)}")
         return Polynomial.constant(self.names, Fraction(other))
 
     def __add__(self, other):
@@ -115,6 +132,12 @@ class Polynomial:
 
     def __mul__(self, other):
         o = self._coerce(other)
+        if len(self.terms) * len(o.terms) > 50 * MAX_TERMS:
+            raise ModelError(f"a product of polynomials with {len(self.terms)} and "
+                             f"{len(o.terms)} terms expands past the limit of {MAX_TERMS} "
+                             "terms")
+        if any(a + b > MAX_POWER for a, b in zip(self.degrees(), o.degrees(), strict=True)):
+            raise ModelError(f"a coefficient's degree in one parameter exceeds {MAX_POWER}")
         t: dict[tuple[int, ...], Fraction] = {}
         for e1, c1 in self.terms.items():
             for e2, c2 in o.terms.items():
@@ -123,6 +146,11 @@ class Polynomial:
         out = Polynomial(self.names, t)
         if out.terms and max(max(e) for e in out.terms) > MAX_POWER:
             raise ModelError(f"a coefficient's degree in one parameter exceeds {MAX_POWER}")
+        if len(out.terms) > MAX_TERMS:
+            raise ModelError(f"a coefficient expands to {len(out.terms)} terms; the limit is "
+                             f"{MAX_TERMS}")
+        if _bits(out) > MAX_BITS:
+            raise ModelError(f"an exact coefficient needs more than {MAX_BITS} bits")
         return out
 
     __rmul__ = __mul__
@@ -143,6 +171,17 @@ class Polynomial:
         if isinstance(k, bool) or not isinstance(k, (int, Fraction)) or int(k) != k \
                 or not 0 <= int(k) <= MAX_POWER:
             raise ModelError(f"exponent must be an integer in [0, {MAX_POWER}], got {k!r}")
+        k = int(k)
+        if k > 1 and any(d * k > MAX_POWER for d in self.degrees()):
+            raise ModelError(f"a coefficient's degree in one parameter exceeds {MAX_POWER} "
+                             f"(a power {k} of a polynomial of degrees {self.degrees()})")
+        if k > 1 and _bits(self) * k > 2 * MAX_BITS:
+            raise ModelError(f"a power {k} of coefficients of {_bits(self)} bits needs more "
+                             f"than {MAX_BITS} bits")
+        bound = _power_terms(self, k)
+        if bound > MAX_TERMS:
+            raise ModelError(f"a power {k} of a polynomial with {len(self.terms)} terms can "
+                             f"expand to {bound} terms; the limit is {MAX_TERMS}")
         out = Polynomial.constant(self.names, 1)
         for _ in range(int(k)):
             out = out * self
@@ -217,15 +256,56 @@ class Polynomial:
         return " + ".join(parts)
 
 
+def _bits(p: Polynomial) -> int:
+    """Largest bit length of a numerator or denominator of ``p``'s coefficients."""
+    return max((max(c.numerator.bit_length(), c.denominator.bit_length())
+                for c in p.terms.values()), default=0)
+
+
+def _power_terms(p: Polynomial, k: int) -> int:
+    """An upper bound of the number of terms of ``p**k`` (before expanding it): the
+    multisets of ``k`` terms, and the exponent tuples the degrees allow."""
+    n = len(p.terms)
+    if k == 0 or n == 0:
+        return 1
+    by_terms = math.comb(n + k - 1, k)
+    by_degrees = math.prod(d * k + 1 for d in p.degrees())
+    return min(by_terms, by_degrees)
+
+
+def _number(text: str) -> Fraction:
+    """A number literal as an exact rational, its size checked before it is converted."""
+    mant, _, exp = text.lower().partition("e")
+    digits = sum(ch.isdigit() for ch in mant)
+    if digits > MAX_DIGITS:
+        raise ModelError(f"a number has {digits} digits; the limit is {MAX_DIGITS}")
+    if exp:
+        e_digits = exp.lstrip("+-").lstrip("0")
+        if len(e_digits) > 4 or int(exp) < -MAX_EXPONENT or int(exp) > MAX_EXPONENT:
+            raise ModelError(f"a number's exponent must be in [-{MAX_EXPONENT}, "
+                             f"{MAX_EXPONENT}], got e{exp[:12]}{'...' if len(exp) > 12 else ''}")
+    value = Fraction(text)              # at most 10**340: cheap once the sizes are checked
+    if value and not Fraction(1, 10**MAX_EXPONENT) <= value <= 10**MAX_EXPONENT:
+        raise ModelError(f"a number's magnitude must be within 1e-{MAX_EXPONENT} to "
+                         f"1e{MAX_EXPONENT}, got {text[:40]}")
+    return value
+
+
 class _Parser:
     def __init__(self, text: str, names: Sequence[str]):
         self.text, self.names = text, tuple(names)
         self.tokens = self._tokenise(text)
         self.i = 0
+        self.depth = 0
+
+    def nest(self, pos: int) -> None:
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            raise self.fail(f"nesting deeper than {MAX_DEPTH} levels", pos)
 
     def fail(self, msg: str, pos: int | None = None) -> ModelError:
         where = f" at position {pos}" if pos is not None else ""
-        return ModelError(f"coefficient {self.text!r}: {msg}{where}")
+        return ModelError(f"coefficient {brief(self.text)}: {msg}{where}")
 
     def _tokenise(self, text: str):
         out, pos = [], 0
@@ -278,8 +358,10 @@ class _Parser:
 
     def unary(self):
         if self.peek()[1] in ("+", "-"):
-            op = self.take()[1]
+            _, op, pos = self.take()
+            self.nest(pos)
             p = self.unary()
+            self.depth -= 1
             return -p if op == "-" else p
         return self.power()
 
@@ -287,7 +369,9 @@ class _Parser:
         base = self.atom()
         if self.peek()[1] == "**":
             _, _, pos = self.take()
+            self.nest(pos)
             k = self.unary()
+            self.depth -= 1
             if not k.is_constant():
                 raise self.fail("an exponent must be a constant integer", pos)
             return base ** k.constant_value()
@@ -296,14 +380,19 @@ class _Parser:
     def atom(self):
         kind, val, pos = self.take()
         if kind == "num":
-            return Polynomial.constant(self.names, Fraction(val))
+            try:
+                return Polynomial.constant(self.names, _number(val))
+            except ModelError as exc:
+                raise self.fail(str(exc), pos) from None
         if kind == "name":
             if val not in self.names:
                 allowed = ", ".join(self.names) if self.names else "none"
                 raise self.fail(f"unknown name {val!r} at position {pos} (allowed: {allowed})")
             return Polynomial.variable(self.names, val)
         if val == "(":
+            self.nest(pos)
             p = self.expr()
+            self.depth -= 1
             k2, v2, p2 = self.take()
             if v2 != ")":
                 raise self.fail("missing ')'", p2)
@@ -326,7 +415,7 @@ def parse(text: str, names: Sequence[str]) -> Polynomial:
         msg = str(exc)
         if msg.startswith("coefficient "):
             raise
-        raise ModelError(f"coefficient {text!r}: {msg}") from None
+        raise ModelError(f"coefficient {brief(text)}: {msg}") from None
 
 
 def as_polynomial(value, names: Sequence[str], what: str = "coefficient") -> Polynomial:
@@ -341,8 +430,14 @@ def as_polynomial(value, names: Sequence[str], what: str = "coefficient") -> Pol
     if isinstance(value, bool):
         raise ModelError(f"{what} must be a number, string or callable, got a bool")
     if isinstance(value, (Real, Fraction)):
-        if not np.isfinite(float(value)):
-            raise ModelError(f"{what} must be finite, got {value!r}")
+        try:
+            finite = bool(np.isfinite(float(value)))
+        except (OverflowError, ValueError):
+            finite = False
+        if not finite or (value != 0 and not 10.0**-MAX_EXPONENT <= abs(float(value))
+                          <= 10.0**MAX_EXPONENT):
+            raise ModelError(f"{what} must be finite, within 1e-{MAX_EXPONENT} to "
+                             f"1e{MAX_EXPONENT} in magnitude, got {brief(value)}")
         return Polynomial.constant(names, Fraction(value))
     if callable(value):
         return _from_callable(value, names, what)

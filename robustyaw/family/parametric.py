@@ -30,7 +30,8 @@ An interval-plant loop ``s^3 + a2 s^2 + a1 s + (1 + k1)`` with ``a2 in [2, 3]``,
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import math
+from collections.abc import Mapping, Sequence, Sized
 from fractions import Fraction
 from typing import Any
 
@@ -40,10 +41,15 @@ from robustyaw.errors import ModelError
 from robustyaw.family.expr import Polynomial, as_polynomial
 from robustyaw.validation import interval
 
-__all__ = ["ParametricFamily", "MAX_PARAMETERS"]
+__all__ = ["ParametricFamily", "MAX_PARAMETERS", "MAX_TENSOR", "MAX_DEGREE_S"]
 
 #: Largest number of uncertain parameters (the tensor grows as the product of degrees).
 MAX_PARAMETERS = 12
+#: Most entries of the dense coefficient tensor (8 bytes each: 32 MB), checked before it
+#: is allocated.
+MAX_TENSOR = 4_000_000
+#: Highest degree in s of a family.
+MAX_DEGREE_S = 64
 
 
 def _polys(coeffs, names, what) -> list[Polynomial]:
@@ -99,6 +105,10 @@ class ParametricFamily:
         clash = set(gain_names) & set(names)
         if clash:
             raise ModelError(f"gain name {sorted(clash)[0]!r} is also a parameter name")
+        for i, t in enumerate((p0, *terms)):
+            if isinstance(t, Sized) and not isinstance(t, str) and len(t) > MAX_DEGREE_S + 1:
+                raise ModelError(f"`p{i}` must have at most {MAX_DEGREE_S + 1} coefficients "
+                                 f"(degree {MAX_DEGREE_S} in s), got {len(t)}")
         lists = [_polys(p0, names, "p0")] + [_polys(t, names, f"p{i + 1}")
                                               for i, t in enumerate(terms)]
         n = max(len(x) for x in lists) - 1
@@ -116,6 +126,12 @@ class ParametricFamily:
         object.__setattr__(self, "_polys", tuple(tuple(x) for x in lists))
         degs = tuple(max(p.degrees()[i] for x in lists for p in x) for i in range(len(names)))
         object.__setattr__(self, "_degrees", degs)
+        size = (n + 1) * 4 * math.prod(d + 1 for d in degs)
+        if size > MAX_TENSOR:
+            shown = dict(zip(names, degs, strict=True))
+            raise ModelError(f"the family's coefficient tensor would hold {size} entries "
+                             f"(degree {n} in s, parameter degrees {shown}); the limit is "
+                             f"{MAX_TENSOR}: lower the degrees or the number of parameters")
         t = np.zeros((n + 1, 2, 2, *(d + 1 for d in degs)))
         for g, x in enumerate(lists):
             a, b = (0, 0) if g == 0 else (1, 0) if g == 1 else (0, 1)

@@ -28,7 +28,8 @@ from robustyaw.errors import RegionError
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.window import cells_disjoint, cells_well_formed
 
-__all__ = ["Tightness", "RefinementBudget", "CertifiedRegion", "certified_region", "family_covers"]
+__all__ = ["Tightness", "RefinementBudget", "CertifiedRegion", "certified_region", "family_covers",
+           "MAX_GAIN"]
 
 
 class Tightness(enum.Enum):
@@ -38,6 +39,11 @@ class Tightness(enum.Enum):
     TIME_BUDGET = "time budget exhausted"
     DEPTH_LIMIT = "depth limit reached"
     NO_CANDIDATE = "no sampled region to certify"
+
+
+#: Largest gain magnitude a gain window may reach (the sampled region's polynomials and
+#: the engine's bounds are floats: far beyond, coefficients overflow).
+MAX_GAIN = 1e9
 
 
 @dataclass(frozen=True)
@@ -404,6 +410,10 @@ def certified_region(
     t_start = time.perf_counter()
     deadline = t_start + budget.time_budget
     (w0, w1), (v0, v1) = window
+    if not all(np.isfinite(x) and abs(x) <= MAX_GAIN for x in (w0, w1, v0, v1)) \
+            or not (w0 < w1 and v0 < v1):
+        raise RegionError(f"`window` must be two increasing intervals within |k| <= "
+                          f"{MAX_GAIN:g}, got {window!r}")
     if sampled is not None:
         shapely.prepare(sampled)
         s_area = float(sampled.area)

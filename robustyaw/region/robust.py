@@ -40,7 +40,12 @@ from robustyaw.analyses.polynomials import hurwitz_stable, roots
 from robustyaw.analyses.results import RobustnessResult, Verdict
 from robustyaw.errors import ModelError, RegionError
 from robustyaw.family.parametric import ParametricFamily
-from robustyaw.region.certified import CertifiedRegion, RefinementBudget, certified_region
+from robustyaw.region.certified import (
+    MAX_GAIN,
+    CertifiedRegion,
+    RefinementBudget,
+    certified_region,
+)
 from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.validation import interval
@@ -91,6 +96,13 @@ def gains_vector(family, gains) -> np.ndarray:
     return out
 
 
+def _member_roots(c) -> np.ndarray:
+    """Roots of one member's polynomial; a vanishing leading coefficient lowers the degree
+    (a member on the box edge where the degree drops) instead of dividing by zero."""
+    c = np.trim_zeros(np.asarray(c, dtype=float), "f")
+    return roots(c) if c.size > 1 else np.zeros(0, dtype=complex)
+
+
 def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
                      settings: EngineSettings | None = None, n_random: int = 2000,
                      seed: int = 0) -> RobustnessResult:
@@ -124,7 +136,7 @@ def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
         return RobustnessResult(THEOREM, {"degree invariance": True, "stable member": True,
                                           "zero exclusion": True},
                                 Verdict.CERTIFIED_STABLE, worst_member=centre,
-                                worst_roots=roots(c), details=details)
+                                worst_roots=_member_roots(c), details=details)
     q = sample_members(family, 3, n_random, seed)
     gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
         if family.n_gains else None
@@ -141,14 +153,23 @@ def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
                                           "zero exclusion": False},
                                 Verdict.UNSTABLE_MEMBER,
                                 worst_member=dict(zip(names, q[k].tolist(), strict=True)),
-                                worst_roots=roots(coeffs[k]), witness=witness,
+                                worst_roots=_member_roots(coeffs[k]), witness=witness,
                                 details=details)
-    details["reason"] = ("the engine's box budget ran out before zero exclusion was proven"
-                         if not ok[0] else "the rigorous re-check did not confirm the proof")
+    tried = int(cert.stats.get("boxes_evaluated", 0))
+    details["boxes_evaluated"] = tried
+    if ok[0]:
+        details["reason"] = "the rigorous re-check did not confirm the proof"
+    elif tried == 0:
+        details["reason"] = ("no box was evaluated: the parameter box failed the engine's "
+                             "pre-checks (a leading coefficient that keeps its sign, a "
+                             "Hurwitz centre member)")
+    else:
+        details["reason"] = (f"zero exclusion was not proven within the engine's box budget "
+                             f"({tried} boxes evaluated)")
     return RobustnessResult(THEOREM, {"degree invariance": True, "stable member": True,
                                       "zero exclusion": False}, Verdict.NOT_CERTIFIED,
                             worst_member=dict(zip(names, q[worst].tolist(), strict=True)),
-                            worst_roots=roots(coeffs[worst]), details=details)
+                            worst_roots=_member_roots(coeffs[worst]), details=details)
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,6 +262,10 @@ def robust_region(family: ParametricFamily, bounds, *, oracle=None, n_samples: i
     except (TypeError, IndexError):
         raise RegionError(f"`bounds` must be ((k1_lo, k1_hi), (k2_lo, k2_hi)), got "
                           f"{bounds!r}") from None
+    big = max(abs(x) for x in (*b1, *b2))
+    if big > MAX_GAIN:
+        raise RegionError(f"`bounds` reach |k| = {big:.3g}; the engine resolves gain windows "
+                          f"within |k| <= {MAX_GAIN:g} (float coefficients overflow beyond)")
     orc = _oracle(family, oracle)
     t0 = time.perf_counter()
     q = sample_members(family, n_samples)
