@@ -129,9 +129,12 @@ def reuse_study(reg) -> str:
 
 def compare(sc, frozen, budget: float, base) -> None:
     """New refinement against the baseline at the same CPU budget."""
+    # the region's budget is LMI solves (work): about 1.5 solves per CPU second on a
+    # quiet machine (0.5-0.9 s a solve), so the two refinements get about the same CPU
+    solves = max(1, round(1.5 * budget))
     new, _, c_new = timed(lambda: time_varying_gain_region(
-        sc, RegionSettings(time_budget=budget), frozen=frozen))
-    print(f" budget {budget:g} s CPU:")
+        sc, RegionSettings(max_solves=solves), frozen=frozen))
+    print(f" budget {budget:g} s CPU (this version: {solves} LMI solves):")
     print(region_line("best first (this version)", new, c_new))
     if base is not None:
         old, _, c_old = timed(lambda: base.time_varying_gain_region(

@@ -348,7 +348,7 @@ def test_time_varying_cells_are_certified_inside_the_frozen_region(paper_study, 
     assert d["kind"] == "certified cells"
     assert d["n_cells"] == len(tvr.certificates)
     if not tvr.certificates:
-        # the fast study's CPU budget can run out before a cell passes (slow machine):
+        # the fast study's solve budget can be spent before a cell passes:
         # then the region must say so and show what is left, never claim a cell
         assert len(tvr.untested) + len(tvr.failed) > 0 and d["area_s"] == 0
         return
@@ -398,7 +398,7 @@ def test_a_pair_inside_a_certified_time_varying_cell_is_certified_for_the_burn(p
     report must not say "not certified" beside a cell that proves it (it once did)."""
     tvr = paper_study.time_varying_region
     if tvr is None or not tvr.certificates:
-        pytest.skip("the fast study's time-varying budget certified no cell on this machine")
+        pytest.skip("the fast study's time-varying solve budget certified no cell")
     cert = tvr.certificates[0]
     centre = (0.5 * (cert.kp[0] + cert.kp[1]), 0.5 * (cert.kd[0] + cert.kd[1]))
     cell = tv_cell_of(tvr, centre)

@@ -50,7 +50,7 @@ def cell():
 def region():
     """Small region on the non-paper scenario (a few cells)."""
     return time_varying_gain_region(OTHER, RegionSettings(
-        cell=(1.0, 0.5), max_depth=1, time_budget=60.0, window=((1.0, 3.0), (0.5, 1.5)),
+        cell=(1.0, 0.5), max_depth=1, max_solves=60, window=((1.0, 3.0), (0.5, 1.5)),
         seeds=((2.0, 1.0),), reuse=2))
 
 
@@ -255,7 +255,7 @@ def test_frozen_area_ratio_and_cells_inside_frozen_region():
     frozen = robust_gain_region(small, resolution=RegionResolution(
         n_actuator=2, n_times=3, grid=(8, 8), max_depth=2))
     reg = time_varying_gain_region(small, RegionSettings(
-        cell=(1.0, 0.5), max_depth=1, time_budget=4.0, seeds=((2.0, 0.75),)), frozen=frozen)
+        cell=(1.0, 0.5), max_depth=1, max_solves=6, seeds=((2.0, 0.75),)), frozen=frozen)
     assert reg.area > 0
     assert reg.area_ratio == pytest.approx(reg.area / frozen.certified.area)
     # a constant a is a legal variation: certified cells lie in the frozen-time region

@@ -227,7 +227,7 @@ def _member_samples(family, ix, iy, cells):
 def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                   bounds=None, grid: tuple[int, int] = (8, 8), max_depth: int = 3,
                   oracle=None, settings: EngineSettings | None = None,
-                  time_budget: float = 60.0) -> ParameterMap:
+                  time_budget: float | None = 60.0) -> ParameterMap:
     """Certify the cells of the ``(x, y)`` parameter plane where the family is stable.
 
     Parameters
@@ -249,9 +249,11 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     oracle : optional
         Bound oracle of ``family`` (default the generic Bernstein oracle; the yaw
         family's exact one is :class:`~robustyaw.region.yaw_oracle.YawOracle`).
-    time_budget : float
+    time_budget : float or None
         Wall-clock seconds after which no further cell is refined (the rest stay
-        undecided; ``details["stopped"]`` says so).
+        undecided; ``details["stopped"]`` says so). ``None``: no time limit, the work is
+        bounded by ``grid``, ``max_depth`` and the engine's box budget per cell, so
+        identical runs give identical maps.
 
     Examples
     --------
@@ -302,7 +304,7 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     for depth in range(max_depth + 1):
         if not cells.shape[0]:
             break
-        if time.perf_counter() - t0 > time_budget:
+        if time_budget is not None and time.perf_counter() - t0 > time_budget:
             undecided.append(cells)
             stopped = True
             break
@@ -311,7 +313,7 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         boxes[:, iy] = cells[:, 2:4]
         ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
                                  settings=settings, boxes=boxes,
-                                 deadline=t0 + time_budget)
+                                 deadline=None if time_budget is None else t0 + time_budget)
         if ok.any():
             good.append(cells[ok])
             parts.append(cert)

@@ -79,8 +79,10 @@ def tv_region_text(tvr: dict) -> str:
     return (f"{fmt(tvr['area_s'], 3)} s in {tvr['n_cells']} cells, against "
             f"{fmt(tvr['frozen_area_s'])} s frozen-time certified"
             + ("" if ratio is None else f" ({pct(ratio)})")
-            + (f"; refinement stopped at its {fmt(tvr['budget_cpu_s'])} s CPU budget, so it "
-               "covers only part of the true time-varying region" if tvr["budget_exhausted"]
+            + (("; refinement stopped by its wall-clock limit (not reproducible), so it"
+                if tvr.get("stopped_by") == "time limit" else
+                f"; refinement stopped at its budget of {tvr['budget_solves']} LMI solves, so it")
+               + " covers only part of the true time-varying region" if tvr["budget_exhausted"]
                else ""))
 
 

@@ -220,7 +220,7 @@ def tv_region_figure(region: dict, tvr: dict, window) -> Figure:
     _cells(ax, tvr.get("failed_cells") or [], fill=False, ec="#b03a2e", lw=0.6, zorder=3,
            label="tested, not certified (proves nothing)")
     _cells(ax, tvr.get("untested_cells") or [], fill=False, ec="0.55", lw=0.6, ls="--",
-           zorder=3, label="left untested at the CPU budget")
+           zorder=3, label="left untested at the solve budget")
     rows = [np.asarray(tvr[k], float).reshape(-1, 4) for k in
             ("cells", "failed_cells", "untested_cells") if tvr.get(k)]
     allc = np.vstack(rows) if rows else np.array([[window[0][0], window[0][1],

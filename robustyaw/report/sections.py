@@ -310,7 +310,7 @@ def time_varying_section(d: dict[str, Any]) -> Section:
                               title="Gain cells certified for the time-varying burn",
                               caption="Filled purple: cells certified by one LMI each for the "
                                       "time-varying burn; red outline: tested, not certified; "
-                                      "grey dashed: left untested at the CPU budget; green: "
+                                      "grey dashed: left untested at the solve budget; green: "
                                       "frozen-time certified region.",
                               evidence=f"{Evidence.CERTIFIED.label} (filled cells)")]
     elif tvr.get("available"):

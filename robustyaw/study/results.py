@@ -301,8 +301,9 @@ def tv_region_data(tvr, full: bool, scenario=None) -> dict[str, Any]:
            "cells": d["cells"], "n_cells": len(d["cells"]),
            "n_failed": len(d["failed"]), "n_untested": len(d["untested"]),
            "failed_cells": d["failed"], "untested_cells": d["untested"],
-           "budget_exhausted": bool(len(d["untested"])) or tvr.cpu_time >= tvr.settings.time_budget,
-           "budget_cpu_s": tvr.settings.time_budget, "cpu_s": tvr.cpu_time,
+           "budget_exhausted": bool(tvr.stopped_by),
+           "stopped_by": tvr.stopped_by or None,
+           "budget_solves": tvr.settings.max_solves, "cpu_s": tvr.cpu_time,
            "n_solves": tvr.n_solves, "a_rate_bound_per_s3": tvr.a_rate,
            "elapsed_s": tvr.elapsed}
     if full:

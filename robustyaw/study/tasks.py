@@ -67,9 +67,9 @@ class StudySettings:
 
     fast: bool = False
     seed: int = 0
-    tv_time_budget_s: float = 15.0
+    tv_max_boxes: int = 32
     tv_decay_tol_per_s: float | None = 0.02
-    tv_region_budget_s: float = 8.0
+    tv_region_solves: int = 12
     time_varying_region: bool = True
     finite_burn_lambdas: tuple[float, ...] | None = None
     sim_rtol: float = 1e-6
@@ -79,8 +79,8 @@ class StudySettings:
     def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
         """Default settings, or the coarse ones when ``fast``."""
         if fast:
-            return cls(fast=True, seed=seed, tv_time_budget_s=2.0, tv_decay_tol_per_s=None,
-                       tv_region_budget_s=4.0, finite_burn_lambdas=(-0.25, 0.0))
+            return cls(fast=True, seed=seed, tv_max_boxes=8, tv_decay_tol_per_s=None,
+                       tv_region_solves=6, finite_burn_lambdas=(-0.25, 0.0))
         return cls(fast=False, seed=seed)
 
     @property
@@ -104,10 +104,10 @@ class StudySettings:
         return {"fast": self.fast, "seed": self.seed,
                 "region_resolution": self.region_resolution.to_dict(),
                 "design": self.design_options,
-                "time_varying": {"time_budget_s": self.tv_time_budget_s,
+                "time_varying": {"max_sub_boxes": self.tv_max_boxes,
                                  "decay_tol_per_s": self.tv_decay_tol_per_s, "eps": 1e-6,
                                  "region": self.time_varying_region,
-                                 "region_budget_cpu_s": self.tv_region_budget_s,
+                                 "region_max_solves": self.tv_region_solves,
                                  "finite_burn_lambdas_per_s": (
                                      None if self.finite_burn_lambdas is None
                                      else list(self.finite_burn_lambdas))},
@@ -165,7 +165,7 @@ def task_actuator_map(scenario: Scenario, settings: StudySettings,
     fam = YawFamily(bx, scenario.tau2, bz, scenario.b_range, name=scenario.name)
     grid, depth = ((4, 4), 1) if settings.fast else ((8, 8), 3)
     return parameter_map(fam, "tau1", "zeta", gains, grid=grid, max_depth=depth,
-                         oracle=YawOracle(fam), time_budget=6.0)
+                         oracle=YawOracle(fam), time_budget=None)    # work-bounded
 
 
 def task_checks(scenario: Scenario, settings: StudySettings,
@@ -195,7 +195,7 @@ def task_time_varying(scenario: Scenario, settings: StudySettings,
         tol = settings.tv_decay_tol_per_s if label == "recommended" else None
         out[label] = time_varying_certificate(
             kp, kd, scenario=scenario, vehicle=scenario.vehicle,
-            time_budget=settings.tv_time_budget_s, eps=1e-6, decay_tol=tol)
+            max_boxes=settings.tv_max_boxes, eps=1e-6, decay_tol=tol)
     return out
 
 
@@ -203,15 +203,16 @@ def task_time_varying_region(scenario: Scenario, settings: StudySettings,
                              region: GainRegion) -> TimeVaryingRegion | None:
     """Certified time-varying gain region: a union of gain cells, one LMI each.
 
-    Refined from the cell lattice of :class:`RegionSettings` until the CPU budget
-    ``settings.tv_region_budget_s`` runs out, inside the bounding box of the frozen-time
+    Refined from the cell lattice of :class:`RegionSettings` until the budget of
+    ``settings.tv_region_solves`` LMI solves is spent (work, not time: identical runs
+    certify identical cells), inside the bounding box of the frozen-time
     certified region ``region`` (whose area gives the ratio). Returns ``None`` when
     disabled in the settings.
     """
     if not settings.time_varying_region:
         return None
     return time_varying_gain_region(
-        scenario, RegionSettings(time_budget=settings.tv_region_budget_s), frozen=region)
+        scenario, RegionSettings(max_solves=settings.tv_region_solves), frozen=region)
 
 
 def task_finite_burn(scenario: Scenario, settings: StudySettings,

@@ -19,8 +19,9 @@ an unstable frozen member at a corner or the centre (eigenvalues over the actuat
 corners and the a range) are not solved. Before a solve, the certificates of nearby
 cells are carried over to the new cell
 (:func:`~robustyaw.timevarying.gain_cell.transfer_certificate`) and kept only when they
-pass that cell's own ``verify()``. The refinement stops at the CPU budget; failed and
-untested cells prove nothing either way.
+pass that cell's own ``verify()``. The refinement stops at its budget of LMI solves
+(work, not time: identical runs give identical regions); failed and untested cells
+prove nothing either way.
 """
 
 from __future__ import annotations
@@ -59,9 +60,14 @@ class RegionSettings:
         LMI fails much more often across 0.5 in Kd than across 2 in Kp.
     max_depth : int
         Splits of a failing cell (halvings or quadrant cuts, see ``split``).
-    time_budget : float
-        CPU time (s) of this process after which no further cell is solved (CPU, not
-        wall time, so that the result does not depend on the machine's load).
+    max_solves : int
+        LMI solves (cells and seed points) after which no further cell is solved: the
+        budget that decides what is certified is work, not time, so identical runs
+        certify identical cells whatever the machine's load. The report's 12 solves
+        take about 8 s CPU on a quiet machine (0.5-0.9 s a solve).
+    time_limit : float or None
+        Optional wall-clock limit (s): it only stops the refinement early, and the
+        region says so (:attr:`TimeVaryingRegion.stopped_by`); ``None``: no limit.
     n_pieces : int
         Pieces of the Lyapunov function in a (0: quadratic, one P).
     window : ((float, float), (float, float)) or None
@@ -88,7 +94,8 @@ class RegionSettings:
 
     cell: tuple[float, float] = (2.0, 0.25)
     max_depth: int = 6
-    time_budget: float = 40.0
+    max_solves: int = 60
+    time_limit: float | None = None
     n_pieces: int = 1
     window: tuple[tuple[float, float], tuple[float, float]] | None = None
     seeds: tuple[tuple[float, float], ...] = (
@@ -101,9 +108,18 @@ class RegionSettings:
     def __post_init__(self) -> None:
         if len(self.cell) != 2 or not min(self.cell) > 0:
             raise RegionError(f"`cell` must be two sizes > 0, got {self.cell!r}")
-        if self.max_depth < 0 or self.n_pieces < 0 or not self.time_budget > 0:
-            raise RegionError(f"`max_depth`, `n_pieces` must be >= 0 and `time_budget` > 0, "
-                              f"got {self.max_depth}, {self.n_pieces}, {self.time_budget}")
+        if self.max_depth < 0 or self.n_pieces < 0:
+            raise RegionError(f"`max_depth`, `n_pieces` must be >= 0, got {self.max_depth}, "
+                              f"{self.n_pieces}")
+        if isinstance(self.max_solves, bool) or not isinstance(self.max_solves, int) \
+                or self.max_solves < 1:
+            raise RegionError(f"`max_solves` must be an integer >= 1 (LMI solves), got "
+                              f"{self.max_solves!r}")
+        if self.time_limit is not None and not (isinstance(self.time_limit, int | float)
+                                                and math.isfinite(self.time_limit)
+                                                and self.time_limit > 0):
+            raise RegionError(f"`time_limit` must be None or a positive number of seconds, "
+                              f"got {self.time_limit!r}")
         if self.split not in ("half", "quad") or self.order not in ("area", "fifo"):
             raise RegionError(f"`split` must be 'half' or 'quad' and `order` 'area' or "
                               f"'fifo', got {self.split!r}, {self.order!r}")
@@ -122,7 +138,7 @@ class TimeVaryingRegion:
     failed : numpy.ndarray, shape (n, 4)
         Cells (kp_lo, kp_hi, kd_lo, kd_hi) tested at the maximum depth without success.
     untested : numpy.ndarray, shape (n, 4)
-        Cells left when the time budget ran out.
+        Cells left when the solve budget (or the time limit) stopped the refinement.
     frozen_area : float or None
         Area of the frozen-time certified region of the same scenario.
     settings : RegionSettings
@@ -144,6 +160,9 @@ class TimeVaryingRegion:
     n_reused : int
         Cells certified by a carried-over certificate (no solve), each verified on its
         own cell.
+    stopped_by : str
+        ``"solve budget"``, ``"time limit"`` (the wall-clock limit stopped it: not
+        reproducible, said in the summary) or ``""`` (the refinement ran out of cells).
     """
 
     certificates: tuple[CellCertificate, ...]
@@ -160,6 +179,7 @@ class TimeVaryingRegion:
     cpu_time: float = 0.0
     evidence: dict[str, Any] | None = field(default=None)
     n_reused: int = 0
+    stopped_by: str = ""
 
     @property
     def cells(self) -> np.ndarray:
@@ -244,10 +264,14 @@ class TimeVaryingRegion:
             lines.append(f"  frozen-time certified area {self.frozen_area:.4g}; ratio "
                          f"{100 * ratio:.1f} %")
         reused = f", {self.n_reused} cells by a carried-over certificate" if s.reuse else ""
+        stop = {"solve budget": f"stopped at the solve budget of {s.max_solves}",
+                "time limit": f"STOPPED by the wall-clock limit of {s.time_limit:g} s (not "
+                              "reproducible)" if s.time_limit else "stopped by a time limit",
+                "": "refinement complete"}.get(self.stopped_by, self.stopped_by)
         lines.append(f"  {self.n_solves} LMI solves{reused} in {self.cpu_time:.1f} s CPU "
                      f"({self.elapsed:.1f} s wall); "
                      f"{len(self.failed)} cells failed at depth {s.max_depth}, "
-                     f"{len(self.untested)} left untested (budget {s.time_budget:g} s CPU)")
+                     f"{len(self.untested)} left untested ({stop})")
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -263,11 +287,13 @@ class TimeVaryingRegion:
             "a_rate": self.a_rate,
             "box": [list(b) for b in self.box],
             "settings": {"cell": list(s.cell), "max_depth": s.max_depth,
-                         "time_budget": s.time_budget, "n_pieces": s.n_pieces,
+                         "max_solves": s.max_solves, "time_limit": s.time_limit,
+                         "n_pieces": s.n_pieces,
                          "window": None if s.window is None else [list(w) for w in s.window],
                          "split": s.split, "order": s.order, "reuse": s.reuse},
             "n_solves": self.n_solves,
             "n_reused": self.n_reused,
+            "stopped_by": self.stopped_by,
             "elapsed": self.elapsed,
             "cpu_time": self.cpu_time,
             "cells": self.cells.tolist(),
@@ -384,9 +410,15 @@ def time_varying_gain_region(
     failed: list = []
     n_solves = n_reused = 0
     c0 = time.process_time()
+    stopped = [""]
 
-    def out_of_time() -> bool:
-        return time.process_time() - c0 > s.time_budget
+    def out_of_budget() -> bool:
+        """The solve budget is spent (or the optional wall-clock limit passed)."""
+        if n_solves >= s.max_solves:
+            stopped[0] = "solve budget"
+        elif s.time_limit is not None and time.perf_counter() - t0 > s.time_limit:
+            stopped[0] = "time limit"
+        return bool(stopped[0])
 
     def reuse(cell) -> CellCertificate | None:
         """A stored certificate carried over to ``cell`` that passes verify() there."""
@@ -469,7 +501,7 @@ def time_varying_gain_region(
     # solve) or split (down to max_depth); every base cell with a certified part opens
     # its lattice neighbours; seeds are tried lazily, in order, when the heap runs dry
     seeds = list(s.seeds)
-    while (heap or seeds) and not out_of_time():
+    while (heap or seeds) and not out_of_budget():
         if not heap:
             ij = seed_cell(*seeds.pop(0))
             if ij is not None:
@@ -490,4 +522,5 @@ def time_varying_gain_region(
     return TimeVaryingRegion(tuple(certs), np.array(failed).reshape(-1, 4),
                              np.array(untested).reshape(-1, 4), frozen_area, s, scenario.name,
                              a_range, a_rate, box, n_solves, time.perf_counter() - t0,
-                             time.process_time() - c0, n_reused=n_reused)
+                             time.process_time() - c0, n_reused=n_reused,
+                             stopped_by=stopped[0] if (heap or seeds) else "")
