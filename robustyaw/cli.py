@@ -181,6 +181,13 @@ def cmd_report(args: argparse.Namespace) -> int:
             sweep = load_sweep(args.sweep)
         except (SweepError, OSError, ValueError) as exc:
             raise _UsageError(f"`--sweep` {str(args.sweep)!r}: {exc}") from None
+        mine, theirs = scenario.digest(), sweep.study.scenario.digest()
+        if mine != theirs:
+            raise _UsageError(
+                f"`--sweep` {str(args.sweep)!r} is a study of scenario "
+                f"{sweep.study.scenario.name!r} (digest {theirs[:12]}), not of the report's "
+                f"scenario {scenario.name!r} (digest {mine[:12]}): a figure shown with the "
+                "report must be about the same scenario")
     from robustyaw.report import render_report  # heavy imports only once the input is good
     from robustyaw.study import run_study
 
