@@ -225,7 +225,7 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
         if full:
             out["time_varying"]["full"] = jsonable(tv.to_dict())
     if fb is not None:
-        out["finite_burn"] = finite_burn_data(fb, full, scenario)
+        out["finite_burn"] = finite_burn_data(fb, full, scenario, tuple(gains))
     if checks is not None:
         rows = []
         for (name, short), r in zip(check_names, checks, strict=True):
@@ -262,10 +262,11 @@ def witness_data(w) -> dict[str, Any]:
         "psi_growth": w.psi_growth, "grid": w.grid})
 
 
-def finite_burn_data(fb, full: bool, scenario=None) -> dict[str, Any]:
+def finite_burn_data(fb, full: bool, scenario=None, gains=None) -> dict[str, Any]:
     """A finite-burn certificate: certified growth factor and peak |delta| bound."""
     # certified: the verdict, and a proof in balls that covers the scenario's claim
-    ok = fb.verdict.value == "certified" and bool(fb.verify(scenario, rigorous=True))
+    ok = fb.verdict.value == "certified" and bool(fb.verify(scenario, rigorous=True,
+                                                            gains=gains))
     gamma = fb.gamma if ok and math.isfinite(fb.gamma) else None
     bound = fb.delta_bound if ok and math.isfinite(fb.delta_bound) else None
     out = {"certified": ok, "verdict": fb.verdict.value,

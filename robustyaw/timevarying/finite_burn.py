@@ -222,14 +222,16 @@ class FiniteBurnCertificate:
                    + part.mu * self.w_max**2 * _growth_factor(part.lam, T))
         return checks, math.sqrt(r * vmax)
 
-    def claim_checks(self, claim: Scenario | None = None) -> list[Check]:
+    def claim_checks(self, claim: Scenario | None = None,
+                     gains: tuple[float, float] | None = None) -> list[Check]:
         """Own well-posedness, then (with ``claim``) coverage of the scenario's claim.
 
         Own: ``eps > 0``, a finite ``a_rate >= 0`` and ``w_max >= 0``, finite ``lambda``
         and ``mu >= 0`` in every stored bound. Claim: the certificate's box, a range
         and rate cover the scenario's (:class:`~robustyaw.timevarying.claim.BurnClaim`),
         its window is the scenario's burn window, its ``w_max`` at least the scenario's
-        bound on ``|M_z|`` over it, and its initial state the vehicle's.
+        bound on ``|M_z|`` over it, and its initial state the vehicle's. ``gains``: the
+        gain pair the bounds are used for (exactly the certificate's).
         """
         checks = [positive("eps", self.eps)]
         for name, x in (("a_rate", self.a_rate), ("w_max", self.w_max)):
@@ -242,6 +244,10 @@ class FiniteBurnCertificate:
                 good = math.isfinite(part.lam) and math.isfinite(part.mu) and part.mu >= 0
                 checks.append(Check(f"{part.kind}: finite lambda, mu >= 0",
                                     0.0 if good else math.inf, 0.0, bool(good)))
+        if gains is not None:
+            same = (float(gains[0]), float(gains[1])) == (float(self.kp), float(self.kd))
+            checks.append(Check(f"gains ({self.kp:.17g}, {self.kd:.17g}) are the claimed "
+                                f"{tuple(gains)}", 0.0 if same else math.inf, 0.0, bool(same)))
         if claim is None:
             return checks
         if not isinstance(claim, Scenario):
@@ -262,19 +268,20 @@ class FiniteBurnCertificate:
                             0.0 if same else math.inf, 0.0, same))
         return checks
 
-    def verify(self, claim: Scenario | None = None, *,
-               rigorous: bool = False) -> VerificationReport:
+    def verify(self, claim: Scenario | None = None, *, rigorous: bool = False,
+               gains: tuple[float, float] | None = None) -> VerificationReport:
         """Re-check both bounds from the stored numbers; truthy when they hold.
 
         Each stored bound must be at least the one recomputed from its matrices. With
-        ``claim`` (the scenario the bounds are used for) the certificate must cover it
-        (:meth:`claim_checks`). With ``rigorous`` the float re-check is followed by a
-        proof in outward-rounded ball arithmetic
+        ``claim`` (the scenario the bounds are used for) and ``gains`` the certificate
+        must cover them (:meth:`claim_checks`). With ``rigorous`` the float re-check is
+        followed by a proof in outward-rounded ball arithmetic
         (:func:`robustyaw.timevarying.burn_balls.verify_burn_rigorous`).
         """
         if isinstance(claim, bool):
             raise CertificateError("pass `rigorous` by keyword: verify(rigorous=...)")
-        pre = VerificationReport.from_checks(self.claim_checks(claim), rigorous=rigorous)
+        pre = VerificationReport.from_checks(self.claim_checks(claim, gains),
+                                             rigorous=rigorous)
         if not pre:
             return VerificationReport.failure(
                 f"the certificate does not cover the claim: {pre.reason}", rigorous=rigorous,
