@@ -5,6 +5,10 @@
 #   tools/mutation.sh analyses   # the decisive functions of lmi, valueset, kharitonov, polytopic
 #   tools/mutation.sh engine     # the certificate-deciding functions of the region engine
 #   tools/mutation.sh proofs     # ball-arithmetic cell re-check and parameter-map verify
+#   tools/mutation.sh claims     # claim-bound verify code: its own files and fast tests,
+#                                # in a scratch copy (mutants-claims/), see docs/mutation.md
+#   tools/mutation.sh claims-balls  # the same for the outward-rounded ranges and the
+#                                   # finite-burn ball re-check
 #   tools/mutation.sh all        # every function of the configured files ([tool.mutmut])
 #   tools/mutation.sh 'robustyaw.analyses.balls.*'   # any mutmut name patterns
 #
@@ -73,7 +77,56 @@ PROOFS=(
     "robustyaw.region.parameter_map.xǁParameterMapǁverify*"
     "robustyaw.region.parameter_map.x__flag*"
 )
-if [[ $# -eq 0 ]]; then
+CLAIMS=(
+    "robustyaw.analyses.claims.*"
+    "robustyaw.timevarying.claim.*"
+    "robustyaw.timevarying.gain_cell.xǁCellCertificateǁclaim_checks*"
+    "robustyaw.timevarying.gain_cell.xǁCellCertificateǁverify*"
+    "robustyaw.timevarying.cell_region.xǁTimeVaryingRegionǁverify_all*"
+    "robustyaw.timevarying.cell_region.x__disjoint*"
+    "robustyaw.region.window.x_cells_well_formed*"
+    "robustyaw.region.window.x_cells_disjoint*"
+    "robustyaw.region.certified.xǁCertifiedRegionǁ__post_init__*"
+    "robustyaw.region.certified.xǁCertifiedRegionǁclaim_checks*"
+    "robustyaw.region.certified.xǁCertifiedRegionǁ_boxes_cover*"
+    "robustyaw.region.certified.xǁCertifiedRegionǁverify*"
+    "robustyaw.region.certified.x_family_covers*"
+    "robustyaw.analyses.certificate.xǁLyapunovCertificateǁclaim_checks*"
+    "robustyaw.timevarying.finite_burn.xǁFiniteBurnCertificateǁclaim_checks*"
+)
+CLAIMS_BALLS=(
+    "robustyaw.model.enclosure.*"
+    "robustyaw.timevarying.burn_balls.*"
+)
+CLAIMS_FILES='["robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py",
+    "robustyaw/timevarying/gain_cell.py", "robustyaw/timevarying/cell_region.py",
+    "robustyaw/region/window.py", "robustyaw/region/certified.py",
+    "robustyaw/analyses/certificate.py", "robustyaw/timevarying/finite_burn.py",
+    "robustyaw/model/enclosure.py", "robustyaw/timevarying/burn_balls.py"]'
+CLAIMS_TESTS='["tests/test_claims_mutants.py", "tests/test_enclosure.py"]'
+if [[ $# -gt 0 && ( $1 == claims || $1 == claims-balls ) ]]; then
+    # the claim checks have their own fast tests (stored certificates, no LMI solve): run
+    # them in a scratch copy whose [tool.mutmut] names those files and tests only
+    profile=$1
+    work="$PWD/mutants-claims"
+    mkdir -p "$work"
+    rm -rf "$work/robustyaw" "$work/tests"
+    rm -rf "$work/examples"
+    cp -r robustyaw tests examples pyproject.toml "$work"/
+    python - "$work/pyproject.toml" "$CLAIMS_FILES" "$CLAIMS_TESTS" <<'PY'
+import re, sys
+path, files, tests = sys.argv[1:]
+text = open(path).read()
+block = ('[tool.mutmut]\nsource_paths = ["robustyaw"]\nonly_mutate = ' + files + '\n'
+         'pytest_add_cli_args_test_selection = ' + tests + '\n'
+         'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x", "-n", "0"]\n'
+         'also_copy = ["tests", "examples"]\n')
+text = re.sub(r"\[tool\.mutmut\].*?(?=^\[|\Z)", block, text, flags=re.S | re.M)
+open(path, "w").write(text)
+PY
+    cd "$work"
+    if [[ $profile == claims ]]; then set -- "${CLAIMS[@]}"; else set -- "${CLAIMS_BALLS[@]}"; fi
+elif [[ $# -eq 0 ]]; then
     set -- "${SOUNDNESS[@]}"
 elif [[ $1 == analyses ]]; then
     set -- "${ANALYSES[@]}"
