@@ -101,3 +101,18 @@ def test_per_gain_time_varying_result_of_a_sub_box_fails_the_claim():
     assert not whole.verify(other_gain)
     slow = dataclasses.replace(whole, a_rate=0.0)
     assert not slow.verify(claim)
+
+
+def test_forged_sub_box_certificate_fails_inside_its_result():
+    """A sub-box certificate with eps < 0 and P = -I inside a TimeVaryingResult."""
+    sc = SMALL
+    whole = time_varying_certificate(5.0, 1.0, scenario=sc, vehicle=sc.vehicle)
+    claim = BurnClaim.from_scenario(sc).for_cell((5.0, 5.0), (1.0, 1.0))
+    assert whole.verify(claim)
+    sub = whole.sub_boxes[0]
+    forged = dataclasses.replace(sub.certificate, P=tuple(-p for p in sub.certificate.P))
+    object.__setattr__(forged, "eps", -1e12)
+    bad = dataclasses.replace(whole, sub_boxes=(dataclasses.replace(sub, certificate=forged),
+                                                *whole.sub_boxes[1:]))
+    assert not bad.verify(claim) and not bad.verify(claim, rigorous=False)
+    assert not bad.verify()

@@ -426,3 +426,17 @@ def test_finite_burn_ball_proof_rejects_a_stated_bound_below_the_proven_one():
         assert not lower.verify() and not lower.verify(rigorous=True)
     neg = r(fb, growth=r(fb.growth, Q0=-fb.growth.Q0))
     assert not neg.verify(rigorous=True)
+
+
+def test_lyapunov_forgeries_fail_after_a_json_round_trip():
+    cert = _lyap()
+    data = cert.to_dict()
+    with pytest.raises(CertificateError, match="eps"):
+        LyapunovCertificate.from_dict(dict(data, eps=-1e12))
+    with pytest.raises(CertificateError, match="eps"):
+        LyapunovCertificate.from_dict(dict(data, eps=0.0))
+    minus = LyapunovCertificate.from_json(json.dumps(dict(data, P=[(-np.eye(2)).tolist()])))
+    assert not minus.verify() and not minus.verify(rigorous=False)
+    back = LyapunovCertificate.from_json(cert.to_json())
+    assert back.verify(LmiClaim(cert.matrices))
+    assert not back.verify(LmiClaim(cert.matrices, decay=0.5))
