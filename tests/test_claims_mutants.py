@@ -440,3 +440,20 @@ def test_lyapunov_forgeries_fail_after_a_json_round_trip():
     back = LyapunovCertificate.from_json(cert.to_json())
     assert back.verify(LmiClaim(cert.matrices))
     assert not back.verify(LmiClaim(cert.matrices, decay=0.5))
+
+
+def test_burn_claim_covered_by_compares_gain_cells_and_to_dict_is_exact():
+    """Killers of mutation survivors: ``covered_by`` dropped the gain cells; ``to_dict``
+    keys renamed."""
+    base = BurnClaim.from_scenario(PAPER)
+    inner = base.for_cell((1.0, 2.0), (0.5, 1.0))
+    outer = base.for_cell((0.5, 2.5), (0.25, 1.5))
+    assert all(c.passed for c in inner.covered_by(outer))
+    assert len(inner.covered_by(outer)) == 7
+    assert not all(c.passed for c in outer.covered_by(inner))
+    kp_only = base.for_cell((1.0, 2.0), (0.0, 9.0))
+    assert not kp_only.covered_by(outer)[-1].passed         # Kd [0, 9] not in [0.25, 1.5]
+    assert not base.for_cell((0.0, 9.0), (0.5, 1.0)).covered_by(outer)[-2].passed
+    assert inner.to_dict() == {"box": [list(b) for b in PAPER.actuator_box],
+                               "a_range": list(PAPER.a_range), "a_rate": PAPER.a_rate_bound,
+                               "kp": [1.0, 2.0], "kd": [0.5, 1.0]}

@@ -23,7 +23,7 @@ from robustyaw.model.scenario import Scenario
 ROOT = Path(__file__).resolve().parents[1]
 #: keys of results.json that hold times, timestamps or the command line
 VOLATILE = {"cpu_s", "cpu_time_s", "elapsed_s", "recheck_s", "run_time_s", "step_cpu_times_s",
-            "step_times_s", "timings_s", "time_s", "finished_utc", "command"}
+            "step_times_s", "timings_s", "time_s", "seconds", "finished_utc", "command"}
 
 
 def _strip(x):
@@ -34,26 +34,24 @@ def _strip(x):
     return x
 
 
-def _first_difference(a, b, path="") -> str | None:
+def _differences(a, b, path=""):
+    """Every path where ``a`` and ``b`` differ (depth first)."""
     if type(a) is not type(b):
-        return f"{path}: {a!r} != {b!r}"
-    if isinstance(a, dict):
+        yield f"{path}: {a!r} != {b!r}"
+    elif isinstance(a, dict):
         for k in sorted(set(a) | set(b)):
             if k not in a or k not in b:
-                return f"{path}/{k}: present in one run only"
-            d = _first_difference(a[k], b[k], f"{path}/{k}")
-            if d:
-                return d
-        return None
-    if isinstance(a, list):
+                yield f"{path}/{k}: present in one run only"
+            else:
+                yield from _differences(a[k], b[k], f"{path}/{k}")
+    elif isinstance(a, list):
         if len(a) != len(b):
-            return f"{path}: lengths {len(a)} != {len(b)}"
-        for i, (u, v) in enumerate(zip(a, b, strict=True)):
-            d = _first_difference(u, v, f"{path}[{i}]")
-            if d:
-                return d
-        return None
-    return None if a == b else f"{path}: {a!r} != {b!r}"
+            yield f"{path}: lengths {len(a)} != {len(b)}"
+        else:
+            for i, (u, v) in enumerate(zip(a, b, strict=True)):
+                yield from _differences(u, v, f"{path}[{i}]")
+    elif a != b:
+        yield f"{path}: {a!r} != {b!r}"
 
 
 def _report(tmp: Path, name: str, scenario: Path) -> dict:
@@ -80,7 +78,7 @@ def test_two_identical_report_runs_give_identical_results_under_load(tmp_path):
         spinner.kill()
         spinner.wait()
     a, b = _strip(first), _strip(second)
-    assert a == b, _first_difference(a, b)
+    assert a == b, "; ".join(list(_differences(a, b))[:20])
     # the runs certified something time-varying, so the comparison covers it
     assert first["time_varying_region"]["n_cells"] >= 1
     assert first["time_varying_region"]["budget_solves"] == 6

@@ -9,6 +9,8 @@
 #                                # in a scratch copy (mutants-claims/), see docs/mutation.md
 #   tools/mutation.sh claims-balls  # the same for the outward-rounded ranges and the
 #                                   # finite-burn ball re-check
+#   tools/mutation.sh claims-core   # only the claim primitives (analyses/claims.py,
+#                                   # timevarying/claim.py): the part run so far
 #   tools/mutation.sh all        # every function of the configured files ([tool.mutmut])
 #   tools/mutation.sh 'robustyaw.analyses.balls.*'   # any mutmut name patterns
 #
@@ -104,15 +106,19 @@ CLAIMS_FILES='["robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py",
     "robustyaw/analyses/certificate.py", "robustyaw/timevarying/finite_burn.py",
     "robustyaw/model/enclosure.py", "robustyaw/timevarying/burn_balls.py"]'
 CLAIMS_TESTS='["tests/test_claims_mutants.py", "tests/test_enclosure.py"]'
-if [[ $# -gt 0 && ( $1 == claims || $1 == claims-balls ) ]]; then
+if [[ $# -gt 0 && ( $1 == claims || $1 == claims-balls || $1 == claims-core ) ]]; then
     # the claim checks have their own fast tests (stored certificates, no LMI solve): run
     # them in a scratch copy whose [tool.mutmut] names those files and tests only
     profile=$1
+    if [[ $profile == claims-core ]]; then
+        CLAIMS_FILES='["robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py"]'
+    fi
     work="$PWD/mutants-claims"
     mkdir -p "$work"
     rm -rf "$work/robustyaw" "$work/tests"
     rm -rf "$work/examples"
-    cp -r robustyaw tests examples pyproject.toml "$work"/
+    cp -rp robustyaw tests examples pyproject.toml "$work"/     # -p: mtimes kept, so mutmut
+                                                                # reuses generated mutants
     python - "$work/pyproject.toml" "$CLAIMS_FILES" "$CLAIMS_TESTS" <<'PY'
 import re, sys
 path, files, tests = sys.argv[1:]
@@ -125,7 +131,11 @@ text = re.sub(r"\[tool\.mutmut\].*?(?=^\[|\Z)", block, text, flags=re.S | re.M)
 open(path, "w").write(text)
 PY
     cd "$work"
-    if [[ $profile == claims ]]; then set -- "${CLAIMS[@]}"; else set -- "${CLAIMS_BALLS[@]}"; fi
+    case $profile in
+        claims) set -- "${CLAIMS[@]}" ;;
+        claims-core) set -- "robustyaw.analyses.claims.*" "robustyaw.timevarying.claim.*" ;;
+        *) set -- "${CLAIMS_BALLS[@]}" ;;
+    esac
 elif [[ $# -eq 0 ]]; then
     set -- "${SOUNDNESS[@]}"
 elif [[ $1 == analyses ]]; then
