@@ -457,3 +457,19 @@ def test_burn_claim_covered_by_compares_gain_cells_and_to_dict_is_exact():
     assert inner.to_dict() == {"box": [list(b) for b in PAPER.actuator_box],
                                "a_range": list(PAPER.a_range), "a_rate": PAPER.a_rate_bound,
                                "kp": [1.0, 2.0], "kd": [0.5, 1.0]}
+
+
+def test_at_least_reports_its_value_and_bound_and_claim_errors_name_the_field():
+    """Killers of survivors: the value and bound of ``at_least`` (what a report shows),
+    the messages of BurnClaim's validation."""
+    c = at_least("r", 1.5, 2.0)
+    assert not c.passed and c.value == 0.5 and c.bound == 0.0
+    ok = at_least("r", 1e308, 1e308)            # want + have overflows, want - have is 0
+    assert ok.passed and ok.value == 0.0 and ok.bound == 0.0
+    claim = BurnClaim.from_scenario(PAPER)
+    for kw, word in (({"box": claim.box[:2]}, "`box`"), ({"a_range": (1.0, 0.0)}, "`a_range`"),
+                     ({"a_rate": -1.0}, "`a_rate`"), ({"kp": (2.0, 1.0)}, "`kp`"),
+                     ({"kd": (2.0, 1.0)}, "`kd`")):
+        args = {"box": claim.box, "a_range": claim.a_range, "a_rate": claim.a_rate, **kw}
+        with pytest.raises(CertificateError, match=word):
+            BurnClaim(**args)
