@@ -33,10 +33,11 @@ from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.delay import DelayFamily
 from robustyaw.family.parametric import ParametricFamily
+from robustyaw.region.certified import family_covers
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.robust import gains_vector
-from robustyaw.region.window import cells_contain
+from robustyaw.region.window import cells_contain, cells_disjoint, cells_well_formed
 from robustyaw.validation import interval
 
 __all__ = ["ParameterMap", "parameter_map"]
@@ -106,19 +107,32 @@ class ParameterMap:
         """True where ``(x, y)`` lies in a certified cell (closed cells; broadcast)."""
         return cells_contain(self.cells, x, y)
 
-    def verify(self, *, rigorous: bool = False) -> VerificationReport:
+    def verify(self, *, rigorous: bool = False, family: ParametricFamily | None = None
+               ) -> VerificationReport:
         """Re-check every certified cell without search; truthy when all pass.
 
-        Checks that each certificate is for this family's gains and for the member box
-        its cell claims (the cell's ``x``, ``y`` intervals, every other parameter over
-        its whole interval), then the engine's re-check of every certificate
-        (:func:`~robustyaw.region.engine.verify_cells`; ``rigorous``: ball arithmetic).
+        Checks that the oracle's family is the map's (same polynomials and box), that
+        each certificate is for this family's gains and for the member box its cell
+        claims (the cell's ``x``, ``y`` intervals, every other parameter over its whole
+        interval), that the cells are finite, ordered and disjoint, then the engine's
+        re-check of every certificate (:func:`~robustyaw.region.engine.verify_cells`;
+        ``rigorous``: ball arithmetic). With ``family`` (the claim the map is used
+        for), the map's family must have the same polynomials and a box containing
+        ``family``'s in every parameter other than ``x`` and ``y``.
         """
         n = self.cells.shape[0]
         cert = self.certificates
         if n == 0:
             return VerificationReport.failure("no certified cell to check", rigorous=rigorous)
         fam = self.family
+        pre = family_covers(getattr(self.oracle, "family", None), fam)
+        if family is not None:
+            pre += family_covers(fam, family, skip=(self.x, self.y))
+        good = cells_well_formed(self.cells)
+        pre.append(_flag("cells finite, ordered and disjoint",
+                         bool(good.all()) and cells_disjoint(self.cells) == 0))
+        if not all(c.passed for c in pre):
+            return VerificationReport.from_checks(tuple(pre), rigorous=rigorous)
         ix, iy = fam.names.index(self.x), fam.names.index(self.y)
         expect = np.broadcast_to(np.stack([fam.lower, fam.upper], axis=1), (n, fam.n_params, 2))
         expect = expect.copy()
@@ -128,7 +142,7 @@ class ParameterMap:
         gains_cell = np.array([g[0], g[0], g[1], g[1]])
         shape_ok = cert.cells.shape == (n, 4) and cert.boxes is not None \
             and cert.boxes.shape == expect.shape
-        checks = [_flag("one certificate per certified cell", bool(shape_ok))]
+        checks = pre + [_flag("one certificate per certified cell", bool(shape_ok))]
         if shape_ok:
             checks.append(_flag("certificates are for the fixed gains",
                                           bool(np.array_equal(cert.cells,
@@ -225,7 +239,7 @@ def _member_samples(family, ix, iy, cells):
 def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                   bounds=None, grid: tuple[int, int] = (8, 8), max_depth: int = 3,
                   oracle=None, settings: EngineSettings | None = None,
-                  time_budget: float = 60.0) -> ParameterMap:
+                  time_budget: float | None = 60.0) -> ParameterMap:
     """Certify the cells of the ``(x, y)`` parameter plane where the family is stable.
 
     Parameters
@@ -247,9 +261,11 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     oracle : optional
         Bound oracle of ``family`` (default the generic Bernstein oracle; the yaw
         family's exact one is :class:`~robustyaw.region.yaw_oracle.YawOracle`).
-    time_budget : float
+    time_budget : float or None
         Wall-clock seconds after which no further cell is refined (the rest stay
-        undecided; ``details["stopped"]`` says so).
+        undecided; ``details["stopped"]`` says so). ``None``: no time limit, the work is
+        bounded by ``grid``, ``max_depth`` and the engine's box budget per cell, so
+        identical runs give identical maps.
 
     Examples
     --------
@@ -313,22 +329,22 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     for depth in range(max_depth + 1):
         if not cells.shape[0]:
             break
-        if time.perf_counter() - t0 > time_budget:
+        if time_budget is not None and time.perf_counter() - t0 > time_budget:
             undecided.append(cells)
             stopped = True
             break
         boxes = np.broadcast_to(base, (cells.shape[0],) + base.shape).copy()
         boxes[:, ix] = cells[:, 0:2]
         boxes[:, iy] = cells[:, 2:4]
+        deadline = None if time_budget is None else t0 + time_budget
         if delay:   # a cell with a sampled unstable member cannot pass: no engine run
             ok, cert = _certify_delay_cells(family, orc, ix, iy, g, cells, gains_cell,
-                                            boxes, settings, t0 + time_budget)
+                                            boxes, settings, deadline)
         else:
             ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
-                                     settings=settings, boxes=boxes,
-                                     deadline=t0 + time_budget)
+                                     settings=settings, boxes=boxes, deadline=deadline)
         if delay and ok.any():
-            ok, cert = _with_anchors(orc, ok, cert, boxes, settings, t0 + time_budget,
+            ok, cert = _with_anchors(orc, ok, cert, boxes, settings, deadline,
                                      anchor_parts, anchor_of)
         if ok.any():
             good.append(cells[ok])
