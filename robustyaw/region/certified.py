@@ -278,6 +278,19 @@ def _boxes(c):
     return shapely.box(c[:, 0], c[:, 2], c[:, 1], c[:, 3])
 
 
+def _area_in(cells: np.ndarray, region) -> float:
+    """Area of ``region`` (prepared) inside the union of disjoint ``cells``."""
+    if not cells.shape[0]:
+        return 0.0
+    boxes = _boxes(cells)
+    inside = shapely.contains_properly(region, boxes)
+    area = float(np.sum((cells[inside, 1] - cells[inside, 0])
+                        * (cells[inside, 3] - cells[inside, 2])))
+    if not inside.all():
+        area += float(np.sum(shapely.area(shapely.intersection(boxes[~inside], region))))
+    return area
+
+
 def certified_region(
     oracle,
     window: tuple[tuple[float, float], tuple[float, float]],
@@ -330,6 +343,10 @@ def certified_region(
     else:
         bounds = ((w0, w1), (v0, v1))
     cells = _grid(bounds, budget.grid)
+    in_sampled = 0.0
+    s_in_bounds = float(shapely.area(shapely.intersection(
+        sampled, shapely.box(bounds[0][0], bounds[1][0], bounds[0][1], bounds[1][1])))) \
+        if sampled is not None else float("nan")
     parts: list[CellCertificates] = []
     levels = []
     tightness = Tightness.DEPTH_LIMIT
@@ -362,9 +379,12 @@ def certified_region(
             if cert.stats.get("timed_out", 0):
                 tightness = Tightness.TIME_BUDGET
         if sampled is not None:
-            und = float(np.sum(shapely.area(shapely.intersection(_boxes(failed), sampled)))) \
-                if failed.size else 0.0
-            share = und / s_area
+            # the cells still open, those certified and those dropped (disjoint from the
+            # sampled region) tile the start bounds, which hold the sampled region: the
+            # undecided area is the sampled area less its certified part
+            ok_cells = tested[ok] if levels[-1]["tested"] else tested[:0]
+            in_sampled += _area_in(ok_cells, sampled)
+            share = max(0.0, s_in_bounds - in_sampled) / s_area if failed.size else 0.0
             levels[-1]["undecided_share"] = share
         levels[-1]["elapsed_s"] = time.perf_counter() - t_start
         if progress is not None:

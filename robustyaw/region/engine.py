@@ -52,6 +52,9 @@ from robustyaw.region.oracles import GUARD
 __all__ = ["EngineSettings", "CellCertificates", "certify_cells", "verify_cells",
            "cover_is_complete", "full_boxes", "replay_boxes", "MAX_CODE"]
 
+#: Relative move of the nearest-point estimate below which a box's iteration stops.
+STALL = 1e-3
+
 #: Longest split code (splits from a cell's root box to one of its boxes).
 MAX_CODE = 56
 
@@ -81,7 +84,7 @@ class EngineSettings:
     iterations: int = 8
     max_boxes_per_cell: int = 3000
     max_param_splits: int = 14
-    cell_batch: int = 128
+    cell_batch: int = 1024
     chunk: int = 60_000
 
     def __post_init__(self) -> None:
@@ -227,9 +230,12 @@ def _evaluate(oracle, zlo, zhi, iterations):
         best_d[idx] = np.where(better, d, best_d[idx])
         raw_best[idx] = np.maximum(raw_best[idx], rnorm)
         x1, x2 = _nearest_on_segment(x, s), _nearest_on_segment(prev, s)
-        x = np.where(np.abs(x2) < np.abs(x1), x2, x1)
-        prev = s
-        keep = ~(best[idx] > GUARD)
+        xn = np.where(np.abs(x2) < np.abs(x1), x2, x1)
+        # a box whose nearest-point estimate no longer moves gets the same direction
+        # again: it stops here (and is split) instead of repeating the same bound
+        moving = np.abs(xn - x) > STALL * np.abs(x)
+        x, prev = xn, s
+        keep = ~(best[idx] > GUARD) & moving
         idx, x, prev = idx[keep], x[keep], prev[keep]
     passed = best > GUARD
     hull_zero = ~passed & ~(raw_best > GUARD)
@@ -494,6 +500,9 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
             if (~by_mod).any():
                 dd = d[~by_mod] / np.abs(d[~by_mod])
                 good[~by_mod] = oracle.rigorous_bound(dd, zlo[~by_mod], zhi[~by_mod])
+        elif not by_mod.any() and hasattr(oracle, "check_bound"):
+            lb, mag = oracle.check_bound(d / np.abs(d), zlo, zhi)
+            good = lb > GUARD * mag
         else:
             ctx = oracle.prepare(zlo, zhi)
             if by_mod.any():

@@ -29,7 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
-from robustyaw.analyses.bernstein import bernstein_transform, grid_point
+from robustyaw.analyses.bernstein import bernstein_matrices, grid_point
 from robustyaw.family.parametric import ParametricFamily
 
 __all__ = ["BoundOracle", "BernsteinOracle", "GUARD", "frequency_cutoff_from_bounds"]
@@ -108,18 +108,51 @@ def frequency_cutoff_from_bounds(clo: np.ndarray, chi: np.ndarray) -> np.ndarray
 
 
 class BernsteinOracle:
-    """Generic sound bounds for any :class:`ParametricFamily` (Bernstein enclosures)."""
+    """Generic sound bounds for any :class:`ParametricFamily` (Bernstein enclosures).
+
+    ``f_d = Re(conj(d) p(jw))`` is affine in the gains: ``f_d = f_0 + k1 f_1 + k2 f_2``
+    with ``f_g = d_r R_g + d_i I_g`` polynomials in ``(w, q)``. Per box the Bernstein
+    coefficients of every ``R_g`` and ``I_g`` over the ``(w, q)`` box are computed once
+    (one matrix product for the frequency, the same coefficients for every box; closed
+    forms for the variables of degree one), only over the variables the family depends
+    on. The smallest Bernstein coefficient of ``f_d`` over the whole box (gains
+    included) is then ``min_i [b_0 + min(k1_lo b_1, k1_hi b_1) + min(k2_lo b_2, k2_hi
+    b_2)]_i``: the gains are multilinear, so their Bernstein coefficients are the
+    vertex values and the minimum separates.
+    """
 
     name = "bernstein"
 
     def __init__(self, family: ParametricFamily):
         self.family = family
-        self._shape = (family.degree + 1, *family.tensor.shape[1:])
+        T = family.tensor
+        self._shape = (family.degree + 1, *T.shape[1:])
+        R, I = self._parts()
+        # gain components present: 0 (p0), 1 (k1 p1), 2 (k2 p2)
+        slots = ((0, 0), (1, 0), (0, 1))
+        comps = [g for g, (a, b) in enumerate(slots) if g == 0 or np.any(T[:, a, b])]
+        RI = np.stack([np.stack([R[:, a, b], I[:, a, b]])
+                       for a, b in (slots[g] for g in comps)])        # (G, 2, n+1, q...)
+        # tensor axes (0 = w, 1.. = q) the family depends on
+        qshape = (family.degree + 1, *T.shape[3:])
+        used = [ax for ax, size in enumerate(qshape)
+                if size > 1 and np.any(np.take(RI, np.arange(1, size), axis=ax + 2))]
+        RI = RI[(slice(None), slice(None), *(slice(None) if ax in used else 0
+                                             for ax in range(len(qshape))))]
+        self._comps = tuple(comps)
+        self._used = tuple(used)                  # tensor axes kept (0 = w)
+        self._zdims = tuple(0 if ax == 0 else ax + 2 for ax in used)   # their z columns
+        self._cshape = tuple(qshape[ax] for ax in used)
+        self._RI = np.ascontiguousarray(RI)
+        idx, val = family._nz
+        self._mono_j = idx[:, 0]
+        self._mono_e = idx[:, 1:]
+        self._mono_val = val
 
     @property
     def chunk(self) -> int:
         """Boxes per call (bounds the memory of the prepared Bernstein arrays)."""
-        return int(max(100, 4_000_000 // (6 * int(np.prod(self._shape)))))
+        return int(max(100, 4_000_000 // (6 * len(self._comps) * int(np.prod(self._cshape)))))
 
     def _parts(self):
         """Tensors ``R``, ``I`` with ``Re(conj(d) p) = d_r R + d_i I`` (ascending s)."""
@@ -130,36 +163,133 @@ class BernsteinOracle:
         extra = (None,) * (T.ndim - 1)
         return re[(slice(None), *extra)] * T, im[(slice(None), *extra)] * T
 
-    def prepare(self, zlo, zhi) -> dict:
-        """Bernstein coefficients of ``R`` and ``I`` on every box (and at ``w_c``)."""
-        R, I = self._parts()
+    def prepare(self, zlo, zhi, *, search: bool = True) -> dict:
+        """Bernstein coefficients of every ``R_g``, ``I_g`` on the boxes' ``(w, q)`` part.
+
+        ``RI`` (K, G, 2, N): the coefficients; ``RIabs``: those of ``|M| |c|`` (a bound
+        on the sum of the terms' magnitudes, for the rounding guard); ``RIraw`` (K, G,
+        2, N'): the coefficients at the centre frequency, needed by the search only when
+        the family has parameters to split (without them, ``raw`` is the bound over the
+        whole box, which is also a lower bound at the centre frequency).
+        """
         K = zlo.shape[0]
-        lo2, hi2 = zlo.copy(), zhi.copy()
         wc = 0.5 * (zlo[:, 0] + zhi[:, 0])
-        lo2[:, 0] = hi2[:, 0] = wc
-        out = {"zlo": zlo, "zhi": zhi, "wc": wc}
-        for key, T in (("R", R), ("I", I)):
-            Tk = np.broadcast_to(T, (K, *T.shape))
-            out[key] = bernstein_transform(Tk, zlo, zhi).reshape(K, -1)
-            out[key + "abs"] = bernstein_transform(Tk, zlo, zhi, absolute=True).reshape(K, -1)
-            out[key + "raw"] = bernstein_transform(Tk, lo2, hi2).reshape(K, -1)
+        want_raw = search and self.family.n_params > 0
+        RI = self._RI
+        G = RI.shape[0]
+        rest = self._used
+        raw = None
+        # the frequency first: the same coefficients for every box, so one matrix
+        # product transforms all boxes
+        if rest and rest[0] == 0:
+            n = self._shape[0] - 1
+            M = bernstein_matrices(zlo[:, 0], zhi[:, 0], n)             # (K, n+1, n+1)
+            flat = RI.reshape(G * 2, n + 1, -1)
+            r = flat.shape[2]
+            F = flat.transpose(1, 0, 2).reshape(n + 1, G * 2 * r)         # (j, (g, c, r))
+            Mt = M.transpose(0, 2, 1).reshape(K * (n + 1), n + 1)         # ((k, i), j)
+            shp = (K, G, 2, *self._cshape)
+
+            def back(x):
+                return x.reshape(K, n + 1, G * 2, r).transpose(0, 2, 1, 3).reshape(shp)
+
+            b = back(Mt @ F)
+            babs = back(np.abs(Mt) @ np.abs(F))
+            if want_raw:
+                pw = np.cumprod(np.concatenate([np.ones((K, 1)),
+                                                np.repeat(wc[:, None], n, 1)], axis=1), axis=1)
+                raw = (pw @ F).reshape((K, G, 2, *self._cshape[1:]))
+            axes = list(enumerate(rest))[1:]
+            rshift = 2
+        else:
+            b = np.broadcast_to(RI, (K, *RI.shape))
+            babs = np.abs(b)
+            raw = b if want_raw else None
+            axes = list(enumerate(rest))
+            rshift = 3
+        for pos, ax in axes:
+            zd = ax + 2
+            lo, hi = zlo[:, zd], zhi[:, zd]
+            b = _transform(b, pos + 3, lo, hi)
+            babs = _transform(babs, pos + 3, lo, hi, absolute=True)
+            if raw is not None:
+                raw = _transform(raw, pos + rshift, lo, hi)
+        out = {"zlo": zlo, "zhi": zhi, "wc": wc, "RI": b.reshape(K, G, 2, -1),
+               "RIabs": babs.reshape(K, G, 2, -1)}
+        if raw is not None:
+            out["RIraw"] = np.ascontiguousarray(raw).reshape(K, G, 2, -1)
         return out
+
+    def _combine(self, d, X, zlo, zhi, absolute=False):
+        """``b_0 + sum_g min(k_lo b_g, k_hi b_g)`` (or the max of magnitudes) per
+        ``(w, q)`` Bernstein index; also the gain vertex chosen (1 = upper end)."""
+        dr, di = d.real[:, None], d.imag[:, None]
+        if absolute:
+            dr, di = np.abs(dr), np.abs(di)
+        tot = dr * X[:, 0, 0] + di * X[:, 0, 1]
+        side = []
+        for gi, g in enumerate(self._comps[1:], start=1):
+            f = dr * X[:, gi, 0] + di * X[:, gi, 1]
+            lo, hi = zlo[:, g, None], zhi[:, g, None]
+            if absolute:
+                tot += np.maximum(np.abs(lo), np.abs(hi)) * f
+            else:
+                a, c = lo * f, hi * f
+                up = c < a
+                tot += np.where(up, c, a)
+                side.append((g, up))
+        return tot, side
+
+    def _lower(self, d, ctx, idx):
+        full = idx.size == ctx["RI"].shape[0]
+        RI = ctx["RI"] if full else ctx["RI"][idx]
+        RIabs = ctx["RIabs"] if full else ctx["RIabs"][idx]
+        zlo, zhi = (ctx["zlo"], ctx["zhi"]) if full else (ctx["zlo"][idx], ctx["zhi"][idx])
+        b, side = self._combine(d, RI, zlo, zhi)
+        i = np.argmin(b, axis=1)
+        r = np.arange(b.shape[0])
+        lb = b[r, i]
+        mag = self._combine(d, RIabs, zlo, zhi, absolute=True)[0].max(axis=1)
+        return lb, mag, i, [(g, up[r, i]) for g, up in side], zlo, zhi
 
     def bound(self, d, ctx, idx):
         """Bernstein lower bound of ``Re(conj(d) p(jw; z))`` over each box ``idx``."""
-        dr, di = d.real[:, None], d.imag[:, None]
-        b = dr * ctx["R"][idx] + di * ctx["I"][idx]
-        i = np.argmin(b, axis=1)
-        lb = b[np.arange(b.shape[0]), i]
-        mag = (np.abs(dr) * ctx["Rabs"][idx] + np.abs(di) * ctx["Iabs"][idx]).max(axis=1)
-        raw = (dr * ctx["Rraw"][idx] + di * ctx["Iraw"][idx]).min(axis=1)
-        zc = grid_point(i, self._shape, ctx["zlo"][idx], ctx["zhi"][idx])
-        support = self.family.image(ctx["wc"][idx], zc[:, 1:])
+        lb, mag, i, side, zlo, zhi = self._lower(d, ctx, idx)
+        if "RIraw" in ctx:
+            RIraw = ctx["RIraw"] if idx.size == ctx["RIraw"].shape[0] else ctx["RIraw"][idx]
+            raw = self._combine(d, RIraw, zlo, zhi)[0].min(axis=1)
+        else:
+            raw = lb
+        zc = 0.5 * (zlo + zhi)
+        if self._used:
+            u = list(self._zdims)
+            zc[:, u] = grid_point(i, self._cshape, zlo[:, u], zhi[:, u])
+        for g, up in side:
+            zc[:, g] = np.where(up, zhi[:, g], zlo[:, g])
+        support = self.image(ctx["wc"][idx], zc[:, 1:])
         return lb, mag, support, raw
 
+    def check_bound(self, d, zlo, zhi):
+        """``(lb, mag)`` of :meth:`bound` for direction ``d[i]`` on box ``i`` (the re-check:
+        no support point, no centre-frequency bound)."""
+        ctx = self.prepare(zlo, zhi, search=False)
+        lb, mag = self._lower(d, ctx, np.arange(zlo.shape[0]))[:2]
+        return lb, mag
+
     def image(self, w, z) -> np.ndarray:
-        """``p(jw)`` at points ``z``."""
-        return self.family.image(w, z)
+        """``p(jw)`` at points ``z``, from the family's non-zero monomials."""
+        z = np.asarray(z, dtype=float)
+        w = np.asarray(w, dtype=float)
+        mono = np.broadcast_to(self._mono_val, (z.shape[0], self._mono_val.size)).copy()
+        for ax in range(self._mono_e.shape[1]):
+            e = self._mono_e[:, ax]
+            if np.any(e):
+                mono *= z[:, ax, None] ** e[None, :]
+        jw = np.cumprod(np.concatenate([np.ones((w.size, 1), complex),
+                                        np.broadcast_to(1j * w[:, None],
+                                                        (w.size, self.family.degree))],
+                                       axis=1), axis=1)
+        return np.sum(mono * jw[:, self._mono_j], axis=1)
 
     def modulus(self, ctx):
         """No Rouche test for a generic family."""
@@ -226,6 +356,34 @@ class BernsteinOracle:
                 hi_b.append(max((x.upper() for x in Fd), key=float))
             ok[r] = _cutoff_arb(lo_b, hi_b, float(W[r]))
         return ok
+
+
+def _transform(b, axis, lo, hi, absolute=False):
+    """Bernstein transform of ``b`` (boxes first) along ``axis`` over ``[lo, hi]`` per box.
+
+    ``absolute``: apply ``|M|`` (``b`` holds magnitudes already).
+    """
+    n = b.shape[axis] - 1
+    if n == 1:  # b_0 = c_0 + lo c_1, b_1 = c_0 + hi c_1
+        pre = (slice(None),) * axis
+        c0, c1 = b[pre + (0,)], b[pre + (1,)]
+        shp = (-1,) + (1,) * (c0.ndim - 1)
+        lo, hi = lo.reshape(shp), hi.reshape(shp)
+        if absolute:
+            lo, hi = np.abs(lo), np.abs(hi)
+        out = np.empty(b.shape)
+        np.multiply(lo, c1, out=out[pre + (0,)])
+        out[pre + (0,)] += c0
+        np.multiply(hi, c1, out=out[pre + (1,)])
+        out[pre + (1,)] += c0
+        return out
+    M = bernstein_matrices(lo, hi, n)
+    if absolute:
+        M = np.abs(M)
+    moved = np.moveaxis(b, axis, -1)
+    K = moved.shape[0]
+    res = np.matmul(moved.reshape(K, -1, n + 1), M).reshape(moved.shape)
+    return np.moveaxis(res, -1, axis)
 
 
 def _dense(F: dict, shape) -> list:
