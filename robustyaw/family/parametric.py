@@ -40,10 +40,20 @@ from robustyaw.errors import ModelError
 from robustyaw.family.expr import Polynomial, as_polynomial
 from robustyaw.validation import interval
 
-__all__ = ["ParametricFamily", "MAX_PARAMETERS"]
+__all__ = ["ParametricFamily", "MAX_PARAMETERS", "MAX_TERMS", "MAX_DENSE"]
 
-#: Largest number of uncertain parameters (the tensor grows as the product of degrees).
-MAX_PARAMETERS = 12
+#: Largest number of uncertain parameters.
+MAX_PARAMETERS = 32
+#: Largest number of non-zero terms ``s^j k^a q^e`` of a family (its sparse size).
+MAX_TERMS = 200_000
+#: Largest dense coefficient tensor (entries) built for the Bernstein bounds; a family
+#: with more parameters is still accepted, evaluated from its terms, and refused by the
+#: stages that need the dense tensor with this limit named.
+MAX_DENSE = 4_000_000
+
+
+#: Gain-term slots ``(a, b)`` of ``p0``, ``k1 p1``, ``k2 p2`` in the tensor.
+_GAIN_SLOT = ((0, 0), (1, 0), (0, 1))
 
 
 def _polys(coeffs, names, what) -> list[Polynomial]:
@@ -116,15 +126,16 @@ class ParametricFamily:
         object.__setattr__(self, "_polys", tuple(tuple(x) for x in lists))
         degs = tuple(max(p.degrees()[i] for x in lists for p in x) for i in range(len(names)))
         object.__setattr__(self, "_degrees", degs)
-        t = np.zeros((n + 1, 2, 2, *(d + 1 for d in degs)))
-        for g, x in enumerate(lists):
-            a, b = (0, 0) if g == 0 else (1, 0) if g == 1 else (0, 1)
-            for i, p in enumerate(x):
-                t[n - i, a, b] = p.dense(degs)
-        t.setflags(write=False)
-        object.__setattr__(self, "_tensor", t)
-        nz = np.argwhere(t != 0)
-        object.__setattr__(self, "_nz", (nz, t[tuple(nz.T)]))
+        entries = [((n - i, *_GAIN_SLOT[g], *e), float(c)) for g, x in enumerate(lists)
+                   for i, p in enumerate(x) for e, c in p.terms.items()]
+        if len(entries) > MAX_TERMS:
+            raise ModelError(f"the family has {len(entries)} non-zero terms; the limit is "
+                             f"{MAX_TERMS}")
+        entries.sort()
+        idx = np.array([e for e, _ in entries], dtype=np.int64).reshape(-1, 3 + len(names))
+        val = np.array([v for _, v in entries], dtype=float)
+        object.__setattr__(self, "_nz", (idx, val))
+        object.__setattr__(self, "_tensor", None)
         self._check_leading()
 
     def __setattr__(self, name, value):
@@ -150,8 +161,29 @@ class ParametricFamily:
         return self._degrees
 
     @property
+    def tensor_shape(self) -> tuple[int, ...]:
+        """Shape of :attr:`tensor` (known without building it)."""
+        return (self.degree + 1, 2, 2, *(d + 1 for d in self._degrees))
+
+    @property
     def tensor(self) -> np.ndarray:
-        """Read-only coefficient tensor ``T[j, a, b, e_1..e_m]`` (ascending powers of s)."""
+        """Read-only coefficient tensor ``T[j, a, b, e_1..e_m]`` (ascending powers of s).
+
+        Built from the terms on first use; a tensor of more than :data:`MAX_DENSE`
+        entries is refused (the family itself works from its terms).
+        """
+        if self._tensor is None:
+            shape = self.tensor_shape
+            size = int(np.prod(shape, dtype=float))
+            if size > MAX_DENSE:
+                raise ModelError(f"the dense coefficient tensor of this family would have "
+                                 f"{size:.3g} entries (shape {shape}); the limit is "
+                                 f"{MAX_DENSE} (fewer parameters, or lower degrees)")
+            t = np.zeros(shape)
+            idx, val = self._nz
+            np.add.at(t, tuple(idx.T), val)
+            t.setflags(write=False)
+            object.__setattr__(self, "_tensor", t)
         return self._tensor
 
     def polynomials(self) -> tuple[tuple[Polynomial, ...], ...]:
@@ -185,8 +217,9 @@ class ParametricFamily:
         return np.array([b[1] for b in self.box], dtype=float)
 
     def _check_leading(self) -> None:
-        if self.n_gains == 0 or not np.any(self._tensor[self.degree, 1:]) \
-                and not np.any(self._tensor[self.degree, :, 1:]):
+        idx = self._nz[0]
+        top = idx[:, 0] == self.degree
+        if self.n_gains == 0 or not np.any(idx[top, 1:3]):
             lo, hi = self.coefficient_bounds(self.lower[None], self.upper[None],
                                              np.zeros((1, 2)), np.zeros((1, 2)),
                                              powers=[self.degree])
@@ -238,7 +271,7 @@ class ParametricFamily:
         z = np.asarray(z, dtype=float)
         idx, val = self._nz
         mono = np.broadcast_to(val, (z.shape[0], val.size)).copy()
-        for ax in range(1, self._tensor.ndim):
+        for ax in range(1, idx.shape[1]):
             e = idx[:, ax]
             if np.any(e):
                 mono *= z[:, ax - 1, None] ** e[None, :]
@@ -269,9 +302,29 @@ class ParametricFamily:
         K = zlo.shape[0]
         out_lo = np.empty((K, len(powers)))
         out_hi = np.empty((K, len(powers)))
+        idx, val = self._nz
+        sub_shape = self.tensor_shape[1:]
         for i, j in enumerate(powers):
-            t = np.broadcast_to(self._tensor[j], (K, *self._tensor[j].shape))
-            b = bernstein_transform(t, zlo, zhi).reshape(K, -1)
+            sel = idx[:, 0] == j
+            if not sel.any():
+                out_lo[:, i] = out_hi[:, i] = 0.0
+                continue
+            # only the variables this coefficient depends on (a constant one is exact)
+            e = idx[sel, 1:]
+            used = [ax for ax in range(e.shape[1]) if np.any(e[:, ax])]
+            if not used:
+                out_lo[:, i] = out_hi[:, i] = float(val[sel].sum())
+                continue
+            shape = tuple(sub_shape[ax] for ax in used)
+            if int(np.prod(shape, dtype=float)) * K > MAX_DENSE:
+                # too many variables for a dense Bernstein tensor: the sum of the terms'
+                # ranges (natural interval extension; exact for separate linear terms)
+                out_lo[:, i], out_hi[:, i] = _term_ranges(e, val[sel], zlo, zhi)
+                continue
+            t = np.zeros(shape)
+            np.add.at(t, tuple(e[:, used].T), val[sel])
+            tk = np.broadcast_to(t, (K, *shape))
+            b = bernstein_transform(tk, zlo[:, used], zhi[:, used]).reshape(K, -1)
             out_lo[:, i], out_hi[:, i] = b.min(axis=1), b.max(axis=1)
         return out_lo, out_hi
 
@@ -374,6 +427,23 @@ class ParametricFamily:
 
     def __repr__(self) -> str:
         return f"ParametricFamily({self.summary()})"
+
+
+def _term_ranges(e: np.ndarray, c: np.ndarray, zlo: np.ndarray, zhi: np.ndarray):
+    """Lower and upper sums of the ranges of the terms ``c_t z^e_t`` over boxes."""
+    lo = np.broadcast_to(c, (zlo.shape[0], c.size)).copy()
+    hi = lo.copy()
+    for ax in range(e.shape[1]):
+        k = e[:, ax]
+        if not np.any(k):
+            continue
+        a, b = zlo[:, ax, None] ** k, zhi[:, ax, None] ** k
+        plo, phi = np.minimum(a, b), np.maximum(a, b)
+        straddle = (zlo[:, ax, None] < 0) & (zhi[:, ax, None] > 0) & (k % 2 == 0) & (k > 0)
+        plo = np.where(straddle, 0.0, plo)
+        cand = np.stack([lo * plo, lo * phi, hi * plo, hi * phi])
+        lo, hi = cand.min(axis=0), cand.max(axis=0)
+    return lo.sum(axis=1), hi.sum(axis=1)
 
 
 def _rebuild(data):

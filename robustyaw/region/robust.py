@@ -50,6 +50,11 @@ __all__ = ["robust_stability", "robust_region", "RobustRegion", "sample_members"
 
 THEOREM = "zero exclusion (branch and bound over the parameter box)"
 
+#: Most grid members sampled by :func:`robust_stability` before the proof (3 per
+#: parameter while ``3**m`` stays below it, then the ``2**m`` vertices, then the centre
+#: only), besides the random ones.
+MAX_GRID = 20_000
+
 
 def _oracle(family, oracle):
     if oracle is None:
@@ -100,21 +105,49 @@ def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
     coefficients may depend polynomially on the parameters (not only
     multilinearly). Before ``CERTIFIED_STABLE`` is returned the certificate is
     re-checked by :func:`~robustyaw.region.engine.verify_cells` in ball arithmetic.
-    When the proof fails, the box grid and ``n_random`` seeded members are searched
-    for an unstable one (``UNSTABLE_MEMBER`` with a ``witness``).
+    Members are sampled first (a grid of the box, at most :data:`MAX_GRID` points, and
+    ``n_random`` seeded ones): a member that is not Hurwitz, confirmed by the Routh test
+    in exact rationals, gives ``UNSTABLE_MEMBER`` with it as the ``witness`` and no
+    proof is attempted (none can exist). ``NOT_CERTIFIED`` means every sampled member
+    is stable but the proof did not close.
     """
     if not isinstance(family, ParametricFamily):
         raise RegionError(f"`family` must be a ParametricFamily, got {type(family).__name__}")
     g = gains_vector(family, gains)
+    t0 = time.perf_counter()
+    names = list(family.names)
+    # members first (cheap): one that is not Hurwitz, confirmed in exact rationals, is
+    # the answer, and no proof can exist
+    n_grid = next((n for n in (3, 2) if n ** family.n_params <= MAX_GRID), 1)
+    q = sample_members(family, n_grid, n_random, seed) if n_grid > 1 else np.concatenate(
+        [family.centre()[None], sample_members(family, 1, n_random, seed)[1:]])
+    gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
+        if family.n_gains else None
+    coeffs = family.coefficients(q, gg)
+    stable = hurwitz_stable(coeffs)
+    bad = next((int(k) for k in np.flatnonzero(~stable)
+                if not _exactly_hurwitz(family, q[k], g)), None)
+    details: dict[str, Any] = {"n_members_sampled": int(q.shape[0])}
+    if bad is not None:
+        witness = dict(zip(names, q[bad].tolist(), strict=True))
+        witness.update(dict(zip(family.gain_names, g.tolist(), strict=False)))
+        details["reason"] = ("an unstable member was found by sampling (not Hurwitz in "
+                             "exact rational arithmetic)")
+        details["time_s"] = time.perf_counter() - t0
+        return RobustnessResult(THEOREM, {"degree invariance": True,
+                                          "stable member": bool(stable.any()),
+                                          "zero exclusion": False},
+                                Verdict.UNSTABLE_MEMBER,
+                                worst_member=dict(zip(names, q[bad].tolist(), strict=True)),
+                                worst_roots=roots(coeffs[bad]), witness=witness,
+                                details=details)
     orc = _oracle(family, oracle)
     cell = np.array([[g[0], g[0], g[1], g[1]]])
-    t0 = time.perf_counter()
     ok, cert = certify_cells(orc, cell, settings=settings)
     verified = bool(ok[0]) and bool(verify_cells(orc, cert, rigorous=True)[0])
-    names = list(family.names)
     centre = dict(zip(names, family.centre().tolist(), strict=True))
-    details: dict[str, Any] = {"oracle": orc.name, "n_boxes": cert.n_boxes,
-                               "time_s": time.perf_counter() - t0}
+    details.update({"oracle": orc.name, "n_boxes": cert.n_boxes,
+                    "time_s": time.perf_counter() - t0})
     if verified:
         details["frequency_cutoff"] = float(cert.cutoff[0])
         details["min_normalised_margin"] = cert.min_margin
@@ -125,30 +158,40 @@ def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
                                           "zero exclusion": True},
                                 Verdict.CERTIFIED_STABLE, worst_member=centre,
                                 worst_roots=roots(c), details=details)
-    q = sample_members(family, 3, n_random, seed)
-    gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
-        if family.n_gains else None
-    coeffs = family.coefficients(q, gg)
-    stable = hurwitz_stable(coeffs)
     worst = int(np.argmin(stable))
-    if not stable.all():
-        k = int(np.flatnonzero(~stable)[0])
-        witness = dict(zip(names, q[k].tolist(), strict=True))
-        witness.update(dict(zip(family.gain_names, g.tolist(), strict=False)))
-        details["reason"] = "an unstable member was found by sampling"
-        return RobustnessResult(THEOREM, {"degree invariance": True,
-                                          "stable member": bool(stable.any()),
-                                          "zero exclusion": False},
-                                Verdict.UNSTABLE_MEMBER,
-                                worst_member=dict(zip(names, q[k].tolist(), strict=True)),
-                                worst_roots=roots(coeffs[k]), witness=witness,
-                                details=details)
     details["reason"] = ("the engine's box budget ran out before zero exclusion was proven"
                          if not ok[0] else "the rigorous re-check did not confirm the proof")
     return RobustnessResult(THEOREM, {"degree invariance": True, "stable member": True,
                                       "zero exclusion": False}, Verdict.NOT_CERTIFIED,
                             worst_member=dict(zip(names, q[worst].tolist(), strict=True)),
                             worst_roots=roots(coeffs[worst]), details=details)
+
+
+def _exactly_hurwitz(family, q, g) -> bool:
+    """Routh test of the member ``q`` (gains ``g``) in exact rationals."""
+    from fractions import Fraction
+
+    from robustyaw.region.exact import exact_routh
+
+    vals = {n: Fraction(float(v)) for n, v in zip(family.names, q, strict=True)}
+    coeffs = []
+    for i in range(family.degree + 1):
+        c = Fraction(0)
+        for x, k in zip(family.polynomials(), (1.0, g[0], g[1]), strict=False):
+            p = x[i]
+            term = sum((Fraction(cc) * _prod(vals, p.names, e) for e, cc in p.terms.items()),
+                       Fraction(0))
+            c += Fraction(float(k)) * term
+        coeffs.append(c)
+    return exact_routh(coeffs)
+
+
+def _prod(vals, names, e):
+    out = 1
+    for n, k in zip(names, e, strict=True):
+        if k:
+            out = out * vals[n] ** k
+    return out
 
 
 @dataclass(frozen=True, eq=False)
