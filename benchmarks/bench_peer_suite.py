@@ -18,7 +18,7 @@ Usage::
 
     GLOB_STAB=/path/to/glob_stab python benchmarks/bench_peer_suite.py
     python benchmarks/bench_peer_suite.py --only crane_2d1 garloff1999ex1 --threads 2
-    python benchmarks/bench_peer_suite.py --robustyaw-path /path/to/other/checkout
+    python benchmarks/bench_peer_suite.py --before /path/to/an/older/checkout
 
 Without ``GLOB_STAB`` (or when the file is missing) only robustyaw runs, with a
 message. robustyaw's wall time is the call itself (imports excluded; the problem is
@@ -45,8 +45,10 @@ HERE = Path(__file__).resolve().parent.parent
 CHILD = r"""
 import json, sys, time
 from robustyaw.region.suite import load_problem, Question
+import flint, scipy.linalg, shapely  # imports before the clock
+import robustyaw.region.parameter_map, robustyaw.region.robust  # noqa: F401
 p = load_problem(sys.argv[1])
-t = time.perf_counter()
+t, c = time.perf_counter(), time.process_time()
 try:
     r = p.run()
 except Exception as exc:  # the run is reported, not hidden
@@ -54,7 +56,7 @@ except Exception as exc:  # the run is reported, not hidden
                       "wall": time.perf_counter() - t}))
     raise SystemExit(0)
 wall = time.perf_counter() - t
-out = {"wall": wall}
+out = {"wall": wall, "cpu": time.process_time() - c}
 if p.question is Question.GAIN_REGION:
     out.update(area=r.certified.area, sampled=r.sampled_area,
                stop=r.certified.tightness.value)
@@ -142,14 +144,14 @@ TIME = "/usr/bin/time"
 
 
 def _run_with_rss(cmd, env=None, cwd=None):
-    """``(stdout, stderr, wall seconds, peak RSS in MB)`` of one program.
+    """``(stdout, stderr, wall s, peak RSS in MB, CPU s)`` of one program.
 
     The peak is the program's own (GNU time's ``%M`` when ``/usr/bin/time`` exists;
     otherwise ``os.wait4``, which also counts the forked interpreter before exec).
     """
     use_time = Path(TIME).is_file()
     with tempfile.NamedTemporaryFile("r", suffix=".rss") as rss_file:
-        full = [TIME, "-f", "%M", "-o", rss_file.name, *cmd] if use_time else list(cmd)
+        full = [TIME, "-f", "%M %U %S", "-o", rss_file.name, *cmd] if use_time else list(cmd)
         t = time.perf_counter()
         with tempfile.TemporaryFile("w+") as fo, tempfile.TemporaryFile("w+") as fe:
             proc = subprocess.Popen(full, stdout=fo, stderr=fe, env=env, cwd=cwd, text=True)
@@ -159,11 +161,13 @@ def _run_with_rss(cmd, env=None, cwd=None):
             fe.seek(0)
             out, err = fo.read(), fe.read()
         rss = usage.ru_maxrss / 1024.0
+        cpu = usage.ru_utime + usage.ru_stime
         if use_time:
             text = Path(rss_file.name).read_text().split()
-            if text and text[-1].isdigit():
-                rss = int(text[-1]) / 1024.0
-    return out, err, wall, rss
+            if len(text) >= 3 and text[-3].isdigit():
+                rss = int(text[-3]) / 1024.0
+                cpu = float(text[-2]) + float(text[-1])
+    return out, err, wall, rss, cpu
 
 
 def parse_peer_output(path: Path) -> dict:
@@ -192,9 +196,9 @@ def run_peer(binary: str, problem, threads: int) -> dict:
         d = Path(tmp)
         (d / "p.chEq").write_text(ch)
         (d / "p.p").write_text(pp)
-        out, err, wall, rss = _run_with_rss([binary, "-t", str(threads), "-c", "p.chEq",
-                                             "-p", "p.p", "-f", "-o", "out.m"], cwd=tmp)
-        res = {"wall": wall, "rss_mb": rss}
+        out, err, wall, rss, cpu = _run_with_rss([binary, "-t", str(threads), "-c", "p.chEq",
+                                                  "-p", "p.p", "-f", "-o", "out.m"], cwd=tmp)
+        res = {"wall": wall, "rss_mb": rss, "cpu": cpu}
         if (d / "out.m").exists():
             res.update(parse_peer_output(d / "out.m"))
         else:
@@ -207,7 +211,7 @@ def run_peer(binary: str, problem, threads: int) -> dict:
 def run_robustyaw(name: str, path: str | None) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = path or str(HERE)
-    out, err, wall, rss = _run_with_rss([sys.executable, "-c", CHILD, name], env=env)
+    out, err, wall, rss, _ = _run_with_rss([sys.executable, "-c", CHILD, name], env=env)
     try:
         res = json.loads(out.strip().splitlines()[-1])
     except (IndexError, json.JSONDecodeError):
@@ -233,6 +237,9 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=2, help="glob_stab threads (-t)")
     ap.add_argument("--robustyaw-path", default=None,
                     help="PYTHONPATH of the robustyaw to measure (default: this checkout)")
+    ap.add_argument("--before", default=None,
+                    help="PYTHONPATH of a second robustyaw (e.g. an older commit) measured "
+                         "in the same run, in extra columns")
     ap.add_argument("--json", default=None, help="write the results here")
     args = ap.parse_args(argv)
     binary = os.environ.get("GLOB_STAB")
@@ -241,21 +248,31 @@ def main(argv=None) -> int:
         binary = None
     names = args.only or problem_names()
     rows = []
-    print("| example | glob_stab wall | glob_stab memory | glob_stab certified | "
-          "robustyaw wall | robustyaw memory | robustyaw certified |")
-    print("|---|---|---|---|---|---|---|")
+    print("wall seconds (CPU seconds in brackets; glob_stab's CPU adds its threads)")
+    head = ("| example | glob_stab wall | glob_stab memory | glob_stab certified | "
+            "robustyaw wall | robustyaw memory | robustyaw certified |")
+    if args.before:
+        head += " before: wall | before: memory | before: certified |"
+    print(head)
+    print("|---" * (head.count("|") - 1) + "|")
     for name in names:
         prob = load_problem(name)
         peer = run_peer(binary, prob, args.threads) if binary else None
         ours = run_robustyaw(name, args.robustyaw_path)
-        rows.append({"name": name, "glob_stab": peer, "robustyaw": ours})
+        old = run_robustyaw(name, args.before) if args.before else None
+        rows.append({"name": name, "glob_stab": peer, "robustyaw": ours, "before": old})
         if peer is None:
             pcol = "| - | - | - "
         else:
-            pcol = (f"| {peer['wall']:.2f} s | {peer['rss_mb']:.0f} MB | "
+            pcol = (f"| {peer['wall']:.2f} s ({peer['cpu']:.2f}) | {peer['rss_mb']:.0f} MB | "
                     f"{_share(peer, 'stable')} ")
-        ocol = (f"| {ours.get('wall', float('nan')):.2f} s | {ours['rss_mb']:.0f} MB | "
+        ocol = (f"| {ours.get('wall', float('nan')):.2f} s ({ours.get('cpu', float('nan')):.2f})"
+                f" | {ours['rss_mb']:.0f} MB | "
                 f"{_share(ours, 'area')} |")
+        if old is not None:
+            ocol += (f" {old.get('wall', float('nan')):.2f} s ({old.get('cpu', float('nan')):.2f})"
+                     f" | {old['rss_mb']:.0f} MB | "
+                     f"{_share(old, 'area')} |")
         print(f"| {name} " + pcol + ocol, flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
