@@ -278,6 +278,44 @@ def _boxes(c):
     return shapely.box(c[:, 0], c[:, 2], c[:, 1], c[:, 3])
 
 
+def _union(cells: np.ndarray):
+    """Union of axis-aligned boxes ``(x0, x1, y0, y1)``, as one shapely geometry.
+
+    The boxes are rasterised on the grid of their own edges (exact coordinates), the
+    covered runs of each row merged with the same runs of the next rows into
+    rectangles, and those (far fewer than the boxes) are united by GEOS. Falls back
+    to uniting the boxes when that grid would be large.
+    """
+    if not cells.shape[0]:
+        return shapely.Polygon()
+    xs = np.unique(cells[:, :2])
+    ys = np.unique(cells[:, 2:])
+    nx, ny = xs.size - 1, ys.size - 1
+    if nx * ny > 4_000_000:
+        return shapely.union_all(_boxes(cells))
+    i0, i1 = np.searchsorted(xs, cells[:, 0]), np.searchsorted(xs, cells[:, 1])
+    j0, j1 = np.searchsorted(ys, cells[:, 2]), np.searchsorted(ys, cells[:, 3])
+    D = np.zeros((ny + 1, nx + 1), np.int64)
+    for a, b, v in ((j0, i0, 1), (j0, i1, -1), (j1, i0, -1), (j1, i1, 1)):
+        np.add.at(D, (a, b), v)
+    covered = np.cumsum(np.cumsum(D, axis=0), axis=1)[:ny, :nx] > 0
+    pad = np.zeros((ny, nx + 2), np.int8)
+    pad[:, 1:-1] = covered
+    step = np.diff(pad, axis=1)
+    rows, starts = np.nonzero(step == 1)
+    _, ends = np.nonzero(step == -1)
+    order = np.lexsort((rows, ends, starts))
+    rows, starts, ends = rows[order], starts[order], ends[order]
+    new = np.ones(rows.size, dtype=bool)
+    new[1:] = ~((starts[1:] == starts[:-1]) & (ends[1:] == ends[:-1])
+                & (rows[1:] == rows[:-1] + 1))
+    group = np.cumsum(new) - 1
+    top = np.zeros(int(new.sum()), dtype=np.int64)
+    np.maximum.at(top, group, rows)
+    rects = shapely.box(xs[starts[new]], ys[rows[new]], xs[ends[new]], ys[top + 1])
+    return shapely.union_all(rects)
+
+
 def _area_in(cells: np.ndarray, region) -> float:
     """Area of ``region`` (prepared) inside the union of disjoint ``cells``."""
     if not cells.shape[0]:
@@ -412,8 +450,7 @@ def certified_region(
         recheck_s = time.perf_counter() - t_chk
     else:
         recheck_s = 0.0
-    geometry = shapely.union_all(_boxes(cert.cells)) if cert.cells.shape[0] else \
-        shapely.Polygon()
+    geometry = _union(cert.cells)
     details = {"levels": levels, "grid": list(budget.grid), "bounds": [list(b) for b in bounds],
                "target": budget.target, "time_budget_s": budget.time_budget,
                "max_depth": budget.max_depth, "time_s": time.perf_counter() - t_start,

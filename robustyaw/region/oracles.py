@@ -29,7 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
-from robustyaw.analyses.bernstein import bernstein_matrices, grid_point
+from robustyaw.analyses.bernstein import bernstein_matrices, grid_point  # noqa: F401
 from robustyaw.family.parametric import ParametricFamily
 
 __all__ = ["BoundOracle", "BernsteinOracle", "GUARD", "frequency_cutoff_from_bounds"]
@@ -133,21 +133,33 @@ class BernsteinOracle:
         comps = [g for g, (a, b) in enumerate(slots) if g == 0 or np.any(T[:, a, b])]
         RI = np.stack([np.stack([R[:, a, b], I[:, a, b]])
                        for a, b in (slots[g] for g in comps)])        # (G, 2, n+1, q...)
-        # tensor axes (0 = w, 1.. = q) the family depends on
+        # the parameters the family depends on (tensor axes 1..m of qshape), frequency last
         qshape = (family.degree + 1, *T.shape[3:])
-        used = [ax for ax, size in enumerate(qshape)
-                if size > 1 and np.any(np.take(RI, np.arange(1, size), axis=ax + 2))]
-        RI = RI[(slice(None), slice(None), *(slice(None) if ax in used else 0
-                                             for ax in range(len(qshape))))]
+        used_q = [ax for ax in range(1, len(qshape)) if qshape[ax] > 1
+                  and np.any(np.take(RI, np.arange(1, qshape[ax]), axis=ax + 2))]
+        self._w = family.degree > 0 and bool(np.any(RI[:, :, 1:]))
+        RI = RI[(slice(None), slice(None), slice(None) if self._w else 0,
+                 *(slice(None) if ax in used_q else 0 for ax in range(1, len(qshape))))]
+        if self._w:
+            RI = np.moveaxis(RI, 2, -1)                                   # (G, 2, q..., n+1)
         self._comps = tuple(comps)
-        self._used = tuple(used)                  # tensor axes kept (0 = w)
-        self._zdims = tuple(0 if ax == 0 else ax + 2 for ax in used)   # their z columns
-        self._cshape = tuple(qshape[ax] for ax in used)
+        self._qzdims = tuple(ax + 2 for ax in used_q)                     # z columns of q
+        self._qshape = tuple(qshape[ax] for ax in used_q)
+        self._zdims = self._qzdims + ((0,) if self._w else ())
+        self._cshape = self._qshape + ((family.degree + 1,) if self._w else ())
+        self._used = self._zdims
         self._RI = np.ascontiguousarray(RI)
+        n = family.degree
+        self._Bc = np.array([[comb(i, l) / comb(n, l) if l <= i else 0.0
+                              for i in range(n + 1)] for l in range(n + 1)])
         idx, val = family._nz
         self._mono_j = idx[:, 0]
         self._mono_e = idx[:, 1:]
         self._mono_val = val
+        self._select = (idx[:, 0, None] == np.arange(n + 1)[None, :]).astype(float)
+        j = np.arange(n + 1)
+        self._re_sign = np.array([1.0, 0.0, -1.0, 0.0])[j % 4]   # Re (j w)^k / w^k
+        self._im_sign = np.array([0.0, 1.0, 0.0, -1.0])[j % 4]
 
     @property
     def chunk(self) -> int:
@@ -164,56 +176,59 @@ class BernsteinOracle:
         return re[(slice(None), *extra)] * T, im[(slice(None), *extra)] * T
 
     def prepare(self, zlo, zhi, *, search: bool = True) -> dict:
-        """Bernstein coefficients of every ``R_g``, ``I_g`` on the boxes' ``(w, q)`` part.
+        """Bernstein coefficients of every ``R_g``, ``I_g`` on the boxes' ``(q, w)`` part.
 
-        ``RI`` (K, G, 2, N): the coefficients; ``RIabs``: those of ``|M| |c|`` (a bound
-        on the sum of the terms' magnitudes, for the rounding guard); ``RIraw`` (K, G,
-        2, N'): the coefficients at the centre frequency, needed by the search only when
-        the family has parameters to split (without them, ``raw`` is the bound over the
-        whole box, which is also a lower bound at the centre frequency).
+        ``RI`` (K, G, 2, N): the coefficients (frequency index last). Along the frequency
+        each polynomial is shifted to the interval's lower end (Horner's Taylor shift),
+        scaled to ``[0, 1]`` and converted with the one constant matrix of the Bernstein
+        basis. ``RIabs`` (K, G, 2, N/(n+1)): ``sum_k |c_k| (|w_lo| + h)^k`` per
+        coefficient column, transformed with ``|M|`` along the parameters: a bound on the
+        magnitude of every term the coefficients are computed from (the rounding
+        guard). ``RIraw`` (K, G, 2, N/(n+1)): the coefficients at the centre frequency,
+        needed by the search only when the family has parameters to split (without them,
+        ``raw`` is the bound over the whole box, also a lower bound at the centre).
         """
         K = zlo.shape[0]
         wc = 0.5 * (zlo[:, 0] + zhi[:, 0])
         want_raw = search and self.family.n_params > 0
         RI = self._RI
         G = RI.shape[0]
-        rest = self._used
+        qs = self._qshape
         raw = None
-        # the frequency first: the same coefficients for every box, so one matrix
-        # product transforms all boxes
-        if rest and rest[0] == 0:
-            n = self._shape[0] - 1
-            M = bernstein_matrices(zlo[:, 0], zhi[:, 0], n)             # (K, n+1, n+1)
-            flat = RI.reshape(G * 2, n + 1, -1)
-            r = flat.shape[2]
-            F = flat.transpose(1, 0, 2).reshape(n + 1, G * 2 * r)         # (j, (g, c, r))
-            Mt = M.transpose(0, 2, 1).reshape(K * (n + 1), n + 1)         # ((k, i), j)
-            shp = (K, G, 2, *self._cshape)
-
-            def back(x):
-                return x.reshape(K, n + 1, G * 2, r).transpose(0, 2, 1, 3).reshape(shp)
-
-            b = back(Mt @ F)
-            babs = back(np.abs(Mt) @ np.abs(F))
+        if self._w:
+            n = self.family.degree
+            F = RI.reshape(-1, n + 1)                                     # (P, n+1)
+            P = F.shape[0]
+            lo = np.repeat(zlo[:, 0], P)
+            h = np.repeat(zhi[:, 0] - zlo[:, 0], P)
+            T = np.repeat(F.T[:, None, :], K, axis=1).reshape(n + 1, K * P)
+            for i in range(n):                       # Taylor shift to the lower end
+                for k in range(n - 1, i - 1, -1):
+                    T[k] += lo * T[k + 1]
+            hp = np.ones(K * P)
+            for k in range(1, n + 1):                # scale to [0, 1]
+                hp *= h
+                T[k] *= hp
+            b = (self._Bc.T @ T).reshape(n + 1, K, P).transpose(1, 2, 0)
+            b = np.ascontiguousarray(b).reshape((K, G, 2, *qs, n + 1))
+            top = np.abs(zlo[:, 0]) + (zhi[:, 0] - zlo[:, 0])
+            pw = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(top[:, None], n, 1)],
+                                           axis=1), axis=1)
+            babs = (pw @ np.abs(F).T).reshape((K, G, 2, *qs))
             if want_raw:
-                pw = np.cumprod(np.concatenate([np.ones((K, 1)),
-                                                np.repeat(wc[:, None], n, 1)], axis=1), axis=1)
-                raw = (pw @ F).reshape((K, G, 2, *self._cshape[1:]))
-            axes = list(enumerate(rest))[1:]
-            rshift = 2
+                pc = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(wc[:, None], n, 1)],
+                                               axis=1), axis=1)
+                raw = (pc @ F.T).reshape((K, G, 2, *qs))
         else:
             b = np.broadcast_to(RI, (K, *RI.shape))
             babs = np.abs(b)
             raw = b if want_raw else None
-            axes = list(enumerate(rest))
-            rshift = 3
-        for pos, ax in axes:
-            zd = ax + 2
+        for pos, zd in enumerate(self._qzdims):
             lo, hi = zlo[:, zd], zhi[:, zd]
             b = _transform(b, pos + 3, lo, hi)
             babs = _transform(babs, pos + 3, lo, hi, absolute=True)
             if raw is not None:
-                raw = _transform(raw, pos + rshift, lo, hi)
+                raw = _transform(raw, pos + 3, lo, hi)
         out = {"zlo": zlo, "zhi": zhi, "wc": wc, "RI": b.reshape(K, G, 2, -1),
                "RIabs": babs.reshape(K, G, 2, -1)}
         if raw is not None:
@@ -221,51 +236,50 @@ class BernsteinOracle:
         return out
 
     def _combine(self, d, X, zlo, zhi, absolute=False):
-        """``b_0 + sum_g min(k_lo b_g, k_hi b_g)`` (or the max of magnitudes) per
-        ``(w, q)`` Bernstein index; also the gain vertex chosen (1 = upper end)."""
+        """``b_0 + sum_g min(k_lo b_g, k_hi b_g)`` per ``(q, w)`` Bernstein index (with
+        ``absolute``: ``|b_0| + sum_g max(|k_lo|, |k_hi|) |b_g|`` of the magnitudes)."""
         dr, di = d.real[:, None], d.imag[:, None]
         if absolute:
             dr, di = np.abs(dr), np.abs(di)
         tot = dr * X[:, 0, 0] + di * X[:, 0, 1]
-        side = []
         for gi, g in enumerate(self._comps[1:], start=1):
             f = dr * X[:, gi, 0] + di * X[:, gi, 1]
             lo, hi = zlo[:, g, None], zhi[:, g, None]
             if absolute:
-                tot += np.maximum(np.abs(lo), np.abs(hi)) * f
+                f *= np.maximum(np.abs(lo), np.abs(hi))
+                tot += f
             else:
-                a, c = lo * f, hi * f
-                up = c < a
-                tot += np.where(up, c, a)
-                side.append((g, up))
-        return tot, side
+                tot += np.minimum(lo * f, hi * f)
+        return tot
 
     def _lower(self, d, ctx, idx):
         full = idx.size == ctx["RI"].shape[0]
         RI = ctx["RI"] if full else ctx["RI"][idx]
         RIabs = ctx["RIabs"] if full else ctx["RIabs"][idx]
         zlo, zhi = (ctx["zlo"], ctx["zhi"]) if full else (ctx["zlo"][idx], ctx["zhi"][idx])
-        b, side = self._combine(d, RI, zlo, zhi)
+        b = self._combine(d, RI, zlo, zhi)
         i = np.argmin(b, axis=1)
         r = np.arange(b.shape[0])
         lb = b[r, i]
-        mag = self._combine(d, RIabs, zlo, zhi, absolute=True)[0].max(axis=1)
-        return lb, mag, i, [(g, up[r, i]) for g, up in side], zlo, zhi
+        mag = self._combine(d, RIabs, zlo, zhi, absolute=True).max(axis=1)
+        return lb, mag, i, RI, zlo, zhi
 
     def bound(self, d, ctx, idx):
         """Bernstein lower bound of ``Re(conj(d) p(jw; z))`` over each box ``idx``."""
-        lb, mag, i, side, zlo, zhi = self._lower(d, ctx, idx)
+        lb, mag, i, RI, zlo, zhi = self._lower(d, ctx, idx)
         if "RIraw" in ctx:
             RIraw = ctx["RIraw"] if idx.size == ctx["RIraw"].shape[0] else ctx["RIraw"][idx]
-            raw = self._combine(d, RIraw, zlo, zhi)[0].min(axis=1)
+            raw = self._combine(d, RIraw, zlo, zhi).min(axis=1)
         else:
             raw = lb
         zc = 0.5 * (zlo + zhi)
-        if self._used:
+        if self._zdims:
             u = list(self._zdims)
             zc[:, u] = grid_point(i, self._cshape, zlo[:, u], zhi[:, u])
-        for g, up in side:
-            zc[:, g] = np.where(up, zhi[:, g], zlo[:, g])
+        r = np.arange(i.size)
+        for gi, g in enumerate(self._comps[1:], start=1):   # the gain vertex of the minimum
+            f = d.real * RI[r, gi, 0, i] + d.imag * RI[r, gi, 1, i]
+            zc[:, g] = np.where(zhi[:, g] * f < zlo[:, g] * f, zhi[:, g], zlo[:, g])
         support = self.image(ctx["wc"][idx], zc[:, 1:])
         return lb, mag, support, raw
 
@@ -283,13 +297,19 @@ class BernsteinOracle:
         mono = np.broadcast_to(self._mono_val, (z.shape[0], self._mono_val.size)).copy()
         for ax in range(self._mono_e.shape[1]):
             e = self._mono_e[:, ax]
-            if np.any(e):
+            if not np.any(e):
+                continue
+            if e.max() == 1:
+                sel = np.flatnonzero(e)
+                mono[:, sel] *= z[:, ax, None]
+            else:
                 mono *= z[:, ax, None] ** e[None, :]
-        jw = np.cumprod(np.concatenate([np.ones((w.size, 1), complex),
-                                        np.broadcast_to(1j * w[:, None],
-                                                        (w.size, self.family.degree))],
+        c = mono @ self._select                                   # (K, n+1) coefficients
+        n = self.family.degree
+        wp = np.cumprod(np.concatenate([np.ones((w.size, 1)), np.repeat(w[:, None], n, 1)],
                                        axis=1), axis=1)
-        return np.sum(mono * jw[:, self._mono_j], axis=1)
+        cw = c * wp
+        return cw @ self._re_sign + 1j * (cw @ self._im_sign)
 
     def modulus(self, ctx):
         """No Rouche test for a generic family."""
