@@ -211,7 +211,9 @@ def run_peer(binary: str, problem, threads: int) -> dict:
 def run_robustyaw(name: str, path: str | None) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = path or str(HERE)
-    out, err, wall, rss, _ = _run_with_rss([sys.executable, "-c", CHILD, name], env=env)
+    # run outside any checkout: `python -c` puts the working directory first on the path
+    out, err, wall, rss, _ = _run_with_rss([sys.executable, "-c", CHILD, name], env=env,
+                                           cwd=tempfile.gettempdir())
     try:
         res = json.loads(out.strip().splitlines()[-1])
     except (IndexError, json.JSONDecodeError):

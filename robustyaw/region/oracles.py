@@ -302,8 +302,11 @@ class BernsteinOracle:
             if e.max() == 1:
                 sel = np.flatnonzero(e)
                 mono[:, sel] *= z[:, ax, None]
-            else:
-                mono *= z[:, ax, None] ** e[None, :]
+            else:                                   # powers once, then gathered
+                zp = np.cumprod(np.concatenate([np.ones((z.shape[0], 1)),
+                                                np.repeat(z[:, ax, None], e.max(), 1)],
+                                               axis=1), axis=1)
+                mono *= zp[:, e]
         c = mono @ self._select                                   # (K, n+1) coefficients
         n = self.family.degree
         wp = np.cumprod(np.concatenate([np.ones((w.size, 1)), np.repeat(w[:, None], n, 1)],

@@ -295,25 +295,34 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         boxes = np.broadcast_to(base, (cells.shape[0],) + base.shape).copy()
         boxes[:, ix] = cells[:, 0:2]
         boxes[:, iy] = cells[:, 2:4]
-        ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
-                                 settings=settings, boxes=boxes,
-                                 deadline=t0 + time_budget)
-        if ok.any():
-            good.append(cells[ok])
-            parts.append(cert)
+        # members sampled in every cell first: a cell holding an unstable one cannot be
+        # certified, so only the others go to the engine
+        owner, q = _member_samples(family, ix, iy, cells)
+        gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
+            if family.n_gains else None
+        stable_all = hurwitz_stable(family.coefficients(q, gg))
+        n_all = np.bincount(owner, minlength=cells.shape[0])
+        n_stable_all = np.bincount(owner, weights=stable_all, minlength=cells.shape[0])
+        none = q.shape[0]
+        first_all = np.full(cells.shape[0], none)
+        bad_idx = np.flatnonzero(~stable_all)
+        np.minimum.at(first_all, owner[bad_idx], bad_idx)    # each cell's first unstable one
+        first_all[first_all == none] = -1
+        ok = np.zeros(cells.shape[0], dtype=bool)
+        trial = np.flatnonzero(n_stable_all == n_all)
+        if trial.size:
+            ok_t, cert = certify_cells(orc, np.repeat(gains_cell, trial.size, axis=0),
+                                       settings=settings, boxes=boxes[trial],
+                                       deadline=t0 + time_budget)
+            ok[trial] = ok_t
+            if ok_t.any():
+                good.append(cells[ok])
+                parts.append(cert)
         failed = cells[~ok]
         if not failed.shape[0]:
             break
-        owner, q = _member_samples(family, ix, iy, failed)
-        gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
-            if family.n_gains else None
-        stable = hurwitz_stable(family.coefficients(q, gg))
-        n_stable = np.bincount(owner, weights=stable, minlength=failed.shape[0])
-        none = q.shape[0]
-        first_bad = np.full(failed.shape[0], none)
-        bad_idx = np.flatnonzero(~stable)
-        np.minimum.at(first_bad, owner[bad_idx], bad_idx)    # each cell's first unstable one
-        first_bad[first_bad == none] = -1
+        n_stable = n_stable_all[~ok]
+        first_bad = first_all[~ok]
         all_unstable = n_stable == 0
         leaf = all_unstable | (depth == max_depth)
         has_bad = first_bad >= 0

@@ -86,6 +86,9 @@ class SuiteProblem:
     peer_resolution : float or None
     fixed : dict
         Parameters held at a value (name -> value), as given in the file.
+    options : dict
+        Keyword arguments of the question's function given by the file (a parameter
+        map's ``grid`` and ``max_depth``: its resolution).
     """
 
     name: str
@@ -97,9 +100,11 @@ class SuiteProblem:
     sources: tuple[str, ...]
     peer_resolution: float | None
     fixed: dict = field(default_factory=dict)
+    options: dict = field(default_factory=dict)
 
     def run(self, **kwargs) -> Any:
-        """Answer the question with the default settings (``kwargs`` are passed on)."""
+        """Answer the question (the file's ``options``, then ``kwargs``, passed on)."""
+        kwargs = {**self.options, **kwargs}
         from robustyaw.region.parameter_map import parameter_map
         from robustyaw.region.robust import robust_region, robust_stability
 
@@ -123,7 +128,8 @@ class SuiteProblem:
                 "window": None if self.window is None else [list(w) for w in self.window],
                 "axes": None if self.axes is None else list(self.axes),
                 "expected": self.expected, "sources": list(self.sources),
-                "peer_resolution": self.peer_resolution, "fixed": dict(self.fixed)}
+                "peer_resolution": self.peer_resolution, "fixed": dict(self.fixed),
+                "options": dict(self.options)}
 
 
 def problem_names() -> list[str]:
@@ -178,7 +184,8 @@ def load_problem(name_or_path) -> SuiteProblem:
         if key not in data:
             raise ModelError(f"problem file {str(path)!r} has no [{key}] table")
     prob = data["problem"]
-    allowed = {"name", "question", "window", "axes", "expected", "sources", "peer_resolution"}
+    allowed = {"name", "question", "window", "axes", "expected", "sources", "peer_resolution",
+               "grid", "max_depth"}
     unknown = sorted(set(prob) - allowed)
     if unknown:
         raise ModelError(f"unknown [problem] key {unknown[0]!r} in {str(path)!r} (allowed: "
@@ -206,7 +213,16 @@ def load_problem(name_or_path) -> SuiteProblem:
     expected = prob.get("expected")
     if expected not in (None, "stable", "not stable"):
         raise ModelError(f"`expected` must be 'stable' or 'not stable', got {expected!r}")
+    options: dict[str, Any] = {}
+    if question is Question.PARAMETER_MAP:
+        if "grid" in prob:
+            options["grid"] = tuple(prob["grid"])
+        if "max_depth" in prob:
+            options["max_depth"] = prob["max_depth"]
+    elif "grid" in prob or "max_depth" in prob:
+        raise ModelError(f"`grid` and `max_depth` apply to parameter maps only "
+                         f"({str(path)!r})")
     res = prob.get("peer_resolution")
     return SuiteProblem(str(prob.get("name", path.stem)), question, family, window, axes,
                         expected, tuple(str(s) for s in prob.get("sources", ())),
-                        None if res is None else float(res), fixed)
+                        None if res is None else float(res), fixed, options)
