@@ -435,39 +435,42 @@ def _dense(F: dict, shape) -> list:
     return out
 
 
+_ARB_BC: dict[int, object] = {}
+
+
 def _arb_matrix(lo: float, hi: float, n: int):
-    """Ball version of :func:`robustyaw.analyses.bernstein.bernstein_matrices`."""
+    """Ball version of :func:`robustyaw.analyses.bernstein.bernstein_matrices`:
+    ``M[k][i] = sum_l C(k, l) lo^(k-l) h^l C(i, l) / C(n, l)``, as a flint ``arb_mat``
+    (the conversion matrix ``C(i, l) / C(n, l)`` is exact rationals, built once)."""
     import flint
 
+    if n not in _ARB_BC:
+        _ARB_BC[n] = flint.arb_mat([[flint.fmpq(comb(i, l), comb(n, l)) if l <= i else 0
+                                     for i in range(n + 1)] for l in range(n + 1)])
     a, h = flint.arb(lo), flint.arb(hi) - flint.arb(lo)
-    M = [[flint.arb(0)] * (n + 1) for _ in range(n + 1)]
-    for k in range(n + 1):
-        for i in range(n + 1):
-            s = flint.arb(0)
-            for l in range(min(k, i) + 1):
-                s += comb(k, l) * a ** (k - l) * h ** l * flint.arb(
-                    flint.fmpq(comb(i, l), comb(n, l)))
-            M[k][i] = s
-    return M
+    apow, hpow = [flint.arb(1)], [flint.arb(1)]
+    for _ in range(n):
+        apow.append(apow[-1] * a)
+        hpow.append(hpow[-1] * h)
+    S = flint.arb_mat([[comb(k, l) * apow[k - l] * hpow[l] if l <= k else 0
+                        for l in range(n + 1)] for k in range(n + 1)])
+    return S * _ARB_BC[n]
 
 
 def _transform_axis(F: list, shape, ax: int, M) -> list:
+    """Apply ``M`` (an ``arb_mat``) along axis ``ax`` of the flat ball array ``F``."""
     import flint
 
     shape = tuple(shape)
     n1 = shape[ax]
     outer = int(np.prod(shape[:ax]))
     inner = int(np.prod(shape[ax + 1:]))
-    out = [flint.arb(0)] * len(F)
-    for o in range(outer):
-        for t in range(inner):
-            base = o * n1 * inner + t
-            col = [F[base + k * inner] for k in range(n1)]
-            for i in range(n1):
-                s = flint.arb(0)
-                for k in range(n1):
-                    s += col[k] * M[k][i]
-                out[base + i * inner] = s
+    idx = np.arange(len(F)).reshape(outer, n1, inner).transpose(0, 2, 1).reshape(-1, n1)
+    rows = flint.arb_mat([[F[j] for j in r] for r in idx.tolist()]) * M
+    out = [None] * len(F)
+    for ri, r in enumerate(idx.tolist()):
+        for i, j in enumerate(r):
+            out[j] = rows[ri, i]
     return out
 
 
