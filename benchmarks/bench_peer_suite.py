@@ -17,7 +17,7 @@ read from its log (a box whose value set "includes zero" makes it not stable).
 Usage::
 
     GLOB_STAB=/path/to/glob_stab python benchmarks/bench_peer_suite.py
-    python benchmarks/bench_peer_suite.py --only crane_2d1 garloff1999ex1 --threads 2
+    python benchmarks/bench_peer_suite.py --only crane_2d1 garloff1999ex1 --repeat 3
     python benchmarks/bench_peer_suite.py --before /path/to/an/older/checkout
 
 Without ``GLOB_STAB`` (or when the file is missing) only robustyaw runs, with a
@@ -47,9 +47,10 @@ import json, sys, time
 from robustyaw.region.suite import load_problem, Question
 import flint, scipy.linalg, shapely  # imports before the clock
 import robustyaw.region.parameter_map, robustyaw.region.robust  # noqa: F401
-p = load_problem(sys.argv[1])
 t, c = time.perf_counter(), time.process_time()
 try:
+    p = load_problem(sys.argv[1])
+    t, c = time.perf_counter(), time.process_time()
     r = p.run()
 except Exception as exc:  # the run is reported, not hidden
     print(json.dumps({"error": f"{type(exc).__name__}: {exc}",
@@ -223,6 +224,22 @@ def run_robustyaw(name: str, path: str | None) -> dict:
     return res
 
 
+def _median(results: list[dict]) -> dict | None:
+    """The run with the median wall time, with the median CPU time and the largest
+    memory of all runs (None without runs)."""
+    if not results:
+        return None
+    ok = [r for r in results if "wall" in r] or results
+    ok.sort(key=lambda r: r.get("wall", 0.0))
+    out = dict(ok[len(ok) // 2])
+    cpus = sorted(r["cpu"] for r in ok if "cpu" in r)
+    if cpus:
+        out["cpu"] = cpus[len(cpus) // 2]
+    out["rss_mb"] = max(r.get("rss_mb", 0.0) for r in results)
+    out["runs"] = len(results)
+    return out
+
+
 def _share(r: dict, key: str) -> str:
     if "error" in r:
         return "error: " + r["error"][:60]
@@ -242,6 +259,9 @@ def main(argv=None) -> int:
     ap.add_argument("--before", default=None,
                     help="PYTHONPATH of a second robustyaw (e.g. an older commit) measured "
                          "in the same run, in extra columns")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs of each tool per problem, interleaved; the median wall and "
+                         "CPU time and the largest memory are reported")
     ap.add_argument("--json", default=None, help="write the results here")
     args = ap.parse_args(argv)
     binary = os.environ.get("GLOB_STAB")
@@ -259,9 +279,14 @@ def main(argv=None) -> int:
     print("|---" * (head.count("|") - 1) + "|")
     for name in names:
         prob = load_problem(name)
-        peer = run_peer(binary, prob, args.threads) if binary else None
-        ours = run_robustyaw(name, args.robustyaw_path)
-        old = run_robustyaw(name, args.before) if args.before else None
+        runs: dict[str, list] = {"peer": [], "ours": [], "old": []}
+        for _ in range(max(1, args.repeat)):
+            if binary:
+                runs["peer"].append(run_peer(binary, prob, args.threads))
+            runs["ours"].append(run_robustyaw(name, args.robustyaw_path))
+            if args.before:
+                runs["old"].append(run_robustyaw(name, args.before))
+        peer, ours, old = (_median(runs[k]) for k in ("peer", "ours", "old"))
         rows.append({"name": name, "glob_stab": peer, "robustyaw": ours, "before": old})
         if peer is None:
             pcol = "| - | - | - "

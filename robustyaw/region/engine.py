@@ -65,8 +65,9 @@ class EngineSettings:
 
     Parameters
     ----------
-    initial_splits : int
-        The frequency range ``[0, W]`` starts as ``2**initial_splits`` intervals.
+    initial_splits : int or None
+        The frequency range ``[0, W]`` starts as ``2**initial_splits`` intervals
+        (None: the oracle's ``initial_splits``, else 3).
     iterations : int
         Gilbert iterations (directions tried) per box and round.
     max_boxes_per_cell : int
@@ -80,7 +81,7 @@ class EngineSettings:
         Boxes per vectorised oracle call.
     """
 
-    initial_splits: int = 3
+    initial_splits: int | None = None
     iterations: int = 8
     max_boxes_per_cell: int = 3000
     max_param_splits: int = 14
@@ -92,6 +93,8 @@ class EngineSettings:
                              ("max_boxes_per_cell", 4, 10**6), ("max_param_splits", 0, 40),
                              ("cell_batch", 1, 10**6), ("chunk", 100, 10**7)):
             v = getattr(self, name)
+            if name == "initial_splits" and v is None:
+                continue
             if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
                 raise RegionError(f"`{name}` must be an integer in [{lo}, {hi}], got {v!r}")
 
@@ -319,7 +322,8 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
         z0hi = np.concatenate([np.zeros((n, 1)), vhi], axis=1)
         W[alive] = oracle.cutoff(z0lo[alive], z0hi[alive]) * (1.0 + 1e-6) + 1e-300
     alive &= np.isfinite(W)
-    L0 = st.initial_splits
+    L0 = st.initial_splits if st.initial_splits is not None else \
+        int(getattr(oracle, "initial_splits", 3))
     m0 = 2 ** L0
     ids = np.repeat(np.flatnonzero(alive), m0)
     k = np.tile(np.arange(m0), int(alive.sum()))

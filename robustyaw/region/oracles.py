@@ -122,6 +122,9 @@ class BernsteinOracle:
     """
 
     name = "bernstein"
+    #: The frequency range starts as 2 intervals: a Bernstein bound over a wide interval
+    #: often holds already, and fewer stored boxes make the re-check cheaper.
+    initial_splits = 1
 
     def __init__(self, family: ParametricFamily):
         self.family = family
