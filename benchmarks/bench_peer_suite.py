@@ -50,8 +50,12 @@ import robustyaw.region.parameter_map, robustyaw.region.robust  # noqa: F401
 t, c = time.perf_counter(), time.process_time()
 try:
     p = load_problem(sys.argv[1])
+    kw = {}
+    if len(sys.argv) > 2 and p.question is Question.GAIN_REGION:
+        from robustyaw.region.certified import RefinementBudget
+        kw["budget"] = RefinementBudget(target=float(sys.argv[2]))
     t, c = time.perf_counter(), time.process_time()
-    r = p.run()
+    r = p.run(**kw)
 except Exception as exc:  # the run is reported, not hidden
     print(json.dumps({"error": f"{type(exc).__name__}: {exc}",
                       "wall": time.perf_counter() - t}))
@@ -209,12 +213,13 @@ def run_peer(binary: str, problem, threads: int) -> dict:
     return res
 
 
-def run_robustyaw(name: str, path: str | None) -> dict:
+def run_robustyaw(name: str, path: str | None, target: float | None = None) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = path or str(HERE)
     # run outside any checkout: `python -c` puts the working directory first on the path
-    out, err, wall, rss, _ = _run_with_rss([sys.executable, "-c", CHILD, name], env=env,
-                                           cwd=tempfile.gettempdir())
+    extra = [] if target is None else [repr(float(target))]
+    out, err, wall, rss, _ = _run_with_rss([sys.executable, "-c", CHILD, name, *extra],
+                                           env=env, cwd=tempfile.gettempdir())
     try:
         res = json.loads(out.strip().splitlines()[-1])
     except (IndexError, json.JSONDecodeError):
@@ -262,6 +267,9 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=1,
                     help="runs of each tool per problem, interleaved; the median wall and "
                          "CPU time and the largest memory are reported")
+    ap.add_argument("--target", type=float, default=None,
+                    help="also run each gain region at this undecided-share target (an "
+                         "extra row; the default is the package's 1 %%)")
     ap.add_argument("--json", default=None, help="write the results here")
     args = ap.parse_args(argv)
     binary = os.environ.get("GLOB_STAB")
@@ -286,24 +294,39 @@ def main(argv=None) -> int:
             runs["ours"].append(run_robustyaw(name, args.robustyaw_path))
             if args.before:
                 runs["old"].append(run_robustyaw(name, args.before))
+        extra = args.target is not None and prob.question.value == "gain_region"
+        for _ in range(max(1, args.repeat) if extra else 0):
+            runs.setdefault("target", []).append(run_robustyaw(name, args.robustyaw_path,
+                                                               args.target))
         peer, ours, old = (_median(runs[k]) for k in ("peer", "ours", "old"))
         rows.append({"name": name, "glob_stab": peer, "robustyaw": ours, "before": old})
-        if peer is None:
-            pcol = "| - | - | - "
-        else:
-            pcol = (f"| {peer['wall']:.2f} s ({peer['cpu']:.2f}) | {peer['rss_mb']:.0f} MB | "
-                    f"{_share(peer, 'stable')} ")
-        ocol = (f"| {ours.get('wall', float('nan')):.2f} s ({ours.get('cpu', float('nan')):.2f})"
-                f" | {ours['rss_mb']:.0f} MB | "
-                f"{_share(ours, 'area')} |")
-        if old is not None:
-            ocol += (f" {old.get('wall', float('nan')):.2f} s ({old.get('cpu', float('nan')):.2f})"
-                     f" | {old['rss_mb']:.0f} MB | "
-                     f"{_share(old, 'area')} |")
-        print(f"| {name} " + pcol + ocol, flush=True)
+        _print_row(name, peer, ours, old)
+        if extra:
+            tgt = _median(runs["target"])
+            rows.append({"name": f"{name} (target {args.target:g})", "glob_stab": peer,
+                         "robustyaw": tgt})
+            _print_row(f"{name}, {100 * args.target:g} % target", peer, tgt, None,
+                       blank_before=bool(args.before))
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
     return 0
+
+
+def _print_row(name, peer, ours, old, blank_before=False):
+    """One markdown row."""
+    if peer is None:
+        pcol = "| - | - | - "
+    else:
+        pcol = (f"| {peer['wall']:.2f} s ({peer['cpu']:.2f}) | {peer['rss_mb']:.0f} MB | "
+                f"{_share(peer, 'stable')} ")
+    ocol = (f"| {ours.get('wall', float('nan')):.2f} s ({ours.get('cpu', float('nan')):.2f})"
+            f" | {ours['rss_mb']:.0f} MB | {_share(ours, 'area')} |")
+    if old is not None:
+        ocol += (f" {old.get('wall', float('nan')):.2f} s ({old.get('cpu', float('nan')):.2f})"
+                 f" | {old['rss_mb']:.0f} MB | {_share(old, 'area')} |")
+    elif blank_before:
+        ocol += " - | - | - |"
+    print(f"| {name} " + pcol + ocol, flush=True)
 
 
 if __name__ == "__main__":
