@@ -219,12 +219,16 @@ def _evaluate(oracle, zlo, zhi, iterations):
     wc = 0.5 * (zlo[idx, 0] + zhi[idx, 0])
     zc = 0.5 * (zlo[idx, 1:] + zhi[idx, 1:])
     x = prev = oracle.image(wc, zc)
+    parts = hasattr(oracle, "bound_parts")
     for _ in range(iterations):
         if not idx.size:
             break
         m = np.abs(x)
         d = np.where(m > 0, x / np.where(m > 0, m, 1.0), 1.0)
-        lb, mag, s, raw = oracle.bound(d, ctx, idx)
+        if parts:    # the support point only of the boxes that go on
+            lb, mag, raw, aux = oracle.bound_parts(d, ctx, idx)
+        else:
+            lb, mag, s, raw = oracle.bound(d, ctx, idx)
         with np.errstate(divide="ignore", invalid="ignore"):
             norm = np.where(mag > 0, lb / mag, -np.inf)
             rnorm = np.where(mag > 0, raw / mag, -np.inf)
@@ -232,14 +236,15 @@ def _evaluate(oracle, zlo, zhi, iterations):
         best[idx] = np.where(better, norm, best[idx])
         best_d[idx] = np.where(better, d, best_d[idx])
         raw_best[idx] = np.maximum(raw_best[idx], rnorm)
+        going = np.flatnonzero(~(best[idx] > GUARD))
+        s = oracle.support(ctx, aux, going) if parts else s[going]
+        x, prev = x[going], prev[going]
         x1, x2 = _nearest_on_segment(x, s), _nearest_on_segment(prev, s)
         xn = np.where(np.abs(x2) < np.abs(x1), x2, x1)
         # a box whose nearest-point estimate no longer moves gets the same direction
         # again: it stops here (and is split) instead of repeating the same bound
         moving = np.abs(xn - x) > STALL * np.abs(x)
-        x, prev = xn, s
-        keep = ~(best[idx] > GUARD) & moving
-        idx, x, prev = idx[keep], x[keep], prev[keep]
+        idx, x, prev = idx[going][moving], xn[moving], s[moving]
     passed = best > GUARD
     hull_zero = ~passed & ~(raw_best > GUARD)
     return passed, best_d, best, hull_zero

@@ -269,22 +269,33 @@ class BernsteinOracle:
 
     def bound(self, d, ctx, idx):
         """Bernstein lower bound of ``Re(conj(d) p(jw; z))`` over each box ``idx``."""
+        lb, mag, raw, aux = self.bound_parts(d, ctx, idx)
+        return lb, mag, self.support(ctx, aux, np.arange(idx.size)), raw
+
+    def bound_parts(self, d, ctx, idx):
+        """:meth:`bound` without the support point: ``(lb, mag, raw, aux)``; the support
+        points of some of the boxes follow from ``aux`` (:meth:`support`)."""
         lb, mag, i, RI, zlo, zhi = self._lower(d, ctx, idx)
         if "RIraw" in ctx:
             RIraw = ctx["RIraw"] if idx.size == ctx["RIraw"].shape[0] else ctx["RIraw"][idx]
             raw = self._combine(d, RIraw, zlo, zhi).min(axis=1)
         else:
             raw = lb
+        return lb, mag, raw, (d, idx, i, RI, zlo, zhi)
+
+    def support(self, ctx, aux, sel):
+        """``p(jw_c)`` at the minimising Bernstein grid point of the boxes ``sel`` (positions
+        in the ``idx`` of :meth:`bound_parts`)."""
+        d, idx, i, RI, zlo, zhi = aux
+        d, i, zlo, zhi = d[sel], i[sel], zlo[sel], zhi[sel]
         zc = 0.5 * (zlo + zhi)
         if self._zdims:
             u = list(self._zdims)
             zc[:, u] = grid_point(i, self._cshape, zlo[:, u], zhi[:, u])
-        r = np.arange(i.size)
         for gi, g in enumerate(self._comps[1:], start=1):   # the gain vertex of the minimum
-            f = d.real * RI[r, gi, 0, i] + d.imag * RI[r, gi, 1, i]
+            f = d.real * RI[sel, gi, 0, i] + d.imag * RI[sel, gi, 1, i]
             zc[:, g] = np.where(zhi[:, g] * f < zlo[:, g] * f, zhi[:, g], zlo[:, g])
-        support = self.image(ctx["wc"][idx], zc[:, 1:])
-        return lb, mag, support, raw
+        return self.image(ctx["wc"][idx[sel]], zc[:, 1:])
 
     def check_bound(self, d, zlo, zhi):
         """``(lb, mag)`` of :meth:`bound` for direction ``d[i]`` on box ``i`` (the re-check:
