@@ -30,7 +30,8 @@ An interval-plant loop ``s^3 + a2 s^2 + a1 s + (1 + k1)`` with ``a2 in [2, 3]``,
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import math
+from collections.abc import Mapping, Sequence, Sized
 from fractions import Fraction
 from typing import Any
 
@@ -40,16 +41,21 @@ from robustyaw.errors import ModelError
 from robustyaw.family.expr import Polynomial, as_polynomial
 from robustyaw.validation import interval
 
-__all__ = ["ParametricFamily", "MAX_PARAMETERS", "MAX_TERMS", "MAX_DENSE"]
+__all__ = ["ParametricFamily", "MAX_PARAMETERS", "MAX_TERMS", "MAX_TENSOR", "MAX_DENSE",
+           "MAX_DEGREE_S"]
 
 #: Largest number of uncertain parameters.
 MAX_PARAMETERS = 32
 #: Largest number of non-zero terms ``s^j k^a q^e`` of a family (its sparse size).
 MAX_TERMS = 200_000
-#: Largest dense coefficient tensor (entries) built for the Bernstein bounds; a family
-#: with more parameters is still accepted, evaluated from its terms, and refused by the
-#: stages that need the dense tensor with this limit named.
-MAX_DENSE = 4_000_000
+#: Largest dense coefficient tensor (entries, 8 bytes each: 32 MB) built for the
+#: Bernstein bounds, checked before it is allocated; a family with more is still
+#: accepted, evaluated from its terms, and refused by the stages that need the dense
+#: tensor with this limit named.
+MAX_TENSOR = 4_000_000
+MAX_DENSE = MAX_TENSOR
+#: Highest degree in s of a family.
+MAX_DEGREE_S = 64
 
 
 #: Gain-term slots ``(a, b)`` of ``p0``, ``k1 p1``, ``k2 p2`` in the tensor.
@@ -109,6 +115,10 @@ class ParametricFamily:
         clash = set(gain_names) & set(names)
         if clash:
             raise ModelError(f"gain name {sorted(clash)[0]!r} is also a parameter name")
+        for i, t in enumerate((p0, *terms)):
+            if isinstance(t, Sized) and not isinstance(t, str) and len(t) > MAX_DEGREE_S + 1:
+                raise ModelError(f"`p{i}` must have at most {MAX_DEGREE_S + 1} coefficients "
+                                 f"(degree {MAX_DEGREE_S} in s), got {len(t)}")
         lists = [_polys(p0, names, "p0")] + [_polys(t, names, f"p{i + 1}")
                                               for i, t in enumerate(terms)]
         n = max(len(x) for x in lists) - 1
@@ -174,11 +184,13 @@ class ParametricFamily:
         """
         if self._tensor is None:
             shape = self.tensor_shape
-            size = int(np.prod(shape, dtype=float))
-            if size > MAX_DENSE:
-                raise ModelError(f"the dense coefficient tensor of this family would have "
-                                 f"{size:.3g} entries (shape {shape}); the limit is "
-                                 f"{MAX_DENSE} (fewer parameters, or lower degrees)")
+            size = math.prod(shape)
+            if size > MAX_TENSOR:
+                shown = dict(zip(self.names, self._degrees, strict=True))
+                raise ModelError(f"the family's dense coefficient tensor would hold {size:.3g} "
+                                 f"entries (degree {self.degree} in s, parameter degrees "
+                                 f"{shown}); the limit is {MAX_TENSOR}: lower the degrees or "
+                                 "the number of parameters")
             t = np.zeros(shape)
             idx, val = self._nz
             np.add.at(t, tuple(idx.T), val)
