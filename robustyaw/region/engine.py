@@ -52,6 +52,9 @@ from robustyaw.region.oracles import GUARD
 __all__ = ["EngineSettings", "CellCertificates", "certify_cells", "verify_cells",
            "cover_is_complete", "full_boxes", "replay_boxes", "MAX_CODE"]
 
+#: Relative move of the nearest-point estimate below which a box's iteration stops.
+STALL = 1e-3
+
 #: Longest split code (splits from a cell's root box to one of its boxes).
 MAX_CODE = 56
 
@@ -62,8 +65,9 @@ class EngineSettings:
 
     Parameters
     ----------
-    initial_splits : int
-        The frequency range ``[0, W]`` starts as ``2**initial_splits`` intervals.
+    initial_splits : int or None
+        The frequency range ``[0, W]`` starts as ``2**initial_splits`` intervals
+        (None: the oracle's ``initial_splits``, else 3).
     iterations : int
         Gilbert iterations (directions tried) per box and round.
     max_boxes_per_cell : int
@@ -77,11 +81,11 @@ class EngineSettings:
         Boxes per vectorised oracle call.
     """
 
-    initial_splits: int = 3
+    initial_splits: int | None = None
     iterations: int = 8
     max_boxes_per_cell: int = 3000
     max_param_splits: int = 14
-    cell_batch: int = 128
+    cell_batch: int = 1024
     chunk: int = 60_000
 
     def __post_init__(self) -> None:
@@ -89,6 +93,8 @@ class EngineSettings:
                              ("max_boxes_per_cell", 4, 10**6), ("max_param_splits", 0, 40),
                              ("cell_batch", 1, 10**6), ("chunk", 100, 10**7)):
             v = getattr(self, name)
+            if name == "initial_splits" and v is None:
+                continue
             if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
                 raise RegionError(f"`{name}` must be an integer in [{lo}, {hi}], got {v!r}")
 
@@ -213,12 +219,16 @@ def _evaluate(oracle, zlo, zhi, iterations):
     wc = 0.5 * (zlo[idx, 0] + zhi[idx, 0])
     zc = 0.5 * (zlo[idx, 1:] + zhi[idx, 1:])
     x = prev = oracle.image(wc, zc)
+    parts = hasattr(oracle, "bound_parts")
     for _ in range(iterations):
         if not idx.size:
             break
         m = np.abs(x)
         d = np.where(m > 0, x / np.where(m > 0, m, 1.0), 1.0)
-        lb, mag, s, raw = oracle.bound(d, ctx, idx)
+        if parts:    # the support point only of the boxes that go on
+            lb, mag, raw, aux = oracle.bound_parts(d, ctx, idx)
+        else:
+            lb, mag, s, raw = oracle.bound(d, ctx, idx)
         with np.errstate(divide="ignore", invalid="ignore"):
             norm = np.where(mag > 0, lb / mag, -np.inf)
             rnorm = np.where(mag > 0, raw / mag, -np.inf)
@@ -226,11 +236,15 @@ def _evaluate(oracle, zlo, zhi, iterations):
         best[idx] = np.where(better, norm, best[idx])
         best_d[idx] = np.where(better, d, best_d[idx])
         raw_best[idx] = np.maximum(raw_best[idx], rnorm)
+        going = np.flatnonzero(~(best[idx] > GUARD))
+        s = oracle.support(ctx, aux, going) if parts else s[going]
+        x, prev = x[going], prev[going]
         x1, x2 = _nearest_on_segment(x, s), _nearest_on_segment(prev, s)
-        x = np.where(np.abs(x2) < np.abs(x1), x2, x1)
-        prev = s
-        keep = ~(best[idx] > GUARD)
-        idx, x, prev = idx[keep], x[keep], prev[keep]
+        xn = np.where(np.abs(x2) < np.abs(x1), x2, x1)
+        # a box whose nearest-point estimate no longer moves gets the same direction
+        # again: it stops here (and is split) instead of repeating the same bound
+        moving = np.abs(xn - x) > STALL * np.abs(x)
+        idx, x, prev = idx[going][moving], xn[moving], s[moving]
     passed = best > GUARD
     hull_zero = ~passed & ~(raw_best > GUARD)
     return passed, best_d, best, hull_zero
@@ -315,7 +329,8 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
         z0hi = np.concatenate([np.zeros((n, 1)), vhi], axis=1)
         W[alive] = oracle.cutoff(z0lo[alive], z0hi[alive]) * (1.0 + 1e-6) + 1e-300
     alive &= np.isfinite(W)
-    L0 = st.initial_splits
+    L0 = st.initial_splits if st.initial_splits is not None else \
+        int(getattr(oracle, "initial_splits", 3))
     m0 = 2 ** L0
     ids = np.repeat(np.flatnonzero(alive), m0)
     k = np.tile(np.arange(m0), int(alive.sum()))
@@ -498,6 +513,9 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
             if (~by_mod).any():
                 dd = d[~by_mod] / np.abs(d[~by_mod])
                 good[~by_mod] = oracle.rigorous_bound(dd, zlo[~by_mod], zhi[~by_mod])
+        elif not by_mod.any() and hasattr(oracle, "check_bound"):
+            lb, mag = oracle.check_bound(d / np.abs(d), zlo, zhi)
+            good = lb > GUARD * mag
         else:
             ctx = oracle.prepare(zlo, zhi)
             if by_mod.any():

@@ -336,37 +336,43 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         boxes = np.broadcast_to(base, (cells.shape[0],) + base.shape).copy()
         boxes[:, ix] = cells[:, 0:2]
         boxes[:, iy] = cells[:, 2:4]
-        deadline = None if time_budget is None else t0 + time_budget
-        if delay:   # a cell with a sampled unstable member cannot pass: no engine run
-            ok, cert = _certify_delay_cells(family, orc, ix, iy, g, cells, gains_cell,
-                                            boxes, settings, deadline)
-        else:
-            ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
-                                     settings=settings, boxes=boxes, deadline=deadline)
-        if delay and ok.any():
-            ok, cert = _with_anchors(orc, ok, cert, boxes, settings, deadline,
-                                     anchor_parts, anchor_of)
-        if ok.any():
-            good.append(cells[ok])
-            parts.append(cert)
-        failed = cells[~ok]
-        if not failed.shape[0]:
-            break
-        owner, q = _member_samples(family, ix, iy, failed)
+        # members sampled in every cell first: a cell holding an unstable one cannot be
+        # certified, so only the others go to the engine
+        owner, q = _member_samples(family, ix, iy, cells)
         gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
             if family.n_gains else None
         if delay:
             from robustyaw.region.delay import sampled_stable
 
-            stable = sampled_stable(family, q, g)
+            stable_all = sampled_stable(family, q, g)
         else:
-            stable = hurwitz_stable(family.coefficients(q, gg))
-        n_stable = np.bincount(owner, weights=stable, minlength=failed.shape[0])
+            stable_all = hurwitz_stable(family.coefficients(q, gg))
+        n_all = np.bincount(owner, minlength=cells.shape[0])
+        n_stable_all = np.bincount(owner, weights=stable_all, minlength=cells.shape[0])
         none = q.shape[0]
-        first_bad = np.full(failed.shape[0], none)
-        bad_idx = np.flatnonzero(~stable)
-        np.minimum.at(first_bad, owner[bad_idx], bad_idx)    # each cell's first unstable one
-        first_bad[first_bad == none] = -1
+        first_all = np.full(cells.shape[0], none)
+        bad_idx = np.flatnonzero(~stable_all)
+        np.minimum.at(first_all, owner[bad_idx], bad_idx)    # each cell's first unstable one
+        first_all[first_all == none] = -1
+        ok = np.zeros(cells.shape[0], dtype=bool)
+        trial = np.flatnonzero(n_stable_all == n_all)
+        deadline = None if time_budget is None else t0 + time_budget
+        if trial.size:
+            ok_t, cert = certify_cells(orc, np.repeat(gains_cell, trial.size, axis=0),
+                                       settings=settings, boxes=boxes[trial],
+                                       deadline=deadline)
+            if delay and ok_t.any():
+                ok_t, cert = _with_anchors(orc, ok_t, cert, boxes[trial], settings,
+                                           deadline, anchor_parts, anchor_of)
+            ok[trial] = ok_t
+            if ok_t.any():
+                good.append(cells[ok])
+                parts.append(cert)
+        failed = cells[~ok]
+        if not failed.shape[0]:
+            break
+        n_stable = n_stable_all[~ok]
+        first_bad = first_all[~ok]
         all_unstable = n_stable == 0
         leaf = all_unstable | (depth == max_depth)
         has_bad = first_bad >= 0
@@ -401,24 +407,6 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                       {"grid": list(grid), "max_depth": max_depth, "stopped": stopped,
                        "time_s": time.perf_counter() - t0, "oracle": orc.name}, anchors)
     return pm
-
-
-def _certify_delay_cells(family, orc, ix, iy, g, cells, gains_cell, boxes, settings,
-                         deadline):
-    """The engine on the cells whose sampled members are all stable (the others fail)."""
-    from robustyaw.region.delay import sampled_stable
-
-    owner, q = _member_samples(family, ix, iy, cells)
-    stable = sampled_stable(family, q, g)
-    try_ = np.bincount(owner, weights=~stable, minlength=cells.shape[0]) == 0
-    ok = np.zeros(cells.shape[0], dtype=bool)
-    sel = np.flatnonzero(try_)
-    if not sel.size:
-        return ok, _empty_boxed(family.n_params)
-    ok_sel, cert = certify_cells(orc, np.repeat(gains_cell, sel.size, axis=0),
-                                 settings=settings, boxes=boxes[sel], deadline=deadline)
-    ok[sel] = ok_sel
-    return ok, cert
 
 
 def _empty_boxed(m):
