@@ -123,11 +123,11 @@ class SectorOracle(BernsteinOracle):
 
     def __init__(self, family: ParametricFamily, damping: float):
         _check_plain(family)
-        super().__init__(family)
         self.ur, self.ui, self.zeta = sector_point(damping)
         self.requested = float(damping)
         self._pow = _upow(self.ur, self.ui, family.degree)
         self._u = complex(float(self.ur), float(self.ui))
+        super().__init__(family)
 
     def _parts(self):
         T = self.family.tensor
@@ -141,19 +141,6 @@ class SectorOracle(BernsteinOracle):
         c = self.family.evaluate_tensor(z)
         x = (np.asarray(w, float) * self._u)[:, None] ** np.arange(self.family.degree + 1)
         return np.sum(c * x, axis=1)
-
-    def bound(self, d, ctx, idx):
-        """Bernstein lower bound over each box (support points on the ray)."""
-        from robustyaw.analyses.bernstein import grid_point
-
-        dr, di = d.real[:, None], d.imag[:, None]
-        b = dr * ctx["R"][idx] + di * ctx["I"][idx]
-        i = np.argmin(b, axis=1)
-        lb = b[np.arange(b.shape[0]), i]
-        mag = (np.abs(dr) * ctx["Rabs"][idx] + np.abs(di) * ctx["Iabs"][idx]).max(axis=1)
-        raw = (dr * ctx["Rraw"][idx] + di * ctx["Iraw"][idx]).min(axis=1)
-        zc = grid_point(i, self._shape, ctx["zlo"][idx], ctx["zhi"][idx])
-        return lb, mag, self.image(ctx["wc"][idx], zc[:, 1:]), raw
 
     def cutoff(self, zlo, zhi) -> np.ndarray:
         """``w`` beyond which ``|c_n| w^n > sum_j |c_j| w^j`` on the box (modulus)."""
