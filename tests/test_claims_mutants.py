@@ -473,3 +473,21 @@ def test_at_least_reports_its_value_and_bound_and_claim_errors_name_the_field():
         args = {"box": claim.box, "a_range": claim.a_range, "a_rate": claim.a_rate, **kw}
         with pytest.raises(CertificateError, match=word):
             BurnClaim(**args)
+
+
+def test_burn_claim_normalises_its_fields_and_names_its_checks():
+    """Killers of survivors: the normalised box, a range and rate not stored; the check
+    names of ``checks`` (what a failing report says)."""
+    c = BurnClaim([[1, 2], [3, 4], [5, 6]], [-2, -1], 3, kp=[0, 1], kd=[1, 2])
+    assert c.box == ((1.0, 2.0), (3.0, 4.0), (5.0, 6.0)) and isinstance(c.box[0], tuple)
+    assert c.a_range == (-2.0, -1.0) and isinstance(c.a_range, tuple)
+    assert c.a_rate == 3.0 and isinstance(c.a_rate, float)
+    assert c.kp == (0.0, 1.0) and isinstance(c.kd, tuple)
+    names = [k.name for k in c.checks(box=c.box, a_range=c.a_range, a_rate=c.a_rate,
+                                      kp=c.kp, kd=c.kd)]
+    assert [n.split(":")[0] for n in names] == ["tau1", "tau2", "zeta", "a_psidelta range",
+                                                "|a'| bound", "Kp", "Kd"]
+    short = c.checks(box=c.box[:2], a_range=c.a_range, a_rate=c.a_rate, kp=c.kp, kd=c.kd)
+    assert short[0].name.startswith("actuator box") and not short[0].passed
+    with pytest.raises(CertificateError, match="`kd`"):
+        BurnClaim(c.box, c.a_range, 1.0, kd=(math.nan, 1.0))
