@@ -491,3 +491,13 @@ def test_burn_claim_normalises_its_fields_and_names_its_checks():
     assert short[0].name.startswith("actuator box") and not short[0].passed
     with pytest.raises(CertificateError, match="`kd`"):
         BurnClaim(c.box, c.a_range, 1.0, kd=(math.nan, 1.0))
+
+
+def test_covers_box_never_drops_an_interval_and_failed_checks_have_bound_zero():
+    """Killers of survivors: ``zip(strict=False)`` in covers_box (a short label list would
+    leave intervals unchecked), the bound of failing checks."""
+    short = covers_box("b", [(0, 2), (0, 2), (0, 1)], [(0, 1), (0, 1), (0, 2)], ["p", "q"])
+    assert len(short) == 1 and not short[0].passed and short[0].bound == 0.0
+    assert covers_box("b", [(0, 2)], [(0, 1), (1, 2)])[0].bound == 0.0
+    assert positive("e", -1.0).bound == 0.0 and positive("e", 1.0).bound == 0.0
+    assert covers_box("b", [(0, 2)], [(0, 1)], None)[0].name.startswith("b[0]")

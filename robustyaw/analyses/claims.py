@@ -67,7 +67,10 @@ def covers_box(name: str, have: Sequence, want: Sequence,
     if len(have) != len(want):
         return [Check(f"{name}: the certificate has {len(have)} intervals, the claim "
                       f"{len(want)}", math.inf, 0.0, False)]
-    labels = labels or [f"{name}[{i}]" for i in range(len(want))]
+    labels = list(labels) if labels is not None else [f"{name}[{i}]" for i in range(len(want))]
+    if len(labels) != len(want):      # never zip a short list: an interval would go unchecked
+        return [Check(f"{name}: {len(labels)} names for {len(want)} intervals", math.inf, 0.0,
+                      False)]
     return [covers(lab, h, w) for lab, h, w in zip(labels, have, want, strict=True)]
 
 
