@@ -23,7 +23,7 @@ CHILD = textwrap.dedent(r'''
     from robustyaw.errors import RobustYawError
     from robustyaw.family.expr import parse
     from robustyaw.family.parametric import ParametricFamily
-    from robustyaw.region.robust import robust_region
+    from robustyaw.region.robust import robust_region, robust_stability
 
     def vm_bytes():
         for line in open("/proc/self/status"):
@@ -47,8 +47,9 @@ CHILD = textwrap.dedent(r'''
         "1999 digits": lambda: parse("7" * 1999, NAMES),
         "1500 signs": lambda: parse("-" * 1500 + "1", NAMES),
         "tower of powers": lambda: parse("((((1e300**32)**32)**32)**32)", NAMES),
-        "12-parameter degree-32 tensor": lambda: ParametricFamily(
-            ["*".join(f"{n}**32" for n in q12), "1"], params={n: (1, 2) for n in q12}),
+        # accepted as two terms; the dense tensor the Bernstein oracle needs is refused
+        "12-parameter degree-32 tensor": lambda: robust_stability(ParametricFamily(
+            ["*".join(f"{n}**32" for n in q12), "1"], params={n: (1, 2) for n in q12})),
         "gain window (0, 1e308)^2": lambda: robust_region(cubic, ((0, 1e308), (0, 1e308))),
     }
     base = vm_bytes()

@@ -29,7 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
-from robustyaw.analyses.bernstein import bernstein_transform, grid_point
+from robustyaw.analyses.bernstein import bernstein_matrices, grid_point  # noqa: F401
 from robustyaw.family.parametric import ParametricFamily
 
 __all__ = ["BoundOracle", "BernsteinOracle", "GUARD", "frequency_cutoff_from_bounds"]
@@ -108,18 +108,66 @@ def frequency_cutoff_from_bounds(clo: np.ndarray, chi: np.ndarray) -> np.ndarray
 
 
 class BernsteinOracle:
-    """Generic sound bounds for any :class:`ParametricFamily` (Bernstein enclosures)."""
+    """Generic sound bounds for any :class:`ParametricFamily` (Bernstein enclosures).
+
+    ``f_d = Re(conj(d) p(jw))`` is affine in the gains: ``f_d = f_0 + k1 f_1 + k2 f_2``
+    with ``f_g = d_r R_g + d_i I_g`` polynomials in ``(w, q)``. Per box the Bernstein
+    coefficients of every ``R_g`` and ``I_g`` over the ``(w, q)`` box are computed once
+    (one matrix product for the frequency, the same coefficients for every box; closed
+    forms for the variables of degree one), only over the variables the family depends
+    on. The smallest Bernstein coefficient of ``f_d`` over the whole box (gains
+    included) is then ``min_i [b_0 + min(k1_lo b_1, k1_hi b_1) + min(k2_lo b_2, k2_hi
+    b_2)]_i``: the gains are multilinear, so their Bernstein coefficients are the
+    vertex values and the minimum separates.
+    """
 
     name = "bernstein"
+    #: The frequency range starts as 2 intervals: a Bernstein bound over a wide interval
+    #: often holds already, and fewer stored boxes make the re-check cheaper.
+    initial_splits = 1
 
     def __init__(self, family: ParametricFamily):
         self.family = family
-        self._shape = (family.degree + 1, *family.tensor.shape[1:])
+        T = family.tensor
+        self._shape = (family.degree + 1, *T.shape[1:])
+        R, I = self._parts()
+        # gain components present: 0 (p0), 1 (k1 p1), 2 (k2 p2)
+        slots = ((0, 0), (1, 0), (0, 1))
+        comps = [g for g, (a, b) in enumerate(slots) if g == 0 or np.any(T[:, a, b])]
+        RI = np.stack([np.stack([R[:, a, b], I[:, a, b]])
+                       for a, b in (slots[g] for g in comps)])        # (G, 2, n+1, q...)
+        # the parameters the family depends on (tensor axes 1..m of qshape), frequency last
+        qshape = (family.degree + 1, *T.shape[3:])
+        used_q = [ax for ax in range(1, len(qshape)) if qshape[ax] > 1
+                  and np.any(np.take(RI, np.arange(1, qshape[ax]), axis=ax + 2))]
+        self._w = family.degree > 0 and bool(np.any(RI[:, :, 1:]))
+        RI = RI[(slice(None), slice(None), slice(None) if self._w else 0,
+                 *(slice(None) if ax in used_q else 0 for ax in range(1, len(qshape))))]
+        if self._w:
+            RI = np.moveaxis(RI, 2, -1)                                   # (G, 2, q..., n+1)
+        self._comps = tuple(comps)
+        self._qzdims = tuple(ax + 2 for ax in used_q)                     # z columns of q
+        self._qshape = tuple(qshape[ax] for ax in used_q)
+        self._zdims = self._qzdims + ((0,) if self._w else ())
+        self._cshape = self._qshape + ((family.degree + 1,) if self._w else ())
+        self._used = self._zdims
+        self._RI = np.ascontiguousarray(RI)
+        n = family.degree
+        self._Bc = np.array([[comb(i, l) / comb(n, l) if l <= i else 0.0
+                              for i in range(n + 1)] for l in range(n + 1)])
+        idx, val = family._nz
+        self._mono_j = idx[:, 0]
+        self._mono_e = idx[:, 1:]
+        self._mono_val = val
+        self._select = (idx[:, 0, None] == np.arange(n + 1)[None, :]).astype(float)
+        j = np.arange(n + 1)
+        self._re_sign = np.array([1.0, 0.0, -1.0, 0.0])[j % 4]   # Re (j w)^k / w^k
+        self._im_sign = np.array([0.0, 1.0, 0.0, -1.0])[j % 4]
 
     @property
     def chunk(self) -> int:
         """Boxes per call (bounds the memory of the prepared Bernstein arrays)."""
-        return int(max(100, 4_000_000 // (6 * int(np.prod(self._shape)))))
+        return int(max(100, 4_000_000 // (6 * len(self._comps) * int(np.prod(self._cshape)))))
 
     def _parts(self):
         """Tensors ``R``, ``I`` with ``Re(conj(d) p) = d_r R + d_i I`` (ascending s)."""
@@ -130,36 +178,155 @@ class BernsteinOracle:
         extra = (None,) * (T.ndim - 1)
         return re[(slice(None), *extra)] * T, im[(slice(None), *extra)] * T
 
-    def prepare(self, zlo, zhi) -> dict:
-        """Bernstein coefficients of ``R`` and ``I`` on every box (and at ``w_c``)."""
-        R, I = self._parts()
+    def prepare(self, zlo, zhi, *, search: bool = True) -> dict:
+        """Bernstein coefficients of every ``R_g``, ``I_g`` on the boxes' ``(q, w)`` part.
+
+        ``RI`` (K, G, 2, N): the coefficients (frequency index last). Along the frequency
+        each polynomial is shifted to the interval's lower end (Horner's Taylor shift),
+        scaled to ``[0, 1]`` and converted with the one constant matrix of the Bernstein
+        basis. ``RIabs`` (K, G, 2, N/(n+1)): ``sum_k |c_k| (|w_lo| + h)^k`` per
+        coefficient column, transformed with ``|M|`` along the parameters: a bound on the
+        magnitude of every term the coefficients are computed from (the rounding
+        guard). ``RIraw`` (K, G, 2, N/(n+1)): the coefficients at the centre frequency,
+        needed by the search only when the family has parameters to split (without them,
+        ``raw`` is the bound over the whole box, also a lower bound at the centre).
+        """
         K = zlo.shape[0]
-        lo2, hi2 = zlo.copy(), zhi.copy()
         wc = 0.5 * (zlo[:, 0] + zhi[:, 0])
-        lo2[:, 0] = hi2[:, 0] = wc
-        out = {"zlo": zlo, "zhi": zhi, "wc": wc}
-        for key, T in (("R", R), ("I", I)):
-            Tk = np.broadcast_to(T, (K, *T.shape))
-            out[key] = bernstein_transform(Tk, zlo, zhi).reshape(K, -1)
-            out[key + "abs"] = bernstein_transform(Tk, zlo, zhi, absolute=True).reshape(K, -1)
-            out[key + "raw"] = bernstein_transform(Tk, lo2, hi2).reshape(K, -1)
+        want_raw = search and self.family.n_params > 0
+        RI = self._RI
+        G = RI.shape[0]
+        qs = self._qshape
+        raw = None
+        if self._w:
+            n = self.family.degree
+            F = RI.reshape(-1, n + 1)                                     # (P, n+1)
+            P = F.shape[0]
+            lo = np.repeat(zlo[:, 0], P)
+            h = np.repeat(zhi[:, 0] - zlo[:, 0], P)
+            T = np.repeat(F.T[:, None, :], K, axis=1).reshape(n + 1, K * P)
+            for i in range(n):                       # Taylor shift to the lower end
+                for k in range(n - 1, i - 1, -1):
+                    T[k] += lo * T[k + 1]
+            hp = np.ones(K * P)
+            for k in range(1, n + 1):                # scale to [0, 1]
+                hp *= h
+                T[k] *= hp
+            b = (self._Bc.T @ T).reshape(n + 1, K, P).transpose(1, 2, 0)
+            b = np.ascontiguousarray(b).reshape((K, G, 2, *qs, n + 1))
+            top = np.abs(zlo[:, 0]) + (zhi[:, 0] - zlo[:, 0])
+            pw = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(top[:, None], n, 1)],
+                                           axis=1), axis=1)
+            babs = (pw @ np.abs(F).T).reshape((K, G, 2, *qs))
+            if want_raw:
+                pc = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(wc[:, None], n, 1)],
+                                               axis=1), axis=1)
+                raw = (pc @ F.T).reshape((K, G, 2, *qs))
+        else:
+            b = np.broadcast_to(RI, (K, *RI.shape))
+            babs = np.abs(b)
+            raw = b if want_raw else None
+        for pos, zd in enumerate(self._qzdims):
+            lo, hi = zlo[:, zd], zhi[:, zd]
+            b = _transform(b, pos + 3, lo, hi)
+            babs = _transform(babs, pos + 3, lo, hi, absolute=True)
+            if raw is not None:
+                raw = _transform(raw, pos + 3, lo, hi)
+        out = {"zlo": zlo, "zhi": zhi, "wc": wc, "RI": b.reshape(K, G, 2, -1),
+               "RIabs": babs.reshape(K, G, 2, -1)}
+        if raw is not None:
+            out["RIraw"] = np.ascontiguousarray(raw).reshape(K, G, 2, -1)
         return out
+
+    def _combine(self, d, X, zlo, zhi, absolute=False):
+        """``b_0 + sum_g min(k_lo b_g, k_hi b_g)`` per ``(q, w)`` Bernstein index (with
+        ``absolute``: ``|b_0| + sum_g max(|k_lo|, |k_hi|) |b_g|`` of the magnitudes)."""
+        dr, di = d.real[:, None], d.imag[:, None]
+        if absolute:
+            dr, di = np.abs(dr), np.abs(di)
+        tot = dr * X[:, 0, 0] + di * X[:, 0, 1]
+        for gi, g in enumerate(self._comps[1:], start=1):
+            f = dr * X[:, gi, 0] + di * X[:, gi, 1]
+            lo, hi = zlo[:, g, None], zhi[:, g, None]
+            if absolute:
+                f *= np.maximum(np.abs(lo), np.abs(hi))
+                tot += f
+            else:
+                tot += np.minimum(lo * f, hi * f)
+        return tot
+
+    def _lower(self, d, ctx, idx):
+        full = idx.size == ctx["RI"].shape[0]
+        RI = ctx["RI"] if full else ctx["RI"][idx]
+        RIabs = ctx["RIabs"] if full else ctx["RIabs"][idx]
+        zlo, zhi = (ctx["zlo"], ctx["zhi"]) if full else (ctx["zlo"][idx], ctx["zhi"][idx])
+        b = self._combine(d, RI, zlo, zhi)
+        i = np.argmin(b, axis=1)
+        r = np.arange(b.shape[0])
+        lb = b[r, i]
+        mag = self._combine(d, RIabs, zlo, zhi, absolute=True).max(axis=1)
+        return lb, mag, i, RI, zlo, zhi
 
     def bound(self, d, ctx, idx):
         """Bernstein lower bound of ``Re(conj(d) p(jw; z))`` over each box ``idx``."""
-        dr, di = d.real[:, None], d.imag[:, None]
-        b = dr * ctx["R"][idx] + di * ctx["I"][idx]
-        i = np.argmin(b, axis=1)
-        lb = b[np.arange(b.shape[0]), i]
-        mag = (np.abs(dr) * ctx["Rabs"][idx] + np.abs(di) * ctx["Iabs"][idx]).max(axis=1)
-        raw = (dr * ctx["Rraw"][idx] + di * ctx["Iraw"][idx]).min(axis=1)
-        zc = grid_point(i, self._shape, ctx["zlo"][idx], ctx["zhi"][idx])
-        support = self.family.image(ctx["wc"][idx], zc[:, 1:])
-        return lb, mag, support, raw
+        lb, mag, raw, aux = self.bound_parts(d, ctx, idx)
+        return lb, mag, self.support(ctx, aux, np.arange(idx.size)), raw
+
+    def bound_parts(self, d, ctx, idx):
+        """:meth:`bound` without the support point: ``(lb, mag, raw, aux)``; the support
+        points of some of the boxes follow from ``aux`` (:meth:`support`)."""
+        lb, mag, i, RI, zlo, zhi = self._lower(d, ctx, idx)
+        if "RIraw" in ctx:
+            RIraw = ctx["RIraw"] if idx.size == ctx["RIraw"].shape[0] else ctx["RIraw"][idx]
+            raw = self._combine(d, RIraw, zlo, zhi).min(axis=1)
+        else:
+            raw = lb
+        return lb, mag, raw, (d, idx, i, RI, zlo, zhi)
+
+    def support(self, ctx, aux, sel):
+        """``p(jw_c)`` at the minimising Bernstein grid point of the boxes ``sel`` (positions
+        in the ``idx`` of :meth:`bound_parts`)."""
+        d, idx, i, RI, zlo, zhi = aux
+        d, i, zlo, zhi = d[sel], i[sel], zlo[sel], zhi[sel]
+        zc = 0.5 * (zlo + zhi)
+        if self._zdims:
+            u = list(self._zdims)
+            zc[:, u] = grid_point(i, self._cshape, zlo[:, u], zhi[:, u])
+        for gi, g in enumerate(self._comps[1:], start=1):   # the gain vertex of the minimum
+            f = d.real * RI[sel, gi, 0, i] + d.imag * RI[sel, gi, 1, i]
+            zc[:, g] = np.where(zhi[:, g] * f < zlo[:, g] * f, zhi[:, g], zlo[:, g])
+        return self.image(ctx["wc"][idx[sel]], zc[:, 1:])
+
+    def check_bound(self, d, zlo, zhi):
+        """``(lb, mag)`` of :meth:`bound` for direction ``d[i]`` on box ``i`` (the re-check:
+        no support point, no centre-frequency bound)."""
+        ctx = self.prepare(zlo, zhi, search=False)
+        lb, mag = self._lower(d, ctx, np.arange(zlo.shape[0]))[:2]
+        return lb, mag
 
     def image(self, w, z) -> np.ndarray:
-        """``p(jw)`` at points ``z``."""
-        return self.family.image(w, z)
+        """``p(jw)`` at points ``z``, from the family's non-zero monomials."""
+        z = np.asarray(z, dtype=float)
+        w = np.asarray(w, dtype=float)
+        mono = np.broadcast_to(self._mono_val, (z.shape[0], self._mono_val.size)).copy()
+        for ax in range(self._mono_e.shape[1]):
+            e = self._mono_e[:, ax]
+            if not np.any(e):
+                continue
+            if e.max() == 1:
+                sel = np.flatnonzero(e)
+                mono[:, sel] *= z[:, ax, None]
+            else:                                   # powers once, then gathered
+                zp = np.cumprod(np.concatenate([np.ones((z.shape[0], 1)),
+                                                np.repeat(z[:, ax, None], e.max(), 1)],
+                                               axis=1), axis=1)
+                mono *= zp[:, e]
+        c = mono @ self._select                                   # (K, n+1) coefficients
+        n = self.family.degree
+        wp = np.cumprod(np.concatenate([np.ones((w.size, 1)), np.repeat(w[:, None], n, 1)],
+                                       axis=1), axis=1)
+        cw = c * wp
+        return cw @ self._re_sign + 1j * (cw @ self._im_sign)
 
     def modulus(self, ctx):
         """No Rouche test for a generic family."""
@@ -176,24 +343,39 @@ class BernsteinOracle:
 
     # ------------------------------------------------------------- rigorous
     def rigorous_bound(self, d, zlo, zhi) -> np.ndarray:
-        """Bernstein coefficients in arb balls: True where every one is > 0."""
+        """Bernstein coefficients in arb balls: True where every one is > 0.
+
+        Only the variables the family depends on are expanded; a variable whose
+        interval is a point is substituted (its Bernstein coefficients are all the
+        polynomial's value there), in balls like everything else.
+        """
         import flint
 
-        entries = self.family.exact_tensor_entries()
+        entries = [(idx, flint.arb(flint.fmpq(c.numerator, c.denominator)))
+                   for idx, c in self.family.exact_tensor_entries()]
         shape = self._shape
+        dep = [ax for ax in range(len(shape)) if any(idx[ax] for idx, _ in entries)]
         out = np.zeros(zlo.shape[0], dtype=bool)
         for r in range(zlo.shape[0]):
+            point = [ax for ax in dep if zlo[r, ax] == zhi[r, ax]]
+            keep = [ax for ax in dep if ax not in point]
+            sub = tuple(shape[ax] for ax in keep)
+            at = {ax: flint.arb(float(zlo[r, ax])) for ax in point}
             dr, di = flint.arb(float(d[r].real)), flint.arb(float(d[r].imag))
             rho = [dr, di, -dr, -di]
             F = {}
             for idx, c in entries:
-                v = flint.arb(flint.fmpq(c.numerator, c.denominator)) * rho[idx[0] % 4]
-                F[idx] = F.get(idx, flint.arb(0)) + v
-            F = _dense(F, shape)
-            for ax, size in enumerate(shape):
-                if size > 1:
-                    F = _transform_axis(F, shape, ax, _arb_matrix(
-                        float(zlo[r, ax]), float(zhi[r, ax]), size - 1))
+                v = c * rho[idx[0] % 4]
+                for ax in point:
+                    if idx[ax]:
+                        v = v * at[ax] ** idx[ax]
+                key = tuple(idx[ax] for ax in keep)
+                F[key] = F.get(key, flint.arb(0)) + v
+            F = _dense(F, sub)
+            for pos, ax in enumerate(keep):
+                if sub[pos] > 1:
+                    F = _transform_axis(F, sub, pos, _arb_matrix(
+                        float(zlo[r, ax]), float(zhi[r, ax]), sub[pos] - 1))
             out[r] = all(x > 0 for x in F)
         return out
 
@@ -228,6 +410,34 @@ class BernsteinOracle:
         return ok
 
 
+def _transform(b, axis, lo, hi, absolute=False):
+    """Bernstein transform of ``b`` (boxes first) along ``axis`` over ``[lo, hi]`` per box.
+
+    ``absolute``: apply ``|M|`` (``b`` holds magnitudes already).
+    """
+    n = b.shape[axis] - 1
+    if n == 1:  # b_0 = c_0 + lo c_1, b_1 = c_0 + hi c_1
+        pre = (slice(None),) * axis
+        c0, c1 = b[pre + (0,)], b[pre + (1,)]
+        shp = (-1,) + (1,) * (c0.ndim - 1)
+        lo, hi = lo.reshape(shp), hi.reshape(shp)
+        if absolute:
+            lo, hi = np.abs(lo), np.abs(hi)
+        out = np.empty(b.shape)
+        np.multiply(lo, c1, out=out[pre + (0,)])
+        out[pre + (0,)] += c0
+        np.multiply(hi, c1, out=out[pre + (1,)])
+        out[pre + (1,)] += c0
+        return out
+    M = bernstein_matrices(lo, hi, n)
+    if absolute:
+        M = np.abs(M)
+    moved = np.moveaxis(b, axis, -1)
+    K = moved.shape[0]
+    res = np.matmul(moved.reshape(K, -1, n + 1), M).reshape(moved.shape)
+    return np.moveaxis(res, -1, axis)
+
+
 def _dense(F: dict, shape) -> list:
     import flint
 
@@ -239,39 +449,42 @@ def _dense(F: dict, shape) -> list:
     return out
 
 
+_ARB_BC: dict[int, object] = {}
+
+
 def _arb_matrix(lo: float, hi: float, n: int):
-    """Ball version of :func:`robustyaw.analyses.bernstein.bernstein_matrices`."""
+    """Ball version of :func:`robustyaw.analyses.bernstein.bernstein_matrices`:
+    ``M[k][i] = sum_l C(k, l) lo^(k-l) h^l C(i, l) / C(n, l)``, as a flint ``arb_mat``
+    (the conversion matrix ``C(i, l) / C(n, l)`` is exact rationals, built once)."""
     import flint
 
+    if n not in _ARB_BC:
+        _ARB_BC[n] = flint.arb_mat([[flint.fmpq(comb(i, l), comb(n, l)) if l <= i else 0
+                                     for i in range(n + 1)] for l in range(n + 1)])
     a, h = flint.arb(lo), flint.arb(hi) - flint.arb(lo)
-    M = [[flint.arb(0)] * (n + 1) for _ in range(n + 1)]
-    for k in range(n + 1):
-        for i in range(n + 1):
-            s = flint.arb(0)
-            for l in range(min(k, i) + 1):
-                s += comb(k, l) * a ** (k - l) * h ** l * flint.arb(
-                    flint.fmpq(comb(i, l), comb(n, l)))
-            M[k][i] = s
-    return M
+    apow, hpow = [flint.arb(1)], [flint.arb(1)]
+    for _ in range(n):
+        apow.append(apow[-1] * a)
+        hpow.append(hpow[-1] * h)
+    S = flint.arb_mat([[comb(k, l) * apow[k - l] * hpow[l] if l <= k else 0
+                        for l in range(n + 1)] for k in range(n + 1)])
+    return S * _ARB_BC[n]
 
 
 def _transform_axis(F: list, shape, ax: int, M) -> list:
+    """Apply ``M`` (an ``arb_mat``) along axis ``ax`` of the flat ball array ``F``."""
     import flint
 
     shape = tuple(shape)
     n1 = shape[ax]
     outer = int(np.prod(shape[:ax]))
     inner = int(np.prod(shape[ax + 1:]))
-    out = [flint.arb(0)] * len(F)
-    for o in range(outer):
-        for t in range(inner):
-            base = o * n1 * inner + t
-            col = [F[base + k * inner] for k in range(n1)]
-            for i in range(n1):
-                s = flint.arb(0)
-                for k in range(n1):
-                    s += col[k] * M[k][i]
-                out[base + i * inner] = s
+    idx = np.arange(len(F)).reshape(outer, n1, inner).transpose(0, 2, 1).reshape(-1, n1)
+    rows = flint.arb_mat([[F[j] for j in r] for r in idx.tolist()]) * M
+    out = [None] * len(F)
+    for ri, r in enumerate(idx.tolist()):
+        for i, j in enumerate(r):
+            out[j] = rows[ri, i]
     return out
 
 
