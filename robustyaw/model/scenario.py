@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from robustyaw.errors import ModelError, ScenarioError
+from robustyaw.model.enclosure import scaled_up, widened
 from robustyaw.model.published import PAPER_BOX, PAPER_BURN, PAPER_GAIN_WINDOW
 from robustyaw.model.requirements import Requirements
 from robustyaw.model.vehicle import Vehicle
@@ -56,7 +57,10 @@ MAX_COEFFICIENTS = 64
 """Most coefficients of one vehicle polynomial (``vehicle.coefficients.*``)."""
 
 _INTERVAL_KEYS = ("tau1", "tau2", "zeta", "t", "kp_range", "kd_range")
-_KEYS = (*_INTERVAL_KEYS, "a_rel_error", "name", "vehicle", "sim_span", "requirements")
+_KEYS = (*_INTERVAL_KEYS, "a_rel_error", "name", "vehicle", "loop_delay", "sim_span",
+         "requirements")
+#: Longest loop delay (s) a scenario accepts.
+MAX_LOOP_DELAY = 10.0
 _VEHICLE_KEYS = ("coefficients", "fit_window", "psi0", "psi_rate0", "delta_limit", "name")
 
 
@@ -125,6 +129,9 @@ class Scenario:
         extrapolated); the vehicle's initial state is applied at its start.
     requirements : Requirements
         What the gains must achieve over the box (:mod:`robustyaw.model.requirements`).
+    loop_delay : (float, float), optional
+        The flight computer's latency interval (s), ``0 <= lo <= hi <= 10``: the PD
+        terms act as ``exp(-s T) (Kp + Kd s)``. Default None (no delay).
 
     Examples
     --------
@@ -144,10 +151,17 @@ class Scenario:
     a_rel_error: float = 0.0
     vehicle: Vehicle = field(default_factory=Vehicle.paper)
     name: str = "custom scenario"
+    loop_delay: tuple[float, float] | None = None
     sim_span: tuple[float, float] | None = None
     requirements: Requirements = field(default_factory=Requirements)
 
     def __post_init__(self) -> None:
+        if self.loop_delay is not None:
+            d = _interval(self.loop_delay, "loop_delay", positive=False, degenerate=True)
+            if d[0] < 0.0 or d[1] > MAX_LOOP_DELAY:
+                raise ScenarioError(f"`loop_delay` must lie in [0, {MAX_LOOP_DELAY:g}] s, got "
+                                    f"{list(d)}")
+            object.__setattr__(self, "loop_delay", d)
         for key in ("tau1", "tau2", "zeta"):
             object.__setattr__(
                 self, key, _interval(getattr(self, key), key, positive=True, degenerate=True)
@@ -259,7 +273,7 @@ class Scenario:
         extra: dict[str, Any] = {}
         if self.sim_span is not None:
             extra["sim_span"] = list(self.sim_span)
-        return {
+        out = {
             "name": self.name,
             **{k: list(getattr(self, k)) for k in _INTERVAL_KEYS},
             "a_rel_error": self.a_rel_error,
@@ -274,6 +288,9 @@ class Scenario:
                 "coefficients": {k: list(c) for k, c in sorted(v.coefficients.items())},
             },
         }
+        if self.loop_delay is not None:     # absent otherwise: digests stay unchanged
+            out["loop_delay"] = list(self.loop_delay)
+        return out
 
     def to_toml(self, path: str | Path) -> None:
         """Write the scenario as TOML (round-trips through :meth:`from_toml`)."""
@@ -303,8 +320,7 @@ class Scenario:
         Both bounds are negative; ``a_min (1 + e) <= a <= a_max (1 - e)``.
         """
         lo, hi = self.vehicle.coefficient_range("a_psidelta", self.t)
-        e = self.a_rel_error
-        return lo * (1.0 + e), hi * (1.0 - e)
+        return widened(lo, hi, self.a_rel_error)         # outer bounds, rounded outward
 
     @property
     def b_range(self) -> tuple[float, float]:
@@ -315,7 +331,8 @@ class Scenario:
     @property
     def a_rate_bound(self) -> float:
         """Bound on ``|d a_psidelta / dt|`` over the window (1/s^3), times ``1 + e``."""
-        return self.vehicle.coefficient_rate_bound("a_psidelta", self.t) * (1.0 + self.a_rel_error)
+        return scaled_up(self.vehicle.coefficient_rate_bound("a_psidelta", self.t),
+                         1.0 + self.a_rel_error)
 
     @property
     def simulation_span(self) -> tuple[float, float]:
@@ -351,7 +368,9 @@ class Scenario:
             f"Scenario {self.name!r}: tau1 in {list(self.tau1)} s, tau2 in {list(self.tau2)} s, "
             f"zeta in {list(self.zeta)}, t in {list(self.t)} s (a_psidelta in "
             f"[{a0:.4g}, {a1:.4g}] 1/s^2, rel. error {self.a_rel_error:g}); gain window "
-            f"Kp {list(self.kp_range)}, Kd {list(self.kd_range)} s; digest {self.digest()[:12]}"
+            f"Kp {list(self.kp_range)}, Kd {list(self.kd_range)} s"
+            + (f"; loop delay {list(self.loop_delay)} s" if self.loop_delay else "")
+            + f"; digest {self.digest()[:12]}"
         )
 
 

@@ -31,11 +31,13 @@ import shapely
 from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
+from robustyaw.family.delay import DelayFamily
 from robustyaw.family.parametric import ParametricFamily
+from robustyaw.region.certified import family_covers
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.robust import gains_vector
-from robustyaw.region.window import cells_contain
+from robustyaw.region.window import cells_contain, cells_disjoint, cells_well_formed
 from robustyaw.validation import interval
 
 __all__ = ["ParameterMap", "parameter_map"]
@@ -78,6 +80,9 @@ class ParameterMap:
     undecided: np.ndarray
     oracle: Any
     details: dict = field(default_factory=dict)
+    #: For a delay family: ``(anchor certificates, anchor_of)`` (see
+    #: :mod:`robustyaw.region.delay`); None otherwise.
+    anchors: Any = None
 
     @property
     def area(self) -> float:
@@ -102,19 +107,32 @@ class ParameterMap:
         """True where ``(x, y)`` lies in a certified cell (closed cells; broadcast)."""
         return cells_contain(self.cells, x, y)
 
-    def verify(self, *, rigorous: bool = False) -> VerificationReport:
+    def verify(self, *, rigorous: bool = False, family: ParametricFamily | None = None
+               ) -> VerificationReport:
         """Re-check every certified cell without search; truthy when all pass.
 
-        Checks that each certificate is for this family's gains and for the member box
-        its cell claims (the cell's ``x``, ``y`` intervals, every other parameter over
-        its whole interval), then the engine's re-check of every certificate
-        (:func:`~robustyaw.region.engine.verify_cells`; ``rigorous``: ball arithmetic).
+        Checks that the oracle's family is the map's (same polynomials and box), that
+        each certificate is for this family's gains and for the member box its cell
+        claims (the cell's ``x``, ``y`` intervals, every other parameter over its whole
+        interval), that the cells are finite, ordered and disjoint, then the engine's
+        re-check of every certificate (:func:`~robustyaw.region.engine.verify_cells`;
+        ``rigorous``: ball arithmetic). With ``family`` (the claim the map is used
+        for), the map's family must have the same polynomials and a box containing
+        ``family``'s in every parameter other than ``x`` and ``y``.
         """
         n = self.cells.shape[0]
         cert = self.certificates
         if n == 0:
             return VerificationReport.failure("no certified cell to check", rigorous=rigorous)
         fam = self.family
+        pre = family_covers(getattr(self.oracle, "family", None), fam)
+        if family is not None:
+            pre += family_covers(fam, family, skip=(self.x, self.y))
+        good = cells_well_formed(self.cells)
+        pre.append(_flag("cells finite, ordered and disjoint",
+                         bool(good.all()) and cells_disjoint(self.cells) == 0))
+        if not all(c.passed for c in pre):
+            return VerificationReport.from_checks(tuple(pre), rigorous=rigorous)
         ix, iy = fam.names.index(self.x), fam.names.index(self.y)
         expect = np.broadcast_to(np.stack([fam.lower, fam.upper], axis=1), (n, fam.n_params, 2))
         expect = expect.copy()
@@ -124,7 +142,7 @@ class ParameterMap:
         gains_cell = np.array([g[0], g[0], g[1], g[1]])
         shape_ok = cert.cells.shape == (n, 4) and cert.boxes is not None \
             and cert.boxes.shape == expect.shape
-        checks = [_flag("one certificate per certified cell", bool(shape_ok))]
+        checks = pre + [_flag("one certificate per certified cell", bool(shape_ok))]
         if shape_ok:
             checks.append(_flag("certificates are for the fixed gains",
                                           bool(np.array_equal(cert.cells,
@@ -136,6 +154,14 @@ class ParameterMap:
             kind = "ball arithmetic" if rigorous else "floating point"
             checks.append(_flag(f"zero exclusion re-checked ({kind}): "
                                           f"{int(ok.sum())} of {n} cells", bool(ok.all())))
+            if isinstance(fam, DelayFamily):
+                from robustyaw.region.delay import verify_anchors
+
+                a = self.anchors
+                aok = a is not None and bool(verify_anchors(
+                    self.oracle, np.broadcast_to(gains_cell, (n, 4)), expect, a[0], a[1],
+                    rigorous=rigorous).all())
+                checks.append(_flag("every cell's zero-delay anchor re-checked", aok))
         return VerificationReport.from_checks(tuple(checks), rigorous=rigorous)
 
     def summary(self) -> str:
@@ -213,7 +239,7 @@ def _member_samples(family, ix, iy, cells):
 def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                   bounds=None, grid: tuple[int, int] = (8, 8), max_depth: int = 3,
                   oracle=None, settings: EngineSettings | None = None,
-                  time_budget: float = 60.0) -> ParameterMap:
+                  time_budget: float | None = 60.0) -> ParameterMap:
     """Certify the cells of the ``(x, y)`` parameter plane where the family is stable.
 
     Parameters
@@ -235,9 +261,11 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     oracle : optional
         Bound oracle of ``family`` (default the generic Bernstein oracle; the yaw
         family's exact one is :class:`~robustyaw.region.yaw_oracle.YawOracle`).
-    time_budget : float
+    time_budget : float or None
         Wall-clock seconds after which no further cell is refined (the rest stay
-        undecided; ``details["stopped"]`` says so).
+        undecided; ``details["stopped"]`` says so). ``None``: no time limit, the work is
+        bounded by ``grid``, ``max_depth`` and the engine's box budget per cell, so
+        identical runs give identical maps.
 
     Examples
     --------
@@ -273,6 +301,18 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                 for k in vals):
             raise RegionError(f"`{key}` must be integer(s) in [{lo}, {hi}], got {v!r}")
     g = gains_vector(family, gains)
+    delay = isinstance(family, DelayFamily)
+    if delay:
+        from robustyaw.family.delay import MAX_DELAY
+
+        for v, b in ((x, bx), (y, by)):
+            if v in family.delay_names and not (b[0] >= 0 and b[1] <= MAX_DELAY):
+                raise RegionError(f"`bounds` of the delay `{v}` must lie in [0, "
+                                  f"{MAX_DELAY:g}], got {list(b)}")
+    if oracle is None and delay:
+        from robustyaw.region.delay_oracle import DelayOracle
+
+        oracle = DelayOracle(family)
     orc = BernsteinOracle(family) if oracle is None else oracle
     if orc.family is not family:
         raise RegionError("`oracle` was built for another family")
@@ -284,36 +324,55 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     base = np.stack([family.lower, family.upper], axis=1)
     gains_cell = np.array([[g[0], g[0], g[1], g[1]]])
     good, parts, bad, wit, undecided = [], [], [], [], []
+    anchor_parts, anchor_of = [], []
     stopped = False
     for depth in range(max_depth + 1):
         if not cells.shape[0]:
             break
-        if time.perf_counter() - t0 > time_budget:
+        if time_budget is not None and time.perf_counter() - t0 > time_budget:
             undecided.append(cells)
             stopped = True
             break
         boxes = np.broadcast_to(base, (cells.shape[0],) + base.shape).copy()
         boxes[:, ix] = cells[:, 0:2]
         boxes[:, iy] = cells[:, 2:4]
-        ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
-                                 settings=settings, boxes=boxes,
-                                 deadline=t0 + time_budget)
-        if ok.any():
-            good.append(cells[ok])
-            parts.append(cert)
+        # members sampled in every cell first: a cell holding an unstable one cannot be
+        # certified, so only the others go to the engine
+        owner, q = _member_samples(family, ix, iy, cells)
+        gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
+            if family.n_gains else None
+        if delay:
+            from robustyaw.region.delay import sampled_stable
+
+            stable_all = sampled_stable(family, q, g)
+        else:
+            stable_all = hurwitz_stable(family.coefficients(q, gg))
+        n_all = np.bincount(owner, minlength=cells.shape[0])
+        n_stable_all = np.bincount(owner, weights=stable_all, minlength=cells.shape[0])
+        none = q.shape[0]
+        first_all = np.full(cells.shape[0], none)
+        bad_idx = np.flatnonzero(~stable_all)
+        np.minimum.at(first_all, owner[bad_idx], bad_idx)    # each cell's first unstable one
+        first_all[first_all == none] = -1
+        ok = np.zeros(cells.shape[0], dtype=bool)
+        trial = np.flatnonzero(n_stable_all == n_all)
+        deadline = None if time_budget is None else t0 + time_budget
+        if trial.size:
+            ok_t, cert = certify_cells(orc, np.repeat(gains_cell, trial.size, axis=0),
+                                       settings=settings, boxes=boxes[trial],
+                                       deadline=deadline)
+            if delay and ok_t.any():
+                ok_t, cert = _with_anchors(orc, ok_t, cert, boxes[trial], settings,
+                                           deadline, anchor_parts, anchor_of)
+            ok[trial] = ok_t
+            if ok_t.any():
+                good.append(cells[ok])
+                parts.append(cert)
         failed = cells[~ok]
         if not failed.shape[0]:
             break
-        owner, q = _member_samples(family, ix, iy, failed)
-        gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
-            if family.n_gains else None
-        stable = hurwitz_stable(family.coefficients(q, gg))
-        n_stable = np.bincount(owner, weights=stable, minlength=failed.shape[0])
-        none = q.shape[0]
-        first_bad = np.full(failed.shape[0], none)
-        bad_idx = np.flatnonzero(~stable)
-        np.minimum.at(first_bad, owner[bad_idx], bad_idx)    # each cell's first unstable one
-        first_bad[first_bad == none] = -1
+        n_stable = n_stable_all[~ok]
+        first_bad = first_all[~ok]
         all_unstable = n_stable == 0
         leaf = all_unstable | (depth == max_depth)
         has_bad = first_bad >= 0
@@ -335,8 +394,41 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         return np.concatenate(arrays) if arrays else np.zeros((0, width))
 
     certificates = CellCertificates.concatenate(parts)
+    anchors = None
+    if delay:
+        offs = np.cumsum([0] + [a.cells.shape[0] for a in anchor_parts[:-1]])
+        anchors = (CellCertificates.concatenate(anchor_parts) if anchor_parts else
+                   _empty_boxed(family.n_params),
+                   np.concatenate([np.where(a >= 0, a + o, -1) for a, o in
+                                   zip(anchor_of, offs, strict=True)])
+                   if anchor_of else np.zeros(0, int))
     pm = ParameterMap(family, x, y, g, (bx, by), stack(good, 4), certificates,
                       stack(bad, 4), stack(wit, family.n_params), stack(undecided, 4), orc,
                       {"grid": list(grid), "max_depth": max_depth, "stopped": stopped,
-                       "time_s": time.perf_counter() - t0, "oracle": orc.name})
+                       "time_s": time.perf_counter() - t0, "oracle": orc.name}, anchors)
     return pm
+
+
+def _empty_boxed(m):
+    e = CellCertificates.concatenate([])
+    return CellCertificates(e.cells, e.cutoff, e.cell, e.code, e.length, e.direction,
+                            e.margin, {}, np.zeros((0, m, 2)))
+
+
+def _with_anchors(orc, ok, cert, boxes, settings, deadline, anchor_parts, anchor_of):
+    """Certify the zero-delay anchors of the passed cells (delay families); cells whose
+    anchor fails are dropped. Appends the anchors (with per-map numbering) in place."""
+    from robustyaw.region.delay import certify_anchors
+
+    passed = np.flatnonzero(ok)
+    a_ok, a_cert, a_of = certify_anchors(orc, cert.cells, cert.boxes, settings=settings,
+                                         deadline=deadline)
+    keep = np.flatnonzero(a_ok)
+    ok = ok.copy()
+    ok[passed[~a_ok]] = False
+    cert = cert.select(keep)
+    if a_cert.boxes is None:
+        a_cert = _empty_boxed(cert.boxes.shape[1])
+    anchor_parts.append(a_cert)
+    anchor_of.append(a_of[keep])
+    return ok, cert

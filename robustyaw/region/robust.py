@@ -18,7 +18,8 @@ A third-order loop ``s^3 + a2 s^2 + a1 s + a0`` whose coefficients depend on one
 parameter polynomially (``a1 = 2 + q**2``): with ``q in [0.5, 1]`` and ``a2 = 3``,
 ``a0 = 4`` every member satisfies ``a2 a1 > a0``.
 
->>> from robustyaw.family.parametric import ParametricFamily
+>>> from robustyaw.family.delay import DelayFamily
+from robustyaw.family.parametric import ParametricFamily
 >>> fam = ParametricFamily(["1", "3", "2 + q**2", "4"], params={"q": (0.5, 1.0)})
 >>> robust_stability(fam).verdict.name
 'CERTIFIED_STABLE'
@@ -39,8 +40,14 @@ from robustyaw.analyses.dpartition import stability_region
 from robustyaw.analyses.polynomials import hurwitz_stable, roots
 from robustyaw.analyses.results import RobustnessResult, Verdict
 from robustyaw.errors import ModelError, RegionError
+from robustyaw.family.delay import DelayFamily
 from robustyaw.family.parametric import ParametricFamily
-from robustyaw.region.certified import CertifiedRegion, RefinementBudget, certified_region
+from robustyaw.region.certified import (
+    MAX_GAIN,
+    CertifiedRegion,
+    RefinementBudget,
+    certified_region,
+)
 from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.validation import interval
@@ -50,9 +57,18 @@ __all__ = ["robust_stability", "robust_region", "RobustRegion", "sample_members"
 
 THEOREM = "zero exclusion (branch and bound over the parameter box)"
 
+#: Most grid members sampled by :func:`robust_stability` before the proof (3 per
+#: parameter while ``3**m`` stays below it, then the ``2**m`` vertices, then the centre
+#: only), besides the random ones.
+MAX_GRID = 20_000
+
 
 def _oracle(family, oracle):
     if oracle is None:
+        if isinstance(family, DelayFamily):
+            from robustyaw.region.delay_oracle import DelayOracle
+
+            return DelayOracle(family)
         return BernsteinOracle(family)
     if oracle.family is not family:
         raise RegionError("`oracle` was built for another family")
@@ -91,6 +107,13 @@ def gains_vector(family, gains) -> np.ndarray:
     return out
 
 
+def _member_roots(c) -> np.ndarray:
+    """Roots of one member's polynomial; a vanishing leading coefficient lowers the degree
+    (a member on the box edge where the degree drops) instead of dividing by zero."""
+    c = np.trim_zeros(np.asarray(c, dtype=float), "f")
+    return roots(c) if c.size > 1 else np.zeros(0, dtype=complex)
+
+
 def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
                      settings: EngineSettings | None = None, n_random: int = 2000,
                      seed: int = 0) -> RobustnessResult:
@@ -100,21 +123,54 @@ def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
     coefficients may depend polynomially on the parameters (not only
     multilinearly). Before ``CERTIFIED_STABLE`` is returned the certificate is
     re-checked by :func:`~robustyaw.region.engine.verify_cells` in ball arithmetic.
-    When the proof fails, the box grid and ``n_random`` seeded members are searched
-    for an unstable one (``UNSTABLE_MEMBER`` with a ``witness``).
+    Members are sampled first (a grid of the box, at most :data:`MAX_GRID` points, and
+    ``n_random`` seeded ones): a member that is not Hurwitz, confirmed by the Routh test
+    in exact rationals, gives ``UNSTABLE_MEMBER`` with it as the ``witness`` and no
+    proof is attempted (none can exist). ``NOT_CERTIFIED`` means every sampled member
+    is stable but the proof did not close.
     """
     if not isinstance(family, ParametricFamily):
         raise RegionError(f"`family` must be a ParametricFamily, got {type(family).__name__}")
     g = gains_vector(family, gains)
+    if isinstance(family, DelayFamily):   # quasi-polynomial members: their own sampling
+        from robustyaw.region.delay import delay_robust_stability
+
+        return delay_robust_stability(family, g, _oracle(family, oracle), settings=settings,
+                                      n_random=min(n_random, 500), seed=seed)
+    t0 = time.perf_counter()
+    names = list(family.names)
+    # members first (cheap): one that is not Hurwitz, confirmed in exact rationals, is
+    # the answer, and no proof can exist
+    n_grid = next((n for n in (3, 2) if n ** family.n_params <= MAX_GRID), 1)
+    q = sample_members(family, n_grid, n_random, seed) if n_grid > 1 else np.concatenate(
+        [family.centre()[None], sample_members(family, 1, n_random, seed)[1:]])
+    gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
+        if family.n_gains else None
+    coeffs = family.coefficients(q, gg)
+    stable = hurwitz_stable(coeffs)
+    bad = next((int(k) for k in np.flatnonzero(~stable)
+                if not _exactly_hurwitz(family, q[k], g)), None)
+    details: dict[str, Any] = {"n_members_sampled": int(q.shape[0])}
+    if bad is not None:
+        witness = dict(zip(names, q[bad].tolist(), strict=True))
+        witness.update(dict(zip(family.gain_names, g.tolist(), strict=False)))
+        details["reason"] = ("an unstable member was found by sampling (not Hurwitz in "
+                             "exact rational arithmetic)")
+        details["time_s"] = time.perf_counter() - t0
+        return RobustnessResult(THEOREM, {"degree invariance": True,
+                                          "stable member": bool(stable.any()),
+                                          "zero exclusion": False},
+                                Verdict.UNSTABLE_MEMBER,
+                                worst_member=dict(zip(names, q[bad].tolist(), strict=True)),
+                                worst_roots=_member_roots(coeffs[bad]), witness=witness,
+                                details=details)
     orc = _oracle(family, oracle)
     cell = np.array([[g[0], g[0], g[1], g[1]]])
-    t0 = time.perf_counter()
     ok, cert = certify_cells(orc, cell, settings=settings)
     verified = bool(ok[0]) and bool(verify_cells(orc, cert, rigorous=True)[0])
-    names = list(family.names)
     centre = dict(zip(names, family.centre().tolist(), strict=True))
-    details: dict[str, Any] = {"oracle": orc.name, "n_boxes": cert.n_boxes,
-                               "time_s": time.perf_counter() - t0}
+    details.update({"oracle": orc.name, "n_boxes": cert.n_boxes,
+                    "time_s": time.perf_counter() - t0})
     if verified:
         details["frequency_cutoff"] = float(cert.cutoff[0])
         details["min_normalised_margin"] = cert.min_margin
@@ -124,31 +180,50 @@ def robust_stability(family: ParametricFamily, gains=None, *, oracle=None,
         return RobustnessResult(THEOREM, {"degree invariance": True, "stable member": True,
                                           "zero exclusion": True},
                                 Verdict.CERTIFIED_STABLE, worst_member=centre,
-                                worst_roots=roots(c), details=details)
-    q = sample_members(family, 3, n_random, seed)
-    gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
-        if family.n_gains else None
-    coeffs = family.coefficients(q, gg)
-    stable = hurwitz_stable(coeffs)
+                                worst_roots=_member_roots(c), details=details)
     worst = int(np.argmin(stable))
-    if not stable.all():
-        k = int(np.flatnonzero(~stable)[0])
-        witness = dict(zip(names, q[k].tolist(), strict=True))
-        witness.update(dict(zip(family.gain_names, g.tolist(), strict=False)))
-        details["reason"] = "an unstable member was found by sampling"
-        return RobustnessResult(THEOREM, {"degree invariance": True,
-                                          "stable member": bool(stable.any()),
-                                          "zero exclusion": False},
-                                Verdict.UNSTABLE_MEMBER,
-                                worst_member=dict(zip(names, q[k].tolist(), strict=True)),
-                                worst_roots=roots(coeffs[k]), witness=witness,
-                                details=details)
-    details["reason"] = ("the engine's box budget ran out before zero exclusion was proven"
-                         if not ok[0] else "the rigorous re-check did not confirm the proof")
+    tried = int(cert.stats.get("boxes_evaluated", 0))
+    details["boxes_evaluated"] = tried
+    if ok[0]:
+        details["reason"] = "the rigorous re-check did not confirm the proof"
+    elif tried == 0:
+        details["reason"] = ("no box was evaluated: the parameter box failed the engine's "
+                             "pre-checks (a leading coefficient that keeps its sign, a "
+                             "Hurwitz centre member)")
+    else:
+        details["reason"] = (f"zero exclusion was not proven within the engine's box budget "
+                             f"({tried} boxes evaluated)")
     return RobustnessResult(THEOREM, {"degree invariance": True, "stable member": True,
                                       "zero exclusion": False}, Verdict.NOT_CERTIFIED,
                             worst_member=dict(zip(names, q[worst].tolist(), strict=True)),
-                            worst_roots=roots(coeffs[worst]), details=details)
+                            worst_roots=_member_roots(coeffs[worst]), details=details)
+
+
+def _exactly_hurwitz(family, q, g) -> bool:
+    """Routh test of the member ``q`` (gains ``g``) in exact rationals."""
+    from fractions import Fraction
+
+    from robustyaw.region.exact import exact_routh
+
+    vals = {n: Fraction(float(v)) for n, v in zip(family.names, q, strict=True)}
+    coeffs = []
+    for i in range(family.degree + 1):
+        c = Fraction(0)
+        for x, k in zip(family.polynomials(), (1.0, g[0], g[1]), strict=False):
+            p = x[i]
+            term = sum((Fraction(cc) * _prod(vals, p.names, e) for e, cc in p.terms.items()),
+                       Fraction(0))
+            c += Fraction(float(k)) * term
+        coeffs.append(c)
+    return exact_routh(coeffs)
+
+
+def _prod(vals, names, e):
+    out = 1
+    for n, k in zip(names, e, strict=True):
+        if k:
+            out = out * vals[n] ** k
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,16 +316,30 @@ def robust_region(family: ParametricFamily, bounds, *, oracle=None, n_samples: i
     except (TypeError, IndexError):
         raise RegionError(f"`bounds` must be ((k1_lo, k1_hi), (k2_lo, k2_hi)), got "
                           f"{bounds!r}") from None
+    big = max(abs(x) for x in (*b1, *b2))
+    if big > MAX_GAIN:
+        raise RegionError(f"`bounds` reach |k| = {big:.3g}; the engine resolves gain windows "
+                          f"within |k| <= {MAX_GAIN:g} (float coefficients overflow beyond)")
     orc = _oracle(family, oracle)
     t0 = time.perf_counter()
-    q = sample_members(family, n_samples)
-    p0s, p1s, p2s = _member_polys(family, q)
-    geom = shapely.box(b1[0], b2[0], b1[1], b2[1])
-    for k in range(q.shape[0]):
-        reg = stability_region(p0s[k], p1s[k], p2s[k], (b1, b2), n_freq=n_freq)
-        geom = shapely.intersection(geom, reg.geometry)
-        if geom.is_empty:
-            break
+    if isinstance(family, DelayFamily):
+        from robustyaw.region.delay import delay_sampled_region
+
+        if any(lo > 0 for lo, _ in family.delay_box) and oracle is None:
+            from robustyaw.region.delay_oracle import DelayOracle
+
+            orc = DelayOracle(family, anchors=True)
+        q = sample_members(family, min(n_samples, 2))
+        geom = delay_sampled_region(family, b1, b2, n_samples=min(n_samples, 2))
+    else:
+        q = sample_members(family, n_samples)
+        p0s, p1s, p2s = _member_polys(family, q)
+        geom = shapely.box(b1[0], b2[0], b1[1], b2[1])
+        for k in range(q.shape[0]):
+            reg = stability_region(p0s[k], p1s[k], p2s[k], (b1, b2), n_freq=n_freq)
+            geom = shapely.intersection(geom, reg.geometry)
+            if geom.is_empty:
+                break
     t1 = time.perf_counter()
     cert = certified_region(orc, (b1, b2), sampled=geom, budget=budget, settings=settings,
                             progress=progress)

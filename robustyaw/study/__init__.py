@@ -193,12 +193,12 @@ class StudyResults:
                 search=None if self.design is None else self.design.searches.get(
                     (float(g[0]), float(g[1]))),
                 checks=(self.checks or {}).get(label), check_names=CHECKS,
-                tv_cell=tv_cell_of(self.time_varying_region, g), full=full))
+                tv_cell=tv_cell_of(self.time_varying_region, g, sc), full=full, scenario=sc))
         data["gain_pairs"] = pairs
         data["design"] = missing("design") if self.design is None else design_data(
             self.design, sc, self.is_paper)
         if self.time_varying_region is not None:
-            data["time_varying_region"] = tv_region_data(self.time_varying_region, full)
+            data["time_varying_region"] = tv_region_data(self.time_varying_region, full, sc)
         else:
             data["time_varying_region"] = missing("time_varying_region")
         data["simulations"] = missing("simulation") if not self.simulations else {
