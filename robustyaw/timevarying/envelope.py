@@ -56,10 +56,10 @@ from robustyaw.validation import finite_float
 
 __all__ = ["EnvelopeClaim", "EnvelopeCertificate", "EnvelopeStatus", "burn_envelope"]
 
-DEFAULT_MAX_BOXES = 32
+DEFAULT_MAX_BOXES = 160
 """Default budget: sub-boxes evaluated by the branch and bound."""
 N_SEG = 8
-DEGREE = 24
+DEGREE = 16
 SAMPLES = 16
 SPLIT_FRACTION = 0.34     # share of the sub-boxes bisected per round (the largest bounds)
 STEP_NORM = 2.5          # step x (largest rate of the loop matrix)

@@ -30,16 +30,18 @@ rigorous remainder):
    ``A'P + PA <= 2 mu P`` on each time segment.
 2. The remainder ``R = x - x_c - sum dq_k s_k`` obeys
    ``R' = A(q, a) R + d_omega d_zeta A_oz x_c + dA_q sum_k dq_k s_k + (a - a_nom) E_a
-   (x_c + sum_k dq_k s_k)``: second order in the box's width (plus the a band), bounded
-   by the same Gronwall argument. ``mu`` is certified at the 16 vertices of the box of
-   ``(g, omega, zeta, a)`` of the segment: ``lambda_max`` of a multi-affine symmetric
-   matrix function is convex along each coordinate, so its maximum over the box is at a
-   vertex.
+   (x_c + sum_k dq_k s_k)``: second order in the box's width (plus the a band). It is
+   bounded by a comparison system of block norms in the modal coordinates of the centre
+   member (:mod:`robustyaw.timevarying.envelope_modal`), whose Metzler matrix is
+   certified at the 16 vertices of the box of ``(g, omega, zeta, a)`` of each segment
+   (the largest eigenvalue and the norm of a multi-affine matrix function are convex
+   along each coordinate, so their maxima over the box are at vertices); a forcing on
+   the fast first actuator stage then decays at its own rate ``1/tau1``.
 3. An output ``y = c(q) z`` (delta, w times omega, psi) is bounded on each step by the
    first-order model evaluated exactly at ``S + 1`` points of the step, plus
    ``(spacing^2 / 8) sup |y''|`` (between two samples a smooth function exceeds the
    nearer sample by at most that at an interior extremum), plus ``|c(q)|_P^*`` times the
-   error and remainder bounds.
+   nominal error bound and the block norms of the remainder times those of ``c W^-1``.
 
 Every quantity that enters a bound is a non-negative sum of products, rounded upward
 (the factor :data:`UP`, far above the ``gamma`` of the few operations involved).
