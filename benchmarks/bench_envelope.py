@@ -6,13 +6,16 @@ draws, then shrinking random refinements around the four worst; sampled evidence
 Tightness = certified bound / searched worst (>= 1 when sound). CPU times are
 inflated on a loaded machine; compare ratios within one run.
 
-    PYTHONPATH=. python benchmarks/bench_envelope.py [--boxes 32] [--quick]
+    PYTHONPATH=. python benchmarks/bench_envelope.py [--boxes 160] [--quick]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # CPU time, not spinning BLAS threads
 
 import numpy as np
 
@@ -49,7 +52,7 @@ def search(sc: Scenario, gains, n_random=64, rounds=4, seed=0, dt=1e-4):
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--boxes", type=int, default=32)
+    ap.add_argument("--boxes", type=int, default=160)
     ap.add_argument("--quick", action="store_true", help="one gain pair per scenario")
     args = ap.parse_args(argv)
     paper = Scenario.paper()
@@ -74,7 +77,8 @@ def main(argv=None) -> None:
         print(f"{name:22s} {str(gains):18s} "
               f"{'  '.join(f'{r:6.3f}' for r in ratio):42s} {env.work['evaluated']:6d} "
               f"{t_env:9.2f} {runs:11d} {t_search:12.2f}")
-        print(f"{'':22s} bounds {np.round(b, 5).tolist()} vs searched {np.round(worst, 5).tolist()}")
+        print(f"{'':22s} bounds {np.round(b, 5).tolist()} vs searched "
+              f"{np.round(worst, 5).tolist()}", flush=True)
 
 
 if __name__ == "__main__":

@@ -177,11 +177,50 @@ def test_sound_on_scenarios(which):
     _check_sound(env, sc, _members(sc, 200, seed=1))
 
 
+def _searched_worst(sc: Scenario, gains, seed: int = 0) -> np.ndarray:
+    """Worst simulated (peak |delta|, peak |delta'|, |psi(t1)|): corners, random draws and
+    shrinking refinements around the worst (sampled evidence, a lower bound of the truth)."""
+    rng = np.random.default_rng(seed)
+    box = np.array(sc.actuator_box)
+    lo, hi = box[:, 0], box[:, 1]
+
+    def figures(pts):
+        b = simulate_batch(*gains, pts[:, 0], pts[:, 1], pts[:, 2], vehicle=sc.vehicle,
+                           t0=sc.t[0], t_final=sc.t[1], dt=1e-4, store_every=1)
+        return np.stack([np.abs(b.x[:, 4]).max(axis=1), np.abs(b.x[:, 5]).max(axis=1),
+                         np.abs(b.x[:, 2, -1])], axis=1)
+
+    pts = _members(sc, 64, seed)
+    vals = figures(pts)
+    scale = 0.25
+    for _ in range(4):
+        best = np.unique(np.concatenate([np.argsort(-vals[:, k])[:4] for k in range(3)]))
+        new = pts[best][:, None] + scale * (hi - lo) * rng.standard_normal((len(best), 6, 3))
+        new = np.clip(new.reshape(-1, 3), lo, hi)
+        pts, vals = np.concatenate([pts, new]), np.concatenate([vals, figures(new)])
+        scale *= 0.5
+    return vals.max(axis=0)
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="target of issue 15 not reached: the envelope is sound "
-                   "but several times above the searched worst case on the full paper box")
-def test_tightness_target_paper():
-    sc = Scenario.paper()
-    env = burn_envelope(sc, (0.9428, 0.2253))
-    # searched worst case >= 0.0920 rad (issue 15: tau1 = 0.00108, tau2 = 0.03, zeta = 0.1)
-    assert env.delta_peak_rad <= 1.15 * 0.0920
+def test_tightness_paper():
+    """Issue 15's target: within 15 % of the searched worst case, paper scenario."""
+    sc, gains = Scenario.paper(), (0.9428, 0.2253)
+    env = burn_envelope(sc, gains)
+    worst = _searched_worst(sc, gains)
+    # issue 15: |delta| reaches 0.0920 rad at tau1 = 0.00108 s, tau2 = 0.03 s, zeta = 0.1
+    assert worst[0] >= 0.0919
+    bounds = np.array([env.delta_peak_rad, env.delta_rate_peak_rad_s, env.psi_t1_rad])
+    assert np.all(bounds >= worst * (1 - 1e-5))
+    assert np.all(bounds <= 1.15 * worst), bounds / worst
+
+
+@pytest.mark.slow
+def test_tightness_other_vehicle():
+    sc = Scenario.from_toml("examples/scenarios/other_vehicle.toml")
+    gains = (1.645, 0.2623)
+    env = burn_envelope(sc, gains)
+    worst = _searched_worst(sc, gains)
+    bounds = np.array([env.delta_peak_rad, env.delta_rate_peak_rad_s, env.psi_t1_rad])
+    assert np.all(bounds >= worst * (1 - 1e-5))
+    assert np.all(bounds[:2] <= 1.15 * worst[:2]), bounds / worst

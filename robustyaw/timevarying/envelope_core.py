@@ -484,20 +484,26 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         Xs = _up(Vsup.reshape(B, N_BLOCKS, 5) + dinv[:, None, :] * Es[:, :, None])
         X, Sk = Xs[:, 0], Xs[:, 1:]
         rz = r[:, 2]
-        wz_x = rw[:, None] * rz[:, None] * _abs_apply("wz", X, kp, kd, q_c)
-        F = wz_x
-        Fk = np.zeros((B, 3, 5))          # the forcing attributed to each parameter
+        # |dA_q| applied to each |s_k| (k: the sensitivity, j: the matrix A_j), vectorised:
+        # |A_g| v = v4 e4; |A_w| v = v3 e2 + (|kp| v0 + |kd| v1 + v2 + 2 zeta v3 + v4) e3;
+        # |A_z| v = 2 omega v3 e3; |A_wz| v = 2 v3 e3
+        zc, w2 = q_c[:, 2, None], 2.0 * q_c[:, 1, None]
+        s3 = Sk[..., 3]
+        lin = (abs(kp) * Sk[..., 0] + abs(kd) * Sk[..., 1] + Sk[..., 2] + 2.0 * zc * s3
+               + Sk[..., 4])
+        pj = np.zeros((B, 3, 3, 5))        # [b, k, j]: r_j |A_j| s_k (A_wz with j = zeta)
+        pj[:, :, 0, 4] = r[:, 0, None] * Sk[..., 4]
+        pj[:, :, 1, 2] = rw[:, None] * s3
+        pj[:, :, 1, 3] = rw[:, None] * lin
+        pj[:, :, 2, 3] = rz[:, None] * (w2 + 2.0 * rw[:, None]) * s3
+        pj = _up(pj)
+        wz_x = np.zeros((B, 5))
+        wz_x[:, 3] = _up(2.0 * rw * rz * X[:, 3])
+        rk = r[:, :, None, None] * pj      # the forcing r_k r_j |A_j| s_k
+        F = _up(wz_x + _up(rk.sum(axis=(1, 2))))
+        Fk = 0.5 * (rk.sum(axis=2) + rk.sum(axis=1))      # attributed to each parameter
         Fk[:, 1] += 0.5 * wz_x
         Fk[:, 2] += 0.5 * wz_x
-        for k in range(3):
-            sk = Sk[:, k]
-            parts = [r[:, j, None] * _abs_apply(nm, sk, kp, kd, q_c)
-                     for j, nm in enumerate(("g", "w", "z"))]
-            parts[2] = parts[2] + (rw * rz)[:, None] * _abs_apply("wz", sk, kp, kd, q_c)
-            for j in range(3):
-                Fk[:, k] += 0.5 * r[:, k, None] * parts[j]
-                Fk[:, j] += 0.5 * r[:, k, None] * parts[j]
-            F = _up(F + r[:, k, None] * _up(parts[0] + parts[1] + parts[2]))
         beta = float(grid.band[i])
         if beta > 0:
             band = _abs_apply("a", X, kp, kd, q_c)
