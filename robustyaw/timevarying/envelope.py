@@ -469,12 +469,11 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
                                 np.full((2, shape[0] * shape[1]), np.inf), shape, eps, margin)
     if T is None:
         return empty
-    tau = box[None]
+    tau = _initial_split(box, max_boxes)
     mu, bounds, out = _evaluate(claim, grid, tau, T, eps)
     env = np.stack([out["delta"], out["rate"]], axis=1)       # (B, 2, n)
     lower = out["lower"].max(axis=0)
-    pred = np.maximum(out["predicted"].max(axis=0), lower)
-    evaluated, rounds = 1, 0
+    evaluated, rounds = len(tau), 0
     while True:
         if not np.all(np.isfinite(bounds)):
             break
@@ -504,7 +503,6 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
         evaluated += len(new)
         rounds += 1
         lower = np.maximum(lower, out_n["lower"].max(axis=0))
-        pred = np.maximum(pred, np.maximum(out_n["predicted"].max(axis=0), lower))
         tau = np.concatenate([tau[keep], new])
         mu = tuple(np.concatenate([a[keep], b]) for a, b in zip(mu, mu_n, strict=True))
         bounds = np.concatenate([bounds[keep], bounds_n])
@@ -521,6 +519,24 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
             "tol": tol, "converged": bool(converged), "weight_mu": float(mu[0].max())}
     return EnvelopeCertificate(claim, EnvelopeStatus.CERTIFIED, "", tau, T, *mu, stated,
                                env_stated, shape, eps, margin, lower, work)
+
+
+def _initial_split(box: np.ndarray, max_boxes: int) -> np.ndarray:
+    """The box halved along each axis of positive width (when the budget allows it)."""
+    axes = [k for k in range(3) if box[k, 1] > box[k, 0]]
+    if 2 ** len(axes) > max_boxes:
+        return box[None]
+    parts = [box]
+    for k in axes:
+        mid = 0.5 * (box[k, 0] + box[k, 1])
+        new = []
+        for p in parts:
+            a, b = p.copy(), p.copy()
+            a[k, 1] = mid
+            b[k, 0] = mid
+            new += [a, b]
+        parts = new
+    return np.array(parts)
 
 
 def _split_score(contrib: np.ndarray, tau: np.ndarray) -> np.ndarray:

@@ -379,7 +379,10 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     S = int(samples)
     q_c, r = boxes.q_c, boxes.r
     A0 = loop_matrix(kp, kd, q_c, np.zeros(B))
-    absA0 = np.abs(A0)
+    unit = np.broadcast_to(np.eye(20)[:, None, :], (20, B, 20))
+    M = np.ascontiguousarray(np.transpose(_block_apply(A0, unit, kp, kd, q_c), (1, 2, 0)))
+    absM = np.ascontiguousarray(np.transpose(
+        _block_apply(np.abs(A0), unit, kp, kd, q_c, absolute=True), (1, 2, 0)))
     absT, cstar, dinv, nA = norms["absT"], norms["cstar"], norms["dinv"], norms["nA"]
     Y = np.zeros((B, 20))
     Y[:, :5] = z0
@@ -412,7 +415,7 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         coef[0] = Y
         na = len(al)
         for k in range(m):
-            acc = _block_apply(A0, coef[k], kp, kd, q_c)
+            acc = np.einsum("bij,bj->bi", M, coef[k])
             conv = al[0] * coef[k][:, D_IDX]
             for j in range(1, min(k, na - 1) + 1):
                 conv = conv + al[j] * coef[k - j][:, D_IDX]
@@ -427,8 +430,8 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         # and the radii of the exact data (a and M_z coefficients)
         cf = coef[:n_def + 1]
         acf = np.abs(cf)
-        acc = _block_apply(A0, cf, kp, kd, q_c)
-        mag = _block_apply(absA0, acf, kp, kd, q_c, absolute=True)
+        acc = np.einsum("bij,kbj->kbi", M, cf)
+        mag = np.einsum("bij,kbj->kbi", absM, acf)
         conv = np.zeros((n_def + 1, B, 4))
         aconv = np.zeros((n_def + 1, B, 4))
         radconv = np.zeros((n_def + 1, B, 4))
@@ -560,10 +563,8 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
                                           r[:, k] * wc * s[k][..., 3].max(axis=0))
             if i == n - 1:
                 contrib[:, 2, k] = r[:, k] * s[k][-1, :, 0]
-        # next node: Horner at h, with its rounding and the step's mismatch
-        Ynext = C[m].copy()
-        for k in range(m - 1, -1, -1):
-            Ynext = Ynext * h + C[k]
+        # next node: the polynomial at h, with its rounding and the step's mismatch
+        Ynext = np.einsum("k,kbi->bi", h ** pw[:m + 1], C)
         jump = _up(GAMMA * np.einsum("k,kbi->bi", hp[:m + 1], absC) + grid.dh[i] * d1)
         Jb = _pnorm(absT, jump.reshape(B, N_BLOCKS, 5))
         E = _up(En + Jb)
