@@ -3,9 +3,10 @@
 :func:`common_weight` looks for ``P = T'T`` with the smallest ``mu`` such that
 ``A'P + PA <= 2 mu P`` at the 16 vertices of the box of ``(1/tau1, 1/tau2, zeta, a)``
 (the whole actuator box, the whole a range of the window), by bisection on ``mu`` of
-an LMI feasibility problem (cvxpy + Clarabel), in the balanced coordinates of the
-centre member with ``I <= P <= kappa I``. It is only a hint: the envelope re-derives
-``mu`` per sub-box and time segment at their own vertices, and the verifier checks it.
+an LMI feasibility problem (Clarabel through :class:`robustyaw.timevarying.sdp.SDP`), in
+the balanced coordinates of the centre member with ``I <= P <= kappa I``. It is only a
+hint: the envelope re-derives ``mu`` per sub-box and time segment at their own
+vertices, and the verifier checks it.
 A weight from the Lyapunov equation of the centre member would do, but its log-norm
 over a wide box is hundreds of 1/s (the lightly damped actuator makes it
 ill-conditioned); the optimised one stays near the decay rate of the slowest mode.
@@ -25,8 +26,10 @@ import flint
 import numpy as np
 
 from robustyaw.analyses.balls import precision
+from robustyaw.analyses.certificate import SolverStatus
 from robustyaw.analyses.lmi import balancing_scaling
 from robustyaw.timevarying.envelope_core import UP, BoxSet, loop_matrix, vertex_matrices
+from robustyaw.timevarying.sdp import SDP
 
 __all__ = ["common_weight", "exp_upper"]
 
@@ -35,20 +38,18 @@ BISECTIONS = 8
 
 
 def _feasible(Vs: np.ndarray, mu: float):
-    import cvxpy as cp
-
-    P = cp.Variable((5, 5), symmetric=True)
+    """``P`` with ``I <= P <= KAPPA I`` and ``A'P + PA <= 2 mu P`` at every vertex, or None."""
     eye = np.eye(5)
-    cons = [P >> eye, P << KAPPA * eye]
-    cons += [A.T @ P + P @ A - 2.0 * mu * P << 0 for A in Vs]
-    prob = cp.Problem(cp.Minimize(0), cons)
-    try:
-        prob.solve(solver="CLARABEL")
-    except Exception:  # noqa: BLE001 - any solver failure is "not found"
+    prog = SDP()
+    P = prog.matrix(5)
+    prog.lmi([(P, 0.5, eye, eye)], -eye)
+    prog.lmi([(P, 0.5, eye, eye)], -KAPPA * eye, sign=-1.0)
+    for A in Vs:
+        prog.lmi([(P, 1.0, eye, A), (P, -mu, eye, eye)], None, sign=-1.0)
+    status, x = prog.solve({"presolve_enable": False, "chordal_decomposition_enable": False})
+    if status is not SolverStatus.OPTIMAL or x is None:
         return None
-    if prob.status != "optimal" or P.value is None:
-        return None
-    return 0.5 * (P.value + P.value.T)
+    return SDP.value(x, P)
 
 
 def common_weight(kp: float, kd: float, whole: BoxSet, a_lo: float, a_hi: float):
