@@ -215,6 +215,10 @@ class EnvelopeCertificate:
         Largest values among the simulated sub-box centres (sampled evidence).
     work : dict
         Boxes evaluated, rounds, whether the tolerance was reached.
+    limit_rad : float
+        The scenario's deflection limit (rad), drawn by :meth:`plot` (not part of the proof).
+    limit_label : str
+        Its label (from the scenario).
     """
 
     claim: EnvelopeClaim
@@ -233,6 +237,8 @@ class EnvelopeCertificate:
     margin: float = 1e-6
     lower: np.ndarray = field(default_factory=lambda: np.zeros(3))
     work: dict[str, Any] = field(default_factory=dict)
+    limit_rad: float = math.nan
+    limit_label: str = ""
 
     # ------------------------------------------------------------------ claims
     @functools.cached_property
@@ -339,6 +345,8 @@ class EnvelopeCertificate:
                 "bounds": self.bounds.tolist(),
                 "envelope": self.envelope.tolist(), "grid": list(self.grid), "eps": self.eps,
                 "margin": self.margin, "lower": self.lower.tolist(), "work": dict(self.work),
+                "limit_rad": None if math.isnan(self.limit_rad) else self.limit_rad,
+                "limit_label": self.limit_label,
                 "t_span_s": list(self.t_span_s),
                 "delta_peak_rad": float(self.bounds[:, 0].max()) if len(self.bounds) else None,
                 "delta_rate_peak_rad_s": float(self.bounds[:, 1].max()) if len(self.bounds)
@@ -363,15 +371,17 @@ class EnvelopeCertificate:
                        str(d["reason"]), arr["boxes"].reshape(-1, 3, 2), arr["weight"],
                        arr["mu"], arr["modal"], blocks, arr["metzler"],
                        arr["bounds"].reshape(-1, 3), arr["envelope"], grid,
-                       float(d["eps"]), float(d["margin"]), arr["lower"], dict(d.get("work", {})))
+                       float(d["eps"]), float(d["margin"]), arr["lower"], dict(d.get("work", {})),
+                       math.nan if d.get("limit_rad") is None else float(d["limit_rad"]),
+                       str(d.get("limit_label", "")))
         except (KeyError, TypeError, ValueError) as exc:
             raise CertificateError(f"malformed envelope certificate: {exc}") from None
 
     def plot(self, ax=None, *, limit_rad: float | None = None, limit_label: str | None = None):
         """The certified |delta| envelope against time (deg), with the scenario's limit.
 
-        ``limit_rad`` and ``limit_label`` come from the scenario (e.g.
-        ``scenario.vehicle.delta_limit`` and its name); nothing is assumed.
+        The limit and its label default to the scenario's (stored when the envelope was
+        computed); nothing is assumed.
         """
         import matplotlib.pyplot as plt
 
@@ -382,7 +392,9 @@ class EnvelopeCertificate:
         ax.stairs(env, t, color="C0", lw=1.5, label="certified bound of |delta| (every member)")
         ax.axhline(math.degrees(self.lower[0]), color="C2", ls=":", lw=1,
                    label="worst simulated sub-box centre (sampled)")
-        if limit_rad is not None:
+        limit_rad = self.limit_rad if limit_rad is None else limit_rad
+        limit_label = limit_label or self.limit_label
+        if limit_rad is not None and math.isfinite(limit_rad):
             ax.axhline(math.degrees(limit_rad), color="C3", ls="--", lw=1,
                        label=limit_label or f"limit {math.degrees(limit_rad):.3g} deg")
         ax.set_xlabel("t [s]")
@@ -517,8 +529,10 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
     env_stated = core.round_up(env.max(axis=0) * (1.0 + margin))
     work = {"evaluated": int(evaluated), "rounds": int(rounds), "max_boxes": int(max_boxes),
             "tol": tol, "converged": bool(converged), "weight_mu": float(mu[0].max())}
+    lim = scenario.vehicle.delta_limit
+    label = f"engine limit +-{math.degrees(lim):.3g} deg ({scenario.vehicle.name})"
     return EnvelopeCertificate(claim, EnvelopeStatus.CERTIFIED, "", tau, T, *mu, stated,
-                               env_stated, shape, eps, margin, lower, work)
+                               env_stated, shape, eps, margin, lower, work, lim, label)
 
 
 def _initial_split(box: np.ndarray, max_boxes: int) -> np.ndarray:
