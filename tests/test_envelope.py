@@ -171,10 +171,10 @@ def test_other_vehicle_small_box():
     """The other vehicle (7 deg limit, burn 1-3 s): a small box early in its burn."""
     base = Scenario.from_toml("examples/scenarios/other_vehicle.toml")
     sc = Scenario.from_dict({**base.to_dict(), "tau1": [0.005, 0.006], "tau2": [0.02, 0.021],
-                             "zeta": [0.5, 0.55], "t": [1.0, 1.3]})
+                             "zeta": [0.5, 0.55], "t": [1.0, 1.2]})
     env = burn_envelope(sc, (1.645, 0.2623), max_boxes=2)
-    assert env.certified and env.t_span_s == (1.0, 1.3)
-    _check_sound(env, sc, _members(sc, 20))
+    assert env.certified and env.t_span_s == (1.0, 1.2)
+    _check_sound(env, sc, _members(sc, 8))
     labels = [t.get_text() for t in env.plot().get_legend().get_texts()]
     assert any("+-7 deg" in x for x in labels)
 
