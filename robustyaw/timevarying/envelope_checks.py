@@ -25,15 +25,33 @@ Acta Numerica 19, 2010, section 10.8.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import flint
 import numpy as np
 
 from robustyaw.analyses.balls import precision, proven_definite, symmetrised
+from robustyaw.timevarying.cell_balls import ball_cell_matrix
+from robustyaw.timevarying.cell_geometry import Coordinates
 from robustyaw.timevarying.envelope_core import UP, BoxSet, vertex_matrices
 
-__all__ = ["log_norms", "mu_check", "weight_norms"]
+__all__ = ["log_norms", "mu_check", "weight_norms", "ball_vertices"]
+
+
+def ball_vertices(kp: float, kd: float, boxes: BoxSet, a_lo, a_hi, b: int, s: int):
+    """The 16 vertex matrices of box ``b`` and segment ``s`` in balls (exact products).
+
+    Same order as :func:`robustyaw.timevarying.envelope_core.vertex_matrices`; built by
+    :func:`robustyaw.timevarying.cell_balls.ball_cell_matrix` (natural coordinates) from
+    the float vertex coordinates, so no product of parameters is rounded.
+    """
+    out = []
+    for sg, sw, sz, sa in itertools.product((0, 1), repeat=4):
+        q = [float((boxes.q_lo, boxes.q_hi)[sel][b, k]) for k, sel in enumerate((sg, sw, sz))]
+        a = float((a_lo, a_hi)[sa][s])
+        out.append(ball_cell_matrix((kp, kd, q[0], q[1], q[2]), a, Coordinates.NATURAL))
+    return out
 
 
 def _sensitivity_matrices(kp: float, kd: float, q_c: np.ndarray) -> list[np.ndarray]:
@@ -67,15 +85,13 @@ def mu_check(kp: float, kd: float, boxes: BoxSet, T: np.ndarray, a_lo, a_hi, mu:
     worst = float((log_norms(kp, kd, boxes, T, a_lo, a_hi) - (mu - eps)).max())
     if not rigorous:
         return worst, None
-    V = vertex_matrices(kp, kd, boxes, a_lo, a_hi)
     with precision():
         Tb = flint.arb_mat(T.tolist())
         P = Tb.transpose() * Tb
-        for b in range(V.shape[0]):
-            for s in range(V.shape[1]):
+        for b in range(len(boxes)):
+            for s in range(len(a_lo)):
                 two_mu = 2 * (flint.arb(float(mu[b, s])) - flint.arb(float(eps)))
-                for v in range(V.shape[2]):
-                    A = flint.arb_mat(V[b, s, v].tolist())
+                for A in ball_vertices(kp, kd, boxes, a_lo, a_hi, b, s):
                     X = P * two_mu - symmetrised(A.transpose() * P) * 2
                     if not proven_definite(X):
                         return worst, (b, s)

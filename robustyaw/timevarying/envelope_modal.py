@@ -119,15 +119,16 @@ def metzler_check(kp, kd, boxes: BoxSet, W, blk, a_lo, a_hi, M, rigorous: bool) 
     worst = float((metzler(kp, kd, boxes, W, blk, a_lo, a_hi) - M).max())
     if not rigorous or worst > 0:
         return worst
-    V = vertex_matrices(kp, kd, boxes, a_lo, a_hi)
+    from robustyaw.timevarying.envelope_checks import ball_vertices
+
     with precision():
         for b in range(len(boxes)):
             Wb = flint.arb_mat(W[b].tolist())
             Wi = Wb.inv()
             blocks = _blocks(blk[b])
-            for s in range(V.shape[1]):
-                for v in range(V.shape[2]):
-                    At = Wb * flint.arb_mat(V[b, s, v].tolist()) * Wi
+            for s in range(len(a_lo)):
+                for Av in ball_vertices(kp, kd, boxes, a_lo, a_hi, b, s):
+                    At = Wb * Av * Wi
                     for k, bk in enumerate(blocks):
                         for m, bm in enumerate(blocks):
                             if not bk or not bm:
@@ -149,12 +150,13 @@ def metzler_check(kp, kd, boxes: BoxSet, W, blk, a_lo, a_hi, M, rigorous: bool) 
     return worst
 
 
-def _expm_upper(X: np.ndarray) -> np.ndarray:
-    """Proven elementwise upper bounds of ``expm(X)`` for one matrix, in balls."""
+def _expm_upper(X: np.ndarray, scale: float, cols=None) -> np.ndarray:
+    """Proven elementwise upper bounds of ``expm(X scale)`` (the product in balls too)."""
     with precision():
-        e = flint.arb_mat(X.tolist()).exp()
+        e = (flint.arb_mat(X.tolist()) * flint.arb(float(scale))).exp()
         n = X.shape[0]
-        return np.array([[_upper(e[i, j]) for j in range(n)] for i in range(n)])
+        cols = range(n) if cols is None else cols
+        return np.array([[_upper(e[i, j]) for j in cols] for i in range(len(cols))])
 
 
 def step_matrices(M: np.ndarray, grid, rigorous: bool):
@@ -195,9 +197,11 @@ def step_matrices(M: np.ndarray, grid, rigorous: bool):
                 for j, h in enumerate(hb):
                     e = (Mb * h).exp()
                     Eh[b, s, j] = [[_upper(e[p, q]) for q in range(N)] for p in range(N)]
-                e = flint.arb_mat(aug[b, s].tolist()).exp()
-                Phi1[b, s] = [[_upper(e[p, N + q]) for q in range(N)] for p in range(N)]
-                Ssup[b, s] = _expm_upper(Mplus[b, s] * hmax)
+                unscaled = np.zeros((2 * N, 2 * N))
+                unscaled[:N, :N] = M[b, s]
+                unscaled[:N, N:] = np.eye(N)
+                Phi1[b, s] = _expm_upper(unscaled, hmax, cols=range(N, 2 * N))[:N]
+                Ssup[b, s] = _expm_upper(Mplus[b, s], hmax)
     return Eh, hidx, Phi1, Ssup
 
 
