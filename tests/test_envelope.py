@@ -117,6 +117,16 @@ def _tampered(env: EnvelopeCertificate):
     W = env.weight.copy()
     W[0, 0] *= 50.0
     yield "forged weight", dataclasses.replace(env, weight=W)
+    Mz = env.metzler.copy()
+    Mz[:, :, 1, 1] -= 1.0
+    yield "forged comparison system", dataclasses.replace(env, metzler=Mz)
+    Wm = env.modal.copy()
+    Wm[:, 0, :] *= 3.0
+    Wm[:, 1, :] += Wm[:, 2, :]
+    yield "forged modal basis", dataclasses.replace(env, modal=Wm)
+    blocks = env.blocks.copy()
+    blocks[:] = np.arange(5)
+    yield "forged blocks", dataclasses.replace(env, blocks=blocks)
 
 
 @pytest.fixture(scope="module")
