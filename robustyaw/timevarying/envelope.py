@@ -15,8 +15,8 @@ centre member, integrated by a Taylor series method whose defect is bounded a
 posteriori, with a rigorous second-order remainder (Gronwall's lemma in a weighted
 norm whose log-norm is certified at the vertices of the sub-box);
 :mod:`robustyaw.timevarying.envelope_core` states the method. The sub-box with the
-largest bound relative to the estimated worst member is bisected until every bound is
-within ``tol`` of it or the budget of boxes (work, never seconds) is spent: identical
+largest bounds relative to the best simulated sub-box centre are bisected until every
+bound is within ``tol`` of it or the budget of boxes (work, never seconds) is spent: identical
 runs give identical certificates.
 
 :meth:`EnvelopeCertificate.verify` re-derives every bound from the stored tiling,
@@ -444,8 +444,8 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
     max_boxes : int
         Budget: sub-boxes evaluated by the branch and bound (work, not time).
     tol : float
-        Stop when every bound is within ``1 + tol`` of the first-order model's estimate
-        of the worst member (an estimate that steers the search; it proves nothing).
+        Stop when every bound is within ``1 + tol`` of the largest value simulated at a
+        sub-box centre (sampled evidence; it steers the search and proves nothing).
     eps, margin : float
         Log-norm margin (1/s) and relative margin of the stated bounds (> 0).
 
@@ -482,7 +482,7 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
     if T is None:
         return empty
     tau = _initial_split(box, max_boxes)
-    mu, bounds, out = _evaluate(claim, grid, tau, T, eps)
+    parts, bounds, out = _evaluate(claim, grid, tau, T, eps)
     env = np.stack([out["delta"], out["rate"]], axis=1)       # (B, 2, n)
     lower = out["lower"].max(axis=0)
     evaluated, rounds = len(tau), 0
@@ -511,27 +511,27 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
             children += [c1, c2]
         keep = np.setdiff1d(np.arange(len(tau)), cand)
         new = np.array(children)
-        mu_n, bounds_n, out_n = _evaluate(claim, grid, new, T, eps)
+        parts_n, bounds_n, out_n = _evaluate(claim, grid, new, T, eps)
         evaluated += len(new)
         rounds += 1
         lower = np.maximum(lower, out_n["lower"].max(axis=0))
         tau = np.concatenate([tau[keep], new])
-        mu = tuple(np.concatenate([a[keep], b]) for a, b in zip(mu, mu_n, strict=True))
+        parts = tuple(np.concatenate([a[keep], b]) for a, b in zip(parts, parts_n, strict=True))
         bounds = np.concatenate([bounds[keep], bounds_n])
         env = np.concatenate([env[keep], np.stack([out_n["delta"], out_n["rate"]], axis=1)])
         out = {"contrib": np.concatenate([out["contrib"][keep], out_n["contrib"]])}
     if not np.all(np.isfinite(bounds)):
         return EnvelopeCertificate(claim, EnvelopeStatus.NOT_CERTIFIED,
-                                   "not certified: a sub-box bound is not finite", tau, T, *mu,
+                                   "not certified: a sub-box bound is not finite", tau, T, *parts,
                                    np.full(bounds.shape, np.inf), np.full(env.shape[1:], np.inf),
                                    shape, eps, margin, lower)
     stated = core.round_up(bounds * (1.0 + margin))
     env_stated = core.round_up(env.max(axis=0) * (1.0 + margin))
     work = {"evaluated": int(evaluated), "rounds": int(rounds), "max_boxes": int(max_boxes),
-            "tol": tol, "converged": bool(converged), "weight_mu": float(mu[0].max())}
+            "tol": tol, "converged": bool(converged), "weight_mu": float(parts[0].max())}
     lim = scenario.vehicle.delta_limit
     label = f"engine limit +-{math.degrees(lim):.3g} deg ({scenario.vehicle.name})"
-    return EnvelopeCertificate(claim, EnvelopeStatus.CERTIFIED, "", tau, T, *mu, stated,
+    return EnvelopeCertificate(claim, EnvelopeStatus.CERTIFIED, "", tau, T, *parts, stated,
                                env_stated, shape, eps, margin, lower, work, lim, label)
 
 
