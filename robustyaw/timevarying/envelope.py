@@ -15,8 +15,8 @@ centre member, integrated by a Taylor series method whose defect is bounded a
 posteriori, with a rigorous second-order remainder (Gronwall's lemma in a weighted
 norm whose log-norm is certified at the vertices of the sub-box);
 :mod:`robustyaw.timevarying.envelope_core` states the method. The sub-box with the
-largest bound relative to the estimated worst member is bisected until every bound is
-within ``tol`` of it or the budget of boxes (work, never seconds) is spent: identical
+largest bounds relative to the best simulated sub-box centre are bisected until every
+bound is within ``tol`` of it or the budget of boxes (work, never seconds) is spent: identical
 runs give identical certificates.
 
 :meth:`EnvelopeCertificate.verify` re-derives every bound from the stored tiling,
@@ -56,10 +56,10 @@ from robustyaw.validation import finite_float
 
 __all__ = ["EnvelopeClaim", "EnvelopeCertificate", "EnvelopeStatus", "burn_envelope"]
 
-DEFAULT_MAX_BOXES = 32
+DEFAULT_MAX_BOXES = 160
 """Default budget: sub-boxes evaluated by the branch and bound."""
 N_SEG = 8
-DEGREE = 24
+DEGREE = 16
 SAMPLES = 16
 SPLIT_FRACTION = 0.34     # share of the sub-boxes bisected per round (the largest bounds)
 STEP_NORM = 2.5          # step x (largest rate of the loop matrix)
@@ -215,6 +215,10 @@ class EnvelopeCertificate:
         Largest values among the simulated sub-box centres (sampled evidence).
     work : dict
         Boxes evaluated, rounds, whether the tolerance was reached.
+    limit_rad : float
+        The scenario's deflection limit (rad), drawn by :meth:`plot` (not part of the proof).
+    limit_label : str
+        Its label (from the scenario).
     """
 
     claim: EnvelopeClaim
@@ -233,6 +237,8 @@ class EnvelopeCertificate:
     margin: float = 1e-6
     lower: np.ndarray = field(default_factory=lambda: np.zeros(3))
     work: dict[str, Any] = field(default_factory=dict)
+    limit_rad: float = math.nan
+    limit_label: str = ""
 
     # ------------------------------------------------------------------ claims
     @functools.cached_property
@@ -339,6 +345,8 @@ class EnvelopeCertificate:
                 "bounds": self.bounds.tolist(),
                 "envelope": self.envelope.tolist(), "grid": list(self.grid), "eps": self.eps,
                 "margin": self.margin, "lower": self.lower.tolist(), "work": dict(self.work),
+                "limit_rad": None if math.isnan(self.limit_rad) else self.limit_rad,
+                "limit_label": self.limit_label,
                 "t_span_s": list(self.t_span_s),
                 "delta_peak_rad": float(self.bounds[:, 0].max()) if len(self.bounds) else None,
                 "delta_rate_peak_rad_s": float(self.bounds[:, 1].max()) if len(self.bounds)
@@ -363,15 +371,17 @@ class EnvelopeCertificate:
                        str(d["reason"]), arr["boxes"].reshape(-1, 3, 2), arr["weight"],
                        arr["mu"], arr["modal"], blocks, arr["metzler"],
                        arr["bounds"].reshape(-1, 3), arr["envelope"], grid,
-                       float(d["eps"]), float(d["margin"]), arr["lower"], dict(d.get("work", {})))
+                       float(d["eps"]), float(d["margin"]), arr["lower"], dict(d.get("work", {})),
+                       math.nan if d.get("limit_rad") is None else float(d["limit_rad"]),
+                       str(d.get("limit_label", "")))
         except (KeyError, TypeError, ValueError) as exc:
             raise CertificateError(f"malformed envelope certificate: {exc}") from None
 
     def plot(self, ax=None, *, limit_rad: float | None = None, limit_label: str | None = None):
         """The certified |delta| envelope against time (deg), with the scenario's limit.
 
-        ``limit_rad`` and ``limit_label`` come from the scenario (e.g.
-        ``scenario.vehicle.delta_limit`` and its name); nothing is assumed.
+        The limit and its label default to the scenario's (stored when the envelope was
+        computed); nothing is assumed.
         """
         import matplotlib.pyplot as plt
 
@@ -382,7 +392,9 @@ class EnvelopeCertificate:
         ax.stairs(env, t, color="C0", lw=1.5, label="certified bound of |delta| (every member)")
         ax.axhline(math.degrees(self.lower[0]), color="C2", ls=":", lw=1,
                    label="worst simulated sub-box centre (sampled)")
-        if limit_rad is not None:
+        limit_rad = self.limit_rad if limit_rad is None else limit_rad
+        limit_label = limit_label or self.limit_label
+        if limit_rad is not None and math.isfinite(limit_rad):
             ax.axhline(math.degrees(limit_rad), color="C3", ls="--", lw=1,
                        label=limit_label or f"limit {math.degrees(limit_rad):.3g} deg")
         ax.set_xlabel("t [s]")
@@ -432,8 +444,8 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
     max_boxes : int
         Budget: sub-boxes evaluated by the branch and bound (work, not time).
     tol : float
-        Stop when every bound is within ``1 + tol`` of the first-order model's estimate
-        of the worst member (an estimate that steers the search; it proves nothing).
+        Stop when every bound is within ``1 + tol`` of the largest value simulated at a
+        sub-box centre (sampled evidence; it steers the search and proves nothing).
     eps, margin : float
         Log-norm margin (1/s) and relative margin of the stated bounds (> 0).
 
@@ -469,12 +481,11 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
                                 np.full((2, shape[0] * shape[1]), np.inf), shape, eps, margin)
     if T is None:
         return empty
-    tau = box[None]
-    mu, bounds, out = _evaluate(claim, grid, tau, T, eps)
+    tau = _initial_split(box, max_boxes)
+    parts, bounds, out = _evaluate(claim, grid, tau, T, eps)
     env = np.stack([out["delta"], out["rate"]], axis=1)       # (B, 2, n)
     lower = out["lower"].max(axis=0)
-    pred = np.maximum(out["predicted"].max(axis=0), lower)
-    evaluated, rounds = 1, 0
+    evaluated, rounds = len(tau), 0
     while True:
         if not np.all(np.isfinite(bounds)):
             break
@@ -500,27 +511,46 @@ def burn_envelope(scenario: Scenario, gains, *, max_boxes: int = DEFAULT_MAX_BOX
             children += [c1, c2]
         keep = np.setdiff1d(np.arange(len(tau)), cand)
         new = np.array(children)
-        mu_n, bounds_n, out_n = _evaluate(claim, grid, new, T, eps)
+        parts_n, bounds_n, out_n = _evaluate(claim, grid, new, T, eps)
         evaluated += len(new)
         rounds += 1
         lower = np.maximum(lower, out_n["lower"].max(axis=0))
-        pred = np.maximum(pred, np.maximum(out_n["predicted"].max(axis=0), lower))
         tau = np.concatenate([tau[keep], new])
-        mu = tuple(np.concatenate([a[keep], b]) for a, b in zip(mu, mu_n, strict=True))
+        parts = tuple(np.concatenate([a[keep], b]) for a, b in zip(parts, parts_n, strict=True))
         bounds = np.concatenate([bounds[keep], bounds_n])
         env = np.concatenate([env[keep], np.stack([out_n["delta"], out_n["rate"]], axis=1)])
         out = {"contrib": np.concatenate([out["contrib"][keep], out_n["contrib"]])}
     if not np.all(np.isfinite(bounds)):
         return EnvelopeCertificate(claim, EnvelopeStatus.NOT_CERTIFIED,
-                                   "not certified: a sub-box bound is not finite", tau, T, *mu,
+                                   "not certified: a sub-box bound is not finite", tau, T, *parts,
                                    np.full(bounds.shape, np.inf), np.full(env.shape[1:], np.inf),
                                    shape, eps, margin, lower)
     stated = core.round_up(bounds * (1.0 + margin))
     env_stated = core.round_up(env.max(axis=0) * (1.0 + margin))
     work = {"evaluated": int(evaluated), "rounds": int(rounds), "max_boxes": int(max_boxes),
-            "tol": tol, "converged": bool(converged), "weight_mu": float(mu[0].max())}
-    return EnvelopeCertificate(claim, EnvelopeStatus.CERTIFIED, "", tau, T, *mu, stated,
-                               env_stated, shape, eps, margin, lower, work)
+            "tol": tol, "converged": bool(converged), "weight_mu": float(parts[0].max())}
+    lim = scenario.vehicle.delta_limit
+    label = f"engine limit +-{math.degrees(lim):.3g} deg ({scenario.vehicle.name})"
+    return EnvelopeCertificate(claim, EnvelopeStatus.CERTIFIED, "", tau, T, *parts, stated,
+                               env_stated, shape, eps, margin, lower, work, lim, label)
+
+
+def _initial_split(box: np.ndarray, max_boxes: int) -> np.ndarray:
+    """The box halved along each axis of positive width (when the budget allows it)."""
+    axes = [k for k in range(3) if box[k, 1] > box[k, 0]]
+    if 2 ** len(axes) > max_boxes:
+        return box[None]
+    parts = [box]
+    for k in axes:
+        mid = 0.5 * (box[k, 0] + box[k, 1])
+        new = []
+        for p in parts:
+            a, b = p.copy(), p.copy()
+            a[k, 1] = mid
+            b[k, 0] = mid
+            new += [a, b]
+        parts = new
+    return np.array(parts)
 
 
 def _split_score(contrib: np.ndarray, tau: np.ndarray) -> np.ndarray:

@@ -30,16 +30,18 @@ rigorous remainder):
    ``A'P + PA <= 2 mu P`` on each time segment.
 2. The remainder ``R = x - x_c - sum dq_k s_k`` obeys
    ``R' = A(q, a) R + d_omega d_zeta A_oz x_c + dA_q sum_k dq_k s_k + (a - a_nom) E_a
-   (x_c + sum_k dq_k s_k)``: second order in the box's width (plus the a band), bounded
-   by the same Gronwall argument. ``mu`` is certified at the 16 vertices of the box of
-   ``(g, omega, zeta, a)`` of the segment: ``lambda_max`` of a multi-affine symmetric
-   matrix function is convex along each coordinate, so its maximum over the box is at a
-   vertex.
+   (x_c + sum_k dq_k s_k)``: second order in the box's width (plus the a band). It is
+   bounded by a comparison system of block norms in the modal coordinates of the centre
+   member (:mod:`robustyaw.timevarying.envelope_modal`), whose Metzler matrix is
+   certified at the 16 vertices of the box of ``(g, omega, zeta, a)`` of each segment
+   (the largest eigenvalue and the norm of a multi-affine matrix function are convex
+   along each coordinate, so their maxima over the box are at vertices); a forcing on
+   the fast first actuator stage then decays at its own rate ``1/tau1``.
 3. An output ``y = c(q) z`` (delta, w times omega, psi) is bounded on each step by the
    first-order model evaluated exactly at ``S + 1`` points of the step, plus
    ``(spacing^2 / 8) sup |y''|`` (between two samples a smooth function exceeds the
    nearer sample by at most that at an interior extremum), plus ``|c(q)|_P^*`` times the
-   error and remainder bounds.
+   nominal error bound and the block norms of the remainder times those of ``c W^-1``.
 
 Every quantity that enters a bound is a non-negative sum of products, rounded upward
 (the factor :data:`UP`, far above the ``gamma`` of the few operations involved).
@@ -377,7 +379,10 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     S = int(samples)
     q_c, r = boxes.q_c, boxes.r
     A0 = loop_matrix(kp, kd, q_c, np.zeros(B))
-    absA0 = np.abs(A0)
+    unit = np.broadcast_to(np.eye(20)[:, None, :], (20, B, 20))
+    M = np.ascontiguousarray(np.transpose(_block_apply(A0, unit, kp, kd, q_c), (1, 2, 0)))
+    absM = np.ascontiguousarray(np.transpose(
+        _block_apply(np.abs(A0), unit, kp, kd, q_c, absolute=True), (1, 2, 0)))
     absT, cstar, dinv, nA = norms["absT"], norms["cstar"], norms["dinv"], norms["nA"]
     Y = np.zeros((B, 20))
     Y[:, :5] = z0
@@ -410,7 +415,7 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         coef[0] = Y
         na = len(al)
         for k in range(m):
-            acc = _block_apply(A0, coef[k], kp, kd, q_c)
+            acc = np.einsum("bij,bj->bi", M, coef[k])
             conv = al[0] * coef[k][:, D_IDX]
             for j in range(1, min(k, na - 1) + 1):
                 conv = conv + al[j] * coef[k - j][:, D_IDX]
@@ -425,8 +430,8 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         # and the radii of the exact data (a and M_z coefficients)
         cf = coef[:n_def + 1]
         acf = np.abs(cf)
-        acc = _block_apply(A0, cf, kp, kd, q_c)
-        mag = _block_apply(absA0, acf, kp, kd, q_c, absolute=True)
+        acc = np.einsum("bij,kbj->kbi", M, cf)
+        mag = np.einsum("bij,kbj->kbi", absM, acf)
         conv = np.zeros((n_def + 1, B, 4))
         aconv = np.zeros((n_def + 1, B, 4))
         radconv = np.zeros((n_def + 1, B, 4))
@@ -482,20 +487,26 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         Xs = _up(Vsup.reshape(B, N_BLOCKS, 5) + dinv[:, None, :] * Es[:, :, None])
         X, Sk = Xs[:, 0], Xs[:, 1:]
         rz = r[:, 2]
-        wz_x = rw[:, None] * rz[:, None] * _abs_apply("wz", X, kp, kd, q_c)
-        F = wz_x
-        Fk = np.zeros((B, 3, 5))          # the forcing attributed to each parameter
+        # |dA_q| applied to each |s_k| (k: the sensitivity, j: the matrix A_j), vectorised:
+        # |A_g| v = v4 e4; |A_w| v = v3 e2 + (|kp| v0 + |kd| v1 + v2 + 2 zeta v3 + v4) e3;
+        # |A_z| v = 2 omega v3 e3; |A_wz| v = 2 v3 e3
+        zc, w2 = q_c[:, 2, None], 2.0 * q_c[:, 1, None]
+        s3 = Sk[..., 3]
+        lin = (abs(kp) * Sk[..., 0] + abs(kd) * Sk[..., 1] + Sk[..., 2] + 2.0 * zc * s3
+               + Sk[..., 4])
+        pj = np.zeros((B, 3, 3, 5))        # [b, k, j]: r_j |A_j| s_k (A_wz with j = zeta)
+        pj[:, :, 0, 4] = r[:, 0, None] * Sk[..., 4]
+        pj[:, :, 1, 2] = rw[:, None] * s3
+        pj[:, :, 1, 3] = rw[:, None] * lin
+        pj[:, :, 2, 3] = rz[:, None] * (w2 + 2.0 * rw[:, None]) * s3
+        pj = _up(pj)
+        wz_x = np.zeros((B, 5))
+        wz_x[:, 3] = _up(2.0 * rw * rz * X[:, 3])
+        rk = r[:, :, None, None] * pj      # the forcing r_k r_j |A_j| s_k
+        F = _up(wz_x + _up(rk.sum(axis=(1, 2))))
+        Fk = 0.5 * (rk.sum(axis=2) + rk.sum(axis=1))      # attributed to each parameter
         Fk[:, 1] += 0.5 * wz_x
         Fk[:, 2] += 0.5 * wz_x
-        for k in range(3):
-            sk = Sk[:, k]
-            parts = [r[:, j, None] * _abs_apply(nm, sk, kp, kd, q_c)
-                     for j, nm in enumerate(("g", "w", "z"))]
-            parts[2] = parts[2] + (rw * rz)[:, None] * _abs_apply("wz", sk, kp, kd, q_c)
-            for j in range(3):
-                Fk[:, k] += 0.5 * r[:, k, None] * parts[j]
-                Fk[:, j] += 0.5 * r[:, k, None] * parts[j]
-            F = _up(F + r[:, k, None] * _up(parts[0] + parts[1] + parts[2]))
         beta = float(grid.band[i])
         if beta > 0:
             band = _abs_apply("a", X, kp, kd, q_c)
@@ -552,10 +563,8 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
                                           r[:, k] * wc * s[k][..., 3].max(axis=0))
             if i == n - 1:
                 contrib[:, 2, k] = r[:, k] * s[k][-1, :, 0]
-        # next node: Horner at h, with its rounding and the step's mismatch
-        Ynext = C[m].copy()
-        for k in range(m - 1, -1, -1):
-            Ynext = Ynext * h + C[k]
+        # next node: the polynomial at h, with its rounding and the step's mismatch
+        Ynext = np.einsum("k,kbi->bi", h ** pw[:m + 1], C)
         jump = _up(GAMMA * np.einsum("k,kbi->bi", hp[:m + 1], absC) + grid.dh[i] * d1)
         Jb = _pnorm(absT, jump.reshape(B, N_BLOCKS, 5))
         E = _up(En + Jb)
