@@ -1,4 +1,11 @@
-"""Assertions for users' own pytest suites: is a Lyapunov certificate valid?
+"""Assertions for users' own pytest suites: is a certificate valid?
+
+They take a :class:`~robustyaw.analyses.certificate.LyapunovCertificate` (the message
+then names each failing LMI) or any certified result of the package that has a
+``certified`` flag and a ``verify()`` re-check, e.g. the
+:class:`~robustyaw.timevarying.TimeVaryingResult` of
+:func:`~robustyaw.timevarying.time_varying_certificate`: it counts as certified only
+when the flag is set **and** ``verify()`` passes.
 
 Examples
 --------
@@ -9,6 +16,8 @@ Examples
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 from robustyaw.analyses.certificate import LyapunovCertificate, SolverStatus
 
@@ -32,25 +41,53 @@ def _explain(cert: LyapunovCertificate) -> str:
 
 
 def _check_type(cert) -> None:
-    if not isinstance(cert, LyapunovCertificate):
-        raise TypeError(f"`cert` must be a LyapunovCertificate, got {type(cert).__name__}")
+    if isinstance(cert, LyapunovCertificate):
+        return
+    if not (hasattr(cert, "certified") and callable(getattr(cert, "verify", None))):
+        raise TypeError("`cert` must be a LyapunovCertificate or a certified result with "
+                        f"`certified` and `verify()`, got {type(cert).__name__}")
 
 
-def assert_certified(cert: LyapunovCertificate) -> None:
-    """Raise ``AssertionError`` unless ``cert.certified`` (OPTIMAL and verify() passed).
+def _result_text(cert) -> str:
+    summary = getattr(cert, "summary", None)
+    return summary() if callable(summary) else repr(cert)
 
-    The message names each failing LMI and by how much it fails, or the solver
-    status when that is what failed.
+
+def assert_certified(cert: Any) -> None:
+    """Raise ``AssertionError`` unless ``cert`` is certified and its ``verify()`` passes.
+
+    For a ``LyapunovCertificate`` (certified: OPTIMAL and verify() passed) the message
+    names each failing LMI and by how much it fails, or the solver status when that is
+    what failed; for another result it gives the failed check or the result's summary.
+
+    Raises
+    ------
+    TypeError
+        When ``cert`` is neither a ``LyapunovCertificate`` nor a result with
+        ``certified`` and ``verify()``.
     """
     _check_type(cert)
-    if not cert.certified:
-        why = ("solver status is not OPTIMAL" if cert.status is not SolverStatus.OPTIMAL
-               else "verification failed")
-        raise AssertionError(f"certificate is not valid: {why}\n{_explain(cert)}")
+    if isinstance(cert, LyapunovCertificate):
+        if not cert.certified:
+            why = ("solver status is not OPTIMAL" if cert.status is not SolverStatus.OPTIMAL
+                   else "verification failed")
+            raise AssertionError(f"certificate is not valid: {why}\n{_explain(cert)}")
+        return
+    if not bool(cert.certified):
+        raise AssertionError(f"result is not certified\n{_result_text(cert)}")
+    report = cert.verify()
+    if not bool(report):
+        raise AssertionError(f"result claims to be certified but its verify() fails: "
+                             f"{report}\n{_result_text(cert)}")
 
 
-def assert_not_certified(cert: LyapunovCertificate) -> None:
-    """Raise ``AssertionError`` if ``cert.certified``; the message gives its tightest LMI."""
+def assert_not_certified(cert: Any) -> None:
+    """Raise ``AssertionError`` if ``cert`` is certified (for a ``LyapunovCertificate``
+    the message gives its tightest LMI)."""
     _check_type(cert)
-    if cert.certified:
-        raise AssertionError(f"certificate is unexpectedly valid\n{_explain(cert)}")
+    if isinstance(cert, LyapunovCertificate):
+        if cert.certified:
+            raise AssertionError(f"certificate is unexpectedly valid\n{_explain(cert)}")
+        return
+    if bool(cert.certified) and bool(cert.verify()):
+        raise AssertionError(f"result is unexpectedly certified\n{_result_text(cert)}")

@@ -125,3 +125,18 @@ def coefficients(value: object, name: str, *, allow_batch: bool = False) -> np.n
         )
     arr.setflags(write=False)
     return arr
+
+
+def scalar_or_array(out: np.ndarray) -> np.ndarray | bool:
+    """A 0-d boolean result as a Python ``bool``, any other as the array itself.
+
+    Scalar queries of the public API (``region.contains(1.33, 0.2)``) answer ``True``
+    or ``False``, not ``array(True)``.
+
+    Examples
+    --------
+    >>> scalar_or_array(np.array(True)), scalar_or_array(np.array([True])).tolist()
+    (True, [True])
+    """
+    out = np.asarray(out)
+    return bool(out) if out.ndim == 0 else out

@@ -41,7 +41,13 @@ from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon,
 from robustyaw.analyses._dpartition_geometry import Contour, RawCurve, contour_curves, line_segment
 from robustyaw.analyses.polynomials import hurwitz_stable, roots
 from robustyaw.errors import PolynomialError, RegionError
-from robustyaw.validation import coefficients, finite_float, interval, positive_float
+from robustyaw.validation import (
+    coefficients,
+    finite_float,
+    interval,
+    positive_float,
+    scalar_or_array,
+)
 
 __all__ = ["BoundaryKind", "BoundaryCurve", "Cell", "Region", "stability_region"]
 
@@ -170,8 +176,9 @@ class Region:
         """Smallest ``k2`` of the stable set (None if empty)."""
         return self._extent(1)
 
-    def contains(self, k1: Any, k2: Any) -> np.ndarray:
-        """Vectorised membership test (broadcast); boundary and outside points are False.
+    def contains(self, k1: Any, k2: Any) -> np.ndarray | bool:
+        """Vectorised membership test (broadcast); boundary and outside points are False
+        (a ``bool`` for scalar ``k1`` and ``k2``).
 
         Examples
         --------
@@ -181,7 +188,7 @@ class Region:
         """
         x, y = np.broadcast_arrays(np.asarray(k1, dtype=float), np.asarray(k2, dtype=float))
         out = shapely.contains_xy(self.geometry, x.ravel(), y.ravel())
-        return np.asarray(out, dtype=bool).reshape(x.shape)
+        return scalar_or_array(np.asarray(out, dtype=bool).reshape(x.shape))
 
     def distance_to_boundary(self, k1: Any, k2: Any) -> np.ndarray:
         """Distance of each point to the boundary of the stable set (inf if empty)."""

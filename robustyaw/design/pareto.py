@@ -122,6 +122,23 @@ def _fresh(kp, kd, seen: set, certified, window):
     return kp[ok], kd[ok]
 
 
+def _extent_grid(region, window, n: int, cap: float, v):
+    """An ``n`` x ``n`` grid over the certified region's extent within ``window`` (and its
+    steps), for a region that the window's grid misses; empty when nothing is certified."""
+    ext = list(region.certified.extents.values())
+    (kp0, kp1), (kd0, kd1) = window
+    if any(e is None for e in ext):
+        return np.empty(0), np.empty(0), 0.0, 0.0
+    (ep0, ep1), (ed0, ed1) = ext
+    ep0, ep1, ed0, ed1 = max(ep0, kp0), min(ep1, kp1), max(ed0, kd0), min(ed1, kd1)
+    if ep0 > ep1 or ed0 > ed1:
+        return np.empty(0), np.empty(0), 0.0, 0.0
+    kp, kd = (g.ravel() for g in np.meshgrid(np.linspace(ep0, ep1, n),
+                                              np.linspace(ed0, ed1, n)))
+    keep = np.abs(kp * v.psi0 + kd * v.psi_rate0) <= cap
+    return kp[keep], kd[keep], (ep1 - ep0) / (n - 1), (ed1 - ed0) / (n - 1)
+
+
 def pareto_front(
     region,
     scenario,
@@ -179,6 +196,10 @@ def pareto_front(
         np.abs(kp * v.psi0 + kd * v.psi_rate0) <= cap]
     seen: set = set()
     kp, kd = _fresh(kp, kd, seen, region.certified.contains, window)
+    sp, sd = (kp1 - kp0) / (n - 1), (kd1 - kd0) / (n - 1)
+    if kp.size == 0:  # a certified region smaller than the grid step (a sliver): its extent
+        kp, kd, sp, sd = _extent_grid(region, window, n, cap, v)
+        kp, kd = _fresh(kp, kd, seen, region.certified.contains, window)
     if kp.size == 0:
         raise RegionError("the certified region contains no gain pair of the design window "
                           f"Kp in [{kp0:.4g}, {kp1:.4g}], Kd in [{kd0:.4g}, {kd1:.4g}]")
@@ -188,7 +209,6 @@ def pareto_front(
 
     cand = evaluate(kp, kd)
     damp = screening_damping(scenario, kp, kd)
-    sp, sd = (kp1 - kp0) / (n - 1), (kd1 - kd0) / (n - 1)
     for _ in range(int(levels)):
         sp, sd = sp / 2, sd / 2
         pf = ParetoFront(cand, damp, float(min_damping), acts, tuple(t_span), (sp, sd), dt)

@@ -24,6 +24,7 @@ import shapely
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
+from robustyaw.validation import scalar_or_array
 
 __all__ = ["Tightness", "RefinementBudget", "CertifiedRegion", "certified_region"]
 
@@ -152,8 +153,11 @@ class CertifiedRegion:
         return [np.asarray(g.exterior.coords) for g in shapely.get_parts(self.geometry)
                 if not g.is_empty and hasattr(g, "exterior")]
 
-    def contains(self, kp, kd) -> np.ndarray:
-        """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast)."""
+    def contains(self, kp, kd) -> np.ndarray | bool:
+        """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast).
+
+        A ``bool`` for scalar ``kp`` and ``kd``, a boolean array otherwise.
+        """
         kp, kd = np.broadcast_arrays(np.asarray(kp, float), np.asarray(kd, float))
         fp, fd = kp.ravel(), kd.ravel()
         out = np.zeros(fp.size, dtype=bool)
@@ -162,7 +166,7 @@ class CertifiedRegion:
             p, d = fp[i:i + 2048, None], fd[i:i + 2048, None]
             inside = (p >= c[:, 0]) & (p <= c[:, 1]) & (d >= c[:, 2]) & (d <= c[:, 3])
             out[i:i + 2048] = inside.any(axis=1)
-        return out.reshape(kp.shape)
+        return scalar_or_array(out.reshape(kp.shape))
 
     def _check(self, i: int) -> None:
         if isinstance(i, bool) or not isinstance(i, int | np.integer) or \

@@ -50,6 +50,7 @@ from robustyaw.region.engine import EngineSettings
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.window import window_edges_reached
 from robustyaw.region.yaw_oracle import YawOracle
+from robustyaw.validation import scalar_or_array
 
 __all__ = [
     "RegionResolution",
@@ -208,11 +209,12 @@ class SampledRegion:
         """Largest Kd of the region."""
         return float(self.geometry.bounds[3])
 
-    def contains(self, kp, kd) -> np.ndarray:
-        """Vectorised membership (interior; broadcast)."""
+    def contains(self, kp, kd) -> np.ndarray | bool:
+        """Vectorised membership (interior; broadcast); a ``bool`` for scalar gains."""
         x, y = np.broadcast_arrays(np.asarray(kp, dtype=float), np.asarray(kd, dtype=float))
-        return np.asarray(shapely.contains_xy(self.geometry, x.ravel(), y.ravel()),
-                          dtype=bool).reshape(x.shape)
+        return scalar_or_array(np.asarray(shapely.contains_xy(self.geometry, x.ravel(),
+                                                              y.ravel()),
+                                          dtype=bool).reshape(x.shape))
 
     def summary(self) -> str:
         """A short human-readable account."""

@@ -36,7 +36,7 @@ from robustyaw.region.engine import CellCertificates, EngineSettings, certify_ce
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.robust import gains_vector
 from robustyaw.region.window import cells_contain
-from robustyaw.validation import interval
+from robustyaw.validation import interval, scalar_or_array
 
 __all__ = ["ParameterMap", "parameter_map"]
 
@@ -98,9 +98,10 @@ class ParameterMap:
         c = self.undecided
         return float(np.sum((c[:, 1] - c[:, 0]) * (c[:, 3] - c[:, 2]))) / ((x1 - x0) * (y1 - y0))
 
-    def contains(self, x, y) -> np.ndarray:
-        """True where ``(x, y)`` lies in a certified cell (closed cells; broadcast)."""
-        return cells_contain(self.cells, x, y)
+    def contains(self, x, y) -> np.ndarray | bool:
+        """True where ``(x, y)`` lies in a certified cell (closed cells; broadcast); a
+        ``bool`` for scalar ``x`` and ``y``."""
+        return scalar_or_array(cells_contain(self.cells, x, y))
 
     def verify(self, *, rigorous: bool = False) -> VerificationReport:
         """Re-check every certified cell without search; truthy when all pass.

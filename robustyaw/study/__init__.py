@@ -212,6 +212,10 @@ class StudyResults:
         return jsonable(data)
 
 
+#: Why nothing is designed when the certified region is empty (a result, not a failure).
+NOTHING_CERTIFIED = "nothing is certified for this box and gain window: no gain pair to recommend"
+
+
 def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
            skip: tuple[str, ...]) -> list[Task]:
     sc, st = scenario, settings
@@ -230,7 +234,9 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
         Task("region", task_region, (), lambda r: (sc, st)),
         Task("paper", task_paper, (), lambda r: (sc, st) if is_paper else None,
              "the paper reproduction applies to the paper scenario only"),
-        Task("design", task_design, ("region",), lambda r: (sc, st, r["region"])),
+        Task("design", task_design, ("region",),
+             lambda r: (sc, st, r["region"]) if r["region"].certified.area > 0 else None,
+             NOTHING_CERTIFIED),
         Task("witness", task_witness, ("region",), lambda r: (sc, st, r["region"])),
         Task("time_varying_region", task_time_varying_region, ("region",),
              (lambda r: (sc, st, r["region"])) if settings.time_varying_region

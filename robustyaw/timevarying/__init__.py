@@ -1,0 +1,51 @@
+"""Time-varying guarantees: LMI certificates for the burn, certified gain cells, finite burn.
+
+The public names below are imported on first access (the solvers load only then):
+
+- :func:`time_varying_certificate`, :class:`TimeVaryingResult`: is the time-varying burn
+  certified for one gain pair over the whole actuator box?
+- :func:`time_varying_gain_region`, :class:`TimeVaryingRegion`: a union of gain cells,
+  each certified by one LMI;
+- :func:`finite_burn_certificate`, :class:`FiniteBurnCertificate`: growth and peak
+  deflection bounds over the finite burn window.
+
+Examples
+--------
+>>> from robustyaw.timevarying import time_varying_certificate
+>>> time_varying_certificate.__name__
+'time_varying_certificate'
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: public name -> module that defines it (imported on first access)
+_LAZY = {
+    "time_varying_certificate": "robustyaw.timevarying.certify",
+    "TimeVaryingResult": "robustyaw.timevarying.certify",
+    "SubBoxCertificate": "robustyaw.timevarying.certify",
+    "time_varying_gain_region": "robustyaw.timevarying.cell_region",
+    "TimeVaryingRegion": "robustyaw.timevarying.cell_region",
+    "RegionSettings": "robustyaw.timevarying.cell_region",
+    "finite_burn_certificate": "robustyaw.timevarying.finite_burn",
+    "FiniteBurnCertificate": "robustyaw.timevarying.finite_burn",
+    "BurnVerdict": "robustyaw.timevarying.finite_burn",
+    "CellCertificate": "robustyaw.timevarying.gain_cell",
+    "certify_cell": "robustyaw.timevarying.gain_cell",
+}
+
+__all__ = list(_LAZY)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'robustyaw.timevarying' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

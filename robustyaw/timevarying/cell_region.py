@@ -42,6 +42,7 @@ from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import GainRegion
 from robustyaw.region.window import cells_contain
 from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell, transfer_certificate
+from robustyaw.validation import scalar_or_array
 
 __all__ = ["TimeVaryingRegion", "RegionSettings", "time_varying_gain_region"]
 
@@ -175,9 +176,10 @@ class TimeVaryingRegion:
             return math.nan
         return self.area / self.frozen_area
 
-    def contains(self, kp, kd) -> np.ndarray:
-        """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast)."""
-        return cells_contain(self.cells, kp, kd)
+    def contains(self, kp, kd) -> np.ndarray | bool:
+        """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast); a
+        ``bool`` for scalar gains."""
+        return scalar_or_array(cells_contain(self.cells, kp, kd))
 
     def verify_all(self, rigorous: bool = False) -> VerificationReport:
         """Re-check every cell certificate; truthy when all pass.
