@@ -205,12 +205,18 @@ def test_figures_keep_fonts_readable_on_the_pdf_page(paper_study):
     assert min(sizes) * scale >= 7.0 and MIN_FONT_PT >= 7.0
 
 
-def test_same_figure_set_in_html_and_pdf(paper_report):
+def test_same_figure_set_in_html_and_pdf_and_the_pdf_figures_are_vector(paper_report):
     html = paper_report.to_html()
     assert html.count('src="data:image/png;base64,') == len(paper_report.figures)
-    reader = PdfReader(io.BytesIO(paper_report.to_pdf()))
-    n_images = sum(len(p.images) for p in reader.pages)
-    assert n_images == len(paper_report.figures)
+    pdf = paper_report.to_pdf()
+    reader = PdfReader(io.BytesIO(pdf))
+    assert sum(len(p.images) for p in reader.pages) == 0   # no raster image at all
+    text = " ".join(_pdf_text(pdf))
+    for i, f in enumerate(paper_report.figures, start=1):
+        assert f"Figure {i}. {f.title}" in " ".join(text.split())
+        assert f.pdf.startswith(b"%PDF-")
+    # the figures' own text (axis labels) is in the document: they are drawn, not missing
+    assert text.count("Kp (-)") >= 2
 
 
 def test_actuator_roots_match_the_paper_within_0_1_percent(paper_study):

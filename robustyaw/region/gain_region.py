@@ -346,7 +346,8 @@ def sampled_region(scenario: Scenario, resolution: RegionResolution | None = Non
 
 def _label_boundary(geom, regions, params, bvals, b_of_t, scenario, res):
     """Label boundary samples by the member whose D-partition wall passes there."""
-    parts = [orient(g, 1.0) for g in shapely.get_parts(geom) if isinstance(g, Polygon)]
+    parts = [orient(g, 1.0) for g in shapely.get_parts(geom)
+             if isinstance(g, Polygon) and not g.is_empty]  # an empty region has one empty part
     if not parts:
         return ()
     (p_lo, p_hi), (d_lo, d_hi) = scenario.kp_range, scenario.kd_range

@@ -1,18 +1,19 @@
-"""Figures of the report: matplotlib figures rendered once to PNG bytes.
+"""Figures of the report: matplotlib figures rendered once to PNG and to vector PDF.
 
-Every figure is a :class:`FigureAsset` (key, title, caption, evidence label, PNG
-bytes). The HTML report embeds the PNG as a base64 data URI and the PDF report
-draws the same bytes, so both show identical pictures. Figures are drawn from the
-``results.json`` data (polygons, points) or with a result object's own ``plot``;
-fonts are at least 8 pt at the size the figure is shown.
+Every figure is a :class:`FigureAsset` (key, title, caption, evidence label, PNG bytes
+and a one-page vector PDF of the same drawing). The HTML report embeds the PNG as a
+base64 data URI; the PDF report places the vector PDF page, so both show the same
+picture and the PDF's figures stay sharp at any zoom. Figures are drawn from the
+``results.json`` data (polygons, points) or from a result object's arrays; fonts are at
+least 8 pt at the size the figure is shown.
 
 Examples
 --------
 >>> fig, ax = new_figure(2, 1)
 >>> _ = ax.plot([0, 1], [0, 1])
 >>> a = render(fig, key="k", title="t", caption="c", evidence="model", dpi=50)
->>> a.png[:8] == b"\\x89PNG\\r\\n\\x1a\\n", a.size_px()
-(True, (100, 50))
+>>> a.png[:8] == b"\\x89PNG\\r\\n\\x1a\\n", a.size_px(), a.pdf[:5], a.size_in()
+(True, (100, 50), b'%PDF-', (2.0, 1.0))
 """
 
 from __future__ import annotations
@@ -55,6 +56,20 @@ class FigureAsset:
     caption: str
     evidence: str
     png: bytes
+    pdf: bytes = b""
+
+    def size_in(self) -> tuple[float, float]:
+        """(width, height) of the drawing in inches (the PNG's pixels over its resolution)."""
+        w, h = self.size_px()
+        return round(w / self.dpi(), 3), round(h / self.dpi(), 3)
+
+    def dpi(self) -> float:
+        """Resolution of the PNG (dots per inch, from its pHYs chunk; ``DPI`` without)."""
+        i = self.png.find(b"pHYs")
+        if i < 0:
+            return float(DPI)
+        ppm = int.from_bytes(self.png[i + 4:i + 8], "big")
+        return ppm * 0.0254 if ppm else float(DPI)
 
     def data_uri(self) -> str:
         """The PNG as a ``data:image/png;base64,...`` URI (self-contained HTML)."""
@@ -115,17 +130,22 @@ def _fonts(fig: Figure) -> None:
 
 def render(fig: Any, *, key: str, title: str, caption: str, evidence: str,
            dpi: int = DPI) -> FigureAsset:
-    """Render ``fig`` (a matplotlib Figure) to PNG bytes and release it."""
+    """Render ``fig`` (a matplotlib Figure) to PNG and vector PDF bytes and release it."""
     import sys
+
+    import matplotlib
 
     _fonts(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
+    vec = io.BytesIO()
+    with matplotlib.rc_context({"pdf.fonttype": 42}):  # TrueType: real, extractable text
+        fig.savefig(vec, format="pdf", metadata={"CreationDate": None})
     plt = sys.modules.get("matplotlib.pyplot")
     if plt is not None and getattr(fig, "number", None) is not None:
         plt.close(fig)  # a figure made by pyplot (e.g. a result's own plot()) is released
     return FigureAsset(key=key, title=title, caption=caption, evidence=evidence,
-                       png=buf.getvalue())
+                       png=buf.getvalue(), pdf=vec.getvalue())
 
 
 def _fill(ax, polys, **kw) -> None:

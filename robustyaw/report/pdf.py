@@ -18,6 +18,7 @@ from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
 from reportlab.lib.units import cm
 from reportlab.platypus import (
     BaseDocTemplate,
+    Flowable,
     Frame,
     Image,
     KeepTogether,
@@ -149,19 +150,62 @@ def _column_widths(columns, rows, width: float) -> list[float]:
     return [width * w / total for w in weights]
 
 
-def _image(fig: FigureAsset, width: float, max_height: float = PDF_BOX_IN[1] * 72) -> Image:
-    w, h = fig.size_px()
-    dpi_w, dpi_h = w / 110 * 72, h / 110 * 72  # natural size in points (figures at 110 dpi)
-    scale = min(1.0, width / dpi_w, max_height / dpi_h)
-    return Image(io.BytesIO(fig.png), width=dpi_w * scale, height=dpi_h * scale)
+class _VectorFigure(Flowable):
+    """Space for a figure's vector PDF page; where it lands is recorded in ``placements``.
+
+    reportlab lays the page out (and may draw it more than once: ``multiBuild`` runs
+    passes until the contents settle); the last pass's position is the one kept, and
+    :func:`_place_figures` draws the figure's own PDF page there afterwards.
+    """
+
+    def __init__(self, fig: FigureAsset, width: float, height: float, placements: dict):
+        super().__init__()
+        self.fig, self.width, self.height, self.placements = fig, width, height, placements
+
+    def wrap(self, avail_width, avail_height):  # noqa: D102 - reportlab API
+        return self.width, self.height
+
+    def draw(self) -> None:  # noqa: D102 - reportlab API
+        x, y = self.canv.absolutePosition(0, 0)
+        self.placements[self.fig.key] = (self.canv.getPageNumber(), x, y, self.width,
+                                         self.height, self.fig)
 
 
-def _answer(display: dict, figs: dict, width: float, st) -> list[Any]:
+def _image(fig: FigureAsset, width: float, placements: dict,
+           max_height: float = PDF_BOX_IN[1] * 72):
+    w_in, h_in = fig.size_in()
+    nat_w, nat_h = w_in * 72, h_in * 72  # natural size in points
+    scale = min(1.0, width / nat_w, max_height / nat_h)
+    if not fig.pdf:  # a figure without a vector drawing keeps its raster image
+        return Image(io.BytesIO(fig.png), width=nat_w * scale, height=nat_h * scale)
+    return _VectorFigure(fig, nat_w * scale, nat_h * scale, placements)
+
+
+def _place_figures(pdf: bytes, placements: dict) -> bytes:
+    """Draw each figure's vector PDF page into the space reserved for it (pypdf)."""
+    from pypdf import PdfReader, PdfWriter, Transformation
+
+    if not placements:
+        return pdf
+    writer = PdfWriter(clone_from=PdfReader(io.BytesIO(pdf)))
+    for page_no, x, y, w, h, fig in placements.values():
+        src = PdfReader(io.BytesIO(fig.pdf)).pages[0]
+        box = src.mediabox
+        sx, sy = w / float(box.width), h / float(box.height)
+        op = Transformation().translate(-float(box.left), -float(box.bottom)).scale(sx, sy) \
+            .translate(x, y)
+        writer.pages[page_no - 1].merge_transformed_page(src, op)
+    out = io.BytesIO()
+    writer.write(out)
+    return out.getvalue()
+
+
+def _answer(display: dict, figs: dict, width: float, st, placements: dict) -> list[Any]:
     out: list[Any] = []
     key = display.get("region_figure")
     if key:
         i, f = figs[key]
-        out += [_image(f, width, max_height=9.4 * cm),
+        out += [_image(f, width, placements, max_height=9.4 * cm),
                 _p(f"Figure {i}. {f.title}. {f.caption}", st["small"]), Spacer(1, 4)]
     a = display["answer"]
     for title, block in (("Recommended gains", "recommended"),
@@ -206,7 +250,8 @@ def render_pdf(data: dict[str, Any], display: dict[str, Any],
     if man.get("settings", {}).get("fast"):
         story.append(_p("Fast mode: coarse resolutions and few Monte Carlo runs (a smoke "
                         "test). Do not quote these numbers.", st["warn"]))
-    story += [Spacer(1, 4), *_answer(display, figs, width, st), PageBreak()]
+    placements: dict = {}
+    story += [Spacer(1, 4), *_answer(display, figs, width, st, placements), PageBreak()]
     toc = TableOfContents()
     toc.levelStyles = [st["toc1"]]
     story += [_p("Contents", st["title"]), toc, PageBreak()]
@@ -224,7 +269,7 @@ def render_pdf(data: dict[str, Any], display: dict[str, Any],
         for key in s["figures"]:
             i, f = figs[key]
             story.append(KeepTogether([
-                _image(f, width),
+                _image(f, width, placements),
                 _p(f"Figure {i}. {f.title}. {f.caption} [{f.evidence}]", st["small"]),
                 Spacer(1, 8)]))
     for i, t in enumerate(manifest_tables(man)):
@@ -234,7 +279,7 @@ def render_pdf(data: dict[str, Any], display: dict[str, Any],
             part = [KeepTogether([heading, *part])]
         story += part
     doc.multiBuild(story)
-    return buf.getvalue()
+    return _place_figures(buf.getvalue(), placements)
 
 
 def _footer(canvas, doc) -> None:

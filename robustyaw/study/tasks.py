@@ -279,8 +279,11 @@ def task_witness(scenario: Scenario, settings: StudySettings,
     geom = region.certified.geometry
     if geom.is_empty:
         geom = region.sampled.geometry
-    c = geom.centroid
-    ref = (float(c.x), float(c.y))
+    if geom.is_empty:  # nothing certified nor sampled: the unstable pair of smallest gains
+        ref = (float(scenario.kp_range[0]), float(scenario.kd_range[0]))
+    else:
+        c = geom.centroid
+        ref = (float(c.x), float(c.y))
     w = None
     for bound in WITNESS_ABSCISSAE:
         w = find_witness(scenario, np.linspace(*scenario.kp_range, n),
