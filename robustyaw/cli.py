@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 __all__ = ["main", "build_parser", "cmd_report", "cmd_paper", "cmd_scenario", "cmd_sweep",
-           "check_output_dir"]
+           "check_output_dir", "option_message"]
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -108,9 +108,33 @@ def build_parser() -> argparse.ArgumentParser:
                      help="threads per LocalCluster worker (default 1)")
     swp.add_argument("--resume", action="store_true",
                      help="continue the sweep in --out, skipping finished tasks")
+    swp.add_argument("--no-dashboard", action="store_true",
+                     help="start the LocalCluster without its Dask dashboard")
     swp.add_argument("--quiet", action="store_true", help="no progress, no summary")
     swp.set_defaults(func=cmd_sweep)
     return parser
+
+
+def option_message(message: str, flag: str, path: Path, api: str = "path") -> str:
+    """An API error about ``path`` reworded for the command line: it names the user's
+    option (``--scenario``) instead of the function's argument (``path``), and the file once.
+
+    Examples
+    --------
+    >>> option_message("`path` 'a.toml' is not valid TOML: x", "`--scenario`", Path("a.toml"))
+    "`--scenario` 'a.toml' is not valid TOML: x"
+    >>> option_message("`tau1` must be an interval", "`--scenario`", Path("a.toml"))
+    "`--scenario` 'a.toml': `tau1` must be an interval"
+    >>> option_message("`out` 'd' holds a different study", "`--out`", Path("d"), api="out")
+    "`--out` 'd' holds a different study"
+    """
+    import re
+
+    text = " ".join(str(message).split())
+    m = re.match(rf"`{api}` ('(?:[^'\\]|\\.)*'|\"(?:[^\"\\]|\\.)*\")", text)
+    if m is not None:
+        return f"{flag} {str(path)!r}{text[m.end():]}"
+    return f"{flag} {str(path)!r}: {text.replace(f'`{api}`', flag)}"
 
 
 def _load_scenario(path: Path | None):
@@ -119,12 +143,15 @@ def _load_scenario(path: Path | None):
 
     if path is None:
         return Scenario.paper()
+    if path.is_dir():
+        raise _UsageError(f"`--scenario` {str(path)!r} is a directory, not a scenario file "
+                          "(give the path of a .toml file)")
     if not path.is_file():
         raise _UsageError(f"`--scenario` {str(path)!r}: no such file")
     try:
         return Scenario.from_toml(path)
     except ScenarioError as exc:
-        raise _UsageError(f"scenario file {str(path)!r}: {exc}") from None
+        raise _UsageError(option_message(str(exc), "`--scenario`", path)) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise _UsageError(f"`--scenario` {str(path)!r}: cannot read: {exc}") from None
 
@@ -177,10 +204,15 @@ def cmd_report(args: argparse.Namespace) -> int:
         from robustyaw.sweep import SweepError
         from robustyaw.sweep.results import load_sweep
 
+        if not args.sweep.is_dir():
+            raise _UsageError(f"`--sweep` {str(args.sweep)!r}: "
+                              + ("is a file, not a sweep directory" if args.sweep.exists()
+                                 else "no such directory"))
         try:
             sweep = load_sweep(args.sweep)
         except (SweepError, OSError, ValueError) as exc:
-            raise _UsageError(f"`--sweep` {str(args.sweep)!r}: {exc}") from None
+            raise _UsageError(option_message(str(exc), "`--sweep`", args.sweep, api="out")) \
+                from None
     from robustyaw.report import render_report  # heavy imports only once the input is good
     from robustyaw.study import run_study
 
@@ -287,16 +319,25 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from robustyaw.sweep import StudyError, SweepError, load_study, run_sweep
     from robustyaw.sweep.results import save_outputs
 
+    if args.study.is_dir():
+        raise _UsageError(f"study file {str(args.study)!r} is a directory, not a study file")
     if not args.study.is_file():
         raise _UsageError(f"study file {str(args.study)!r}: no such file")
     try:
         study = load_study(args.study)
+    except StudyError as exc:
+        raise _UsageError(option_message(str(exc), "study file", args.study)) from None
+    try:
         result = run_sweep(study, args.out, scheduler=args.scheduler, n_workers=args.workers,
                            threads_per_worker=args.threads, resume=args.resume,
-                           quiet=args.quiet)
-    except (StudyError, SweepError) as exc:
-        raise _UsageError(f"study file {str(args.study)!r}: {exc}"
-                          if isinstance(exc, StudyError) else str(exc)) from None
+                           quiet=args.quiet, dashboard=not args.no_dashboard)
+    except SweepError as exc:
+        text = " ".join(str(exc).split())
+        if text.startswith("`out` "):
+            text = option_message(text, "`--out`", args.out, api="out")
+        raise _UsageError(text.replace("`scheduler`", "`--scheduler`")
+                          .replace("`n_workers`", "`--workers`")
+                          .replace("`threads_per_worker`", "`--threads`")) from None
     paths = save_outputs(result, args.out)
     if not args.quiet:
         print(result.summary())

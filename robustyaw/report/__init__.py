@@ -24,7 +24,7 @@ from typing import Any
 
 from robustyaw.report.answer import answer
 from robustyaw.report.data import Evidence, Section, Table, dumps
-from robustyaw.report.figures import FigureAsset, region_figure, render
+from robustyaw.report.figures import FigureAsset, render
 from robustyaw.report.manifest import build_manifest
 from robustyaw.report.reproduction import reproduction_section
 from robustyaw.report.sections import (
@@ -36,7 +36,7 @@ from robustyaw.report.sections import (
 )
 from robustyaw.report.sweep_section import sweep_section
 from robustyaw.report.timedomain import monte_carlo_section, simulation_section, witness_section
-from robustyaw.study import StudyResults, run_study
+from robustyaw.study import NOTHING_CERTIFIED, StudyResults, run_study
 
 __all__ = ["Report", "build_report", "render_report", "results_schema", "Evidence", "Section",
            "Table", "FigureAsset", "OUTPUT_FILES", "REPORT_TITLE"]
@@ -133,22 +133,50 @@ def results_schema() -> dict[str, Any]:
 
 
 def _first_screen_figure(d: dict[str, Any]) -> FigureAsset | None:
+    from robustyaw.report.figures_answer import first_screen_figure
+    from robustyaw.report.first_screen import outcome_kind
+
     reg = d["region"]
     if not reg.get("available"):
         return None
     sc = d["scenario"]
+    window = (tuple(sc["kp_range"]), tuple(sc["kd_range"]))
+    kind = outcome_kind(reg, window)
+    witness = d.get("witness") or {}
+    if kind == "none" and not witness.get("available") and not reg["sampled"].get("area_s"):
+        return None  # nothing to draw: the first screen says so in words
     gains = {p["label"]: (p["kp"], p["kd_s"]) for p in d["gain_pairs"]}
+    rec = next((p for p in d["gain_pairs"] if p["label"] == "recommended"), {})
     tvr = d.get("time_varying_region")
     tvr = tvr if tvr and tvr.get("kind") == "certified cells" else None
-    fig = region_figure(reg, (sc["kp_range"], sc["kd_range"]), gains, tvr)
+    fig = first_screen_figure(kind, reg, window, gains, tvr, rec.get("fragility_radius"),
+                              witness)
+    parts = []
+    if kind == "none":
+        parts.append("nothing is certified in the gain window")
+        if reg["sampled"].get("area_s"):
+            parts.append("sampled region (dashed outline: evidence, not a proof)")
+        if witness.get("available"):
+            parts.append("the witness: a gain pair with an unstable member (a counter-example "
+                         "checked by its roots)")
+        return render(fig, key="region", title="Robust gain region: nothing certified",
+                      caption="; ".join(parts) + ".", evidence=Evidence.NOT_CERTIFIED.label)
     parts = ["certified region (filled: a proof for the whole box and burn window)",
              "sampled region (dashed outline: evidence, not a proof)"]
-    if tvr:
+    if tvr and tvr.get("n_cells"):
         parts.append("time-varying region, certified (purple cells: union of cells proven by "
                      f"one LMI each, {tvr['n_cells']} cells, {tvr['area_s']:.3g} s; it covers "
                      "only part of the true time-varying region)")
+    if kind == "sliver":
+        tail = (" Upper panel: zoomed to the certified region, which is too thin to see at the "
+                "scale of the gain window; lower panel: the whole window with that area "
+                "outlined.")
+    else:
+        tail = (" Lower panel: zoom on the recommended gains; the dotted circle's radius is "
+                "their distance to the certified boundary." if rec.get("fragility_radius")
+                else " Lower panel: the certified region.")
     return render(fig, key="region", title="Robust gain region",
-                  caption="; ".join(parts) + ". Lower panel: zoom on the marked gains.",
+                  caption="; ".join(parts) + "." + tail,
                   evidence=f"{Evidence.CERTIFIED.label} / {Evidence.SAMPLED.label}")
 
 
@@ -195,6 +223,11 @@ def render_report(study: StudyResults, *, full: bool = False,
     rep = reproduction_section(d, study)
     if rep is not None:
         sections.append(rep)
+    if not (d["region"].get("certified") or {}).get("area_s") and d["region"].get("available"):
+        for s in sections:  # nothing certified: the pair analyses have nothing to analyse
+            if not s.available and s.reason and NOTHING_CERTIFIED in s.reason:
+                s.mark_not_applicable("no gain pair to analyse: nothing is certified for this "
+                                      "box and gain window (see the first screen)")
     first = _first_screen_figure(d)
     figures = ([first] if first else []) + [f for s in sections for f in s.figures]
     keys = [f.key for f in figures]

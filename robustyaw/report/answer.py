@@ -21,6 +21,7 @@ LEGEND = (
     (Evidence.NOT_CERTIFIED.value, "NOT CERTIFIED", "the sufficient tests proved nothing"),
     (Evidence.SIMULATION.value, "SIMULATION", "the simulated cases only"),
     (Evidence.MEMBER.value, "SINGLE MEMBER", "the listed member only"),
+    (Evidence.NOT_APPLICABLE.value, "NOT APPLICABLE", "nothing to analyse (a result)"),
 )
 
 
@@ -89,6 +90,13 @@ def _ranges(region: dict, rec: dict | None, tvr: dict | None = None) -> list[dic
         return [_row("certified region", f"not available: {region.get('reason')}",
                      Evidence.UNAVAILABLE)]
     c, s = region["certified"], region["sampled"]
+    if not c.get("area_s") or not c.get("kp_extent"):  # nothing certified: say so, no badge
+        return [_row("certified region", "empty: no gain cell of the window was proven",
+                     Evidence.NOT_CERTIFIED),
+                _row("sampled region", "empty: every sampled gain pair has an unstable member"
+                     if not s.get("area_s") else f"{fmt(s['area_s'])} s, Kp "
+                     f"{interval_text(s['kp_extent'])}, Kd "
+                     f"{interval_text(s['kd_extent_s'], 's')}", Evidence.SAMPLED)]
     rows = [_row("Kp extent (no unit)", interval_text(c["kp_extent"]), Evidence.CERTIFIED),
             _row("Kd extent", interval_text(c["kd_extent_s"], "s"), Evidence.CERTIFIED)]
     if rec is not None:
@@ -104,17 +112,26 @@ def _ranges(region: dict, rec: dict | None, tvr: dict | None = None) -> list[dic
     edges = s.get("window_edges_reached") or []
     if edges:
         rows.append(_row("gain window too small", window_edges_text(edges), Evidence.SAMPLED))
-    if tvr and tvr.get("available"):
+    if tvr and tvr.get("available") and tvr.get("n_cells"):
         rows.append(_row("time-varying region, certified (union of cells proven by one LMI "
                          "each)", tv_region_text(tvr), Evidence.CERTIFIED))
+    elif tvr and tvr.get("available"):
+        tested = tvr.get("n_failed") or 0
+        rows.append(_row("time-varying region", "no gain cell certified for the time-varying "
+                         "burn" + (f" ({tested} cells tested)" if tested else ""),
+                         Evidence.NOT_CERTIFIED))
     return rows
 
 
 def _recommended(d: dict) -> list[dict[str, str]]:
     rec = d.get("recommended")
     if rec is None:
-        return [_row("recommended gains",
-                     f"not available: {d['design'].get('reason')}", Evidence.UNAVAILABLE)]
+        reason = d["design"].get("reason")
+        if not (d["region"].get("certified") or {}).get("area_s") and d["region"].get(
+                "available"):
+            return [_row("recommended gains", "none: nothing is certified, so there is no gain "
+                         "pair to recommend", Evidence.NOT_APPLICABLE)]
+        return [_row("recommended gains", f"not available: {reason}", Evidence.UNAVAILABLE)]
     pair = next((p for p in d["gain_pairs"] if p["label"] == "recommended"), {})
     rows = [_row("gains", f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s",
                  None)]
@@ -146,9 +163,11 @@ def _recommended(d: dict) -> list[dict[str, str]]:
                          f"not available: {d['unavailable'].get('time_varying')}",
                          Evidence.UNAVAILABLE))
     if pair.get("fragility_radius") is not None:
+        r = pair["fragility_radius"]
         rows.append(_row("margin to the certified boundary",
-                         f"{fmt(pair['fragility_radius'], 3)} (distance in the (Kp, Kd) plane)",
-                         Evidence.CERTIFIED))
+                         f"{fmt(r, 3)} (distance in the (Kp, Kd) plane)" if r > 0 else
+                         "0: on the boundary", Evidence.CERTIFIED if r > 0
+                         else Evidence.NOT_CERTIFIED))
     if pair.get("worst_damping") is not None:
         rows.append(_row("worst dominant damping / worst Re s",
                          f"{fmt(pair['worst_damping'], 3)} / "
@@ -181,6 +200,9 @@ def answer(d: dict[str, Any]) -> dict[str, Any]:
     >>> a["ranges"][0]["evidence"], a["recommended"][0]["value"]
     ('not available', 'not available: needs region')
     """
-    return {"ranges": _ranges(d["region"], d.get("recommended"), d.get("time_varying_region")),
+    from robustyaw.report.first_screen import outcome, recommendation_card
+
+    return {"outcome": outcome(d), "card": recommendation_card(d),
+            "ranges": _ranges(d["region"], d.get("recommended"), d.get("time_varying_region")),
             "recommended": _recommended(d),
             "legend": [{"evidence": v, "tag": s, "meaning": m} for v, s, m in LEGEND]}

@@ -32,7 +32,9 @@ class Evidence(enum.Enum):
     listed member, not a robust statement. ``MODEL``: a model check against published
     numbers. ``INPUT``: the scenario and assumptions. ``NOT_CERTIFIED``: the sufficient
     tests ran but proved nothing (no claim).
-    ``UNAVAILABLE``: the analysis did not run.
+    ``UNAVAILABLE``: the analysis did not run (a failure, with its reason).
+    ``NOT_APPLICABLE``: there is nothing to analyse (e.g. no gain pair when nothing is
+    certified): a result, not a failure.
     """
 
     CERTIFIED = "certified"
@@ -43,6 +45,7 @@ class Evidence(enum.Enum):
     MODEL = "model check"
     INPUT = "input"
     UNAVAILABLE = "not available"
+    NOT_APPLICABLE = "not applicable"
 
     @property
     def label(self) -> str:
@@ -59,6 +62,7 @@ _LABELS = {
     Evidence.MODEL: "MODEL CHECK - computed model against published numbers",
     Evidence.INPUT: "INPUT - the scenario as given; every statement below assumes it",
     Evidence.UNAVAILABLE: "NOT AVAILABLE",
+    Evidence.NOT_APPLICABLE: "NOT APPLICABLE - nothing to analyse here",
 }
 
 
@@ -123,10 +127,18 @@ class Section:
         self.evidence = Evidence.UNAVAILABLE
         return self
 
+    def mark_not_applicable(self, reason: str) -> Section:
+        """Record that there is nothing to analyse (a result, not a failure)."""
+        self.available = False
+        self.reason = reason
+        self.evidence = Evidence.NOT_APPLICABLE
+        return self
+
     def display(self) -> dict[str, Any]:
         """JSON-ready display content (figures by key)."""
         label = self.evidence.label
-        if self.evidence_scope and self.evidence is not Evidence.UNAVAILABLE:
+        if self.evidence_scope and self.evidence not in (Evidence.UNAVAILABLE,
+                                                         Evidence.NOT_APPLICABLE):
             label = f"{label.split(' - ')[0]} {self.evidence_scope}"
         return {
             "key": self.key,
@@ -134,6 +146,7 @@ class Section:
             "evidence": self.evidence.value,
             "evidence_label": label,
             "available": self.available,
+            "not_applicable": self.evidence is Evidence.NOT_APPLICABLE,
             "reason": self.reason,
             "paragraphs": list(self.paragraphs),
             "tables": [t.to_dict() for t in self.tables],

@@ -89,6 +89,38 @@ def _call(fn: Callable[..., Any], args: tuple) -> tuple[Any, float, float]:
     return out, time.perf_counter() - w0, time.process_time() - c0
 
 
+def _worker_init() -> None:
+    """Worker initializer. Ctrl-C reaches every process of the terminal's group: the
+    parent alone handles it (and stops the workers), so workers ignore it and print no
+    traceback. A worker also ends as soon as the parent process does (a thread waits on
+    the parent's sentinel), so no worker outlives an interrupted run."""
+    import os
+    import signal
+    import threading
+    from multiprocessing.connection import wait as wait_for
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        def watch() -> None:
+            wait_for([parent.sentinel])
+            os._exit(1)
+
+        threading.Thread(target=watch, daemon=True, name="robustyaw-parent-watch").start()
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Stop the pool now: cancel what has not started and end the running workers."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    procs += [p for p in (getattr(pool, "_processes", None) or {}).values() if p not in procs]
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=5.0)
+
+
 def _context():
     """Workers start from a clean server process ("forkserver"), not by forking this one:
     a fork copies locks held by this process's threads (progress bar, BLAS, solver
@@ -157,7 +189,8 @@ def run_tasks(tasks: list[Task], *, jobs: int = 1, events: ProgressEvents | None
                     record(t.name, lambda t=t, args=args: _call(t.fn, args))
         return {t.name: done[t.name] for t in tasks}
 
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context())
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(),
+                               initializer=_worker_init)
     running: dict[Future, str] = {}
     try:
         while pending or running:
@@ -177,7 +210,7 @@ def run_tasks(tasks: list[Task], *, jobs: int = 1, events: ProgressEvents | None
             for fut in finished:
                 record(running.pop(fut), fut.result)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
+        _stop(pool)
         raise
     pool.shutdown(wait=True)
     missing = set(by_name) - set(done)

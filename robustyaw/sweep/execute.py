@@ -20,7 +20,6 @@ from __future__ import annotations
 import os
 import socket
 import sys
-import threading
 import time
 import uuid
 from collections.abc import Callable
@@ -51,11 +50,13 @@ def pending_tasks(study: Study, store: SweepStore, resume: bool) -> list[Task]:
 
 
 class _Reporter:
-    """Plain progress lines (one per finished task) unless quiet."""
+    """Plain progress lines (one per finished task) on stderr unless quiet; stdout is left
+    for results (as for ``robustyaw report``)."""
 
     def __init__(self, total: int, done: int, quiet: bool, stream=None):
         self.total, self.done, self.quiet = total, done, quiet
-        self.stream = stream or sys.stdout
+        self.stream = stream or sys.stderr
+        self.task_seconds = 0.0
 
     def line(self, text: str) -> None:
         if not self.quiet:
@@ -63,6 +64,7 @@ class _Reporter:
 
     def task(self, key: str, prov: dict[str, Any]) -> None:
         self.done += 1
+        self.task_seconds += float(prov["task_seconds"])
         self.line(f"sweep: {self.done}/{self.total} {key} ({prov['task_seconds']:.2f} s on "
                   f"{prov['worker']})")
 
@@ -74,8 +76,7 @@ def _serial(study_data, todo, write, rep: _Reporter) -> None:
         rep.task(task.key, prov)
 
 
-def _dask(client, study_data, todo, write, rep: _Reporter, run_id: str, retries: int,
-          bar: bool) -> None:
+def _dask(client, study_data, todo, write, rep: _Reporter, run_id: str, retries: int) -> None:
     from distributed import as_completed
 
     futures = {}
@@ -83,25 +84,51 @@ def _dask(client, study_data, todo, write, rep: _Reporter, run_id: str, retries:
         f = client.submit(run_task, study_data, task, key=f"sweep-{run_id[:8]}-{task.key}",
                           pure=False, retries=retries)
         futures[f.key] = (f, task)
-    thread = None
-    if bar:
-        from distributed import progress
-
-        thread = threading.Thread(target=progress, args=[f for f, _ in futures.values()],
-                                  kwargs={"multi": False}, daemon=True)
-        thread.start()
     try:
         for fut in as_completed([f for f, _ in futures.values()]):
             task = futures[fut.key][1]
             cols, prov = fut.result()
             write(task, cols, prov)
             fut.release()
-            if not bar:
-                rep.task(task.key, prov)
+            rep.task(task.key, prov)
     finally:
         client.cancel([f for f, _ in futures.values()])
-        if thread is not None:
-            thread.join(timeout=2.0)
+
+
+def dashboard_link(client) -> str | None:
+    """The dashboard's address when the scheduler really serves one, else None.
+
+    ``Client.dashboard_link`` is formatted from the configuration even for a scheduler
+    started with ``--no-dashboard``; the scheduler's own list of services tells.
+    """
+    try:
+        services = client.scheduler_info().get("services") or {}
+    except Exception:  # noqa: BLE001 - a scheduler that cannot say has no dashboard to show
+        return None
+    return client.dashboard_link if "dashboard" in services else None
+
+
+def slow_cluster_hint(wall_s: float, task_s: float, n_workers: int) -> str | None:
+    """A hint when the LocalCluster took longer than running its tasks one after the other.
+
+    Examples
+    --------
+    >>> slow_cluster_hint(10.0, 20.0, 2) is None
+    True
+    >>> slow_cluster_hint(22.0, 10.0, 2).startswith("sweep: hint:")
+    True
+    """
+    if task_s <= 0 or wall_s <= task_s:
+        return None
+    cores = os.cpu_count() or 1
+    try:
+        load = f"load average {os.getloadavg()[0]:.1f} on {cores} cores"
+    except OSError:  # pragma: no cover - no load average on this platform
+        load = f"{cores} cores"
+    return (f"sweep: hint: the {n_workers}-worker LocalCluster took {wall_s:.1f} s, longer than "
+            f"the {task_s:.1f} s its tasks took one by one ({load}): the workers compete for "
+            "too few free cores. On a loaded or small machine try `--scheduler none` (serial, "
+            "same results) or fewer `--workers`.")
 
 
 def run_sweep(
@@ -115,6 +142,7 @@ def run_sweep(
     quiet: bool = False,
     retries: int = 2,
     on_task: Callable[[Task], None] | None = None,
+    dashboard: bool = True,
 ):
     """Run (or resume) ``study`` into the directory ``out``; returns the sweep result.
 
@@ -132,6 +160,9 @@ def run_sweep(
         Re-runs of a task that raised on a worker.
     on_task : callable(Task), optional
         Called after each task file is written (e.g. to watch a run).
+    dashboard : bool
+        Serve the Dask dashboard of a LocalCluster (its address is printed only when a
+        dashboard really serves, for an existing scheduler too).
 
     Returns
     -------
@@ -172,12 +203,18 @@ def run_sweep(
         start()
         _serial(data, todo, write, rep)
     elif todo:
-        bar = not quiet and sys.stdout.isatty()
-        with _client(scheduler, n_workers, threads_per_worker) as client:
+        with _client(scheduler, n_workers, threads_per_worker, dashboard) as client:
             start()
-            if not quiet and getattr(client, "dashboard_link", None):
-                rep.line(f"sweep: Dask dashboard {client.dashboard_link}")
-            _dask(client, data, todo, write, rep, run_id, retries, bar)
+            link = dashboard_link(client) if not quiet else None
+            if link:
+                rep.line(f"sweep: Dask dashboard {link}")
+            t_tasks = time.perf_counter()  # the cluster's start-up is not the tasks' time
+            _dask(client, data, todo, write, rep, run_id, retries)
+            wall = time.perf_counter() - t_tasks
+        hint = slow_cluster_hint(wall, rep.task_seconds, n_workers) \
+            if scheduler == "local" else None
+        if hint:
+            rep.line(hint)
     rep.line(f"sweep: done in {time.perf_counter() - t0:.1f} s")
     return load_sweep(store.root)
 
@@ -197,8 +234,10 @@ class _client:
     """Context manager: a Client on a new LocalCluster (its workers warmed up, see
     :func:`warm_up`) or on an existing scheduler."""
 
-    def __init__(self, scheduler: str, n_workers: int, threads_per_worker: int):
+    def __init__(self, scheduler: str, n_workers: int, threads_per_worker: int,
+                 dashboard: bool = True):
         self.scheduler, self.n, self.t = scheduler, n_workers, threads_per_worker
+        self.dashboard = dashboard
         self.cluster = None
         self.client = None
 
@@ -209,7 +248,8 @@ class _client:
 
         if self.scheduler == "local":
             self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=self.t,
-                                        processes=True, dashboard_address=":0",
+                                        processes=True,
+                                        dashboard_address=":0" if self.dashboard else None,
                                         silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             self.client.run(warm_up)
