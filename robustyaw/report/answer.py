@@ -202,7 +202,10 @@ def answer(d: dict[str, Any]) -> dict[str, Any]:
     """
     from robustyaw.report.first_screen import outcome, recommendation_card
 
-    return {"outcome": outcome(d), "card": recommendation_card(d),
-            "ranges": _ranges(d["region"], d.get("recommended"), d.get("time_varying_region")),
-            "recommended": _recommended(d),
-            "legend": [{"evidence": v, "tag": s, "meaning": m} for v, s, m in LEGEND]}
+    out = {"outcome": outcome(d), "card": recommendation_card(d),
+           "ranges": _ranges(d["region"], d.get("recommended"), d.get("time_varying_region")),
+           "recommended": _recommended(d)}
+    used = {out["outcome"]["evidence"]} | {r["evidence"] for r in out["ranges"]} | {
+        r["evidence"] for r in out["card"]["rows"] + out["card"]["requirements"]}
+    out["legend"] = [{"evidence": v, "tag": s, "meaning": m} for v, s, m in LEGEND if v in used]
+    return out

@@ -16,7 +16,7 @@ Examples
 >>> fig = first_screen_figure("region", reg, ((0, 70), (0, 3)), {"recommended": (2, 0.3)},
 ...                           margin=0.2)
 >>> [ax.get_title() for ax in fig.axes][:2]
-['whole gain window', 'zoom on the recommended gains: distance 0.2 to the certified boundary']
+['whole gain window', 'zoom: distance 0.2 to the boundary']
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def first_screen_figure(kind: str, region: dict, window, gains: dict[str, tuple[
 
     (k0, k1), (d0, d1) = window
     with matplotlib.rc_context({"font.size": 10.0, "legend.fontsize": 9.0}):
-        fig = Figure(figsize=(7.2, 5.9), layout="constrained")
+        fig = Figure(figsize=(7.2, 5.2), layout="constrained")
         if kind == "none":
             gs = fig.add_gridspec(1, 2, width_ratios=(2.1, 1))
             ax = fig.add_subplot(gs[0, 0])
@@ -128,8 +128,8 @@ def first_screen_figure(kind: str, region: dict, window, gains: dict[str, tuple[
             if rec is not None:
                 others = [g for name, g in gains.items() if name != "recommended"]
                 zx, zy = margin_zoom(rec, margin, window, others)
-                title = "zoom on the recommended gains" + (
-                    f": distance {margin:.3g} to the certified boundary" if margin else "")
+                title = "zoom" + (f": distance {margin:.3g} to the boundary" if margin
+                                  else " on the recommended gains")
                 if margin:
                     _circle(low, rec, margin)
                     low.set_aspect("equal", adjustable="box")  # the distance reads true

@@ -102,7 +102,7 @@ def render_html(data: dict[str, Any], display: dict[str, Any],
 
 
 #: Width (CSS px) of the first-screen region figure.
-ANSWER_FIGURE_PX = 720
+ANSWER_FIGURE_PX = 660
 
 
 def _evidence_class(label: str) -> str:
