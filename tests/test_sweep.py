@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -384,14 +384,19 @@ def test_resume_after_sigint_does_not_recompute_finished_tasks(serial_map, tmp_p
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     tasks = out / "tasks"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and proc.poll() is None:
-        if tasks.is_dir() and len(list(tasks.glob("*.parquet"))) >= 2:
+    # driven by the sweep's own progress: SIGINT once it reports its second finished task
+    # (each line is written after its task's file), however long that takes
+    seen = []
+    for line in proc.stderr:
+        seen.append(line)
+        if re.match(r"sweep: 2/8 ", line):
+            proc.send_signal(signal.SIGINT)
             break
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    else:
+        pytest.fail(f"the sweep ended before its second task: {''.join(seen)}")
+    _, err = proc.communicate(timeout=600)
     assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.splitlines()[-1] == "robustyaw: error: interrupted"
     first = {p.name: (p.stat().st_mtime_ns, pq.read_table(p).column("run_id")[0].as_py())
              for p in tasks.glob("*.parquet")}
     assert 2 <= len(first) < 8

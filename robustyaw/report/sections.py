@@ -190,6 +190,7 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
                     "a_psidelta over their ranges (green: proof for the whole cell; red: a "
                     "cell with an unstable member; dashed: the scenario's box).",
             evidence=Evidence.CERTIFIED.label))
+    sec.figures += _loop_figures(d, study)
     grid = getattr(study.design, "damping_grid", None) if study is not None else None
     if grid is not None and d["region"].get("available"):
         gains = {p["label"]: (p["kp"], p["kd_s"]) for p in _pair_rows(d)}
@@ -197,7 +198,12 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         sec.figures.append(render(fig, key="design", title="Worst-case damping around the gains",
                               caption="Filled contours: worst dominant-mode damping ratio over "
                                       "a sample of the family (sampled evidence); green line: "
-                                      "certified region boundary.",
+                                      "certified region boundary. Where the map jumps (e.g. "
+                                      "near Kd = 1.17 s on the paper's scenario) the jump is "
+                                      "real: the rightmost root changes from one mode to "
+                                      "another there (both stable), so the damping of the "
+                                      "rightmost root jumps while the worst real part moves "
+                                      "continuously.",
                               evidence=Evidence.SAMPLED.label))
     return sec
 
@@ -318,3 +324,44 @@ def time_varying_section(d: dict[str, Any]) -> Section:
     else:
         sec.paragraphs.append(f"Time-varying gain region: not computed ({tvr.get('reason')}).")
     return sec
+
+
+def _required_phase_margin(d: dict) -> float | None:
+    """The scenario's minimum phase margin (deg), when it states one."""
+    req = (d.get("scenario") or {}).get("requirements") or {}
+    for key in ("min_phase_margin_deg", "phase_margin_deg", "min_phase_margin"):
+        if isinstance(req.get(key), (int, float)):
+            return float(req[key])
+    return None
+
+
+def _loop_figures(d: dict, study: Any) -> list:
+    """Bode/Nyquist of the worst members and the margins over the box, recommended gains."""
+    from robustyaw.report.figures_loop import loop_figure, margins_box_figure
+
+    rec = d.get("recommended")
+    margins = getattr(getattr(study, "design", None), "margins", None) or {}
+    if rec is None or not margins:
+        return []
+    bm = margins.get((float(rec["kp"]), float(rec["kd_s"])))
+    if bm is None:
+        return []
+    name = f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s"
+    return [
+        render(loop_figure(bm), key="loop_worst_members",
+               title=f"Loop of the worst members, recommended gains ({name})",
+               caption="Loop transfer function L(jw) broken at the actuator input for the "
+                       "sampled members with the worst phase, gain and disk margins: Bode "
+                       "magnitude and phase with the phase margin marked at its gain "
+                       "crossover and the worst gain margin as a level below 0 dB, and the "
+                       "Nyquist plot near -1 with the disk of the worst disk margin. Margins "
+                       "of sampled members: sampled evidence, not a bound over the box.",
+               evidence=Evidence.SAMPLED.label),
+        render(margins_box_figure(bm, _required_phase_margin(d)), key="margins_over_box",
+               title=f"Margins over the box, recommended gains ({name})",
+               caption="Phase margin against tau1 and disk margin against zeta of every "
+                       "sampled member (box corners, an interior grid, instants across the "
+                       "burn), coloured by the instant t; the worst member circled.",
+               evidence=Evidence.SAMPLED.label),
+    ]
+

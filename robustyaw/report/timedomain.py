@@ -10,10 +10,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from matplotlib.figure import Figure
-
 from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, pct
 from robustyaw.report.figures import render, witness_figure
+from robustyaw.report.figures_loop import envelope_figure, simulation_figure
 from robustyaw.report.sections import pair_name
 
 __all__ = ["monte_carlo_section", "simulation_section", "witness_section"]
@@ -38,13 +37,16 @@ def monte_carlo_section(d: dict[str, Any], study: Any) -> Section:
                      _actuator(mc["worst_actuator"])))
         obj = (study.monte_carlo or {}).get(p["label"]) if study is not None else None
         if obj is not None:
-            fig = obj.plot(Figure(figsize=(7.2, 3.4)))
-            fig.suptitle(f"{pair_name(p)}: envelope of {mc['n_runs']} runs", fontsize=10)
+            rate = _rate_limit(d)
+            fig = envelope_figure(obj, mc["delta_limit_rad"], rate,
+                                  f"{pair_name(p)}: envelope of {mc['n_runs']} runs")
             sec.figures.append(render(
                 fig, key=f"monte_carlo_{p['label']}",
                 title=f"Monte Carlo envelope, {pair_name(p)}",
                 caption=f"Pointwise envelope of {mc['n_runs']} time-varying runs (box corners "
-                        f"plus uniform draws, seed {mc['seed']}); dashed: engine limit.",
+                        f"plus uniform draws, seed {mc['seed']}) of the yaw angle, the engine "
+                        "deflection and its rate; dashed: the scenario's deflection limit"
+                        + (" and rate limit" if rate is not None else "") + ".",
                 evidence=Evidence.SAMPLED.label))
     n = pairs[0]["monte_carlo"]["n_runs"]
     sec.paragraphs = [
@@ -73,12 +75,13 @@ def simulation_section(d: dict[str, Any], study: Any) -> Section:
                      fmt(r["within_limit"])))
         obj = objs.get(r["label"])
         if obj is not None:
-            fig = obj.plot(Figure(figsize=(7.2, 5.0)))
-            fig.suptitle(f"Kp = {gain_text(r['kp'])}, Kd = {gain_text(r['kd_s'])} s; "
-                         f"{r['label']}: {_actuator(r['actuator'])}", fontsize=10)
+            fig = simulation_figure(obj, d["scenario"]["vehicle"]["delta_limit"],
+                                    f"Kp = {gain_text(r['kp'])}, Kd = {gain_text(r['kd_s'])} s; "
+                                    f"{r['label']}: {_actuator(r['actuator'])}")
+            label = r["label"] if r["label"].endswith("actuator") else f"{r['label']} actuator"
             sec.figures.append(render(
                 fig, key=f"simulation_{r['label'].replace(' ', '_')}",
-                title=f"Simulation, {r['label']} actuator",
+                title=f"Simulation, {label}",
                 caption="Time-varying model with disturbances from the scenario's initial yaw "
                         "state; dashed: engine limit. One simulated case, not a proof.",
                 evidence=Evidence.SIMULATION.label))
@@ -133,3 +136,13 @@ def witness_section(d: dict[str, Any], study: Any) -> Section:
                     "is a straight line). A counter-example for this gain pair.",
             evidence=Evidence.MEMBER.label)]
     return sec
+
+
+def _rate_limit(d: dict) -> float | None:
+    """The scenario's deflection-rate limit (rad/s), when it states one."""
+    req = (d.get("scenario") or {}).get("requirements") or {}
+    for key in ("delta_rate_limit", "delta_rate_limit_rad_s", "deflection_rate_limit"):
+        if isinstance(req.get(key), (int, float)):
+            return float(req[key])
+    return None
+
