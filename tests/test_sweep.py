@@ -513,3 +513,19 @@ def test_default_marks_follow_the_scenario(tmp_path):
     mine = Study.from_dict({"kind": "tolerance_map", "tolerance_map": {"grid": [4, 4]},
                             "marks": {"mine": [2.0, 0.5]}})
     assert mine.marks == (("mine", 2.0, 0.5),)
+
+
+def test_shipped_tolerance_map_gives_its_own_mark_a_value():
+    """examples/studies/tolerance_map.toml: the cell of each mark does not touch Kp = 0 (the
+    loop's pole at the origin, never certified) and is certified at the scenario's box."""
+    study = load_study(ROOT / "examples" / "studies" / "tolerance_map.toml")
+    spec = study.to_dict()["tolerance_map"]
+    (k0, k1), (d0, d1) = spec["kp_range"], spec["kd_range"]
+    nk, nd = spec["grid"]
+    sc = Scenario.from_dict(study.to_dict()["scenario"])
+    for _, kp, kd in study.marks:
+        i, j = int((kp - k0) // ((k1 - k0) / nk)), int((kd - d0) // ((d1 - d0) / nd))
+        cell = [k0 + i * (k1 - k0) / nk, k0 + (i + 1) * (k1 - k0) / nk,
+                d0 + j * (d1 - d0) / nd, d0 + (j + 1) * (d1 - d0) / nd]
+        assert cell[0] > 0 and cell[0] <= kp <= cell[1] and cell[2] <= kd <= cell[3]
+        assert cell_certified(sc, [cell], 1.0)[0]
