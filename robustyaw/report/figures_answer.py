@@ -60,8 +60,8 @@ def margin_zoom(centre, radius: float | None, window, others=()) -> tuple:
         p = np.asarray(p, float)
         if np.hypot(*(p - centre)) <= 4 * h:
             lo, hi = np.minimum(lo, p - 0.2 * h), np.maximum(hi, p + 0.2 * h)
-    return ((max(k0, float(lo[0])), min(k1, float(hi[0]))),
-            (max(d0, float(lo[1])), min(d1, float(hi[1]))))
+    return ((float(max(k0, lo[0])), float(min(k1, hi[0]))),
+            (float(max(d0, lo[1])), float(min(d1, hi[1]))))
 
 
 def _legend_panel(fig: Figure, ax_legend, axes) -> None:

@@ -96,14 +96,15 @@ def zoom_box(extent_kp, extent_kd, window, pad: float = 0.15):
 
     Examples
     --------
-    >>> zoom_box([0.006, 0.109], [0.1, 0.5], ((0, 70), (0, 3)))
-    ((0.0, 0.12445), (0.04, 0.56))
+    >>> [[round(v, 5) for v in iv] for iv in zoom_box([0.006, 0.109], [0.1, 0.5],
+    ...                                               ((0, 70), (0, 3)))]
+    [[0.0, 0.12445], [0.04, 0.56]]
     """
     (k0, k1), (d0, d1) = window
     (p0, p1), (q0, q1) = extent_kp, extent_kd
     dp, dq = max(p1 - p0, 1e-12), max(q1 - q0, 1e-12)
-    return ((max(k0, p0 - pad * dp), min(k1, p1 + pad * dp)),
-            (max(d0, q0 - pad * dq), min(d1, q1 + pad * dq)))
+    return ((float(max(k0, p0 - pad * dp)), float(min(k1, p1 + pad * dp))),
+            (float(max(d0, q0 - pad * dq)), float(min(d1, q1 + pad * dq))))
 
 
 def _window(d: dict) -> tuple | None:
@@ -247,13 +248,15 @@ def _tv_rows(d: dict, pair: dict) -> list[dict[str, str]]:
         span = f"t in [{fmt(t0)}, {fmt(t1)}] s" if t0 is not None else "the burn window"
         if fb.get("certified") and fb.get("delta_bound_rad") is not None:
             b = fb["delta_bound_rad"]
-            over = limit is not None and b > limit
-            rows.append(_row(f"finite burn, {span}: certified peak |delta|",
-                             f"<= {_deg(b)}" + ("" if limit is None else
-                                                f" against the {_deg(limit)} limit: "
-                                                + ("ABOVE it (the bound does not prove the "
-                                                   "limit is met)" if over else "within it")),
-                             Evidence.CERTIFIED))
+            if limit is not None and b > limit:  # the claim that matters is not proven
+                rows.append(_row(f"finite burn, {span}: deflection limit",
+                                 f"not proven: the certified bound on |delta| is {_deg(b)}, "
+                                 f"above the {_deg(limit)} limit", Evidence.NOT_CERTIFIED))
+            else:
+                rows.append(_row(f"finite burn, {span}: certified peak |delta|",
+                                 f"<= {_deg(b)}" + ("" if limit is None else
+                                                    f", within the {_deg(limit)} limit"),
+                                 Evidence.CERTIFIED))
         else:
             rows.append(_row(f"finite burn, {span}", "no certified bound: " + str(
                 fb.get("reason") or "not certified").removeprefix("not certified: "),
