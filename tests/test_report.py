@@ -28,7 +28,8 @@ from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.report import OUTPUT_FILES, render_report, results_schema
 from robustyaw.report.answer import answer
-from robustyaw.report.figures import MIN_FONT_PT, pdf_scale, region_figure, render
+from robustyaw.report.figures import MIN_FONT_PT, pdf_scale, render
+from robustyaw.report.figures_answer import first_screen_figure
 from robustyaw.study import run_study
 from robustyaw.study.results import tv_cell_of
 from robustyaw.study.witness import find_witness
@@ -196,8 +197,8 @@ def test_pdf_has_bookmarks_contents_and_no_heading_at_a_page_end(paper_report):
 def test_figures_keep_fonts_readable_on_the_pdf_page(paper_study):
     d = paper_study.to_dict()
     sc = d["scenario"]
-    fig = region_figure(d["region"], (sc["kp_range"], sc["kd_range"]),
-                        {"recommended": paper_study.recommended})
+    fig = first_screen_figure("region", d["region"], (sc["kp_range"], sc["kd_range"]),
+                              {"recommended": paper_study.recommended}, margin=0.1)
     render(fig, key="region", title="t", caption="c", evidence="e", dpi=40)
     scale = pdf_scale(*fig.get_size_inches())
     sizes = [t.get_fontsize() for t in fig.findobj(lambda o: hasattr(o, "get_fontsize"))

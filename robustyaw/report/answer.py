@@ -2,7 +2,9 @@
 
 Built from ``results.json`` data only: the certified gain ranges, the recommended gains
 with their performance and margins, and a compact legend of the evidence labels. The
-region figure sits beside them (see :func:`robustyaw.report.figures.region_figure`).
+region figure sits beside them (see
+:func:`robustyaw.report.figures_answer.first_screen_figure`); the outcome and the
+recommendation card are built in :mod:`robustyaw.report.first_screen`.
 """
 
 from __future__ import annotations

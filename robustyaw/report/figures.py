@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 
 from robustyaw.report.data import gain_text
 
-__all__ = ["FigureAsset", "new_figure", "render", "region_figure", "roots_figure",
+__all__ = ["FigureAsset", "new_figure", "render", "roots_figure",
            "stability_areas_figure", "witness_figure", "tv_region_figure", "damping_figure",
            "pareto_figure", "DPI",
            "MIN_FONT_PT", "pdf_scale", "PDF_BOX_IN"]
@@ -148,6 +148,13 @@ def render(fig: Any, *, key: str, title: str, caption: str, evidence: str,
                        png=buf.getvalue(), pdf=vec.getvalue())
 
 
+def _legend_below(fig: Figure, ax, ncols: int = 2) -> None:
+    """The legend under the axes (constrained layout makes room): it never covers data."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncols=ncols, frameon=False)
+
+
 def _fill(ax, polys, **kw) -> None:
     label = kw.pop("label", None)
     for i, p in enumerate(polys):
@@ -190,44 +197,7 @@ def _draw_region(ax, region: dict, tvr: dict | None, gains: dict[str, tuple[floa
                 mec="k", ls="none", zorder=6,
                 label=f"{label} gains ({gain_text(g[0])}, {gain_text(g[1])})")
     if legend:
-        ax.legend(loc="upper right", framealpha=0.92)
-
-
-def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, float]],
-                  gains: dict[str, tuple[float, float]], tvr: dict | None = None) -> Figure:
-    """The robust gain region from ``results.json`` data, with a zoom on the gain pairs.
-
-    Certified part filled, sampled region outlined on top (so neither hides the other),
-    time-varying points where available, and the named gain pairs marked.
-    """
-    fig, (ax, zoom) = new_figure(7.2, 5.7, nrows=2)
-    _draw_region(ax, region, tvr, gains, legend=False)
-    (k0, k1), (d0, d1) = window
-    ax.set_xlim(k0, k1)
-    ax.set_ylim(d0, d1)
-    ax.set_xlabel("Kp (-)")
-    ax.set_ylabel("Kd (s)")
-    ax.set_title("whole gain window")
-    ax.grid(alpha=0.3)
-    _draw_region(zoom, region, tvr, gains, legend=False)
-    marked = list(gains.values())
-    if tvr and tvr.get("available") and tvr.get("cells"):
-        c = np.asarray(tvr["cells"], float)
-        marked += [(float(c[:, 1].max()), float(c[:, 3].max()))]
-    pts = np.array(marked or [[0.5 * (k0 + k1), 0.5 * (d0 + d1)]], float)
-    zk = max(3.0 * pts[:, 0].max(), 0.05 * (k1 - k0))
-    zd = max(2.0 * pts[:, 1].max(), 0.1 * (d1 - d0))
-    zoom.set_xlim(k0, min(k1, k0 + zk))
-    zoom.set_ylim(d0, min(d1, d0 + zd))
-    zoom.set_xlabel("Kp (-)")
-    zoom.set_ylabel("Kd (s)")
-    zoom.set_title("zoom on the marked gains" + (" and the time-varying cells"
-                                                 if len(marked) > len(gains) else ""))
-    zoom.grid(alpha=0.3)
-    handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, framealpha=0.92,
-               fontsize=9)
-    return fig
+        _legend_below(ax.get_figure(), ax)
 
 
 def tv_region_figure(region: dict, tvr: dict, window) -> Figure:
@@ -250,7 +220,7 @@ def tv_region_figure(region: dict, tvr: dict, window) -> Figure:
     ax.set_xlabel("Kp (-)")
     ax.set_ylabel("Kd (s)")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", framealpha=0.92)
+    _legend_below(fig, ax)
     return fig
 
 
@@ -336,7 +306,7 @@ def damping_figure(grid, certified_polygons, gains: dict[str, tuple[float, float
     ax.set_ylim(KD.min(), KD.max())
     ax.set_xlabel("Kp (-)")
     ax.set_ylabel("Kd (s)")
-    ax.legend(loc="upper right", framealpha=0.92)
+    _legend_below(fig, ax)
     return fig
 
 
@@ -362,7 +332,7 @@ def pareto_figure(trade: dict) -> Figure:
     ax.set_xlabel("worst peak |delta| (rad)")
     ax.set_ylabel("worst |psi(t1)| / psi(0)")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", framealpha=0.92)
+    _legend_below(fig, ax)
     return fig
 
 
@@ -390,5 +360,5 @@ def actuator_map_figure(amap: dict, box: tuple[tuple[float, float], tuple[float,
     ax.set_ylim(y0, y1)
     ax.set_xlabel("tau1 (ms, log scale)")
     ax.set_ylabel("zeta (-)")
-    ax.legend(loc="upper left", framealpha=0.92)
+    _legend_below(fig, ax)
     return fig
