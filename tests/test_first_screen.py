@@ -124,3 +124,10 @@ def test_first_screen_figure_shows_the_certified_extent(kind):
 def test_margin_zoom_keeps_the_circle_whole_and_inside_the_window():
     (x0, x1), (y0, y1) = margin_zoom((1.0, 0.2), 0.1, WINDOW)
     assert x0 <= 0.9 and x1 >= 1.1 and y0 <= 0.1 and y1 >= 0.3 and y0 >= 0.0
+
+
+def test_simulation_figure_reads_the_simulation_state_rows():
+    from robustyaw.report.figures_loop import _STATE_ROWS
+    from robustyaw.sim.integrate import STATES
+
+    assert all(STATES[i] == name for name, i in _STATE_ROWS.items())

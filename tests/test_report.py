@@ -123,12 +123,13 @@ def test_certified_extents_agree_with_the_polygons_and_the_cells(paper_study):
 def test_first_screen_in_the_dom_is_the_region_figure_and_the_recommended_gains(paper_report):
     html = paper_report.to_html()
     body = html[html.index("<body>"):]
-    order = [body.index(s) for s in ('id="region-figure"', 'id="recommended-gains"',
-                                     'id="gain-ranges"', 'id="evidence-legend"',
-                                     'id="contents"', '<section id="scenario"')]
+    order = [body.index(s) for s in ('id="outcome"', 'id="region-figure"',
+                                     'id="recommended-gains"', 'id="gain-ranges"',
+                                     'id="evidence-legend"', 'id="contents"',
+                                     '<section id="scenario"')]
     assert order == sorted(order)
-    first = body[:body.index('id="region-figure"')]
-    assert "<table" not in first and "<section" not in first
+    first = body[:body.index('id="region-figure"')]   # only the outcome's headline before
+    assert "<table" not in first and first.count("<section") == 1
     # the paper reproduction comes near the end, after the analyses of the scenario
     keys = [s["key"] for s in paper_report.display["sections"]]
     assert keys[-1] == "paper_reproduction" and keys.index("region") < 3

@@ -241,6 +241,18 @@ class BoxMargins:
         return float(v[i]), {"tau1": float(t1), "tau2": float(t2), "zeta": float(z),
                              "t": float(t), "a": float(a)}
 
+    def worst_index(self, name: str) -> int:
+        """Index (into ``members``) of the member with the worst margin ``name``."""
+        if name not in _FIELDS:
+            raise KeyError(f"unknown margin {name!r}; allowed: {list(_FIELDS)}")
+        v = self.values[name]
+        return int(np.argmin(v) if _FIELDS[name][2] else np.argmax(v))
+
+    def loop(self, i: int, omega) -> np.ndarray:
+        """``L(j omega)`` of member ``i`` with these gains (loop broken at the actuator input)."""
+        t1, t2, z, _, a = self.members[int(i)]
+        return np.asarray(loop_response(t1, t2, z, a, self.kp, self.kd, omega)).reshape(-1)
+
     def summary(self) -> str:
         """Worst margins with the member that sets each."""
         lines = [f"Margins over {len(self.members)} sampled members (loop broken at the "

@@ -1,10 +1,9 @@
 """The control engineer's figures: Bode and Nyquist of the worst members with their margins
 marked, the margins over the box, and the time-domain envelopes with their limits.
 
-Drawn from result objects' own arrays (``BoxMargins`` members and margins, a Monte Carlo
-envelope, a simulation); the loop is broken at the actuator input
-(:func:`robustyaw.design.margins.loop_response`). Legends sit outside the axes, so they
-never cover data. Everything here is sampled evidence or simulation, as labelled by the
+Drawn from result objects' own arrays and methods (``BoxMargins`` members, margins and
+``loop``, a Monte Carlo envelope, a simulation); the loop is broken at the actuator
+input. Legends sit outside the axes, so they never cover data. Everything here is sampled evidence or simulation, as labelled by the
 sections that show them.
 """
 
@@ -16,6 +15,9 @@ from matplotlib.figure import Figure
 from robustyaw.report.data import gain_text
 
 __all__ = ["loop_figure", "margins_box_figure", "envelope_figure", "simulation_figure"]
+
+#: Rows of a simulation's state array ``x`` (z, z', psi, psi', delta, delta', delta'').
+_STATE_ROWS = {"psi": 2, "psi_rate": 3, "delta": 4, "delta_rate": 5}
 
 _WORST = (("pm", "worst phase margin", "C3"), ("gm_upper", "worst gain margin", "C0"),
           ("disk_alpha", "worst disk margin", "C2"))
@@ -43,8 +45,6 @@ def loop_figure(bm) -> Figure:
     box); the phase margin is marked at its gain crossover, the gain margin at its phase
     crossover, the disk of the worst disk margin around -1 on the Nyquist plot.
     """
-    from robustyaw.design.margins import loop_response
-
     fig = Figure(figsize=(7.4, 6.4), layout="constrained")
     gs = fig.add_gridspec(2, 2, width_ratios=(1.25, 1))
     mag, ph, nyq = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[1, 0]), \
@@ -57,8 +57,7 @@ def loop_figure(bm) -> Figure:
         if who in done:
             continue
         done.add(who)
-        L = loop_response(m["tau1"], m["tau2"], m["zeta"], m["a"], bm.kp, bm.kd, w)
-        L = np.asarray(L).reshape(-1)
+        L = bm.loop(bm.worst_index(key), w)
         phase = np.degrees(np.unwrap(np.angle(L)))
         phase -= 360.0 * np.round((phase[0] + 180.0) / 360.0)  # start near -180 deg
         name = f"{label} member: {_member_text(m)}"
@@ -176,14 +175,12 @@ def envelope_figure(mc, limit: float, rate_limit: float | None = None,
 
 def simulation_figure(sim, limit: float, title: str = "") -> Figure:
     """One simulation: psi, psi', delta and delta' against time, the deflection limit drawn."""
-    from robustyaw.sim.integrate import STATES
-
     fig = Figure(figsize=(7.4, 4.8), layout="constrained")
     axes = fig.subplots(2, 2).ravel()
     for ax, (name, label) in zip(axes, (("psi", "psi (rad)"), ("psi_rate", "psi' (rad/s)"),
                                         ("delta", "delta (rad)"),
                                         ("delta_rate", "delta' (rad/s)")), strict=True):
-        x = sim.x[STATES.index(name)]
+        x = sim.x[_STATE_ROWS[name]]
         ax.plot(sim.t, x, lw=1.5, color="C0", label="simulated")
         if name == "delta":
             for s in (1, -1):

@@ -198,12 +198,13 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         sec.figures.append(render(fig, key="design", title="Worst-case damping around the gains",
                               caption="Filled contours: worst dominant-mode damping ratio over "
                                       "a sample of the family (sampled evidence); green line: "
-                                      "certified region boundary. Where the map jumps (e.g. "
-                                      "near Kd = 1.17 s on the paper's scenario) the jump is "
-                                      "real: the rightmost root changes from one mode to "
-                                      "another there (both stable), so the damping of the "
-                                      "rightmost root jumps while the worst real part moves "
-                                      "continuously.",
+                                      "certified region boundary. Where the map jumps"
+                                      + (" (e.g. near Kd = 1.17 s here)"
+                                         if d["scenario"].get("is_paper") else "")
+                                      + " the jump is real: the rightmost root changes from "
+                                      "one mode to another there (both stable), so the "
+                                      "damping of the rightmost root jumps while the worst "
+                                      "real part moves continuously.",
                               evidence=Evidence.SAMPLED.label))
     return sec
 
