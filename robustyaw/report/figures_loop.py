@@ -3,8 +3,8 @@ marked, the margins over the box, and the time-domain envelopes with their limit
 
 Drawn from result objects' own arrays and methods (``BoxMargins`` members, margins and
 ``loop``, a Monte Carlo envelope, a simulation); the loop is broken at the actuator
-input. Legends sit outside the axes, so they never cover data. Everything here is sampled evidence or simulation, as labelled by the
-sections that show them.
+input. Legends sit outside the axes, so they never cover data. Everything here is
+sampled evidence or simulation, as labelled by the sections that show them.
 """
 
 from __future__ import annotations
