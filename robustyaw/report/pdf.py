@@ -46,6 +46,7 @@ _EVIDENCE_COLOURS = {
     "model check": "#333333",
     "input": "#333333",
     "not available": "#7a1712",
+    "not applicable": "#333333",
 }
 _MARGIN = 1.6 * cm
 #: Tables with at most this many rows are never split across pages.
@@ -200,21 +201,44 @@ def _place_figures(pdf: bytes, placements: dict) -> bytes:
     return out.getvalue()
 
 
+def _rows_table(rows, width: float, st):
+    data = [[_p(r["item"], st["cell"]), _p(r["value"], st["value"]),
+             _tag(r["evidence"], r["tag"], st, "cell") if r["evidence"] else ""] for r in rows]
+    return _grid(data, [0.3 * width, 0.56 * width, 0.14 * width], repeat=0)
+
+
 def _answer(display: dict, figs: dict, width: float, st, placements: dict) -> list[Any]:
-    out: list[Any] = []
+    a = display["answer"]
+    o, card = a["outcome"], a["card"]
+    colour = _EVIDENCE_COLOURS.get(o["evidence"], "#333333")
+    out: list[Any] = [Paragraph(f'<font color="{colour}">[{escape(o["evidence"].upper())}]'
+                                f'</font> {escape(o["headline"])}', st["h2"])]
+    out += [_p(x, st["small"]) for x in o["details"]]
+    if o["advice"]:
+        out.append(_p("What would help:", st["small"]))
+        out += [_p(f"- {x}", st["small"]) for x in o["advice"]]
+    out.append(Spacer(1, 4))
     key = display.get("region_figure")
     if key:
         i, f = figs[key]
-        out += [_image(f, width, placements, max_height=9.4 * cm),
+        out += [_image(f, width, placements, max_height=8.6 * cm),
                 _p(f"Figure {i}. {f.title}. {f.caption}", st["small"]), Spacer(1, 4)]
-    a = display["answer"]
-    for title, block in (("Recommended gains", "recommended"),
-                         ("Certified gain ranges", "ranges")):
-        data = [[_p(r["item"], st["cell"]), _p(r["value"], st["value"]),
-                 _tag(r["evidence"], r["tag"], st, "cell") if r["evidence"] else ""]
-                for r in a[block]]
-        tbl = _grid(data, [0.3 * width, 0.56 * width, 0.14 * width], repeat=0)
-        out.append(KeepTogether([_p(title, st["h2"]), tbl]))
+    block = [_p(card["title"], st["h2"])]
+    if card.get("why"):
+        block.append(_p(card["why"], st["small"]))
+    if card.get("objective"):
+        block.append(_p(f"Design objective: {card['objective']}", st["small"]))
+    if card["rows"]:
+        block.append(_rows_table(card["rows"], width, st))
+    out.append(KeepTogether(block))
+    if card["requirements"]:
+        out += _table("Requirements of the scenario, checked over the box",
+                      ("requirement", "required", "achieved", "worst member", "status"),
+                      [(r["name"], r["required"], r["achieved"], r["worst_member"],
+                        r["status"].upper()) for r in card["requirements"]], width, st)
+    out += [_p(n, st["small"]) for n in card["notes"]]
+    out.append(KeepTogether([_p("Certified gain ranges", st["h2"]),
+                             _rows_table(a["ranges"], width, st)]))
     legend = " &nbsp; ".join(
         f'<font color="{_EVIDENCE_COLOURS.get(x["evidence"], "#333")}"><b>{escape(x["tag"])}'
         f'</b></font> {escape(x["meaning"])}' for x in a["legend"])
@@ -257,7 +281,9 @@ def render_pdf(data: dict[str, Any], display: dict[str, Any],
     story += [_p("Contents", st["title"]), toc, PageBreak()]
     for n, s in enumerate(display["sections"], start=1):
         head = [_p(f"{n}. {s['title']}", st["h1"]), _tag(s["evidence"], s["evidence_label"], st)]
-        if not s["available"]:
+        if s.get("not_applicable"):
+            head.append(_p(f"Not applicable: {s['reason']}", st["small"]))
+        elif not s["available"]:
             head.append(_p(f"Not available: {s['reason']}", st["warn"]))
         paras = [_p(p, st["body"]) for p in s["paragraphs"]]
         story.append(KeepTogether(head + paras[:1]))  # never a heading alone at a page end
