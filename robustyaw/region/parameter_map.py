@@ -32,10 +32,11 @@ from robustyaw.analyses.polynomials import hurwitz_stable
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.parametric import ParametricFamily
+from robustyaw.region.certified import family_covers
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.robust import gains_vector
-from robustyaw.region.window import cells_contain
+from robustyaw.region.window import cells_contain, cells_disjoint, cells_well_formed
 from robustyaw.validation import interval, scalar_or_array
 
 __all__ = ["ParameterMap", "parameter_map"]
@@ -103,19 +104,32 @@ class ParameterMap:
         ``bool`` for scalar ``x`` and ``y``."""
         return scalar_or_array(cells_contain(self.cells, x, y))
 
-    def verify(self, *, rigorous: bool = False) -> VerificationReport:
+    def verify(self, *, rigorous: bool = False, family: ParametricFamily | None = None
+               ) -> VerificationReport:
         """Re-check every certified cell without search; truthy when all pass.
 
-        Checks that each certificate is for this family's gains and for the member box
-        its cell claims (the cell's ``x``, ``y`` intervals, every other parameter over
-        its whole interval), then the engine's re-check of every certificate
-        (:func:`~robustyaw.region.engine.verify_cells`; ``rigorous``: ball arithmetic).
+        Checks that the oracle's family is the map's (same polynomials and box), that
+        each certificate is for this family's gains and for the member box its cell
+        claims (the cell's ``x``, ``y`` intervals, every other parameter over its whole
+        interval), that the cells are finite, ordered and disjoint, then the engine's
+        re-check of every certificate (:func:`~robustyaw.region.engine.verify_cells`;
+        ``rigorous``: ball arithmetic). With ``family`` (the claim the map is used
+        for), the map's family must have the same polynomials and a box containing
+        ``family``'s in every parameter other than ``x`` and ``y``.
         """
         n = self.cells.shape[0]
         cert = self.certificates
         if n == 0:
             return VerificationReport.failure("no certified cell to check", rigorous=rigorous)
         fam = self.family
+        pre = family_covers(getattr(self.oracle, "family", None), fam)
+        if family is not None:
+            pre += family_covers(fam, family, skip=(self.x, self.y))
+        good = cells_well_formed(self.cells)
+        pre.append(_flag("cells finite, ordered and disjoint",
+                         bool(good.all()) and cells_disjoint(self.cells) == 0))
+        if not all(c.passed for c in pre):
+            return VerificationReport.from_checks(tuple(pre), rigorous=rigorous)
         ix, iy = fam.names.index(self.x), fam.names.index(self.y)
         expect = np.broadcast_to(np.stack([fam.lower, fam.upper], axis=1), (n, fam.n_params, 2))
         expect = expect.copy()
@@ -125,7 +139,7 @@ class ParameterMap:
         gains_cell = np.array([g[0], g[0], g[1], g[1]])
         shape_ok = cert.cells.shape == (n, 4) and cert.boxes is not None \
             and cert.boxes.shape == expect.shape
-        checks = [_flag("one certificate per certified cell", bool(shape_ok))]
+        checks = pre + [_flag("one certificate per certified cell", bool(shape_ok))]
         if shape_ok:
             checks.append(_flag("certificates are for the fixed gains",
                                           bool(np.array_equal(cert.cells,
@@ -214,7 +228,7 @@ def _member_samples(family, ix, iy, cells):
 def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                   bounds=None, grid: tuple[int, int] = (8, 8), max_depth: int = 3,
                   oracle=None, settings: EngineSettings | None = None,
-                  time_budget: float = 60.0) -> ParameterMap:
+                  time_budget: float | None = 60.0) -> ParameterMap:
     """Certify the cells of the ``(x, y)`` parameter plane where the family is stable.
 
     Parameters
@@ -236,9 +250,11 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     oracle : optional
         Bound oracle of ``family`` (default the generic Bernstein oracle; the yaw
         family's exact one is :class:`~robustyaw.region.yaw_oracle.YawOracle`).
-    time_budget : float
+    time_budget : float or None
         Wall-clock seconds after which no further cell is refined (the rest stay
-        undecided; ``details["stopped"]`` says so).
+        undecided; ``details["stopped"]`` says so). ``None``: no time limit, the work is
+        bounded by ``grid``, ``max_depth`` and the engine's box budget per cell, so
+        identical runs give identical maps.
 
     Examples
     --------
@@ -289,32 +305,42 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     for depth in range(max_depth + 1):
         if not cells.shape[0]:
             break
-        if time.perf_counter() - t0 > time_budget:
+        if time_budget is not None and time.perf_counter() - t0 > time_budget:
             undecided.append(cells)
             stopped = True
             break
         boxes = np.broadcast_to(base, (cells.shape[0],) + base.shape).copy()
         boxes[:, ix] = cells[:, 0:2]
         boxes[:, iy] = cells[:, 2:4]
-        ok, cert = certify_cells(orc, np.repeat(gains_cell, cells.shape[0], axis=0),
-                                 settings=settings, boxes=boxes,
-                                 deadline=t0 + time_budget)
-        if ok.any():
-            good.append(cells[ok])
-            parts.append(cert)
+        # members sampled in every cell first: a cell holding an unstable one cannot be
+        # certified, so only the others go to the engine
+        owner, q = _member_samples(family, ix, iy, cells)
+        gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
+            if family.n_gains else None
+        stable_all = hurwitz_stable(family.coefficients(q, gg))
+        n_all = np.bincount(owner, minlength=cells.shape[0])
+        n_stable_all = np.bincount(owner, weights=stable_all, minlength=cells.shape[0])
+        none = q.shape[0]
+        first_all = np.full(cells.shape[0], none)
+        bad_idx = np.flatnonzero(~stable_all)
+        np.minimum.at(first_all, owner[bad_idx], bad_idx)    # each cell's first unstable one
+        first_all[first_all == none] = -1
+        ok = np.zeros(cells.shape[0], dtype=bool)
+        trial = np.flatnonzero(n_stable_all == n_all)
+        if trial.size:
+            ok_t, cert = certify_cells(orc, np.repeat(gains_cell, trial.size, axis=0),
+                                       settings=settings, boxes=boxes[trial],
+                                       deadline=None if time_budget is None
+                                       else t0 + time_budget)
+            ok[trial] = ok_t
+            if ok_t.any():
+                good.append(cells[ok])
+                parts.append(cert)
         failed = cells[~ok]
         if not failed.shape[0]:
             break
-        owner, q = _member_samples(family, ix, iy, failed)
-        gg = np.broadcast_to(g[:family.n_gains], (q.shape[0], family.n_gains)) \
-            if family.n_gains else None
-        stable = hurwitz_stable(family.coefficients(q, gg))
-        n_stable = np.bincount(owner, weights=stable, minlength=failed.shape[0])
-        none = q.shape[0]
-        first_bad = np.full(failed.shape[0], none)
-        bad_idx = np.flatnonzero(~stable)
-        np.minimum.at(first_bad, owner[bad_idx], bad_idx)    # each cell's first unstable one
-        first_bad[first_bad == none] = -1
+        n_stable = n_stable_all[~ok]
+        first_bad = first_all[~ok]
         all_unstable = n_stable == 0
         leaf = all_unstable | (depth == max_depth)
         has_bad = first_bad >= 0
