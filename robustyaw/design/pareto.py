@@ -125,9 +125,9 @@ def _fresh(kp, kd, seen: set, certified, window):
 def _extent_grid(region, window, n: int, cap: float, v):
     """An ``n`` x ``n`` grid over the certified region's extent within ``window`` (and its
     steps), for a region that the window's grid misses; empty when nothing is certified."""
-    ext = list(region.certified.extents.values())
+    ext = list((getattr(region.certified, "extents", None) or {}).values())
     (kp0, kp1), (kd0, kd1) = window
-    if any(e is None for e in ext):
+    if len(ext) != 2 or any(e is None for e in ext):
         return np.empty(0), np.empty(0), 0.0, 0.0
     (ep0, ep1), (ed0, ed1) = ext
     ep0, ep1, ed0, ed1 = max(ep0, kp0), min(ep1, kp1), max(ed0, kd0), min(ed1, kd1)
