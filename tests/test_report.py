@@ -28,7 +28,8 @@ from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.report import OUTPUT_FILES, render_report, results_schema
 from robustyaw.report.answer import TV_ASYMPTOTIC, answer
-from robustyaw.report.figures import MIN_FONT_PT, pdf_scale, region_figure, render
+from robustyaw.report.figures import MIN_FONT_PT, pdf_scale, render
+from robustyaw.report.figures_answer import first_screen_figure
 from robustyaw.study import run_study
 from robustyaw.study.results import tv_cell_of
 from robustyaw.study.witness import find_witness
@@ -122,12 +123,13 @@ def test_certified_extents_agree_with_the_polygons_and_the_cells(paper_study):
 def test_first_screen_in_the_dom_is_the_region_figure_and_the_recommended_gains(paper_report):
     html = paper_report.to_html()
     body = html[html.index("<body>"):]
-    order = [body.index(s) for s in ('id="region-figure"', 'id="recommended-gains"',
-                                     'id="gain-ranges"', 'id="evidence-legend"',
-                                     'id="contents"', '<section id="scenario"')]
+    order = [body.index(s) for s in ('id="outcome"', 'id="region-figure"',
+                                     'id="recommended-gains"', 'id="gain-ranges"',
+                                     'id="evidence-legend"', 'id="contents"',
+                                     '<section id="scenario"')]
     assert order == sorted(order)
-    first = body[:body.index('id="region-figure"')]
-    assert "<table" not in first and "<section" not in first
+    first = body[:body.index('id="region-figure"')]   # only the outcome's headline before
+    assert "<table" not in first and first.count("<section") == 1
     # the paper reproduction comes near the end, after the analyses of the scenario
     keys = [s["key"] for s in paper_report.display["sections"]]
     assert keys[-1] == "paper_reproduction" and keys.index("region") < 3
@@ -196,8 +198,8 @@ def test_pdf_has_bookmarks_contents_and_no_heading_at_a_page_end(paper_report):
 def test_figures_keep_fonts_readable_on_the_pdf_page(paper_study):
     d = paper_study.to_dict()
     sc = d["scenario"]
-    fig = region_figure(d["region"], (sc["kp_range"], sc["kd_range"]),
-                        {"recommended": paper_study.recommended})
+    fig = first_screen_figure("region", d["region"], (sc["kp_range"], sc["kd_range"]),
+                              {"recommended": paper_study.recommended}, margin=0.1)
     render(fig, key="region", title="t", caption="c", evidence="e", dpi=40)
     scale = pdf_scale(*fig.get_size_inches())
     sizes = [t.get_fontsize() for t in fig.findobj(lambda o: hasattr(o, "get_fontsize"))
@@ -205,12 +207,18 @@ def test_figures_keep_fonts_readable_on_the_pdf_page(paper_study):
     assert min(sizes) * scale >= 7.0 and MIN_FONT_PT >= 7.0
 
 
-def test_same_figure_set_in_html_and_pdf(paper_report):
+def test_same_figure_set_in_html_and_pdf_and_the_pdf_figures_are_vector(paper_report):
     html = paper_report.to_html()
     assert html.count('src="data:image/png;base64,') == len(paper_report.figures)
-    reader = PdfReader(io.BytesIO(paper_report.to_pdf()))
-    n_images = sum(len(p.images) for p in reader.pages)
-    assert n_images == len(paper_report.figures)
+    pdf = paper_report.to_pdf()
+    reader = PdfReader(io.BytesIO(pdf))
+    assert sum(len(p.images) for p in reader.pages) == 0   # no raster image at all
+    text = " ".join(_pdf_text(pdf))
+    for i, f in enumerate(paper_report.figures, start=1):
+        assert f"Figure {i}. {f.title}" in " ".join(text.split())
+        assert f.pdf.startswith(b"%PDF-")
+    # the figures' own text (axis labels) is in the document: they are drawn, not missing
+    assert text.count("Kp (-)") >= 2
 
 
 def test_actuator_roots_match_the_paper_within_0_1_percent(paper_study):

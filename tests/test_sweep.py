@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -384,14 +384,19 @@ def test_resume_after_sigint_does_not_recompute_finished_tasks(serial_map, tmp_p
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     tasks = out / "tasks"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and proc.poll() is None:
-        if tasks.is_dir() and len(list(tasks.glob("*.parquet"))) >= 2:
+    # driven by the sweep's own progress: SIGINT once it reports its second finished task
+    # (each line is written after its task's file), however long that takes
+    seen = []
+    for line in proc.stderr:
+        seen.append(line)
+        if re.match(r"sweep: 2/8 ", line):
+            proc.send_signal(signal.SIGINT)
             break
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    else:
+        pytest.fail(f"the sweep ended before its second task: {''.join(seen)}")
+    _, err = proc.communicate(timeout=600)
     assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.splitlines()[-1] == "robustyaw: error: interrupted"
     first = {p.name: (p.stat().st_mtime_ns, pq.read_table(p).column("run_id")[0].as_py())
              for p in tasks.glob("*.parquet")}
     assert 2 <= len(first) < 8
@@ -508,3 +513,19 @@ def test_default_marks_follow_the_scenario(tmp_path):
     mine = Study.from_dict({"kind": "tolerance_map", "tolerance_map": {"grid": [4, 4]},
                             "marks": {"mine": [2.0, 0.5]}})
     assert mine.marks == (("mine", 2.0, 0.5),)
+
+
+def test_shipped_tolerance_map_gives_its_own_mark_a_value():
+    """examples/studies/tolerance_map.toml: the cell of each mark does not touch Kp = 0 (the
+    loop's pole at the origin, never certified) and is certified at the scenario's box."""
+    study = load_study(ROOT / "examples" / "studies" / "tolerance_map.toml")
+    spec = study.to_dict()["tolerance_map"]
+    (k0, k1), (d0, d1) = spec["kp_range"], spec["kd_range"]
+    nk, nd = spec["grid"]
+    sc = Scenario.from_dict(study.to_dict()["scenario"])
+    for _, kp, kd in study.marks:
+        i, j = int((kp - k0) // ((k1 - k0) / nk)), int((kd - d0) // ((d1 - d0) / nd))
+        cell = [k0 + i * (k1 - k0) / nk, k0 + (i + 1) * (k1 - k0) / nk,
+                d0 + j * (d1 - d0) / nd, d0 + (j + 1) * (d1 - d0) / nd]
+        assert cell[0] > 0 and cell[0] <= kp <= cell[1] and cell[2] <= kd <= cell[3]
+        assert cell_certified(sc, [cell], 1.0)[0]

@@ -27,6 +27,7 @@ from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.window import cells_disjoint, cells_well_formed
+from robustyaw.validation import scalar_or_array
 
 __all__ = ["Tightness", "RefinementBudget", "CertifiedRegion", "certified_region", "family_covers",
            "MAX_GAIN"]
@@ -168,8 +169,11 @@ class CertifiedRegion:
         return [np.asarray(g.exterior.coords) for g in shapely.get_parts(self.geometry)
                 if not g.is_empty and hasattr(g, "exterior")]
 
-    def contains(self, kp, kd) -> np.ndarray:
-        """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast)."""
+    def contains(self, kp, kd) -> np.ndarray | bool:
+        """True where ``(kp, kd)`` lies in a certified cell (closed cells; broadcast).
+
+        A ``bool`` for scalar ``kp`` and ``kd``, a boolean array otherwise.
+        """
         kp, kd = np.broadcast_arrays(np.asarray(kp, float), np.asarray(kd, float))
         fp, fd = kp.ravel(), kd.ravel()
         out = np.zeros(fp.size, dtype=bool)
@@ -178,7 +182,7 @@ class CertifiedRegion:
             p, d = fp[i:i + 2048, None], fd[i:i + 2048, None]
             inside = (p >= c[:, 0]) & (p <= c[:, 1]) & (d >= c[:, 2]) & (d <= c[:, 3])
             out[i:i + 2048] = inside.any(axis=1)
-        return out.reshape(kp.shape)
+        return scalar_or_array(out.reshape(kp.shape))
 
     def _check(self, i: int) -> None:
         if isinstance(i, bool) or not isinstance(i, int | np.integer) or \

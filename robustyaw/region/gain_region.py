@@ -51,6 +51,7 @@ from robustyaw.region.engine import EngineSettings
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.window import window_edges_reached
 from robustyaw.region.yaw_oracle import YawOracle
+from robustyaw.validation import scalar_or_array
 
 __all__ = [
     "RegionResolution",
@@ -209,11 +210,12 @@ class SampledRegion:
         """Largest Kd of the region."""
         return float(self.geometry.bounds[3])
 
-    def contains(self, kp, kd) -> np.ndarray:
-        """Vectorised membership (interior; broadcast)."""
+    def contains(self, kp, kd) -> np.ndarray | bool:
+        """Vectorised membership (interior; broadcast); a ``bool`` for scalar gains."""
         x, y = np.broadcast_arrays(np.asarray(kp, dtype=float), np.asarray(kd, dtype=float))
-        return np.asarray(shapely.contains_xy(self.geometry, x.ravel(), y.ravel()),
-                          dtype=bool).reshape(x.shape)
+        return scalar_or_array(np.asarray(shapely.contains_xy(self.geometry, x.ravel(),
+                                                              y.ravel()),
+                                          dtype=bool).reshape(x.shape))
 
     def summary(self) -> str:
         """A short human-readable account."""
@@ -345,7 +347,8 @@ def sampled_region(scenario: Scenario, resolution: RegionResolution | None = Non
 
 def _label_boundary(geom, regions, params, bvals, b_of_t, scenario, res):
     """Label boundary samples by the member whose D-partition wall passes there."""
-    parts = [orient(g, 1.0) for g in shapely.get_parts(geom) if isinstance(g, Polygon)]
+    parts = [orient(g, 1.0) for g in shapely.get_parts(geom)
+             if isinstance(g, Polygon) and not g.is_empty]  # an empty region has one empty part
     if not parts:
         return ()
     (p_lo, p_hi), (d_lo, d_hi) = scenario.kp_range, scenario.kd_range

@@ -38,7 +38,7 @@ from robustyaw.region.engine import CellCertificates, EngineSettings, certify_ce
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.robust import gains_vector
 from robustyaw.region.window import cells_contain, cells_disjoint, cells_well_formed
-from robustyaw.validation import interval
+from robustyaw.validation import interval, scalar_or_array
 
 __all__ = ["ParameterMap", "parameter_map"]
 
@@ -103,9 +103,10 @@ class ParameterMap:
         c = self.undecided
         return float(np.sum((c[:, 1] - c[:, 0]) * (c[:, 3] - c[:, 2]))) / ((x1 - x0) * (y1 - y0))
 
-    def contains(self, x, y) -> np.ndarray:
-        """True where ``(x, y)`` lies in a certified cell (closed cells; broadcast)."""
-        return cells_contain(self.cells, x, y)
+    def contains(self, x, y) -> np.ndarray | bool:
+        """True where ``(x, y)`` lies in a certified cell (closed cells; broadcast); a
+        ``bool`` for scalar ``x`` and ``y``."""
+        return scalar_or_array(cells_contain(self.cells, x, y))
 
     def verify(self, *, rigorous: bool = False, family: ParametricFamily | None = None
                ) -> VerificationReport:

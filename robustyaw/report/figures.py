@@ -1,18 +1,19 @@
-"""Figures of the report: matplotlib figures rendered once to PNG bytes.
+"""Figures of the report: matplotlib figures rendered once to PNG and to vector PDF.
 
-Every figure is a :class:`FigureAsset` (key, title, caption, evidence label, PNG
-bytes). The HTML report embeds the PNG as a base64 data URI and the PDF report
-draws the same bytes, so both show identical pictures. Figures are drawn from the
-``results.json`` data (polygons, points) or with a result object's own ``plot``;
-fonts are at least 8 pt at the size the figure is shown.
+Every figure is a :class:`FigureAsset` (key, title, caption, evidence label, PNG bytes
+and a one-page vector PDF of the same drawing). The HTML report embeds the PNG as a
+base64 data URI; the PDF report places the vector PDF page, so both show the same
+picture and the PDF's figures stay sharp at any zoom. Figures are drawn from the
+``results.json`` data (polygons, points) or from a result object's arrays; fonts are at
+least 8 pt at the size the figure is shown.
 
 Examples
 --------
 >>> fig, ax = new_figure(2, 1)
 >>> _ = ax.plot([0, 1], [0, 1])
 >>> a = render(fig, key="k", title="t", caption="c", evidence="model", dpi=50)
->>> a.png[:8] == b"\\x89PNG\\r\\n\\x1a\\n", a.size_px()
-(True, (100, 50))
+>>> a.png[:8] == b"\\x89PNG\\r\\n\\x1a\\n", a.size_px(), a.pdf[:5], a.size_in()
+(True, (100, 50), b'%PDF-', (2.0, 1.0))
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from matplotlib.figure import Figure
 
 from robustyaw.report.data import gain_text
 
-__all__ = ["FigureAsset", "new_figure", "render", "region_figure", "roots_figure",
+__all__ = ["FigureAsset", "new_figure", "render", "roots_figure",
            "stability_areas_figure", "witness_figure", "tv_region_figure", "damping_figure",
            "pareto_figure", "DPI",
            "MIN_FONT_PT", "pdf_scale", "PDF_BOX_IN"]
@@ -55,6 +56,20 @@ class FigureAsset:
     caption: str
     evidence: str
     png: bytes
+    pdf: bytes = b""
+
+    def size_in(self) -> tuple[float, float]:
+        """(width, height) of the drawing in inches (the PNG's pixels over its resolution)."""
+        w, h = self.size_px()
+        return round(w / self.dpi(), 3), round(h / self.dpi(), 3)
+
+    def dpi(self) -> float:
+        """Resolution of the PNG (dots per inch, from its pHYs chunk; ``DPI`` without)."""
+        i = self.png.find(b"pHYs")
+        if i < 0:
+            return float(DPI)
+        ppm = int.from_bytes(self.png[i + 4:i + 8], "big")
+        return ppm * 0.0254 if ppm else float(DPI)
 
     def data_uri(self) -> str:
         """The PNG as a ``data:image/png;base64,...`` URI (self-contained HTML)."""
@@ -115,17 +130,29 @@ def _fonts(fig: Figure) -> None:
 
 def render(fig: Any, *, key: str, title: str, caption: str, evidence: str,
            dpi: int = DPI) -> FigureAsset:
-    """Render ``fig`` (a matplotlib Figure) to PNG bytes and release it."""
+    """Render ``fig`` (a matplotlib Figure) to PNG and vector PDF bytes and release it."""
     import sys
+
+    import matplotlib
 
     _fonts(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
+    vec = io.BytesIO()
+    with matplotlib.rc_context({"pdf.fonttype": 42}):  # TrueType: real, extractable text
+        fig.savefig(vec, format="pdf", metadata={"CreationDate": None})
     plt = sys.modules.get("matplotlib.pyplot")
     if plt is not None and getattr(fig, "number", None) is not None:
         plt.close(fig)  # a figure made by pyplot (e.g. a result's own plot()) is released
     return FigureAsset(key=key, title=title, caption=caption, evidence=evidence,
-                       png=buf.getvalue())
+                       png=buf.getvalue(), pdf=vec.getvalue())
+
+
+def _legend_below(fig: Figure, ax, ncols: int = 2) -> None:
+    """The legend under the axes (constrained layout makes room): it never covers data."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncols=ncols, frameon=False)
 
 
 def _fill(ax, polys, **kw) -> None:
@@ -170,44 +197,7 @@ def _draw_region(ax, region: dict, tvr: dict | None, gains: dict[str, tuple[floa
                 mec="k", ls="none", zorder=6,
                 label=f"{label} gains ({gain_text(g[0])}, {gain_text(g[1])})")
     if legend:
-        ax.legend(loc="upper right", framealpha=0.92)
-
-
-def region_figure(region: dict, window: tuple[tuple[float, float], tuple[float, float]],
-                  gains: dict[str, tuple[float, float]], tvr: dict | None = None) -> Figure:
-    """The robust gain region from ``results.json`` data, with a zoom on the gain pairs.
-
-    Certified part filled, sampled region outlined on top (so neither hides the other),
-    time-varying points where available, and the named gain pairs marked.
-    """
-    fig, (ax, zoom) = new_figure(7.2, 5.7, nrows=2)
-    _draw_region(ax, region, tvr, gains, legend=False)
-    (k0, k1), (d0, d1) = window
-    ax.set_xlim(k0, k1)
-    ax.set_ylim(d0, d1)
-    ax.set_xlabel("Kp (-)")
-    ax.set_ylabel("Kd (s)")
-    ax.set_title("whole gain window")
-    ax.grid(alpha=0.3)
-    _draw_region(zoom, region, tvr, gains, legend=False)
-    marked = list(gains.values())
-    if tvr and tvr.get("available") and tvr.get("cells"):
-        c = np.asarray(tvr["cells"], float)
-        marked += [(float(c[:, 1].max()), float(c[:, 3].max()))]
-    pts = np.array(marked or [[0.5 * (k0 + k1), 0.5 * (d0 + d1)]], float)
-    zk = max(3.0 * pts[:, 0].max(), 0.05 * (k1 - k0))
-    zd = max(2.0 * pts[:, 1].max(), 0.1 * (d1 - d0))
-    zoom.set_xlim(k0, min(k1, k0 + zk))
-    zoom.set_ylim(d0, min(d1, d0 + zd))
-    zoom.set_xlabel("Kp (-)")
-    zoom.set_ylabel("Kd (s)")
-    zoom.set_title("zoom on the marked gains" + (" and the time-varying cells"
-                                                 if len(marked) > len(gains) else ""))
-    zoom.grid(alpha=0.3)
-    handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, framealpha=0.92,
-               fontsize=9)
-    return fig
+        _legend_below(ax.get_figure(), ax)
 
 
 def tv_region_figure(region: dict, tvr: dict, window) -> Figure:
@@ -230,7 +220,7 @@ def tv_region_figure(region: dict, tvr: dict, window) -> Figure:
     ax.set_xlabel("Kp (-)")
     ax.set_ylabel("Kd (s)")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", framealpha=0.92)
+    _legend_below(fig, ax)
     return fig
 
 
@@ -316,7 +306,7 @@ def damping_figure(grid, certified_polygons, gains: dict[str, tuple[float, float
     ax.set_ylim(KD.min(), KD.max())
     ax.set_xlabel("Kp (-)")
     ax.set_ylabel("Kd (s)")
-    ax.legend(loc="upper right", framealpha=0.92)
+    _legend_below(fig, ax)
     return fig
 
 
@@ -345,7 +335,7 @@ def pareto_figure(trade: dict) -> Figure:
     ax.set_ylabel(f"worst |psi({t1:g} s)| / |psi({t0:g} s)|" if trade.get("t_span_s")
                   else "worst |psi(t1)| / |psi(t0)|")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", framealpha=0.92)
+    _legend_below(fig, ax)
     return fig
 
 
@@ -373,5 +363,5 @@ def actuator_map_figure(amap: dict, box: tuple[tuple[float, float], tuple[float,
     ax.set_ylim(y0, y1)
     ax.set_xlabel("tau1 (ms, log scale)")
     ax.set_ylabel("zeta (-)")
-    ax.legend(loc="upper left", framealpha=0.92)
+    _legend_below(fig, ax)
     return fig
