@@ -279,7 +279,7 @@ _TEMPLATE_HEADER = """\
 #                the burn window t; must lie inside vehicle.fit_window
 #   [requirements]  what the gains must meet over the box (docs/scenario.md):
 #     delta_limit_rad             peak |delta| limit (default: vehicle.delta_limit)
-#     delta_backoff_rad           margin kept from it (default 5 % of the limit)
+#     delta_backoff_rad           margin kept from it (default 10 % of the limit)
 #     delta_rate_limit_rad_per_s  peak |delta'| limit (default: none)
 #     phase_margin_min_deg        worst phase margin (default 30; 0 removes it)
 #     gain_margin_min_db          worst upper gain margin (default 6 dB; 0 removes it)

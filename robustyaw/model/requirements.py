@@ -12,7 +12,7 @@ key                             default    requirement
 ==============================  =========  ==============================================
 ``delta_limit_rad``             vehicle    peak ``|delta(t)|`` over the burn (rad); default
                                            the vehicle's ``delta_limit``
-``delta_backoff_rad``           5 % limit  margin kept from the limit: the design asks
+``delta_backoff_rad``           limit/10   margin kept from the limit: the design asks
                                            ``peak |delta| <= limit - backoff``
 ``delta_rate_limit_rad_per_s``  none       peak ``|delta'(t)|`` (rad/s)
 ``phase_margin_min_deg``        30         worst phase margin over the frozen family (deg)
@@ -45,7 +45,7 @@ from robustyaw.validation import brief, finite_float
 __all__ = ["Requirements", "REQUIREMENT_KEYS", "DEFAULT_BACKOFF_FRACTION"]
 
 #: Default back-off from the deflection limit, as a fraction of the limit.
-DEFAULT_BACKOFF_FRACTION = 0.05
+DEFAULT_BACKOFF_FRACTION = 0.10
 
 
 @dataclass(frozen=True)
@@ -57,8 +57,8 @@ class Requirements:
     >>> r = Requirements()
     >>> r.phase_margin_min_deg, r.damping_min, r.delta_limit_rad is None
     (30.0, 0.1, True)
-    >>> round(r.backoff(0.0873), 6)          # 5 % of the limit by default
-    0.004365
+    >>> round(r.backoff(0.0873), 6)          # 10 % of the limit by default
+    0.00873
     >>> Requirements.from_dict({"phase_margin_min_deg": -1})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
@@ -120,7 +120,7 @@ class Requirements:
         return float(vehicle_limit if self.delta_limit_rad is None else self.delta_limit_rad)
 
     def backoff(self, vehicle_limit: float) -> float:
-        """The back-off (rad): the stated one, else 5 % of the limit."""
+        """The back-off (rad): the stated one, else 10 % of the limit."""
         lim = self.limit(vehicle_limit)
         b = DEFAULT_BACKOFF_FRACTION * lim if self.delta_backoff_rad is None \
             else self.delta_backoff_rad

@@ -224,8 +224,13 @@ def outcome(d: dict[str, Any]) -> dict[str, Any]:
 
 def _requirement_rows(pair: dict) -> list[dict[str, Any]]:
     rows = []
-    for r in pair.get("requirements") or []:
+    reqs = pair.get("requirements") or []
+    if isinstance(reqs, dict):  # the design's requirement check: {"rows": [...], ...}
+        reqs = reqs.get("rows") or []
+    for r in reqs:
         passed = r.get("passed")
+        if r.get("verdict") in ("not stated", "not computed"):
+            passed = None
         status = "not checked" if passed is None else ("pass" if passed else "fail")
         who = r.get("worst_member")
         if isinstance(who, dict):
@@ -243,6 +248,13 @@ def _tv_rows(d: dict, pair: dict) -> list[dict[str, str]]:
     rows = []
     limit = ((d.get("scenario") or {}).get("vehicle") or {}).get("delta_limit")
     fb = pair.get("finite_burn")
+    env = (pair.get("requirements") or {}).get("envelope") \
+        if isinstance(pair.get("requirements"), dict) else None
+    if env is not None and env.get("certified") and env.get("delta_peak_rad") is not None:
+        # the tightest certified finite-burn bound (envelope or ellipsoid), for this claim
+        t0, t1 = env.get("t_span_s") or (None, None)
+        fb = {"certified": True, "delta_bound_rad": env["delta_peak_rad"],
+              "window_s": [t0, t1]}
     if fb is not None:
         t0, t1 = fb.get("window_s") or (None, None)
         span = f"t in [{fmt(t0)}, {fmt(t1)}] s" if t0 is not None else "the burn window"

@@ -66,9 +66,9 @@ class StudySettings:
     peaks agree with the integrator's defaults to about 1e-9 rad). ``envelope_max_boxes``
     is the box budget of :func:`robustyaw.timevarying.envelope.burn_envelope` for the
     recommended gains in the requirement check (0: not run; the finite-burn certificate
-    alone then gives the certified bound). It is 0 by default while the envelope costs
-    about 8-10 s CPU on the paper scenario and is looser than the finite-burn bound
-    there (9.7 against 6.1 deg); the fast settings run it with 4 boxes.
+    alone then gives the certified bound). 160 boxes by default (about 8 s CPU on the
+    paper scenario, within about 10 % of the worst member found); the fast settings run it
+    with 4 boxes.
     """
 
     fast: bool = False
@@ -80,7 +80,7 @@ class StudySettings:
     finite_burn_lambdas: tuple[float, ...] | None = None
     sim_rtol: float = 1e-6
     sim_atol: float = 1e-9
-    envelope_max_boxes: int = 0  # burn_envelope's box budget; 0: not run (CPU budget)
+    envelope_max_boxes: int = 160  # burn_envelope's box budget; 0: not run
 
     @classmethod
     def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
