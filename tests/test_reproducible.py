@@ -86,4 +86,4 @@ def test_two_identical_report_runs_give_identical_results_under_load(tmp_path):
 
 def test_volatile_keys_are_only_times():
     """The keys dropped from the comparison are times, stamps and the command line."""
-    assert all(k.endswith(("_s", "_utc")) or k == "command" for k in VOLATILE)
+    assert all(k.endswith(("_s", "_utc")) or k in ("command", "seconds") for k in VOLATILE)

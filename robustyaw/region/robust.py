@@ -18,8 +18,7 @@ A third-order loop ``s^3 + a2 s^2 + a1 s + a0`` whose coefficients depend on one
 parameter polynomially (``a1 = 2 + q**2``): with ``q in [0.5, 1]`` and ``a2 = 3``,
 ``a0 = 4`` every member satisfies ``a2 a1 > a0``.
 
->>> from robustyaw.family.delay import DelayFamily
-from robustyaw.family.parametric import ParametricFamily
+>>> from robustyaw.family.parametric import ParametricFamily
 >>> fam = ParametricFamily(["1", "3", "2 + q**2", "4"], params={"q": (0.5, 1.0)})
 >>> robust_stability(fam).verdict.name
 'CERTIFIED_STABLE'
