@@ -190,7 +190,9 @@ def test_pdf_has_bookmarks_contents_and_no_heading_at_a_page_end(paper_report):
     pages = [[x.strip() for x in text.splitlines() if x.strip()
               and not x.strip().startswith("robustyaw report - page")]
              for text in _pdf_text(pdf)]
-    assert pages[1][0] == "Contents" and len(pages[1]) == len(heads) + 2
+    # the first screen (outcome, recommendation card, requirement table) may take two pages
+    contents = next(i for i, lines in enumerate(pages) if lines[0] == "Contents")
+    assert contents in (1, 2) and len(pages[contents]) == len(heads) + 2
     for lines in pages:
         assert lines and lines[-1] not in heads
 

@@ -24,7 +24,8 @@ from robustyaw.sim.worst import worst_case_search
 def test_requirements_defaults_and_validation():
     r = Requirements()
     assert r.phase_margin_min_deg == 30.0 and r.damping_min == 0.1
-    assert r.limit(0.1) == 0.1 and r.backoff(0.1) == pytest.approx(0.01)  # the documented 10 % default
+    # the documented default back-off: 10 % of the limit
+    assert r.limit(0.1) == 0.1 and r.backoff(0.1) == pytest.approx(0.01)
     assert r.gain_margin_min() == pytest.approx(10 ** (6 / 20))
     for bad, key in (({"phase_margin_min_deg": 200}, "phase_margin_min_deg"),
                      ({"delta_limit_rad": -1.0}, "delta_limit_rad"),

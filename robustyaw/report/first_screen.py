@@ -236,8 +236,15 @@ def _requirement_rows(pair: dict) -> list[dict[str, Any]]:
         if isinstance(who, dict):
             who = ", ".join(f"{k} = {fmt(v)}" for k, v in who.items())
         ev = r.get("evidence")
-        rows.append({"name": str(r.get("name", "?")), "required": str(r.get("required", "-")),
-                     "achieved": str(r.get("achieved", "-")), "worst_member": who or "-",
+        def num(x):
+            return "-" if x is None else (fmt(x, 4) if isinstance(x, (int, float)) else str(x))
+        unit = f" {r['unit']}" if r.get("unit") and r.get("unit") != "-" else ""
+        rows.append({"name": str(r.get("label") or r.get("name", "?")),
+                     "required": num(r.get("required")) + (unit if r.get("required") is not None
+                                                          else ""),
+                     "achieved": num(r.get("achieved")) + (unit if r.get("achieved") is not None
+                                                          else ""),
+                     "worst_member": who or "-",
                      "status": status, "evidence": ev or "",
                      "tag": _TAGS.get(Evidence(ev), ev.upper()) if ev else ""})
     return rows
