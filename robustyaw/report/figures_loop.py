@@ -91,7 +91,7 @@ def loop_figure(bm) -> Figure:
     nyq.plot(np.cos(th), np.sin(th), "k:", lw=0.8, label="unit circle")
     nyq.set_xlim(-2.5, 1.0)
     nyq.set_ylim(-2.5, 2.5)
-    nyq.set_aspect("equal", adjustable="datalim")
+    nyq.set_aspect("equal", adjustable="box")
     nyq.set_xlabel("Re L(jw)")
     nyq.set_ylabel("Im L(jw)")
     nyq.set_title("Nyquist near -1", fontsize=10)
