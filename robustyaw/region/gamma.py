@@ -46,7 +46,13 @@ from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.certified import RefinementBudget, certified_region
 from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
 from robustyaw.region.exact import exact_routh
-from robustyaw.region.oracles import BernsteinOracle, _arb_matrix, _dense, _transform_axis
+from robustyaw.region.oracles import (
+    BernsteinOracle,
+    _arb_matrix,
+    _dense,
+    _transform_axis,
+    arb_power_ranges,
+)
 from robustyaw.validation import finite_float
 
 __all__ = ["shifted_family", "sector_point", "SectorOracle", "GammaRegion", "gamma_region",
@@ -183,18 +189,7 @@ class SectorOracle(BernsteinOracle):
         n = self.family.degree
         ok = np.zeros(zlo.shape[0], dtype=bool)
         for r in range(zlo.shape[0]):
-            lo_b, hi_b = [], []
-            for j in range(n + 1):
-                F = {idx[1:]: flint.arb(flint.fmpq(c.numerator, c.denominator))
-                     for idx, c in entries if idx[0] == j}
-                sub = shape[1:]
-                Fd = _dense(F, sub)
-                for ax, size in enumerate(sub):
-                    if size > 1:
-                        Fd = _transform_axis(Fd, sub, ax, _arb_matrix(
-                            float(zlo[r, ax + 1]), float(zhi[r, ax + 1]), size - 1))
-                lo_b.append(min((x.lower() for x in Fd), key=float))
-                hi_b.append(max((x.upper() for x in Fd), key=float))
+            lo_b, hi_b = arb_power_ranges(entries, shape, n, zlo[r], zhi[r])
             if not (lo_b[n] > 0 or hi_b[n] < 0):
                 continue
             lead = lo_b[n] if lo_b[n] > 0 else -hi_b[n]

@@ -385,27 +385,13 @@ class BernsteinOracle:
 
     def rigorous_cutoff_ok(self, W, zlo, zhi) -> np.ndarray:
         """Cut-off re-derived from arb Bernstein coefficient ranges (per box)."""
-        import flint
 
         T_entries = self.family.exact_tensor_entries()
         shape = self.family.tensor.shape  # (n+1, 2, 2, ...)
         n = self.family.degree
         ok = np.zeros(zlo.shape[0], dtype=bool)
         for r in range(zlo.shape[0]):
-            lo_b, hi_b = [], []
-            for j in range(n + 1):
-                F = {}
-                for idx, c in T_entries:
-                    if idx[0] == j:
-                        F[idx[1:]] = flint.arb(flint.fmpq(c.numerator, c.denominator))
-                sub = shape[1:]
-                Fd = _dense(F, sub)
-                for ax, size in enumerate(sub):
-                    if size > 1:
-                        Fd = _transform_axis(Fd, sub, ax, _arb_matrix(
-                            float(zlo[r, ax + 1]), float(zhi[r, ax + 1]), size - 1))
-                lo_b.append(min((x.lower() for x in Fd), key=float))
-                hi_b.append(max((x.upper() for x in Fd), key=float))
+            lo_b, hi_b = arb_power_ranges(T_entries, shape, n, zlo[r], zhi[r])
             ok[r] = _cutoff_arb(lo_b, hi_b, float(W[r]))
         return ok
 
@@ -513,3 +499,27 @@ def _cutoff_arb(lo_b, hi_b, W: float) -> bool:
         if all(m * amax[k] * Wb ** k < lead * Wb ** t for k in lower):
             return True
     return False
+
+
+def arb_power_ranges(entries, shape, n, zlo_row, zhi_row):
+    """Arb lower and upper ends of each power's coefficient over one parameter box.
+
+    ``entries`` are the family's exact tensor entries ``(index, Fraction)`` (index 0 the
+    power of ``s``); the range of power ``j`` is enclosed by its Bernstein coefficients on
+    the box ``[zlo_row[1:], zhi_row[1:]]``, computed in arb balls.
+    """
+    import flint
+
+    lo_b, hi_b = [], []
+    sub = shape[1:]
+    for j in range(n + 1):
+        F = {idx[1:]: flint.arb(flint.fmpq(c.numerator, c.denominator))
+             for idx, c in entries if idx[0] == j}
+        Fd = _dense(F, sub)
+        for ax, size in enumerate(sub):
+            if size > 1:
+                Fd = _transform_axis(Fd, sub, ax, _arb_matrix(
+                    float(zlo_row[ax + 1]), float(zhi_row[ax + 1]), size - 1))
+        lo_b.append(min((x.lower() for x in Fd), key=float))
+        hi_b.append(max((x.upper() for x in Fd), key=float))
+    return lo_b, hi_b
