@@ -6,11 +6,14 @@
 #   tools/mutation.sh engine     # the certificate-deciding functions of the region engine
 #   tools/mutation.sh proofs     # ball-arithmetic cell re-check and parameter-map verify
 #   tools/mutation.sh claims     # claim-bound verify code: its own files and fast tests,
-#                                # in a scratch copy (mutants-claims/), see docs/mutation.md
-#   tools/mutation.sh claims-balls  # the same for the outward-rounded ranges and the
-#                                   # finite-burn ball re-check
+#                                # in a fresh scratch copy (mutants-claims-claims/),
+#                                # see docs/mutation.md
 #   tools/mutation.sh claims-core   # only the claim primitives (analyses/claims.py,
-#                                   # timevarying/claim.py): the part run so far
+#                                   # timevarying/claim.py)
+#   tools/mutation.sh claims-balls  # the outward-rounded ranges and the finite-burn
+#                                   # ball re-check
+#   tools/mutation.sh claims-envelope  # the envelope certificate's claim and verify
+#   tools/mutation.sh claims 'NAME' ...  # re-run named mutants of a claims profile
 #   tools/mutation.sh all        # every function of the configured files ([tool.mutmut])
 #   tools/mutation.sh 'robustyaw.analyses.balls.*'   # any mutmut name patterns
 #
@@ -100,26 +103,50 @@ CLAIMS_BALLS=(
     "robustyaw.model.enclosure.*"
     "robustyaw.timevarying.burn_balls.*"
 )
-CLAIMS_FILES='["robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py",
-    "robustyaw/timevarying/gain_cell.py", "robustyaw/timevarying/cell_region.py",
-    "robustyaw/region/window.py", "robustyaw/region/certified.py",
-    "robustyaw/analyses/certificate.py", "robustyaw/timevarying/finite_burn.py",
-    "robustyaw/model/enclosure.py", "robustyaw/timevarying/burn_balls.py"]'
+E='robustyaw.timevarying.envelope'
+CLAIMS_ENVELOPE=(
+    "$E.xǁEnvelopeClaimǁ__post_init__*" "$E.xǁEnvelopeClaimǁof*"
+    "$E.xǁEnvelopeClaimǁcovered_by*" "$E.xǁEnvelopeCertificateǁcertified*"
+    "$E.xǁEnvelopeCertificateǁverify*" "$E.x_make_grid*"
+    "${E}_verify.*" "${E}_checks.x_mu_check*" "${E}_modal.x_metzler_check*"
+)
 CLAIMS_TESTS='["tests/test_claims_mutants.py", "tests/test_enclosure.py"]'
-if [[ $# -gt 0 && ( $1 == claims || $1 == claims-balls || $1 == claims-core ) ]]; then
+if [[ $# -gt 0 && $1 == claims* ]]; then
     # the claim checks have their own fast tests (stored certificates, no LMI solve): run
     # them in a scratch copy whose [tool.mutmut] names those files and tests only
     profile=$1
-    if [[ $profile == claims-core ]]; then
-        CLAIMS_FILES='["robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py"]'
-    fi
-    work="$PWD/mutants-claims"
+    shift
+    case $profile in
+        claims-core)
+            files='"robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py"'
+            names=("robustyaw.analyses.claims.*" "robustyaw.timevarying.claim.*") ;;
+        claims)
+            files='"robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py",
+                "robustyaw/timevarying/gain_cell.py", "robustyaw/timevarying/cell_region.py",
+                "robustyaw/region/window.py", "robustyaw/region/certified.py",
+                "robustyaw/analyses/certificate.py", "robustyaw/timevarying/finite_burn.py"'
+            names=("${CLAIMS[@]}") ;;
+        claims-balls)
+            files='"robustyaw/model/enclosure.py", "robustyaw/timevarying/burn_balls.py"'
+            names=("${CLAIMS_BALLS[@]}") ;;
+        claims-envelope)
+            files='"robustyaw/timevarying/envelope.py", "robustyaw/timevarying/envelope_verify.py",
+                "robustyaw/timevarying/envelope_checks.py", "robustyaw/timevarying/envelope_modal.py"'
+            CLAIMS_TESTS='["tests/test_envelope.py"]'
+            names=("${CLAIMS_ENVELOPE[@]}") ;;
+        *) echo "unknown profile $profile (claims, claims-core, claims-balls, claims-envelope)" >&2
+           exit 2 ;;
+    esac
+    # further arguments: mutant names to (re-)run instead of the whole profile
+    if [[ $# -gt 0 ]]; then names=("$@"); fi
+    # a fresh scratch copy every time: a copy left from an earlier run of other code makes
+    # mutmut's clean run fail or, worse, score stale mutants
+    work="$PWD/mutants-claims-$profile"
+    rm -rf "$work"
     mkdir -p "$work"
-    rm -rf "$work/robustyaw" "$work/tests"
-    rm -rf "$work/examples"
-    cp -rp robustyaw tests examples pyproject.toml "$work"/     # -p: mtimes kept, so mutmut
-                                                                # reuses generated mutants
-    python - "$work/pyproject.toml" "$CLAIMS_FILES" "$CLAIMS_TESTS" <<'PY'
+    cp -r robustyaw tests examples pyproject.toml "$work"/
+    find "$work" -name __pycache__ -prune -exec rm -rf {} +
+    python - "$work/pyproject.toml" "[$files]" "$CLAIMS_TESTS" <<'PY'
 import re, sys
 path, files, tests = sys.argv[1:]
 text = open(path).read()
@@ -131,11 +158,14 @@ text = re.sub(r"\[tool\.mutmut\].*?(?=^\[|\Z)", block, text, flags=re.S | re.M)
 open(path, "w").write(text)
 PY
     cd "$work"
-    case $profile in
-        claims) set -- "${CLAIMS[@]}" ;;
-        claims-core) set -- "robustyaw.analyses.claims.*" "robustyaw.timevarying.claim.*" ;;
-        *) set -- "${CLAIMS_BALLS[@]}" ;;
-    esac
+    # the unmutated code must pass its test subset, in this copy, before any mutant runs
+    tests=$(python -c "import json, sys; print(' '.join(json.loads(sys.argv[1])))" "$CLAIMS_TESTS")
+    # shellcheck disable=SC2086
+    if ! PYTHONPATH="$work" nice python -m pytest -p no:cacheprovider -q -n 0 $tests; then
+        echo "clean test run failed in $work: fix the tests before mutating" >&2
+        exit 1
+    fi
+    set -- "${names[@]}"
 elif [[ $# -eq 0 ]]; then
     set -- "${SOUNDNESS[@]}"
 elif [[ $1 == analyses ]]; then
