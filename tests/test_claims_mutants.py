@@ -147,6 +147,13 @@ def test_cell_own_checks_fail_on_each_malformed_field(field, value):
     assert not forged.verify()
     assert not forged.verify(rigorous=True)
     assert "does not cover" in forged.verify().reason
+    # with a claim the own checks still hold (a claim adds checks, never replaces them):
+    # the claim of the genuine cell, which the forgery covers in box, range and rate
+    claim = cell().claim
+    for rigorous in (False, True):
+        rep = forged.verify(claim, rigorous=rigorous)
+        assert not rep and rep.rigorous is rigorous and "does not cover" in rep.reason
+        assert rep.failed and all(c.name in {x.name for x in rep.checks} for c in rep.failed)
 
 
 @pytest.mark.parametrize("change", ["box0", "box1", "box2", "a_lo", "a_hi", "rate", "kp", "kd"])
@@ -501,3 +508,67 @@ def test_covers_box_never_drops_an_interval_and_failed_checks_have_bound_zero():
     assert covers_box("b", [(0, 2)], [(0, 1), (1, 2)])[0].bound == 0.0
     assert positive("e", -1.0).bound == 0.0 and positive("e", 1.0).bound == 0.0
     assert covers_box("b", [(0, 2)], [(0, 1)], None)[0].name.startswith("b[0]")
+
+
+# ---------------------------------------------------------------- claims profile, run 2
+def test_cells_disjoint_checks_pairs_beyond_the_first_chunk():
+    """1,100 unit cells in a row share edges only; then the last two overlap: exactly one
+    pair, found whatever the chunk size (a loop stopping after the first chunk of 512
+    rows, or over 512 start rows, would miss it)."""
+    n = 1100
+    x = np.arange(n, dtype=float)
+    c = np.stack([x, x + 1.0, np.zeros(n), np.ones(n)], axis=1)
+    assert cells_disjoint(c) == 0
+    c[-1, 0] -= 0.5
+    assert cells_disjoint(c) == 1 and cells_disjoint(c, chunk=7) == 1
+
+
+@pytest.mark.parametrize("key", ["p0", "p1", "p2"])
+def test_family_covers_compares_each_polynomial(frozen, key):
+    """A family that differs from the certified one in one polynomial only (same
+    parameters, gains and box) is not covered."""
+    from robustyaw.family.parametric import ParametricFamily
+
+    fam, _, _ = frozen
+    p = fam.to_dict()
+    polys = {k: list(p[k]) for k in ("p0", "p1", "p2")}
+    polys[key][0] = f"({polys[key][0]}) + tau1"
+    other = ParametricFamily(polys["p0"], polys["p1"], polys["p2"], params=p["params"],
+                             gains=p["gains"])
+    assert tuple(other.names) == tuple(fam.names) and other.to_dict()[key] != p[key]
+    assert not family_covers(fam, other)[0].passed
+    assert not family_covers(other, fam)[0].passed
+
+
+def test_own_checks_accept_a_rate_bound_of_zero_and_below_one():
+    """A rate bound of 0 (a constant a) or below 1 is well posed: ``a_rate >= 0``, not
+    ``> 0`` or ``>= 1``, for gain cells and finite-burn certificates."""
+    for rate in (0.0, 0.5):
+        assert all(ch.passed for ch in dataclasses.replace(cell(), a_rate=rate).claim_checks(None))
+        fb = dataclasses.replace(burn(), a_rate=rate)
+        assert all(ch.passed for ch in fb.claim_checks())
+    fb = dataclasses.replace(burn(), w_max=0.0)
+    assert all(ch.passed for ch in fb.claim_checks())
+
+
+def test_lmi_cone_certificate_covers_a_cone_claim_up_to_its_zeta():
+    A = _lyap().matrices
+    cone = _lyap(zeta_min=0.2)
+    assert all(ch.passed for ch in cone.claim_checks(LmiClaim(A, zeta_min=0.2)))
+    assert all(ch.passed for ch in cone.claim_checks(LmiClaim(A, zeta_min=0.1)))
+    assert not all(ch.passed for ch in cone.claim_checks(LmiClaim(A, zeta_min=UP(0.2, 1))))
+
+
+def test_region_reports_carry_the_arithmetic_and_the_failing_check():
+    c = cell()
+    reg = _region([c], PAPER)
+    assert reg.verify_all(rigorous=True, scenario=PAPER).rigorous
+    assert not reg.verify_all(rigorous=False, scenario=PAPER).rigorous
+    far = dataclasses.replace(c, kp=(c.kp[0] + 10, c.kp[1] + 10), eps=-1.0)
+    want = far.verify(BurnClaim.from_scenario(PAPER).for_cell(far.kp, far.kd)).failed[0]
+    for rigorous in (False, True):
+        rep = _region([c, far], PAPER).verify_all(rigorous=rigorous)
+        assert not rep and rep.rigorous is rigorous     # the arithmetic asked for, also
+        assert any(ch.name.endswith(want.name) and not ch.passed for ch in rep.checks)
+        for bad in (_region([], PAPER), _region([c], PAPER, a_rate=-1.0)):  # on failures
+            assert bad.verify_all(rigorous=rigorous).rigorous is rigorous

@@ -82,9 +82,7 @@ PROOFS=(
     "robustyaw.region.parameter_map.xǁParameterMapǁverify*"
     "robustyaw.region.parameter_map.x__flag*"
 )
-CLAIMS=(
-    "robustyaw.analyses.claims.*"
-    "robustyaw.timevarying.claim.*"
+CLAIMS=(      # what rests on the primitives of claims-core (run that profile for those)
     "robustyaw.timevarying.gain_cell.xǁCellCertificateǁclaim_checks*"
     "robustyaw.timevarying.gain_cell.xǁCellCertificateǁverify*"
     "robustyaw.timevarying.cell_region.xǁTimeVaryingRegionǁverify_all*"
@@ -121,8 +119,7 @@ if [[ $# -gt 0 && $1 == claims* ]]; then
             files='"robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py"'
             names=("robustyaw.analyses.claims.*" "robustyaw.timevarying.claim.*") ;;
         claims)
-            files='"robustyaw/analyses/claims.py", "robustyaw/timevarying/claim.py",
-                "robustyaw/timevarying/gain_cell.py", "robustyaw/timevarying/cell_region.py",
+            files='"robustyaw/timevarying/gain_cell.py", "robustyaw/timevarying/cell_region.py",
                 "robustyaw/region/window.py", "robustyaw/region/certified.py",
                 "robustyaw/analyses/certificate.py", "robustyaw/timevarying/finite_burn.py"'
             names=("${CLAIMS[@]}") ;;
