@@ -249,3 +249,46 @@ def test_tightness_other_vehicle():
     bounds = np.array([env.delta_peak_rad, env.delta_rate_peak_rad_s, env.psi_t1_rad])
     assert np.all(bounds >= worst * (1 - 1e-5))
     assert np.all(bounds[:2] <= 1.15 * worst[:2]), bounds / worst
+
+
+def _ulp_claims(claim: EnvelopeClaim):
+    """Claims that each ask one ulp more than ``claim`` (or another number) in one field."""
+    up, r = math.nextafter, dataclasses.replace
+    for i in range(3):
+        lo, hi = claim.box[i]
+        for iv in ((up(lo, 0.0), hi), (lo, up(hi, 1.0))):
+            box = claim.box[:i] + (iv,) + claim.box[i + 1:]
+            yield f"box[{i}] {iv}", r(claim, box=box)
+    t0, t1 = claim.window
+    yield "earlier t0", r(claim, window=(up(t0, 0.0), t1))
+    yield "later t1", r(claim, window=(t0, up(t1, 1.0)))
+    yield "shorter window", r(claim, window=(t0, up(t1, 0.0)))
+    yield "wider a band", r(claim, a_rel_error=up(claim.a_rel_error, 1.0))
+    kp, kd = claim.gains
+    yield "Kp", r(claim, gains=(up(kp, 2.0), kd))
+    yield "Kd", r(claim, gains=(kp, up(kd, 0.0)))
+    yield "psi0", r(claim, x0=(up(claim.x0[0], 1.0), claim.x0[1]))
+    yield "psi'0", r(claim, x0=(claim.x0[0], up(claim.x0[1], 0.0)))
+    for name in ("a_coefficients", "mz_coefficients"):
+        c = list(getattr(claim, name))
+        c[-1] = up(c[-1], math.inf)
+        yield name, r(claim, **{name: tuple(c)})
+
+
+def test_envelope_claim_one_ulp_beyond_fails(banded_env):
+    """Every field of the claim is compared: one ulp more box, window, a band, another
+    gain, initial state or vehicle coefficient fails, the exact claim and a sub-box
+    claim with a narrower band pass (claim checks, then the whole re-check)."""
+    sc, env = banded_env
+    claim = EnvelopeClaim.of(sc, GAINS)
+    assert claim == env.claim and all(c.passed for c in claim.covered_by(env.claim))
+    inner = dataclasses.replace(
+        claim, box=tuple((lo + 0.25 * (hi - lo), hi - 0.25 * (hi - lo)) for lo, hi in claim.box),
+        a_rel_error=0.5 * claim.a_rel_error)
+    assert all(c.passed for c in inner.covered_by(env.claim)) and env.verify(inner)
+    for name, wider in _ulp_claims(claim):
+        checks = wider.covered_by(env.claim)
+        assert [c.passed for c in checks].count(False) == 1, name
+        rep = env.verify(wider)
+        assert not rep and not env.verify(wider, rigorous=True), name
+        assert rep.failed and rep.failed[0].name.startswith("claim: "), name
