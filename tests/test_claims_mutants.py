@@ -572,3 +572,75 @@ def test_region_reports_carry_the_arithmetic_and_the_failing_check():
         assert any(ch.name.endswith(want.name) and not ch.passed for ch in rep.checks)
         for bad in (_region([], PAPER), _region([c], PAPER, a_rate=-1.0)):  # on failures
             assert bad.verify_all(rigorous=rigorous).rigorous is rigorous
+
+
+def _ball_forgeries(fb: FiniteBurnCertificate):
+    """Finite-burn forgeries, each failing one check of the ball proof (the LMIs are
+    tight: the genuine certificate's margin is about 1.4 eps / 2 for growth, 2 eps / 2
+    for peak)."""
+    from robustyaw.timevarying.burn_balls import verify_burn_rigorous
+
+    r = dataclasses.replace
+    lmi = {c.name.split(":")[0]: c.value for c in verify_burn_rigorous(fb).checks
+           if "dV/dt" in c.name}
+    for kind in ("growth", "peak"):      # a margin eps / 2 just beyond the proven one
+        yield f"{kind} LMI", f"{kind}: dV/dt", r(fb, eps=-2.0 * lmi[kind] * (1 + 1e-3))
+    yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, mu=0.5 * fb.peak.mu))
+    yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, lam=0.9 * fb.peak.lam))
+    yield "growth LMI", "growth: dV/dt", r(fb, growth=r(fb.growth, lam=-0.5))
+    yield "growth LMI", "growth: dV/dt", r(fb, a_rate=1.01 * fb.a_rate)
+    yield "growth P", "growth: P > 0", r(fb, growth=r(fb.growth, Q0=-fb.growth.Q0))
+    for kind in ("growth", "peak"):
+        part = getattr(fb, kind)
+        yield f"{kind} bound", f"{kind}: bound proven", r(
+            fb, **{kind: r(part, value=part.value / (1 + 1e-3))})
+    yield "peak bound", "peak: bound proven", r(fb, window=(fb.window[0], fb.window[1] + 0.01))
+
+
+def test_ball_proof_alone_rejects_each_finite_burn_forgery():
+    """:func:`verify_burn_rigorous` on its own (no float pre-check, no claim check): the
+    genuine certificate passes, each forgery fails the check it breaks."""
+    from robustyaw.timevarying.burn_balls import verify_burn_rigorous
+
+    fb = burn()
+    good = verify_burn_rigorous(fb)
+    assert good and good.rigorous and len(good.checks) == 6
+    for name, prefix, forged in _ball_forgeries(fb):
+        rep = verify_burn_rigorous(forged)
+        assert not rep and rep.rigorous, name
+        failed = [c for c in rep.checks if not c.passed]
+        assert any(c.name.startswith(prefix) for c in failed), (name, failed)
+        assert all(c.value > c.bound for c in failed), name
+
+
+@pytest.mark.parametrize("variant", ["stored", "psi0 only", "psi_rate0 only", "growth lam 0.1",
+                                     "scaled coordinates"])
+def test_ball_bounds_agree_with_the_float_recomputation(variant):
+    """Two independent derivations of the growth and peak bounds (numpy in
+    ``FiniteBurnCertificate._verify_float``, balls in :func:`verify_burn_rigorous`)
+    agree to 1e-12 on the stored certificate and on variants that change the initial
+    state (psi0 != psi'0) and the growth rate; coordinates scaled by 1e200 are not
+    proven (the eigenvalue bounds underflow) and must not pass."""
+    from robustyaw.timevarying.burn_balls import verify_burn_rigorous
+
+    fb, r = burn(), dataclasses.replace
+    x0 = np.zeros(5)
+    forged = {"stored": lambda: fb,
+              "psi0 only": lambda: r(fb, x0=x0 + [fb.x0[0], 0, 0, 0, 0]),
+              "psi_rate0 only": lambda: r(fb, x0=x0 + [0, fb.x0[1], 0, 0, 0]),
+              "growth lam 0.1": lambda: r(fb, growth=r(fb.growth, lam=0.1)),
+              "scaled coordinates": lambda: r(fb, scaling=fb.scaling * 1e200)}[variant]()
+    balls = verify_burn_rigorous(forged)
+    if variant == "scaled coordinates":
+        assert not balls
+        assert any(c.name.startswith("growth: eigenvalue") and not c.passed for c in balls.checks)
+        return
+    floats = {c.name.split(":")[0]: c.value for c in forged._verify_float().checks
+              if "recomputed bound" in c.name}
+    proven = {c.name.split(":")[0]: c.value for c in balls.checks
+              if "bound proven in ball arithmetic" in c.name}
+    assert floats.keys() == proven.keys() == {"growth", "peak"}
+    for kind, value in floats.items():
+        assert value * (1 - 1e-12) <= proven[kind] <= value * (1 + 1e-12), kind
+    # psi'0 alone and lam 0.1 raise a bound above the stored statement, psi0 alone lowers it
+    assert bool(balls) is (variant in ("stored", "psi0 only"))
