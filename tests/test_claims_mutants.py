@@ -605,6 +605,8 @@ def test_ball_proof_alone_rejects_each_finite_burn_forgery():
     fb = burn()
     good = verify_burn_rigorous(fb)
     assert good and good.rigorous and len(good.checks) == 6
+    none = verify_burn_rigorous(dataclasses.replace(fb, growth=None, peak=None))
+    assert not none and none.rigorous is True and none.reason == "no bound to check"
     for name, prefix, forged in _ball_forgeries(fb):
         rep = verify_burn_rigorous(forged)
         assert not rep and rep.rigorous, name
