@@ -13,6 +13,7 @@
 #   tools/mutation.sh claims-balls  # the outward-rounded ranges and the finite-burn
 #                                   # ball re-check
 #   tools/mutation.sh claims-envelope  # the envelope certificate's claim and verify
+#   tools/mutation.sh claims-envelope-proof  # the rest of the envelope's verify (long)
 #   tools/mutation.sh claims 'NAME' ...  # re-run named mutants of a claims profile
 #   tools/mutation.sh all        # every function of the configured files ([tool.mutmut])
 #   tools/mutation.sh 'robustyaw.analyses.balls.*'   # any mutmut name patterns
@@ -102,11 +103,17 @@ CLAIMS_BALLS=(
     "robustyaw.timevarying.burn_balls.*"
 )
 E='robustyaw.timevarying.envelope'
+# what ties an envelope certificate to the claim it is used for (each mutant runs the
+# envelope tests, about 10 s: see docs/mutation.md for the narrowing)
 CLAIMS_ENVELOPE=(
-    "$E.xǁEnvelopeClaimǁ__post_init__*" "$E.xǁEnvelopeClaimǁof*"
-    "$E.xǁEnvelopeClaimǁcovered_by*" "$E.xǁEnvelopeCertificateǁcertified*"
-    "$E.xǁEnvelopeCertificateǁverify*" "$E.x_make_grid*"
-    "${E}_verify.*" "${E}_checks.x_mu_check*" "${E}_modal.x_metzler_check*"
+    "$E.xǁEnvelopeClaimǁof*" "$E.xǁEnvelopeClaimǁcovered_by*"
+    "$E.xǁEnvelopeCertificateǁcertified*" "$E.xǁEnvelopeCertificateǁverify*"
+)
+# the rest of the envelope's verify (field validation, structure, the proof and its
+# internals): not in the run of docs/mutation.md, run on request
+CLAIMS_ENVELOPE_PROOF=(
+    "$E.xǁEnvelopeClaimǁ__post_init__*" "$E.x_make_grid*" "${E}_verify.*"
+    "${E}_checks.x_mu_check*" "${E}_modal.x_metzler_check*"
 )
 CLAIMS_TESTS='["tests/test_claims_mutants.py", "tests/test_enclosure.py"]'
 if [[ $# -gt 0 && $1 == claims* ]]; then
@@ -127,11 +134,16 @@ if [[ $# -gt 0 && $1 == claims* ]]; then
             files='"robustyaw/model/enclosure.py", "robustyaw/timevarying/burn_balls.py"'
             names=("${CLAIMS_BALLS[@]}") ;;
         claims-envelope)
+            files='"robustyaw/timevarying/envelope.py", "robustyaw/timevarying/envelope_verify.py"'
+            CLAIMS_TESTS='["tests/test_envelope.py"]'
+            names=("${CLAIMS_ENVELOPE[@]}") ;;
+        claims-envelope-proof)
             files='"robustyaw/timevarying/envelope.py", "robustyaw/timevarying/envelope_verify.py",
                 "robustyaw/timevarying/envelope_checks.py", "robustyaw/timevarying/envelope_modal.py"'
             CLAIMS_TESTS='["tests/test_envelope.py"]'
-            names=("${CLAIMS_ENVELOPE[@]}") ;;
-        *) echo "unknown profile $profile (claims, claims-core, claims-balls, claims-envelope)" >&2
+            names=("${CLAIMS_ENVELOPE_PROOF[@]}") ;;
+        *) echo "unknown profile $profile (claims, claims-core, claims-balls, claims-envelope," \
+                "claims-envelope-proof)" >&2
            exit 2 ;;
     esac
     # further arguments: mutant names to (re-)run instead of the whole profile
