@@ -586,6 +586,8 @@ def _ball_forgeries(fb: FiniteBurnCertificate):
     for kind in ("growth", "peak"):      # a margin eps / 2 just beyond the proven one
         yield f"{kind} LMI", f"{kind}: dV/dt", r(fb, eps=-2.0 * lmi[kind] * (1 + 1e-3))
     yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, mu=0.5 * fb.peak.mu))
+    yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, mu=0.9999 * fb.peak.mu))  # tight
+    yield "growth LMI", "growth: dV/dt", r(fb, a_rate=1.001 * fb.a_rate)            # tight
     yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, lam=0.9 * fb.peak.lam))
     yield "growth LMI", "growth: dV/dt", r(fb, growth=r(fb.growth, lam=-0.5))
     yield "growth LMI", "growth: dV/dt", r(fb, a_rate=1.01 * fb.a_rate)
