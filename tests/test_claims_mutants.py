@@ -588,6 +588,8 @@ def _ball_forgeries(fb: FiniteBurnCertificate):
     yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, mu=0.5 * fb.peak.mu))
     yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, mu=0.9999 * fb.peak.mu))  # tight
     yield "growth LMI", "growth: dV/dt", r(fb, a_rate=1.001 * fb.a_rate)            # tight
+    # the same rate given negative: the proof must still check both signs of a'
+    yield "growth LMI", "growth: dV/dt", r(fb, a_rate=-1.001 * fb.a_rate)
     yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, lam=0.9 * fb.peak.lam))
     yield "growth LMI", "growth: dV/dt", r(fb, growth=r(fb.growth, lam=-0.5))
     yield "growth LMI", "growth: dV/dt", r(fb, a_rate=1.01 * fb.a_rate)
