@@ -1,12 +1,14 @@
-"""Benchmark: tightness and cost of the certified finite-burn envelope beside a worst-case search.
+"""Benchmark: tightness and cost of the certified finite-burn envelope beside the worst-case search.
 
-For each (scenario, gains): the envelope (bounds, sub-boxes evaluated, CPU time) and a
-multi-start search over the actuator box with the batched simulator (corners, random
-draws, then shrinking random refinements around the four worst; sampled evidence).
-Tightness = certified bound / searched worst (>= 1 when sound). CPU times are
-inflated on a loaded machine; compare ratios within one run.
+For each (scenario, gains): the envelope (bounds, sub-boxes evaluated, CPU time), the
+package's global search (:func:`robustyaw.sim.worst.worst_case_search`: corners and
+compass searches, as in the report) and a brute-force grid of the box (``--grid``
+points per axis; vectorised, sampled evidence). Tightness = certified bound / worst
+member found by either (>= 1 when sound; the grid and the search are lower bounds of the
+true worst case). CPU times are inflated on a loaded machine; compare the ratios within
+one run (envelope CPU / search CPU).
 
-    PYTHONPATH=. python benchmarks/bench_envelope.py [--boxes 160] [--quick]
+    PYTHONPATH=. python benchmarks/bench_envelope.py [--boxes 160] [--grid 13] [--quick]
 """
 
 from __future__ import annotations
@@ -20,65 +22,72 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # CPU time, not spinning BL
 import numpy as np
 
 from robustyaw.model.scenario import Scenario
-from robustyaw.sim.integrate import simulate_batch
+from robustyaw.sim.integrate import simulate_extremes
+from robustyaw.sim.worst import FIGURES, worst_case_search
 from robustyaw.timevarying import burn_envelope
 
-
-def _figures(sc, gains, members, dt):
-    b = simulate_batch(gains[0], gains[1], members[:, 0], members[:, 1], members[:, 2],
-                       vehicle=sc.vehicle, t0=sc.t[0], t_final=sc.t[1], dt=dt, store_every=1)
-    return np.stack([np.abs(b.x[:, 4]).max(axis=1), np.abs(b.x[:, 5]).max(axis=1),
-                     np.abs(b.x[:, 2, -1])], axis=1)
+PAPER_GAINS = (0.5806, 0.4322)                       # the report's recommendation (README)
+OTHER_GAINS = (1.375943359375, 0.489501953125)       # its recommendation on other_vehicle.toml
 
 
-def search(sc: Scenario, gains, n_random=64, rounds=4, seed=0, dt=1e-4):
-    """Worst member per figure (peak |delta|, peak |delta'|, |psi(t1)|): sampled evidence."""
-    rng = np.random.default_rng(seed)
+def grid_worst(sc: Scenario, gains, n: int) -> np.ndarray:
+    """Worst (peak |delta|, peak |delta'|, |psi(t1)|) over an n^3 grid of the box."""
     box = np.array(sc.actuator_box)
-    lo, hi = box[:, 0], box[:, 1]
-    corners = np.array(np.meshgrid(*box, indexing="ij")).reshape(3, -1).T
-    pts = np.concatenate([corners, lo + rng.random((n_random, 3)) * (hi - lo)])
-    vals = _figures(sc, gains, pts, dt)
-    scale = 0.25
-    for _ in range(rounds):
-        seeds = np.unique(np.concatenate([np.argsort(-vals[:, k])[:4] for k in range(3)]))
-        new = (pts[seeds][:, None, :] + scale * (hi - lo) * rng.standard_normal((len(seeds), 6, 3)))
-        new = np.clip(new.reshape(-1, 3), lo, hi)
-        pts = np.concatenate([pts, new])
-        vals = np.concatenate([vals, _figures(sc, gains, new, dt)])
-        scale *= 0.5
-    return vals.max(axis=0), len(pts)
+    g = np.array(np.meshgrid(*[np.linspace(lo, hi, n) for lo, hi in box],
+                             indexing="ij")).reshape(3, -1).T
+    e = simulate_extremes(*gains, g[:, 0], g[:, 1], g[:, 2], vehicle=sc.vehicle, t0=sc.t[0],
+                          t_final=sc.t[1], dt=1e-4)
+    return np.array([e.delta_abs_max.max(), e.delta_rate_abs_max.max(),
+                     np.abs(e.psi_final).max()])
+
+
+def cases(quick: bool):
+    paper = Scenario.paper()
+    other = Scenario.from_toml("examples/scenarios/other_vehicle.toml")
+    out = [("paper [0.3, 0.7] s", paper, PAPER_GAINS),
+           ("other_vehicle [1, 3] s", other, OTHER_GAINS)]
+    if not quick:
+        out += [("paper", paper, (0.9428, 0.2253)), ("paper", paper, (1.33, 0.2)),
+                ("paper [0.4, 0.6] s", Scenario.from_dict({**paper.to_dict(), "t": [0.4, 0.6]}),
+                 PAPER_GAINS),
+                ("other_vehicle", other, (1.645, 0.2623)),
+                ("other, box B, [1.5, 2.5] s", Scenario.from_dict(
+                    {**other.to_dict(), "tau1": [0.004, 0.01], "tau2": [0.02, 0.035],
+                     "zeta": [0.4, 0.6], "t": [1.5, 2.5]}), OTHER_GAINS)]
+    return out
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--boxes", type=int, default=160)
-    ap.add_argument("--quick", action="store_true", help="one gain pair per scenario")
+    ap.add_argument("--grid", type=int, default=13)
+    ap.add_argument("--quick", action="store_true", help="the two recommended pairs only")
     args = ap.parse_args(argv)
-    paper = Scenario.paper()
-    other = Scenario.from_toml("examples/scenarios/other_vehicle.toml")
-    cases = [("paper", paper, (0.9428, 0.2253)), ("other_vehicle", other, (1.645, 0.2623))]
-    if not args.quick:
-        cases += [("paper", paper, (0.81, 0.38)), ("paper", paper, (1.33, 0.2)),
-                  ("paper [0.4, 0.6] s", Scenario.from_dict({**paper.to_dict(), "t": [0.4, 0.6]}),
-                   (0.9428, 0.2253))]
-    print(f"{'case':22s} {'gains':18s} {'bound/searched worst (delta, rate, psi)':42s} "
-          f"{'boxes':>6s} {'env CPU s':>9s} {'search runs':>11s} {'search CPU s':>12s}")
-    for name, sc, gains in cases:
+    print(f"{'case':28s} {'gains':18s} {'bound/worst (delta, rate, psi)':30s} {'boxes':>5s} "
+          f"{'env s':>6s} {'verify s':>8s} {'search s':>8s} {'grid s':>6s}")
+    for name, sc, gains in cases(args.quick):
         t = time.process_time()
         env = burn_envelope(sc, gains, max_boxes=args.boxes)
         t_env = time.process_time() - t
         t = time.process_time()
-        worst, runs = search(sc, gains)
+        ok = bool(env.verify(rigorous=True))
+        t_ver = time.process_time() - t
+        t = time.process_time()
+        s = worst_case_search(*gains, sc)
         t_search = time.process_time() - t
+        t = time.process_time()
+        grid = grid_worst(sc, gains, args.grid)
+        t_grid = time.process_time() - t
+        searched = np.array([s.value(f) for f in FIGURES])
+        worst = np.maximum(searched, grid)
         b = np.array([env.delta_peak_rad, env.delta_rate_peak_rad_s, env.psi_t1_rad])
         ratio = b / worst
-        assert np.all(ratio >= 1.0 - 1e-4), "envelope below a simulated member"
-        print(f"{name:22s} {str(gains):18s} "
-              f"{'  '.join(f'{r:6.3f}' for r in ratio):42s} {env.work['evaluated']:6d} "
-              f"{t_env:9.2f} {runs:11d} {t_search:12.2f}")
-        print(f"{'':22s} bounds {np.round(b, 5).tolist()} vs searched "
-              f"{np.round(worst, 5).tolist()}", flush=True)
+        assert ok and np.all(ratio >= 1.0 - 1e-4), "envelope not verified or below a member"
+        print(f"{name:28s} {str(tuple(round(g, 4) for g in gains)):18s} "
+              f"{'  '.join(f'{r:6.3f}' for r in ratio):30s} {env.work['evaluated']:5d} "
+              f"{t_env:6.2f} {t_ver:8.2f} {t_search:8.2f} {t_grid:6.2f}")
+        print(f"{'':28s} bounds {np.round(b, 5).tolist()}, search {np.round(searched, 5).tolist()}"
+              f", grid {np.round(grid, 5).tolist()}", flush=True)
 
 
 if __name__ == "__main__":

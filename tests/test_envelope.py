@@ -13,7 +13,7 @@ import scipy.linalg
 from robustyaw.errors import CertificateError
 from robustyaw.model.scenario import Scenario
 from robustyaw.model.vehicle import PAPER_COEFFICIENTS, Vehicle
-from robustyaw.sim.integrate import simulate_batch
+from robustyaw.sim.integrate import simulate_batch, simulate_extremes
 from robustyaw.timevarying import EnvelopeCertificate, EnvelopeClaim, burn_envelope
 from robustyaw.timevarying.envelope_core import loop_matrix
 
@@ -194,9 +194,9 @@ def test_other_vehicle_small_box():
 def test_sound_on_scenarios(which):
     """200 random members and the corners stay under the envelope (paper and other vehicle)."""
     if which == "paper":
-        sc, gains = Scenario.paper(), (0.9428, 0.2253)
+        sc, gains = Scenario.paper(), PAPER_GAINS
     else:
-        sc, gains = Scenario.from_toml("examples/scenarios/other_vehicle.toml"), (1.645, 0.2623)
+        sc, gains = Scenario.from_toml(OTHER_TOML), OTHER_GAINS
     env = burn_envelope(sc, gains, max_boxes=16)
     assert env.certified
     _check_sound(env, sc, _members(sc, 200, seed=1))
@@ -227,25 +227,56 @@ def _searched_worst(sc: Scenario, gains, seed: int = 0) -> np.ndarray:
     return vals.max(axis=0)
 
 
-@pytest.mark.slow
-def test_tightness_paper():
-    """Issue 15's target: within 15 % of the searched worst case, paper scenario."""
-    sc, gains = Scenario.paper(), (0.9428, 0.2253)
+# The gains the report recommends (`robustyaw report`, 10 % back-off from the deflection
+# limit): (0.5806, 0.4322) on the paper's scenario (README), (1.3759, 0.4895) on
+# examples/scenarios/other_vehicle.toml.
+PAPER_GAINS = (0.5806, 0.4322)
+OTHER_GAINS = (1.375943359375, 0.489501953125)
+OTHER_TOML = "examples/scenarios/other_vehicle.toml"
+
+
+def _grid_worst(sc: Scenario, gains, n: int) -> np.ndarray:
+    """Worst (peak |delta|, peak |delta'|, |psi(t1)|) over an n^3 grid of the box (brute force,
+    sampled evidence; the worst members of both scenarios are corners or box faces)."""
+    box = np.array(sc.actuator_box)
+    g = np.array(np.meshgrid(*[np.linspace(lo, hi, n) for lo, hi in box],
+                             indexing="ij")).reshape(3, -1).T
+    e = simulate_extremes(*gains, g[:, 0], g[:, 1], g[:, 2], vehicle=sc.vehicle, t0=sc.t[0],
+                          t_final=sc.t[1], dt=1e-4)
+    return np.array([e.delta_abs_max.max(), e.delta_rate_abs_max.max(),
+                     np.abs(e.psi_final).max()])
+
+
+def _tight_and_sound(sc: Scenario, gains, n_grid: int = 9) -> None:
+    """Issue 15's target: every certified figure within 15 % of the worst member found (the
+    search of _searched_worst and a brute-force grid), and no member above it."""
     env = burn_envelope(sc, gains)
-    worst = _searched_worst(sc, gains)
-    # issue 15: |delta| reaches 0.0920 rad at tau1 = 0.00108 s, tau2 = 0.03 s, zeta = 0.1
-    assert worst[0] >= 0.0919
+    assert env.certified and env.verify(rigorous=True)
+    worst = np.maximum(_searched_worst(sc, gains), _grid_worst(sc, gains, n_grid))
     bounds = np.array([env.delta_peak_rad, env.delta_rate_peak_rad_s, env.psi_t1_rad])
-    assert np.all(bounds >= worst * (1 - 1e-5))
+    assert np.all(bounds >= worst * (1 - 1e-5)), bounds / worst
     assert np.all(bounds <= 1.15 * worst), bounds / worst
 
 
 @pytest.mark.slow
+def test_tightness_paper():
+    """Paper scenario, recommended gains; and the gains of issue 15's finding."""
+    sc = Scenario.paper()
+    # issue 15: |delta| reaches 0.0920 rad at tau1 = 0.00108 s, tau2 = 0.03 s, zeta = 0.1
+    assert _searched_worst(sc, (0.9428, 0.2253))[0] >= 0.0919
+    _tight_and_sound(sc, PAPER_GAINS)
+
+
+@pytest.mark.slow
 def test_tightness_other_vehicle():
-    sc = Scenario.from_toml("examples/scenarios/other_vehicle.toml")
-    gains = (1.645, 0.2623)
-    env = burn_envelope(sc, gains)
-    worst = _searched_worst(sc, gains)
-    bounds = np.array([env.delta_peak_rad, env.delta_rate_peak_rad_s, env.psi_t1_rad])
-    assert np.all(bounds >= worst * (1 - 1e-5))
-    assert np.all(bounds[:2] <= 1.15 * worst[:2]), bounds / worst
+    """The other vehicle (burn 1-3 s, |psi(t1)| only ~1.4e-3 rad), its recommended gains."""
+    _tight_and_sound(Scenario.from_toml(OTHER_TOML), OTHER_GAINS)
+
+
+@pytest.mark.slow
+def test_tightness_third_scenario():
+    """Neither scenario's box nor window: the other vehicle, a narrower actuator, mid-burn."""
+    base = Scenario.from_toml(OTHER_TOML)
+    sc = Scenario.from_dict({**base.to_dict(), "tau1": [0.004, 0.01], "tau2": [0.02, 0.035],
+                             "zeta": [0.4, 0.6], "t": [1.5, 2.5]})
+    _tight_and_sound(sc, OTHER_GAINS)

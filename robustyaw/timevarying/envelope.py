@@ -10,9 +10,9 @@ window's start ``t0``, :func:`burn_envelope` returns sound upper bounds on
 - the attitude at the end of the window ``|psi(t1)|``,
 
 by validated reachability and branch and bound over the actuator box: on each
-sub-box, a first-order Taylor model in the steering-machine parameters around the
+sub-box, a second-order Taylor model in the steering-machine parameters around the
 centre member, integrated by a Taylor series method whose defect is bounded a
-posteriori, with a rigorous second-order remainder (Gronwall's lemma in a weighted
+posteriori, with a rigorous third-order remainder (Gronwall's lemma in a weighted
 norm whose log-norm is certified at the vertices of the sub-box);
 :mod:`robustyaw.timevarying.envelope_core` states the method. The sub-box with the
 largest bounds relative to the best simulated sub-box centre are bisected until every
@@ -59,10 +59,10 @@ __all__ = ["EnvelopeClaim", "EnvelopeCertificate", "EnvelopeStatus", "burn_envel
 DEFAULT_MAX_BOXES = 160
 """Default budget: sub-boxes evaluated by the branch and bound."""
 N_SEG = 8
-DEGREE = 16
+DEGREE = 20
 SAMPLES = 16
 SPLIT_FRACTION = 0.34     # share of the sub-boxes bisected per round (the largest bounds)
-STEP_NORM = 2.5          # step x (largest rate of the loop matrix)
+STEP_NORM = 4.0          # step x (largest rate of the loop matrix)
 OUTPUTS = ("delta", "delta_rate", "psi_t1")
 
 

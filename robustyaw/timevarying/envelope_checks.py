@@ -9,7 +9,9 @@ re-check (:meth:`EnvelopeCertificate.verify
   the 16 vertices of the box of ``(1/tau1, 1/tau2, zeta, a)`` (vertices suffice: the
   largest eigenvalue of a multi-affine symmetric matrix function is convex along each
   coordinate);
-- upper bounds of ``|e_i|_P^* = |T^-T e_i|_2`` and of ``|T A_k T^-1|_2`` (Frobenius).
+- upper bounds of ``|e_i|_P^* = |T^-T e_i|_2`` and of ``|T A_k T^-1|_2`` (Frobenius) for
+  the derivatives ``A_k`` of the loop matrix in ``1/tau1``, ``1/tau2``, ``zeta`` and the
+  mixed one in ``(1/tau2, zeta)``.
 
 In floating point they use numpy eigenvalues; with ``rigorous=True`` the vertex
 inequalities are proven by the LDL' test of :func:`robustyaw.analyses.balls.proven_definite`
@@ -64,7 +66,9 @@ def _sensitivity_matrices(kp: float, kd: float, q_c: np.ndarray) -> list[np.ndar
                             np.ones(B)], axis=1)
     Az = np.zeros((B, 5, 5))
     Az[:, 3, 3] = -2.0 * q_c[:, 1]
-    return [Ag, Aw, Az]
+    Awz = np.zeros((B, 5, 5))
+    Awz[:, 3, 3] = -2.0
+    return [Ag, Aw, Az, Awz]
 
 
 def log_norms(kp: float, kd: float, boxes: BoxSet, T: np.ndarray, a_lo, a_hi) -> np.ndarray:
@@ -129,7 +133,7 @@ def weight_norms(kp: float, kd: float, boxes: BoxSet, T: np.ndarray,
         for i in range(5):
             s = sum((Tib[i, j] ** 2 for j in range(5)), flint.arb(0))
             rows.append(_arb_upper(s.sqrt()))   # sqrt(P^-1_ii) = |row i of T^-1|
-        nA = np.empty((B, 3))
+        nA = np.empty((B, len(sens)))
         for b in range(B):
             for k, Ak in enumerate(sens):
                 X = Tb * flint.arb_mat(Ak[b].tolist()) * Tib

@@ -16,29 +16,36 @@ parameters ``q = (g, omega, zeta) = (1/tau1, 1/tau2, zeta)``::
 multi-affine in ``(g, omega, zeta, a)``: ``A = A(q_c) + sum_k dq_k A_k + d_omega d_zeta
 A_oz`` exactly.
 
-Bound, for ``q = q_c + dq``, ``|dq_k| <= r_k`` (a first-order Taylor model in q with a
-rigorous remainder):
+Bound, for ``q = q_c + dq``, ``|dq_k| <= r_k`` (a second-order Taylor model in q with
+a rigorous third-order remainder):
 
-1. ``x_c`` (the centre member along the nominal ``a(t)``) and its sensitivities
-   ``s_k = dx/dq_k`` solve one linear system of 20 states. It is integrated by a Taylor
-   series method of degree ``m`` on a fixed grid; on each step the polynomial ``p(s)``
-   has a defect ``r = p' - A p - g`` computed exactly from its coefficients (the
-   shifted coefficients of ``a`` and ``M_z`` are exact rationals enclosed in balls; the
-   rounding of every float sum carries Higham's a-priori bound ``gamma_K``). The error
-   ``x - p`` obeys ``e' = A e - r`` and is bounded by Gronwall's lemma in the weighted
-   norm ``|v|_P = |T v|_2`` (``P = T'T``), with a log-norm bound ``mu`` such that
-   ``A'P + PA <= 2 mu P`` on each time segment.
-2. The remainder ``R = x - x_c - sum dq_k s_k`` obeys
-   ``R' = A(q, a) R + d_omega d_zeta A_oz x_c + dA_q sum_k dq_k s_k + (a - a_nom) E_a
-   (x_c + sum_k dq_k s_k)``: second order in the box's width (plus the a band). It is
-   bounded by a comparison system of block norms in the modal coordinates of the centre
-   member (:mod:`robustyaw.timevarying.envelope_modal`), whose Metzler matrix is
-   certified at the 16 vertices of the box of ``(g, omega, zeta, a)`` of each segment
-   (the largest eigenvalue and the norm of a multi-affine matrix function are convex
-   along each coordinate, so their maxima over the box are at vertices); a forcing on
-   the fast first actuator stage then decays at its own rate ``1/tau1``.
+1. ``x_c`` (the centre member along the nominal ``a(t)``), its sensitivities
+   ``s_k = dx/dq_k`` (``s_k' = A s_k + A_k x_c``) and its second derivatives
+   ``u_kl = d2x/dq_k dq_l`` (``u_kl' = A u_kl + A_k s_l + A_l s_k``, plus ``A_oz x_c`` for
+   the pair ``(omega, zeta)``; six pairs) solve one linear system of 50 states. It is
+   integrated by a Taylor series method of degree ``m`` on a fixed grid; on each step
+   the polynomial ``p(s)`` has a defect ``r = p' - A p - g`` computed exactly from its
+   coefficients (the shifted coefficients of ``a`` and ``M_z`` are exact rationals
+   enclosed in balls; the rounding of every float sum carries Higham's a-priori bound
+   ``gamma_K``). The error ``x - p`` obeys ``e' = A e - r`` and is bounded by Gronwall's
+   lemma in the weighted norm ``|v|_P = |T v|_2`` (``P = T'T``), with a log-norm bound
+   ``mu`` such that ``A'P + PA <= 2 mu P`` on each time segment (block by block: the
+   error of a block is forced by those of the blocks it is coupled to).
+2. The remainder ``R = x - x_c - sum_k dq_k s_k - Q2``, ``Q2 = (1/2) sum_kl dq_k dq_l
+   u_kl``, obeys ``R' = A(q, a) R + (A(q) - A(q_c)) Q2 + d_omega d_zeta A_oz sum_k dq_k
+   s_k + (a - a_nom) E_a (x_c + sum_k dq_k s_k + Q2)``: third order in the box's width
+   (plus the a band). The second-order terms are integrated with their signs, so the
+   cancellations of the true response are kept; only the third-order forcing is taken
+   in absolute value. ``R`` is bounded by a comparison system of block norms in the
+   modal coordinates of the centre member
+   (:mod:`robustyaw.timevarying.envelope_modal`), whose Metzler matrix is certified at
+   the 16 vertices of the box of ``(g, omega, zeta, a)`` of each segment (the largest
+   eigenvalue and the norm of a multi-affine matrix function are convex along each
+   coordinate, so their maxima over the box are at vertices); a forcing on the fast
+   first actuator stage then decays at its own rate ``1/tau1``.
 3. An output ``y = c(q) z`` (delta, w times omega, psi) is bounded on each step by the
-   first-order model evaluated exactly at ``S + 1`` points of the step, plus
+   Taylor model (``|c x_c| + sum_k r_k |c s_k| + sum_kl c_kl r_k r_l |c u_kl|``) evaluated
+   exactly at ``S + 1`` points of the step, plus
    ``(spacing^2 / 8) sup |y''|`` (between two samples a smooth function exceeds the
    nearer sample by at most that at an interior extremum), plus ``|c(q)|_P^*`` times the
    nominal error bound and the block norms of the remainder times those of ``c W^-1``.
@@ -61,149 +68,28 @@ reachable sets of linear systems with uncertain parameters).
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass
-from fractions import Fraction
 
 import numpy as np
+
+from robustyaw.timevarying.envelope_grid import UP, EnvelopeGrid, _up, make_grid, round_up
 
 __all__ = ["EnvelopeGrid", "BoxSet", "make_grid", "make_boxes", "propagate", "vertex_matrices",
            "loop_matrix", "round_up", "UP", "N_STATES"]
 
 N_STATES = 5
-N_BLOCKS = 4                         # x_c and the three sensitivities
+PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))   # second-order sensitivities
+PAIR_C = np.array([0.5 if k == l else 1.0 for k, l in PAIRS])  # their Taylor factors
+N_BLOCKS = 10                        # x_c, the three sensitivities s_k and the six u_kl
+# share of a third-order term r_j r_k r_l (j: the matrix, (k, l): the pair) per parameter m
+_ATTRIBUTE = np.array([[[((m == j) + (m == k) + (m == l)) / 3.0 for k, l in PAIRS]
+                        for j in range(3)] for m in range(3)])
 _U = 2.0**-53
 GAMMA = 256 * _U                     # >= gamma_K for every K <= 200 operations
-UP = 1.0 + 2.0**-40                  # upward rounding of a non-negative computed quantity
 B_DIST = (0.0, 1.0, 0.0, 0.0)        # disturbance direction, last entry -Kd
-D_IDX = np.array([2, 7, 12, 17])     # delta in each block of the 20 states
+D_IDX = 2 + 5 * np.arange(N_BLOCKS)  # delta in each block of the 50 states
 P_IDX = D_IDX - 1                    # psi'' = a delta
 E_IDX = D_IDX + 2                    # eps' = ... - Kd a delta
-
-
-def _up(x):
-    return np.nextafter(np.asarray(x, dtype=float) * UP, np.inf)
-
-
-def round_up(x) -> np.ndarray:
-    """An upper bound of a non-negative computed quantity (factor :data:`UP`, one ulp)."""
-    return _up(x)
-
-
-def _fr_up(x: Fraction) -> float:
-    f = float(x)
-    return f if Fraction(f) >= x else float(np.nextafter(f, np.inf))
-
-
-def _fr_down(x: Fraction) -> float:
-    f = float(x)
-    return f if Fraction(f) <= x else float(np.nextafter(f, -np.inf))
-
-
-def _shift(coeffs: tuple[float, ...], t: Fraction) -> tuple[np.ndarray, np.ndarray]:
-    """Coefficients of ``p(t + s)`` in ``s`` (exact rationals), as floats and radii."""
-    c = [Fraction(x) for x in coeffs]
-    n = len(c)
-    out = []
-    for j in range(n):
-        acc = Fraction(0)
-        for k in range(j, n):
-            acc += c[k] * math.comb(k, j) * t ** (k - j)
-        out.append(acc)
-    mid = np.array([float(x) for x in out])
-    rad = np.array([_fr_up(abs(Fraction(m) - x)) for m, x in zip(mid, out, strict=True)])
-    return mid, rad
-
-
-@dataclass(frozen=True, eq=False)  # holds arrays: identity equality
-class EnvelopeGrid:
-    """Time grid shared by every box, and the exact data of ``a`` and ``M_z`` on it.
-
-    Attributes
-    ----------
-    nodes : numpy.ndarray, shape (n + 1,)
-        ``t_0 = t0 < ... < t_n = t1`` (floats).
-    h, h_up, dh : numpy.ndarray, shape (n,)
-        Float step, an upper bound of the exact step ``t_{i+1} - t_i`` and of its
-        difference from ``h``.
-    alpha, alpha_rad : numpy.ndarray, shape (n, deg_a + 1)
-        Coefficients of ``a_nom(t_i + s)`` in ``s`` and their radii.
-    mz, mz_rad : numpy.ndarray, shape (n, deg_m + 1)
-        The same for ``M_z``.
-    segment : numpy.ndarray of int, shape (n,)
-        Segment of each step (``mu`` is constant on a segment).
-    a_lo, a_hi : numpy.ndarray, shape (n_seg,)
-        Enclosure of ``a_nom`` on each segment, widened by the relative error band.
-    a_abs : numpy.ndarray, shape (n,)
-        Upper bound of ``|a_nom|`` on each step.
-    band : numpy.ndarray, shape (n,)
-        ``e sup |a_nom|`` on each step (``e`` the relative error of ``a``).
-    """
-
-    nodes: np.ndarray
-    h: np.ndarray
-    h_up: np.ndarray
-    dh: np.ndarray
-    alpha: np.ndarray
-    alpha_rad: np.ndarray
-    mz: np.ndarray
-    mz_rad: np.ndarray
-    segment: np.ndarray
-    a_lo: np.ndarray
-    a_hi: np.ndarray
-    a_abs: np.ndarray
-    band: np.ndarray
-
-    @property
-    def n_steps(self) -> int:
-        """Number of steps."""
-        return len(self.h)
-
-
-def make_grid(window, n_seg: int, per_seg: int, a_coeffs, mz_coeffs, a_rel_error: float,
-              disturbance: bool = True) -> EnvelopeGrid:
-    """The grid of ``n_seg * per_seg`` equal steps over ``window`` with its exact data."""
-    t0, t1 = (Fraction(float(x)) for x in window)
-    n = n_seg * per_seg
-    nodes_fr = [t0 + (t1 - t0) * Fraction(i, n) for i in range(n + 1)]
-    nodes = np.array([float(x) for x in nodes_fr])
-    nodes[0], nodes[-1] = float(t0), float(t1)
-    exact = [Fraction(x) for x in nodes]
-    h = np.diff(nodes)
-    steps = [b - a for a, b in zip(exact[:-1], exact[1:], strict=True)]
-    h_up = np.array([max(float(hh), _fr_up(s)) for hh, s in zip(h, steps, strict=True)])
-    dh = np.array([_fr_up(abs(Fraction(float(hh)) - s)) for hh, s in zip(h, steps, strict=True)])
-    al, alr, mz, mzr = [], [], [], []
-    for t in exact[:-1]:
-        m, r = _shift(tuple(a_coeffs), t)
-        al.append(m)
-        alr.append(r)
-        if disturbance:
-            m, r = _shift(tuple(mz_coeffs), t)
-        else:
-            m, r = np.zeros(1), np.zeros(1)
-        mz.append(m)
-        mzr.append(r)
-    alpha, alpha_rad = np.array(al), np.array(alr)
-    mzc, mz_rad = np.array(mz), np.array(mzr)
-    # enclosure of a_nom on each step: a0 + a1 [0, h] + sum_{j>=2} |a_j| h^j [-1, 1]
-    hp = h_up[:, None] ** np.arange(alpha.shape[1])[None, :]
-    rest = _up((np.abs(alpha[:, 2:]) * hp[:, 2:]).sum(axis=1) + (alpha_rad * hp).sum(axis=1))
-    lin = alpha[:, 1] * h_up if alpha.shape[1] > 1 else np.zeros(n)
-    lo = np.nextafter(alpha[:, 0] + np.minimum(lin, 0.0), -np.inf) - rest
-    hi = np.nextafter(alpha[:, 0] + np.maximum(lin, 0.0), np.inf) + rest
-    lo, hi = np.nextafter(lo, -np.inf), np.nextafter(hi, np.inf)
-    a_abs = _up(np.maximum(np.abs(lo), np.abs(hi)))
-    segment = np.repeat(np.arange(n_seg), per_seg)
-    e = float(a_rel_error)
-    seg_lo = np.array([lo[segment == k].min() for k in range(n_seg)])
-    seg_hi = np.array([hi[segment == k].max() for k in range(n_seg)])
-    # a band: |a - a_nom| <= e |a_nom|; widen both ends by e |a| (a may have either sign)
-    seg_abs = np.maximum(np.abs(seg_lo), np.abs(seg_hi))
-    a_lo = np.nextafter(seg_lo - _up(e * seg_abs), -np.inf)
-    a_hi = np.nextafter(seg_hi + _up(e * seg_abs), np.inf)
-    return EnvelopeGrid(nodes, h, h_up, dh, alpha, alpha_rad, mzc, mz_rad, segment,
-                        a_lo, a_hi, a_abs, _up(e * a_abs))
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: identity equality
@@ -279,31 +165,50 @@ def vertex_matrices(kp: float, kd: float, boxes: BoxSet, a_lo, a_hi) -> np.ndarr
     return np.stack(verts, axis=2)
 
 
+def _couple(k: int, v: np.ndarray, kp: float, kd: float, q_c: np.ndarray,
+            absolute: bool) -> np.ndarray:
+    """``A_k v`` (or ``|A_k| v`` with ``absolute``) for ``k`` in g, omega, zeta, omega-zeta.
+
+    ``A_g v = -v4 e4``, ``A_w v = v3 e2 + (kp v0 + kd v1 - v2 - 2 zeta v3 + v4) e3``,
+    ``A_z v = -2 omega v3 e3``, ``A_wz v = -2 v3 e3`` (``v``: (..., B, 5)).
+    """
+    out = np.zeros_like(v)
+    z, w = q_c[:, 2], q_c[:, 1]
+    if k == 0:
+        out[..., 4] = v[..., 4] if absolute else -v[..., 4]
+    elif k == 1:
+        out[..., 2] = v[..., 3]
+        if absolute:
+            out[..., 3] = (abs(kp) * v[..., 0] + abs(kd) * v[..., 1] + v[..., 2]
+                           + 2.0 * z * v[..., 3] + v[..., 4])
+        else:
+            out[..., 3] = kp * v[..., 0] + kd * v[..., 1] - v[..., 2] - 2.0 * z * v[..., 3] \
+                + v[..., 4]
+    elif k == 2:
+        out[..., 3] = (2.0 if absolute else -2.0) * w * v[..., 3]
+    else:
+        out[..., 3] = (2.0 if absolute else -2.0) * v[..., 3]
+    return out
+
+
 def _block_apply(A0: np.ndarray, Y: np.ndarray, kp: float, kd: float, q_c: np.ndarray,
                  absolute: bool = False) -> np.ndarray:
-    """The a-free part of the 20-state matrix applied to ``Y`` (..., B, 20).
+    """The a-free part of the 50-state matrix applied to ``Y`` (..., B, 50).
 
-    Four diagonal blocks ``A(q_c, 0)`` (``A0``, (B, 5, 5)) and the couplings
-    ``s_k' += A_k x``: ``A_g x = -x4 e4``, ``A_w x = x3 e2 + (kp x0 + kd x1 - x2 - 2 zeta
-    x3 + x4) e3``, ``A_z x = -2 omega x3 e3``. With ``absolute`` the same sums with every
-    term in absolute value (``|A| |Y|``, for the rounding bounds).
+    Ten diagonal blocks ``A(q_c, 0)`` (``A0``, (B, 5, 5)) and the couplings of the
+    sensitivities (:func:`_couple`): ``s_k' += A_k x`` and ``u_kl' += A_k s_l + A_l s_k
+    (+ A_wz x for the pair omega, zeta)``. With ``absolute`` the same sums with every term
+    in absolute value (``|A| |Y|``, for the rounding bounds).
     """
     Yb = Y.reshape(Y.shape[:-1] + (N_BLOCKS, 5))
     out = np.einsum("bij,...bkj->...bki", A0, Yb)
-    x = Yb[..., 0, :]
-    z, w = q_c[:, 2], q_c[:, 1]
-    if absolute:
-        out[..., 1, 4] += x[..., 4]
-        out[..., 2, 2] += x[..., 3]
-        out[..., 2, 3] += (abs(kp) * x[..., 0] + abs(kd) * x[..., 1] + x[..., 2]
-                           + 2.0 * z * x[..., 3] + x[..., 4])
-        out[..., 3, 3] += 2.0 * w * x[..., 3]
-    else:
-        out[..., 1, 4] -= x[..., 4]
-        out[..., 2, 2] += x[..., 3]
-        out[..., 2, 3] += kp * x[..., 0] + kd * x[..., 1] - x[..., 2] - 2.0 * z * x[..., 3] \
-            + x[..., 4]
-        out[..., 3, 3] -= 2.0 * w * x[..., 3]
+    for k in range(3):
+        out[..., 1 + k, :] += _couple(k, Yb[..., 0, :], kp, kd, q_c, absolute)
+    for p, (k, l) in enumerate(PAIRS):
+        out[..., 4 + p, :] += _couple(k, Yb[..., 1 + l, :], kp, kd, q_c, absolute) \
+            + _couple(l, Yb[..., 1 + k, :], kp, kd, q_c, absolute)
+        if (k, l) == (1, 2):
+            out[..., 4 + p, :] += _couple(3, Yb[..., 0, :], kp, kd, q_c, absolute)
     return out.reshape(Y.shape)
 
 
@@ -350,7 +255,8 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     norms : dict
         Per box: ``absT`` (B, 5, 5) ``|T|``; ``cstar`` (B, 3): upper bounds of
         ``|e_2|_P^*``, ``|e_3|_P^*``, ``|e_0|_P^*``; ``dinv`` (B, 5): upper bounds of
-        ``sqrt(P^-1_ii)``; ``nA`` (B, 3): upper bounds of ``|T A_k T^-1|_2``.
+        ``sqrt(P^-1_ii)``; ``nA`` (B, 4): upper bounds of ``|T A_k T^-1|_2`` (``A_g``,
+        ``A_w``, ``A_z``, ``A_wz``).
     mu : numpy.ndarray, shape (B, n_seg)
         Certified log-norm bounds.
     degree, samples : int
@@ -369,22 +275,26 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     -------
     dict
         ``delta`` and ``rate`` (B, n) bounds per step, ``psi_t1`` (B,), the centre
-        member's sampled values ``lower`` (B, 3), the first-order model's maximum over
-        the box ``predicted`` (B, 3; an estimate, not a bound) and the contribution of
+        member's sampled values ``lower`` (B, 3), the Taylor model's maximum over
+        the box ``predicted`` (B, 3; an estimate, not a bound), the contribution of
         each parameter (first order plus its share of the remainder) ``contrib``
-        (B, 3 outputs, 3 parameters), for the choice of the bisection.
+        (B, 3 outputs, 3 parameters), for the choice of the bisection, and ``psi_parts``
+        (B, 3): the ``psi(t1)`` bound split into Taylor model, nominal error, remainder.
     """
     B = len(boxes)
     m = int(degree)
     S = int(samples)
     q_c, r = boxes.q_c, boxes.r
     A0 = loop_matrix(kp, kd, q_c, np.zeros(B))
-    unit = np.broadcast_to(np.eye(20)[:, None, :], (20, B, 20))
+    ns = 5 * N_BLOCKS
+    unit = np.broadcast_to(np.eye(ns)[:, None, :], (ns, B, ns))
     M = np.ascontiguousarray(np.transpose(_block_apply(A0, unit, kp, kd, q_c), (1, 2, 0)))
     absM = np.ascontiguousarray(np.transpose(
         _block_apply(np.abs(A0), unit, kp, kd, q_c, absolute=True), (1, 2, 0)))
+    MT = np.ascontiguousarray(np.transpose(M, (0, 2, 1)))        # for the batched products
+    absMT = np.ascontiguousarray(np.transpose(absM, (0, 2, 1)))
     absT, cstar, dinv, nA = norms["absT"], norms["cstar"], norms["dinv"], norms["nA"]
-    Y = np.zeros((B, 20))
+    Y = np.zeros((B, ns))
     Y[:, :5] = z0
     Y[:, 4] = -kp * z0[0] - kd * z0[1]
     err0 = np.zeros((B, 5))
@@ -407,15 +317,20 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
     frac = np.linspace(0.0, 1.0, S + 1)
     wc = q_c[:, 1]
     rw = r[:, 1]
+    rz = r[:, 2]
+    zc, w2 = q_c[:, 2, None], 2.0 * q_c[:, 1, None]
+    # weights of the blocks in an output: 1, r_k, c_kl r_k r_l (rounded up)
+    rr = _up(PAIR_C * np.stack([r[:, k] * r[:, l] for k, l in PAIRS], axis=1))
+    wt = np.concatenate([np.ones((B, 1)), r, rr], axis=1)
     for i in range(n):
         h, hu = grid.h[i], grid.h_up[i]
         al, alr = grid.alpha[i], grid.alpha_rad[i]
         mz, mzr = grid.mz[i], grid.mz_rad[i]
-        coef = np.zeros((n_def + 2, B, 20))
+        coef = np.zeros((n_def + 2, B, ns))
         coef[0] = Y
         na = len(al)
         for k in range(m):
-            acc = np.einsum("bij,bj->bi", M, coef[k])
+            acc = np.matmul(M, coef[k][..., None])[..., 0]
             conv = al[0] * coef[k][:, D_IDX]
             for j in range(1, min(k, na - 1) + 1):
                 conv = conv + al[j] * coef[k - j][:, D_IDX]
@@ -430,11 +345,11 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         # and the radii of the exact data (a and M_z coefficients)
         cf = coef[:n_def + 1]
         acf = np.abs(cf)
-        acc = np.einsum("bij,kbj->kbi", M, cf)
-        mag = np.einsum("bij,kbj->kbi", absM, acf)
-        conv = np.zeros((n_def + 1, B, 4))
-        aconv = np.zeros((n_def + 1, B, 4))
-        radconv = np.zeros((n_def + 1, B, 4))
+        acc = np.matmul(cf.transpose(1, 0, 2), MT).transpose(1, 0, 2)
+        mag = np.matmul(acf.transpose(1, 0, 2), absMT).transpose(1, 0, 2)
+        conv = np.zeros((n_def + 1, B, N_BLOCKS))
+        aconv = np.zeros((n_def + 1, B, N_BLOCKS))
+        radconv = np.zeros((n_def + 1, B, N_BLOCKS))
         for j in range(na):
             conv[j:] += al[j] * cf[:n_def + 1 - j][:, :, D_IDX]
             aconv[j:] += (abs(al[j]) + alr[j]) * acf[:n_def + 1 - j][:, :, D_IDX]
@@ -458,15 +373,15 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         res = np.abs(kk * nxt - acc)
         mag_def = GAMMA * (kk * np.abs(nxt) + mag) + rad
         hp = hu ** pw
-        D = _up(np.einsum("k,kbi->bi", hp, _up(res + mag_def)))          # sup |r| (B, 20)
+        D = _up(np.einsum("k,kbi->bi", hp, _up(res + mag_def)))          # sup |r| (B, 50)
         C = coef[:m + 1]
         absC = np.abs(C)
         d1 = _up(np.einsum("k,kbi->bi", pw[1:m + 1] * hp[:m], absC[1:]))   # sup |p'|
         d2 = _up(np.einsum("k,kbi->bi", pw[2:m + 1] * pw[1:m] * hp[:m - 1], absC[2:]))
         # outputs at the samples
         sp = (frac * h)[:, None] ** pw[None, :m + 1]                     # (S+1, m+1)
-        vals = np.einsum("jk,kbi->jbi", sp, C)                            # (S+1, B, 20)
-        verr = _up(GAMMA * np.einsum("jk,kbi->jbi", sp, absC) + grid.dh[i] * d1[None])
+        vals = np.tensordot(sp, C, axes=1)                            # (S+1, B, 50)
+        verr = _up(GAMMA * np.tensordot(sp, absC, axes=1) + grid.dh[i] * d1[None])
         av = _up(np.abs(vals) + verr)
         # sup on the step: within half a sample spacing of a sample, |p'| at most d1
         Vsup = _up(av.max(axis=0) + (0.5 * hu / S) * d1)
@@ -480,36 +395,37 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         Es[:, 0] = _up(phip * (E[:, 0] + hu * Db[:, 0]))
         En[:, 0] = _up(phi * E[:, 0] + phip * hu * Db[:, 0])
         for k in range(1, N_BLOCKS):
-            f = _up(Db[:, k] + nA[:, k - 1] * Es[:, 0])
+            if k < 4:      # s_k' = A s_k + A_k x_c
+                f = _up(Db[:, k] + nA[:, k - 1] * Es[:, 0])
+            else:          # u_kl' = A u_kl + A_k s_l + A_l s_k (+ A_wz x_c)
+                a, c = PAIRS[k - 4]
+                f = _up(Db[:, k] + nA[:, a] * Es[:, 1 + c] + nA[:, c] * Es[:, 1 + a]
+                        + (nA[:, 3] * Es[:, 0] if (a, c) == (1, 2) else 0.0))
             Es[:, k] = _up(phip * (E[:, k] + hu * f))
             En[:, k] = _up(phi * E[:, k] + phip * hu * f)
-        # componentwise sup of x_c and s_k on the step
+        # componentwise sup of x_c, s_k and u_kl on the step
         Xs = _up(Vsup.reshape(B, N_BLOCKS, 5) + dinv[:, None, :] * Es[:, :, None])
-        X, Sk = Xs[:, 0], Xs[:, 1:]
-        rz = r[:, 2]
-        # |dA_q| applied to each |s_k| (k: the sensitivity, j: the matrix A_j), vectorised:
+        X, Sk = Xs[:, 0], Xs[:, 1:4]
+        Up = _up(rr[:, :, None] * Xs[:, 4:])          # (B, 6, 5): |c_kl dq_k dq_l u_kl|
+        Uq = _up(Up.sum(axis=1))                       # the second-order term, componentwise
+        # the third-order forcing (A(q) - A_c) Q2 + d_omega d_zeta A_wz sum_k dq_k s_k, with
         # |A_g| v = v4 e4; |A_w| v = v3 e2 + (|kp| v0 + |kd| v1 + v2 + 2 zeta v3 + v4) e3;
-        # |A_z| v = 2 omega v3 e3; |A_wz| v = 2 v3 e3
-        zc, w2 = q_c[:, 2, None], 2.0 * q_c[:, 1, None]
-        s3 = Sk[..., 3]
-        lin = (abs(kp) * Sk[..., 0] + abs(kd) * Sk[..., 1] + Sk[..., 2] + 2.0 * zc * s3
-               + Sk[..., 4])
-        pj = np.zeros((B, 3, 3, 5))        # [b, k, j]: r_j |A_j| s_k (A_wz with j = zeta)
-        pj[:, :, 0, 4] = r[:, 0, None] * Sk[..., 4]
-        pj[:, :, 1, 2] = rw[:, None] * s3
-        pj[:, :, 1, 3] = rw[:, None] * lin
-        pj[:, :, 2, 3] = rz[:, None] * (w2 + 2.0 * rw[:, None]) * s3
-        pj = _up(pj)
-        wz_x = np.zeros((B, 5))
-        wz_x[:, 3] = _up(2.0 * rw * rz * X[:, 3])
-        rk = r[:, :, None, None] * pj      # the forcing r_k r_j |A_j| s_k
-        F = _up(wz_x + _up(rk.sum(axis=(1, 2))))
-        Fk = 0.5 * (rk.sum(axis=2) + rk.sum(axis=1))      # attributed to each parameter
-        Fk[:, 1] += 0.5 * wz_x
-        Fk[:, 2] += 0.5 * wz_x
+        # |A_z + d_omega A_wz| v <= 2 (omega + r_omega) v3 e3; |A_wz| v = 2 v3 e3
+        terms = np.zeros((B, 3, 6, 5))                 # [b, j, pair]: r_j |A_j| |pair term|
+        terms[:, 0, :, 4] = r[:, 0, None] * Up[..., 4]
+        terms[:, 1, :, 2] = rw[:, None] * Up[..., 3]
+        terms[:, 1, :, 3] = rw[:, None] * (abs(kp) * Up[..., 0] + abs(kd) * Up[..., 1]
+                                           + Up[..., 2] + 2.0 * zc * Up[..., 3] + Up[..., 4])
+        terms[:, 2, :, 3] = rz[:, None] * (w2 + 2.0 * rw[:, None]) * Up[..., 3]
+        terms = _up(terms)
+        wz_s = _up(2.0 * (rw * rz)[:, None] * r * Sk[..., 3])      # (B, 3) on state 3
+        F = _up(terms.sum(axis=(1, 2)))
+        F[:, 3] = _up(F[:, 3] + _up(wz_s.sum(axis=1)))
+        Fk = np.einsum("mjp,bjpi->bmi", _ATTRIBUTE, terms)        # attributed to each parameter
+        Fk[:, :, 3] += (wz_s + wz_s.sum(axis=1, keepdims=True) * np.array([0.0, 1.0, 1.0])) / 3.0
         beta = float(grid.band[i])
         if beta > 0:
-            band = _abs_apply("a", X, kp, kd, q_c)
+            band = _abs_apply("a", X, kp, kd, q_c) + _abs_apply("a", Uq, kp, kd, q_c)
             for k in range(3):
                 band = band + r[:, k, None] * _abs_apply("a", Sk[:, k], kp, kd, q_c)
             F = _up(F + beta * _up(band))
@@ -527,42 +443,42 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         rho_k_s = np.einsum("bij,bkj->bki", Ssup[:, sg], rho_k) + fk
         rho_k = np.einsum("bij,bkj->bki", Eh[:, sg, hidx[i]], rho_k) + fk
         share = np.maximum(share, np.einsum("bol,bkl->bok", oc, rho_k_s))
-        x = av[..., 0:5]
-        s = [av[..., 5 * k:5 * k + 5] for k in (1, 2, 3)]
-        tail = _up(Es[:, 0] + (r * Es[:, 1:]).sum(axis=1))   # (B,)
+        avb = av.reshape(S + 1, B, N_BLOCKS, 5)
+        tail = _up((wt * Es).sum(axis=1))                 # (B,)
         spacing = hu / S
         curv = spacing**2 / 8.0
         dd = d2.reshape(B, N_BLOCKS, 5)
         # delta = z2
-        yd = x[..., 2] + sum(r[:, k] * s[k][..., 2] for k in range(3))
-        yd2 = dd[:, 0, 2] + sum(r[:, k] * dd[:, k + 1, 2] for k in range(3))
+        yd = np.einsum("jbk,bk->jb", avb[..., 2], wt)
+        yd2 = (wt * dd[:, :, 2]).sum(axis=1)
         out_delta[:, i] = _up(yd.max(axis=0) + curv * yd2 + cstar[:, 0] * tail + rem_s[:, 0])
         predicted[:, 0] = np.maximum(predicted[:, 0], yd.max(axis=0))
         # delta' = omega w, omega = wc + dw
-        xw = x[..., 3]
-        sw = [s[k][..., 3] for k in range(3)]
+        xw = avb[..., 0, 3]
+        sw = [avb[..., 1 + k, 3] for k in range(3)]
         yr = (wc * xw + r[:, 0] * wc * sw[0] + r[:, 1] * (wc * sw[1] + xw) + r[:, 2] * wc * sw[2]
-              + rw * sum(r[:, k] * sw[k] for k in range(3)))
-        ddw = [dd[:, k, 3] for k in range(4)]
-        yr2 = (wc + rw) * (ddw[0] + sum(r[:, k] * ddw[k + 1] for k in range(3)))
+              + rw * sum(r[:, k] * sw[k] for k in range(3))
+              + (wc + rw) * np.einsum("jbp,bp->jb", avb[..., 4:, 3], rr))
+        yr2 = (wc + rw) * (wt * dd[:, :, 3]).sum(axis=1)
         predicted[:, 1] = np.maximum(predicted[:, 1], yr.max(axis=0))
         out_rate[:, i] = _up(yr.max(axis=0) + curv * yr2
                              + (wc + rw) * (cstar[:, 1] * tail + rem_s[:, 1]))
         # psi(t1) at the last node
         if i == n - 1:
-            yp = x[-1, :, 0] + sum(r[:, k] * s[k][-1, :, 0] for k in range(3))
-            psi_t1 = _up(yp + cstar[:, 2] * _up(En[:, 0] + (r * En[:, 1:]).sum(axis=1))
-                         + rem_n[:, 2])
+            yp = (wt * avb[-1, :, :, 0]).sum(axis=1)
+            psi_t1 = _up(yp + cstar[:, 2] * _up((wt * En).sum(axis=1)) + rem_n[:, 2])
             lower[:, 2] = np.abs(vals[-1, :, 0])
             predicted[:, 2] = yp
+            psi_parts = np.stack([yp, psi_t1 - yp - rem_n[:, 2], rem_n[:, 2]], axis=1)
         lower[:, 0] = np.maximum(lower[:, 0], np.abs(vals[..., 2]).max(axis=0))
         lower[:, 1] = np.maximum(lower[:, 1], np.abs(wc * vals[..., 3]).max(axis=0))
         for k in range(3):
-            contrib[:, 0, k] = np.maximum(contrib[:, 0, k], r[:, k] * s[k][..., 2].max(axis=0))
+            contrib[:, 0, k] = np.maximum(contrib[:, 0, k],
+                                          r[:, k] * avb[..., 1 + k, 2].max(axis=0))
             contrib[:, 1, k] = np.maximum(contrib[:, 1, k],
-                                          r[:, k] * wc * s[k][..., 3].max(axis=0))
+                                          r[:, k] * wc * avb[..., 1 + k, 3].max(axis=0))
             if i == n - 1:
-                contrib[:, 2, k] = r[:, k] * s[k][-1, :, 0]
+                contrib[:, 2, k] = r[:, k] * avb[-1, :, 1 + k, 0]
         # next node: the polynomial at h, with its rounding and the step's mismatch
         Ynext = np.einsum("k,kbi->bi", h ** pw[:m + 1], C)
         jump = _up(GAMMA * np.einsum("k,kbi->bi", hp[:m + 1], absC) + grid.dh[i] * d1)
@@ -572,4 +488,4 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         Y = Ynext
     share[:, 1] *= (wc + rw)[:, None]
     return {"delta": out_delta, "rate": out_rate, "psi_t1": psi_t1, "lower": lower,
-            "predicted": predicted, "contrib": contrib + share}
+            "predicted": predicted, "contrib": contrib + share, "psi_parts": psi_parts}
