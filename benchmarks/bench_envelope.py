@@ -26,7 +26,7 @@ from robustyaw.sim.integrate import simulate_extremes
 from robustyaw.sim.worst import FIGURES, worst_case_search
 from robustyaw.timevarying import burn_envelope
 
-PAPER_GAINS = (0.5806, 0.4322)                       # the report's recommendation (README)
+PAPER_GAINS = (0.5805691177424953, 0.432176864775)   # the report's recommendation (README)
 OTHER_GAINS = (1.375943359375, 0.489501953125)       # its recommendation on other_vehicle.toml
 
 

@@ -230,7 +230,7 @@ def _searched_worst(sc: Scenario, gains, seed: int = 0) -> np.ndarray:
 # The gains the report recommends (`robustyaw report`, 10 % back-off from the deflection
 # limit): (0.5806, 0.4322) on the paper's scenario (README), (1.3759, 0.4895) on
 # examples/scenarios/other_vehicle.toml.
-PAPER_GAINS = (0.5806, 0.4322)
+PAPER_GAINS = (0.5805691177424953, 0.432176864775)
 OTHER_GAINS = (1.375943359375, 0.489501953125)
 OTHER_TOML = "examples/scenarios/other_vehicle.toml"
 
