@@ -57,21 +57,23 @@ def exact_bernstein_bounds(poly_terms, lo, hi):
 
 
 def exact_routh(c: list[Fraction]) -> bool:
-    """Routh-Hurwitz test in exact rationals (coefficients highest power first)."""
+    """Routh-Hurwitz test in exact rationals (coefficients highest power first; Python
+    ``Fraction`` or ``flint.fmpq``)."""
     while c and c[0] == 0:
         return False
     if c[0] < 0:
         c = [-x for x in c]
     if any(x <= 0 for x in c):
         return False
+    zero = c[0] - c[0]          # Fraction or flint.fmpq: the same exact arithmetic
     r0, r1 = c[0::2], c[1::2]
-    rows = [r0, r1 + [Fraction(0)] * (len(r0) - len(r1))]
+    rows = [r0, r1 + [zero] * (len(r0) - len(r1))]
     for _ in range(len(c) - 2):
         a, b = rows[-2], rows[-1]
         if b[0] <= 0:
             return False
-        new = [(b[0] * a[i + 1] - a[0] * b[i + 1]) / b[0] if i + 1 < len(a) else Fraction(0)
-               for i in range(len(a) - 1)] + [Fraction(0)]
+        new = [(b[0] * a[i + 1] - a[0] * b[i + 1]) / b[0] if i + 1 < len(a) else zero
+               for i in range(len(a) - 1)] + [zero]
         rows.append(new)
     return all(r[0] > 0 for r in rows[:len(c)])
 

@@ -202,28 +202,55 @@ class SectorOracle(BernsteinOracle):
         return ok
 
     def member_ok(self, vlo, vhi, rigorous: bool = False) -> np.ndarray:
-        """The centre member's roots lie in the open sector (exact Routh test of ``g``)."""
-        entries = self.family.exact_tensor_entries()
-        n = self.family.degree
-        # powers of v = -j u = ui - j ur (the rotation taking the sector to the LHP)
-        rot = _upow(self.ui, -self.ur, n)
-        out = np.zeros(vlo.shape[0], dtype=bool)
-        for r in range(vlo.shape[0]):
-            zc = [Fraction(float(x)) for x in 0.5 * (vlo[r] + vhi[r])]
-            c = [Fraction(0)] * (n + 1)
-            for idx, val in entries:
-                v = val
-                for k, e in enumerate(idx[1:]):
-                    if e:
-                        v *= zc[k] ** e
-                c[idx[0]] += v
-            a = [(c[i] * rot[i][0], c[i] * rot[i][1]) for i in range(n + 1)]
-            g = [Fraction(0)] * (2 * n + 1)
-            for i in range(n + 1):
-                for k in range(n + 1):
-                    g[i + k] += a[i][0] * a[k][0] + a[i][1] * a[k][1]
-            out[r] = exact_routh(g[::-1])
-        return out
+        """The centre member's roots lie in the open sector (exact Routh test of ``g``).
+
+        With ``v = -j u`` (the rotation taking the sector to the left half-plane),
+        ``p(v s) = A(s) + j B(s)`` with real ``A``, ``B`` and ``g = A^2 + B^2``: exact
+        rationals (``flint.fmpq``), the same test for floats and balls.
+        """
+        return sector_member_ok(self.family, self.ur, self.ui, vlo, vhi)
+
+
+def _fmpq(x):
+    import flint
+
+    return flint.fmpq(x.numerator, x.denominator)
+
+
+def centre_coefficients(family: ParametricFamily, vlo, vhi) -> list:
+    """Exact (``flint.fmpq``) ascending coefficients of each box's centre member."""
+    import flint
+
+    entries = [(idx, _fmpq(c)) for idx, c in family.exact_tensor_entries()]
+    n = family.degree
+    out = []
+    for r in range(vlo.shape[0]):
+        zc = [flint.fmpq(*Fraction(float(x)).as_integer_ratio())
+              for x in 0.5 * (vlo[r] + vhi[r])]
+        c = [flint.fmpq(0)] * (n + 1)
+        for idx, val in entries:
+            v = val
+            for k, e in enumerate(idx[1:]):
+                if e:
+                    v *= zc[k] ** e
+            c[idx[0]] += v
+        out.append(c)
+    return out
+
+
+def sector_member_ok(family, ur, ui, vlo, vhi) -> np.ndarray:
+    """Per box: the centre member's roots lie in the open sector of the ray ``(ur, ui)``."""
+    import flint
+
+    n = family.degree
+    rot = [(_fmpq(a), _fmpq(b)) for a, b in _upow(ui, -ur, n)]
+    out = np.zeros(vlo.shape[0], dtype=bool)
+    for r, c in enumerate(centre_coefficients(family, vlo, vhi)):
+        A = flint.fmpq_poly([c[i] * rot[i][0] for i in range(n + 1)])
+        B = flint.fmpq_poly([c[i] * rot[i][1] for i in range(n + 1)])
+        g = A * A + B * B
+        out[r] = g.degree() == 2 * n and exact_routh(g.coeffs()[::-1])
+    return out
 
 
 @dataclass(frozen=True, eq=False)
