@@ -198,6 +198,14 @@ class RequirementCheck:
         rows = tuple(row if r.name == "finite_burn_envelope" else r for r in self.rows)
         return replace(self, rows=rows, envelope=env)
 
+    def with_dominant_damping(self, bound) -> RequirementCheck:
+        """The check with the damping row decided by a certified dominant damping (a
+        :class:`robustyaw.region.dominant.DominantDamping` about these gains; the sampled
+        worst dominant damping stays beside it in the note, as evidence)."""
+        return replace(self, rows=tuple(
+            _certified_damping_row(r, bound, (self.kp, self.kd)) if r.name == "damping"
+            else r for r in self.rows))
+
     def summary(self) -> str:
         """One line per requirement."""
         lines = [f"Requirements for Kp={self.kp:.4g}, Kd={self.kd:.4g} over t in "
@@ -244,6 +252,27 @@ def _envelope_row(env: EnvelopeBounds | None, limit: float) -> RequirementRow:
                               Verdict.NOT_MET, None, "not certified", note=env.reason)
     return _row("finite_burn_envelope", label, "rad", limit, env.delta_peak_rad,
                 higher_is_better=False, evidence="certified", note=env.method)
+
+
+def _certified_damping_row(row: RequirementRow, bound, gains) -> RequirementRow:
+    """The damping row from a certified bound; a bound about other gains is not used."""
+    label = "certified dominant damping >= floor"
+    if tuple(float(x) for x in bound.gains[:2]) != (float(gains[0]), float(gains[1])):
+        return replace(row, note="a certified damping about other gains was not used")
+    sampled = f"sampled worst dominant damping {row.achieved:.4g} (evidence)" \
+        if row.achieved is not None else ""
+    claim = (f"every root of every member has damping >= the achieved value or decays "
+             f"faster than {bound.separation:.4g} 1/s (the actuator's fast modes), proven "
+             f"by zero exclusion and re-checked in ball arithmetic; {sampled}")
+    if not bound.certified:
+        verdict = Verdict.NOT_STATED if not row.required else Verdict.NOT_MET
+        return replace(row, label=label, achieved=None, verdict=verdict, margin=None,
+                       evidence="not certified",
+                       note=f"damping {bound.lowest:g} not certified for the modes slower "
+                            f"than {bound.separation:.4g} 1/s; {sampled}")
+    new = _row("damping", label, "-", row.required, float(bound.value), higher_is_better=True,
+               evidence="certified", note=claim)
+    return new
 
 
 def check_requirements(scenario, gains, *, certified: bool, fragility: float, search,
@@ -301,7 +330,9 @@ def check_requirements(scenario, gains, *, certified: bool, fragility: float, se
              margins.worst("disk_alpha")[0], higher_is_better=True, evidence=sampled,
              member=mmem("disk_alpha")),
         _row("damping", "worst dominant damping >= floor", "-", req.damping_min, float(damping),
-             higher_is_better=True, evidence=sampled),
+             higher_is_better=True, evidence=sampled,
+             note="sampled members; the design replaces this row by the certified dominant "
+                  "damping (RequirementCheck.with_dominant_damping)"),
         _row("attitude", f"|psi({search.t_span[1]:g} s)| / |psi({search.t_span[0]:g} s)| <= "
              "target", "-", req.psi_ratio_max, ws["psi_t1"].value / psi0 if psi0 else None,
              higher_is_better=False, evidence=sampled, member=mem("psi_t1")),

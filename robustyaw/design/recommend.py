@@ -29,7 +29,7 @@ from robustyaw.errors import RegionError
 from robustyaw.sim.montecarlo import monte_carlo
 from robustyaw.sim.worst import worst_case_search
 
-__all__ = ["Design", "worst_case_damping", "recommend_gains", "damping_map"]
+__all__ = ["Design", "worst_case_damping", "recommend_gains", "damping_map", "dominant_damping_of"]
 
 
 @dataclass(frozen=True)
@@ -129,6 +129,9 @@ class Design:
                 "searches": [w.to_dict() for w in self.searches.values()],
                 "kind": {"certified": "region membership (certified)",
                          "worst_damping": "sampled evidence (dominant mode, frozen-time)",
+                         "certified_dominant_damping":
+                         "certified (every mode slower than the separation, every member "
+                         "of the frozen family; decides the damping requirement)",
                          "delta_abs_max":
                          "sampled evidence (global worst-case search of the time-varying "
                          "model, seeded by corners and the Monte Carlo)",
@@ -183,6 +186,29 @@ def _fragility(region, kp: float, kd: float) -> float:
     if geom.is_empty or not geom.covers(Point(kp, kd)):
         return 0.0
     return float(geom.boundary.distance(Point(kp, kd)))
+
+
+def dominant_damping_of(scenario, gains, *, sampled: float = float("nan"),
+                        max_steps: int = 8):
+    """Certified dominant damping of ``gains`` over the scenario's frozen family
+    (:func:`robustyaw.region.dominant.certified_dominant_damping`): the floor of the
+    requirements tried first, then a bisection of ``max_steps`` proofs (below the floor
+    when the floor is not certified); None when the roots show no separation between the
+    dominant modes and the actuator's."""
+    from robustyaw.family.yaw import YawFamily
+    from robustyaw.region.dominant import certified_dominant_damping, dominant_separation
+
+    fam = YawFamily.from_scenario(scenario)
+    sep = dominant_separation(fam, gains)
+    if sep is None:
+        return None
+    floor = scenario.requirements.damping_min
+    kw = {"separation": sep, "sampled": sampled, "max_steps": max_steps}
+    if floor and 0.0 < floor < 1.0:
+        b = certified_dominant_damping(fam, gains, lowest=floor, **kw)
+        if b.certified:
+            return b
+    return certified_dominant_damping(fam, gains, lowest=0.001, **kw)
 
 
 def recommend_gains(
@@ -262,13 +288,17 @@ def recommend_gains(
         margins[key] = bm
         frag = _fragility(region, gp, gd)
         cert = bool(region.certified.contains(gp, gd))
+        dom = dominant_damping_of(scenario, key, sampled=float(z))
         checks[key] = check_requirements(scenario, key, certified=cert, fragility=frag,
                                          search=search, margins=bm, damping=float(z))
+        if dom is not None:
+            checks[key] = checks[key].with_dominant_damping(dom)
         peak = max(search.value("peak_delta"), mc.delta_abs_max)
         rows.append({
             "label": label, "kp": float(gp), "kd": float(gd),
             "certified": cert,
             "worst_damping": float(z), "worst_abscissa": float(a),
+            "certified_dominant_damping": None if dom is None else dom.to_dict(),
             "delta_abs_max": peak,
             "delta_rate_abs_max": search.value("peak_delta_rate"),
             "within_engine_limit": bool(peak <= limit),

@@ -197,6 +197,24 @@ def _centre_ok(family, vlo, vhi) -> np.ndarray:
     return hurwitz_stable(c)
 
 
+def _wants_hurwitz(oracle) -> bool:
+    """False only for an oracle whose own member test replaces the Hurwitz centre (a
+    boundary that is not the imaginary axis of a Hurwitz family, e.g. the line
+    ``Re s = -sigma`` of a shifted family); such an oracle must have ``member_ok``."""
+    if getattr(oracle, "hurwitz_centre", True):
+        return True
+    if not hasattr(oracle, "member_ok"):
+        raise RegionError(f"oracle {type(oracle).__name__} drops the Hurwitz centre test "
+                          f"without a member test of its own")
+    return False
+
+
+def _hurwitz_centre(oracle, vlo, vhi) -> np.ndarray:
+    if _wants_hurwitz(oracle):
+        return _centre_ok(oracle.family, vlo, vhi)
+    return np.ones(vlo.shape[0], dtype=bool)
+
+
 def _nearest_on_segment(a, b):
     step = b - a
     den = np.abs(step) ** 2
@@ -320,7 +338,7 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
     fam = oracle.family
     n = cells.shape[0]
     vlo, vhi = full_boxes(fam, cells, boxes)
-    alive = _degree_ok(fam, vlo, vhi) & _centre_ok(fam, vlo, vhi)
+    alive = _degree_ok(fam, vlo, vhi) & _hurwitz_centre(oracle, vlo, vhi)
     if hasattr(oracle, "member_ok"):      # a region other than the left half-plane
         alive &= oracle.member_ok(vlo, vhi, rigorous=False)
     W = np.full(n, np.inf)
@@ -486,9 +504,9 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
     vlo, vhi = full_boxes(fam, cert.cells, cert.boxes)
     ok = cover_is_complete(cert)
     if rigorous:
-        ok &= exact_centre_and_degree(fam, vlo, vhi)
+        ok &= exact_centre_and_degree(fam, vlo, vhi, centre=_wants_hurwitz(oracle))
     else:
-        ok &= _degree_ok(fam, vlo, vhi) & _centre_ok(fam, vlo, vhi)
+        ok &= _degree_ok(fam, vlo, vhi) & _hurwitz_centre(oracle, vlo, vhi)
     if hasattr(oracle, "member_ok"):      # a region other than the left half-plane
         ok &= oracle.member_ok(vlo, vhi, rigorous=rigorous)
     z0lo = np.concatenate([np.zeros((n, 1)), vlo], axis=1)

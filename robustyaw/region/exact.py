@@ -78,7 +78,9 @@ def exact_routh(c: list[Fraction]) -> bool:
     return all(r[0] > 0 for r in rows[:len(c)])
 
 
-def exact_centre_and_degree(fam, vlo, vhi) -> np.ndarray:
+def exact_centre_and_degree(fam, vlo, vhi, *, centre: bool = True) -> np.ndarray:
+    """Per box: the leading coefficient keeps its sign (exact Bernstein bounds) and, with
+    ``centre``, the centre member passes the exact Routh test."""
     entries = fam.exact_tensor_entries()
     n = fam.degree
     nz = vlo.shape[1]
@@ -88,6 +90,9 @@ def exact_centre_and_degree(fam, vlo, vhi) -> np.ndarray:
         mn, mx = exact_bernstein_bounds(lead, [float(x) for x in vlo[r]],
                                           [float(x) for x in vhi[r]])
         if not (mn > 0 or mx < 0):
+            continue
+        if not centre:
+            out[r] = True
             continue
         zc = [Fraction(float(x)) for x in 0.5 * (vlo[r] + vhi[r])]
         coeffs = [Fraction(0)] * (n + 1)

@@ -147,7 +147,9 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
     for p in _pair_rows(d):
         m = p.get("margins") or {}
         peak = p.get("delta_abs_max_rad")
+        cd = p.get("certified_dominant_damping") or {}
         rows.append((pair_name(p), fmt(p["certified_frozen_time"]),
+                     fmt(cd.get("value"), 3) if cd else "not computed",
                      fmt(p["worst_damping"], 3), fmt(p["worst_real_part_per_s"], 3),
                      fmt(peak, 4), fmt(None if peak is None else peak <= limit),
                      fmt(p.get("worst_psi_ratio"), 4),
@@ -161,7 +163,10 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         f"Method: {des['method']}. Every time-domain figure of this section is over "
         f"t in {span_text(des.get('t_span_s'))} with the vehicle's initial state applied at "
         "the span's start. Membership of the certified region is a proof of robust "
-        "frozen-time stability; worst damping, margins (loop broken at the actuator input, "
+        "frozen-time stability, and so is the certified dominant damping (every root of "
+        "every member has at least that damping or decays faster than the stated "
+        "separation, the actuator's fast modes; it decides the damping requirement); the "
+        "sampled worst damping, margins (loop broken at the actuator input, "
         "over sampled members) and the worst peak |delta| and |psi(t1)| (a global search of "
         "the box seeded by its corners and the Monte Carlo: a lower bound on the true worst "
         "case) are sampled evidence. The margin to the boundary is the distance to the "
@@ -170,7 +175,8 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         *des["notes"],
     ]
     sec.tables = [Table("Gain pairs", (
-        "gain pair", "in the certified region", "worst damping (sampled)",
+        "gain pair", "in the certified region", "dominant damping (certified)",
+        "worst damping (sampled)",
         "worst Re s, 1/s (sampled)", "worst peak |delta|, rad (search)",
         "within the engine limit (sampled)", "worst |psi(t1)|/|psi(t0)| (search)",
         "margin to the boundary",

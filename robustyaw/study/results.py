@@ -188,6 +188,7 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
         "label": label, "kp": float(gains[0]), "kd_s": float(gains[1]),
         "certified_frozen_time": row.get("certified"),
         "worst_damping": row.get("worst_damping"),
+        "certified_dominant_damping": row.get("certified_dominant_damping"),
         "worst_real_part_per_s": row.get("worst_abscissa"),
         "fragility_radius": row.get("fragility_radius"),
         "margins": None if "worst_pm" not in row else {
