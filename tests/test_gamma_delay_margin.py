@@ -123,18 +123,71 @@ def test_gamma_verify_checks_the_claim(other_gamma):
     assert not dataclasses.replace(g, parts=parts).verify()
 
 
+def roots_in_gamma(g, k, n=40, seed=5):
+    """Exact roots (numpy) of random members and the box's corners at gains ``k``: every
+    root has damping >= g.damping and Re s < -g.decay (each constraint claimed)."""
+    fam = g.family
+    rng = np.random.default_rng(seed)
+    q = fam.lower + rng.random((n, fam.n_params)) * (fam.upper - fam.lower)
+    q = np.concatenate([q, np.array(list(itertools.product(*fam.box)))])
+    for kk in k:
+        r = np.concatenate([np.roots(c) for c in fam.coefficients(q, kk)])
+        if g.damping is not None and not np.all(-r.real / np.abs(r) >= g.damping):
+            return False
+        if g.decay is not None and not np.all(r.real < -g.decay):
+            return False
+    return True
+
+
+def certified_points(g, window, n=3000, keep=40, seed=6):
+    rng = np.random.default_rng(seed)
+    k = np.stack([rng.uniform(*window[0], n), rng.uniform(*window[1], n)], 1)
+    return k[g.contains(k[:, 0], k[:, 1])][:keep]
+
+
+#: Work budget of the paper-box Gamma regions: 16 x 16 cells, 4 quadtree refinements
+#: (the time limit only guards against a runaway; the depth stops first).
+DEPTH4 = RefinementBudget(time_budget=3600, max_depth=4)
+
+
 @pytest.mark.slow
 def test_paper_gamma_region_covers_the_sampled_region():
     """Damping >= 0.05 on the paper's scenario (every root: the steering machine's own
-    pair is damped below 0.1 at its zeta = 0.1 corner, so damping >= 0.1 is empty there,
-    by roots at sampled members: see test_paper_damping_01_is_empty). Measured: 96.5 %
-    in the 400 s budget on a loaded 2-core machine (the generic sector Bernstein bounds;
-    the 97 % target is not reached within it), never outside the sampled region."""
+    pair is damped below 0.1 at its zeta = 0.1 corner, so damping >= 0.1 is empty there:
+    see test_paper_damping_01_is_empty). Measured 97.6 % at depth 4 (about 20 s CPU),
+    never outside the sampled region, sound against exact roots."""
     sc = Scenario.paper()
-    g = gamma_region(YawFamily.from_scenario(sc), (sc.kp_range, sc.kd_range), damping=0.05,
-                     budget=RefinementBudget(time_budget=400))
-    assert g.coverage >= 0.95
-    assert shapely_inside(g)
+    win = (sc.kp_range, sc.kd_range)
+    g = gamma_region(YawFamily.from_scenario(sc), win, damping=0.05, budget=DEPTH4)
+    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
+    k = certified_points(g, win)
+    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+
+
+@pytest.mark.slow
+def test_damping_01_region_where_it_exists():
+    """Damping >= 0.1 on the paper's vehicle with the steering machine's damping in
+    [0.15, 0.9] (where the every-root region is not empty): measured 97.5 % of the sampled
+    Gamma region at depth 4 (about 30 s CPU), never outside it, sound against roots."""
+    sc = Scenario.paper()
+    win = (sc.kp_range, sc.kd_range)
+    fam = YawFamily.from_scenario(sc).with_box({"zeta": (0.15, 0.9)})
+    g = gamma_region(fam, win, damping=0.1, budget=DEPTH4)
+    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
+    k = certified_points(g, win)
+    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+
+
+def test_damping_01_region_cheap():
+    """The same claim at a small budget (8 x 8 cells, one refinement): sound, inside."""
+    sc = Scenario.paper()
+    win = (sc.kp_range, sc.kd_range)
+    fam = YawFamily.from_scenario(sc).with_box({"zeta": (0.15, 0.9)})
+    g = gamma_region(fam, win, damping=0.1, n_samples=2,
+                     budget=RefinementBudget(time_budget=600, max_depth=1, grid=(8, 8)))
+    assert g.area > 0.5 * g.sampled_area and shapely_inside(g) and g.verify()
+    k = certified_points(g, win, keep=15)
+    assert k.shape[0] >= 10 and roots_in_gamma(g, k, n=20)
 
 
 def shapely_inside(g):
@@ -148,9 +201,25 @@ def test_paper_damping_01_is_empty():
     fam = YawFamily.from_scenario(sc)
     g = gamma_region(fam, (sc.kp_range, sc.kd_range), damping=0.1)
     assert g.sampled_area == 0 and g.area == 0
-    # a witness: the zeta = 0.1 corner's actuator pair at the paper's gains
-    r = np.roots(fam.coefficients([[0.001, 0.01, 0.1, 1.003]], [1.33, 0.2])[0])
-    assert np.min(-r.real / np.abs(r)) < 0.1
+    # independent of the D-partition: at every gain pair of a grid over the window some
+    # zeta = 0.1 corner member has a root with damping < 0.1, by isolating balls of the
+    # exact rational polynomial's roots (python-flint), or a root in Re s >= 0
+    import flint
+
+    box = list(fam.box)
+    box[2] = (0.1, 0.1)
+    corners = np.array(list(itertools.product(*box)))
+    for kp in np.linspace(*sc.kp_range, 9):
+        for kd in np.linspace(*sc.kd_range, 7):
+            below = False
+            for c in fam.coefficients(corners, [kp, kd]):
+                P = flint.fmpq_poly([flint.fmpq(*Fraction(float(x)).as_integer_ratio())
+                                     for x in c[::-1]])
+                for z, _ in P.complex_roots():
+                    x, y = z.real, z.imag
+                    if x >= 0 or 99 * x * x < y * y:   # zeta < 0.1 <=> 99 x^2 < y^2
+                        below = True
+            assert below, (kp, kd)
 
 
 # ------------------------------------------------------------------ delay margin
