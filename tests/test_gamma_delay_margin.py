@@ -178,6 +178,18 @@ def test_damping_01_region_where_it_exists():
     assert k.shape[0] >= 20 and roots_in_gamma(g, k)
 
 
+@pytest.mark.slow
+def test_paper_decay_region_covers_the_sampled_region():
+    """Re s < -0.1 for every member on the paper's box: measured 98.4 % of the sampled
+    region at depth 4 (about 17 s CPU), never outside it, sound against exact roots."""
+    sc = Scenario.paper()
+    win = (sc.kp_range, sc.kd_range)
+    g = gamma_region(YawFamily.from_scenario(sc), win, decay=0.1, budget=DEPTH4)
+    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
+    k = certified_points(g, win)
+    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+
+
 def test_damping_01_region_cheap():
     """The same claim at a small budget (8 x 8 cells, one refinement): sound, inside."""
     sc = Scenario.paper()

@@ -3,7 +3,8 @@
 :func:`check_requirements` takes what the design computed for the pair (certified region
 membership, the global worst-case search of the time-domain figures, the margins over a
 sample of the frozen family, the worst damping) and, when available, the certified
-finite-burn envelope (:func:`certified_envelope`), and returns a
+finite-burn envelope (:func:`certified_envelope`) and the certified dominant damping
+(:meth:`RequirementCheck.with_dominant_damping`), and returns a
 :class:`RequirementCheck`: one :class:`RequirementRow` per requirement, with the value
 required, the value achieved, by how much it is met or missed, the member that is worst
 and the kind of evidence (certified, or sampled evidence).

@@ -18,7 +18,8 @@ key                             default    requirement
 ``phase_margin_min_deg``        30         worst phase margin over the frozen family (deg)
 ``gain_margin_min_db``          6          worst upper gain margin (dB)
 ``disk_margin_min``             none       worst balanced disk margin ``alpha`` (-)
-``damping_min``                 0.1        worst dominant yaw-mode damping ratio (-)
+``damping_min``                 0.1        worst dominant yaw-mode damping ratio (-),
+                                           certified at the checked gains
 ``psi_ratio_max``               none       attitude target ``|psi(t1)| / |psi(t0)|`` (-)
                                            at the end of the simulated span
 ==============================  =========  ==============================================
