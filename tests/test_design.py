@@ -120,7 +120,17 @@ def test_recommended_corners_rechecked_with_radau(paper, design):
 
 def test_recommended_damping_rechecked_by_eigenvalues(paper, design):
     sc, _ = paper
-    assert dominant_damping(sc, *design.recommended) >= 0.1 - 1e-6
+    eig = dominant_damping(sc, *design.recommended)
+    assert eig >= 0.1 - 1e-6
+    # the requirement is decided by the certified dominant damping, never above the
+    # eigenvalues' worst dominant damping (an independent path), the sampled one beside it
+    row = design.requirements[design.recommended].row("damping")
+    assert row.evidence == "certified" and row.verdict.value == "met"
+    assert 0.1 <= row.achieved <= eig + 1e-9 and "sampled worst dominant damping" in row.note
+    rec = next(r for r in design.table if r["label"] == "recommended")
+    assert rec["certified_dominant_damping"]["value"] == row.achieved
+    # the paper's gains: sampled 0.067 (README), so the floor 0.1 is not certified
+    assert design.requirements[(1.33, 0.2)].row("damping").verdict.value == "not met"
 
 
 def test_no_certified_pair_meeting_the_requirements_corrects_better(paper, design):
