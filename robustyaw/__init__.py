@@ -68,6 +68,7 @@ _LAZY = {
     "gamma_region": "robustyaw.region.gamma",
     "certified_damping": "robustyaw.region.gamma",
     "certified_decay": "robustyaw.region.gamma",
+    "certified_dominant_damping": "robustyaw.region.dominant",
     "GainRegion": "robustyaw.region.gain_region",
     "simulate": "robustyaw.sim.integrate",
     "monte_carlo": "robustyaw.sim.montecarlo",
