@@ -129,6 +129,8 @@ def test_recommended_damping_rechecked_by_eigenvalues(paper, design):
     assert 0.1 <= row.achieved <= eig + 1e-9 and "sampled worst dominant damping" in row.note
     rec = next(r for r in design.table if r["label"] == "recommended")
     assert rec["certified_dominant_damping"]["value"] == row.achieved
+    # the certified decay rate: below the sampled one (worst spectral abscissa), close to it
+    assert 0.95 * -rec["worst_abscissa"] < rec["certified_decay_rate"] <= -rec["worst_abscissa"]
     # the paper's gains: sampled 0.067 (README), so the floor 0.1 is not certified
     assert design.requirements[(1.33, 0.2)].row("damping").verdict.value == "not met"
 

@@ -29,7 +29,8 @@ from robustyaw.errors import RegionError
 from robustyaw.sim.montecarlo import monte_carlo
 from robustyaw.sim.worst import worst_case_search
 
-__all__ = ["Design", "worst_case_damping", "recommend_gains", "damping_map", "dominant_damping_of"]
+__all__ = ["Design", "worst_case_damping", "recommend_gains", "damping_map", "dominant_damping_of",
+           "decay_of"]
 
 
 @dataclass(frozen=True)
@@ -129,6 +130,8 @@ class Design:
                 "searches": [w.to_dict() for w in self.searches.values()],
                 "kind": {"certified": "region membership (certified)",
                          "worst_damping": "sampled evidence (dominant mode, frozen-time)",
+                         "certified_decay_rate":
+                         "certified (every root of every member has Re s < -value, 1/s)",
                          "certified_dominant_damping":
                          "certified (every mode slower than the separation, every member "
                          "of the frozen family; decides the damping requirement)",
@@ -211,6 +214,21 @@ def dominant_damping_of(scenario, gains, *, sampled: float = float("nan"),
     return certified_dominant_damping(fam, gains, lowest=0.001, **kw)
 
 
+def decay_of(scenario, gains, abscissa: float, *, max_steps: int = 10) -> float | None:
+    """Certified decay rate of ``gains`` over the frozen family: every root of every member
+    has ``Re s < -value`` (:func:`robustyaw.region.gamma.certified_decay`, bisection of
+    ``max_steps`` proofs up to twice the sampled ``-abscissa``); None when the sampled
+    members are not all stable or nothing is certified."""
+    from robustyaw.family.yaw import YawFamily
+    from robustyaw.region.gamma import certified_decay
+
+    if not (np.isfinite(abscissa) and abscissa < 0):
+        return None
+    fam = YawFamily.from_scenario(scenario)
+    b = certified_decay(fam, gains, upper=-2.0 * abscissa, tol=0.002, max_steps=max_steps)
+    return float(b.value) if np.isfinite(b.value) and b.verify(fam, gains) else None
+
+
 def recommend_gains(
     region,
     scenario,
@@ -289,6 +307,7 @@ def recommend_gains(
         frag = _fragility(region, gp, gd)
         cert = bool(region.certified.contains(gp, gd))
         dom = dominant_damping_of(scenario, key, sampled=float(z))
+        dec = decay_of(scenario, key, float(a))
         checks[key] = check_requirements(scenario, key, certified=cert, fragility=frag,
                                          search=search, margins=bm, damping=float(z))
         if dom is not None:
@@ -299,6 +318,7 @@ def recommend_gains(
             "certified": cert,
             "worst_damping": float(z), "worst_abscissa": float(a),
             "certified_dominant_damping": None if dom is None else dom.to_dict(),
+            "certified_decay_rate": dec,
             "delta_abs_max": peak,
             "delta_rate_abs_max": search.value("peak_delta_rate"),
             "within_engine_limit": bool(peak <= limit),

@@ -174,6 +174,21 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         feasibility_text(des, rec_pair.get("requirements")),
         *des["notes"],
     ]
+    cdd, dec = rec_pair.get("certified_dominant_damping"), rec_pair.get(
+        "certified_decay_rate_per_s")
+    if cdd or dec is not None:
+        parts = []
+        if cdd and cdd.get("certified"):
+            parts.append(f"every root of every member has damping >= {fmt(cdd['value'], 3)} "
+                         f"or decays faster than {fmt(cdd['separation_per_s'], 3)} 1/s (the "
+                         f"actuator's fast modes; sampled worst dominant damping "
+                         f"{fmt(cdd.get('sampled_worst_dominant_damping'), 3)})")
+        if dec is not None:
+            parts.append(f"every root of every member has Re s < -{fmt(dec, 3)} 1/s")
+        if parts:
+            sec.paragraphs.append("Certified for the recommended gains over the whole frozen "
+                                  "box (zero exclusion, re-checked in ball arithmetic): "
+                                  + "; ".join(parts) + ".")
     sec.tables = [Table("Gain pairs", (
         "gain pair", "in the certified region", "dominant damping (certified)",
         "worst damping (sampled)",

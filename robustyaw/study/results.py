@@ -189,6 +189,7 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
         "certified_frozen_time": row.get("certified"),
         "worst_damping": row.get("worst_damping"),
         "certified_dominant_damping": row.get("certified_dominant_damping"),
+        "certified_decay_rate_per_s": row.get("certified_decay_rate"),
         "worst_real_part_per_s": row.get("worst_abscissa"),
         "fragility_radius": row.get("fragility_radius"),
         "margins": None if "worst_pm" not in row else {
