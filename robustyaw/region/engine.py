@@ -489,7 +489,8 @@ def verify_cells(oracle, cert: CellCertificates, *, rigorous: bool = False,
 
     Checks per cell: the boxes re-derived from the codes tile ``[0, W] x cell x box``
     (:func:`cover_is_complete`), ``W`` is at least the recomputed cut-off, the leading
-    coefficient keeps its sign, the centre member is Hurwitz, and every box's bound
+    coefficient keeps its sign, the centre member is Hurwitz (unless the oracle sets
+    ``hurwitz_centre = False``: its own ``member_ok`` then decides), and every box's bound
     (Rouche test where the direction is 0) is positive. With ``rigorous=True`` the
     bounds and the cut-off are re-evaluated in arb balls and the centre member's
     Routh test and the degree condition in exact rationals; the float guard is not
