@@ -196,8 +196,9 @@ def dominant_damping_of(scenario, gains, *, sampled: float = float("nan"),
     """Certified dominant damping of ``gains`` over the scenario's frozen family
     (:func:`robustyaw.region.dominant.certified_dominant_damping`): the floor of the
     requirements tried first, then a bisection of ``max_steps`` proofs (below the floor
-    when the floor is not certified); None when the roots show no separation between the
-    dominant modes and the actuator's."""
+    when the floor is not certified, unless ``max_steps`` is 0: the floor's proof alone
+    decides pass or fail); None when the roots show no separation between the dominant
+    modes and the actuator's."""
     from robustyaw.family.yaw import YawFamily
     from robustyaw.region.dominant import certified_dominant_damping, dominant_separation
 
@@ -209,12 +210,12 @@ def dominant_damping_of(scenario, gains, *, sampled: float = float("nan"),
     kw = {"separation": sep, "sampled": sampled, "max_steps": max_steps}
     if floor and 0.0 < floor < 1.0:
         b = certified_dominant_damping(fam, gains, lowest=floor, **kw)
-        if b.certified:
+        if b.certified or max_steps == 0:
             return b
     return certified_dominant_damping(fam, gains, lowest=0.001, **kw)
 
 
-def decay_of(scenario, gains, abscissa: float, *, max_steps: int = 10) -> float | None:
+def decay_of(scenario, gains, abscissa: float, *, max_steps: int = 7) -> float | None:
     """Certified decay rate of ``gains`` over the frozen family: every root of every member
     has ``Re s < -value`` (:func:`robustyaw.region.gamma.certified_decay`, bisection of
     ``max_steps`` proofs up to twice the sampled ``-abscissa``); None when the sampled
@@ -225,7 +226,7 @@ def decay_of(scenario, gains, abscissa: float, *, max_steps: int = 10) -> float 
     if not (np.isfinite(abscissa) and abscissa < 0):
         return None
     fam = YawFamily.from_scenario(scenario)
-    b = certified_decay(fam, gains, upper=-2.0 * abscissa, tol=0.002, max_steps=max_steps)
+    b = certified_decay(fam, gains, upper=-2.0 * abscissa, tol=0.005, max_steps=max_steps)
     return float(b.value) if np.isfinite(b.value) and b.verify(fam, gains) else None
 
 
@@ -306,8 +307,11 @@ def recommend_gains(
         margins[key] = bm
         frag = _fragility(region, gp, gd)
         cert = bool(region.certified.contains(gp, gd))
-        dom = dominant_damping_of(scenario, key, sampled=float(z))
-        dec = decay_of(scenario, key, float(a))
+        # certified damping and decay: a bisection for the recommended pair, only the
+        # floor's proof (pass or fail) for the comparison pair (the report's CPU budget)
+        main = label == "recommended"
+        dom = dominant_damping_of(scenario, key, sampled=float(z), max_steps=8 if main else 0)
+        dec = decay_of(scenario, key, float(a)) if main else None
         checks[key] = check_requirements(scenario, key, certified=cert, fragility=frag,
                                          search=search, margins=bm, damping=float(z))
         if dom is not None:
