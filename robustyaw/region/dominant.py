@@ -151,29 +151,27 @@ def dominant_separation(family: ParametricFamily, gains, n_samples: int = 3) -> 
     """A separation ``sigma`` between the dominant roots and the next ones (sampled).
 
     For the grid members (``n_samples`` per parameter, corners included) the roots are
-    sorted by real part; the dominant group is the rightmost root and its conjugate. With
-    ``a`` the largest ``|Re|`` of a dominant group and ``b`` the smallest ``|Re|`` of the
-    next root over the members, ``sigma = sqrt(a b)`` when ``a < b / 2``, else None (no
+    sorted by real part. For a slow group of ``k`` roots (``k = 1`` or ``2``: a real root,
+    a complex or two real ones) let ``a`` be the largest ``|Re|`` of the ``k``-th root and
+    ``b`` the smallest ``|Re|`` of the next one over the members; the ``k`` with the
+    largest ``b / a`` is kept and ``sigma = sqrt(a b)`` when ``b > 2 a``, else None (no
     clear separation: the damping of every root is then the one to certify).
     """
     from robustyaw.region.robust import gains_vector
 
     axes = [np.linspace(lo, hi, n_samples) for lo, hi in family.box]
     q = np.array(list(itertools.product(*axes))) if axes else np.zeros((1, 0))
-    c = family.coefficients(q, gains_vector(family, gains))
-    a, b = 0.0, np.inf
-    for row in c:
-        r = np.roots(row)
-        if r.size < 2 or np.any(r.real >= 0):
-            return None
-        r = r[np.argsort(-r.real)]
-        k = 2 if abs(r[0].imag) > 0 else 1
-        if r.size <= k:
-            return None
-        a, b = max(a, -r[k - 1].real), min(b, -r[k].real)
-    if not (a > 0 and a < 0.5 * b):
+    rows = [np.sort(-np.roots(c).real) for c in
+            family.coefficients(q, gains_vector(family, gains))]
+    if any(r.size < 3 or r[0] <= 0 for r in rows):
         return None
-    return float(np.sqrt(a * b))
+    best, sigma = 2.0, None
+    for k in (1, 2):
+        a = max(r[k - 1] for r in rows)
+        b = min(r[k] for r in rows)
+        if b > best * a:
+            best, sigma = b / a, float(np.sqrt(a * b))
+    return sigma
 
 
 @dataclass(frozen=True, eq=False)
