@@ -131,6 +131,10 @@ def test_requirement_row_is_certified_with_the_sampled_value_beside(case):
     # a bound about other gains decides nothing
     other = dataclasses.replace(b, gains=np.array([1.0, 0.1]))
     assert chk.with_dominant_damping(other).row("damping").evidence == "sampled evidence"
+    # re-verified against the family it is used for: another box's family refuses it
+    assert chk.with_dominant_damping(b, fam).row("damping").evidence == "certified"
+    wrong = fam.with_box({"zeta": (0.05, 0.4)})
+    assert chk.with_dominant_damping(b, wrong).row("damping").evidence == "not certified"
     fail = certified_dominant_damping(fam, REC, lowest=0.6, max_steps=0)
     r2 = chk.with_dominant_damping(fail).row("damping")
     assert r2.verdict is Verdict.NOT_MET and r2.evidence == "not certified"

@@ -145,9 +145,16 @@ def certified_points(g, window, n=3000, keep=40, seed=6):
     return k[g.contains(k[:, 0], k[:, 1])][:keep]
 
 
-#: Work budget of the paper-box Gamma regions: 16 x 16 cells, 4 quadtree refinements
-#: (the time limit only guards against a runaway; the depth stops first).
-DEPTH4 = RefinementBudget(time_budget=3600, max_depth=4)
+def depth_budget(depth, **kw):
+    """A budget stopped by its depth (cells and refinements: work). Where the budget still
+    has a wall-clock field it is lifted to an hour, so that the depth stops first."""
+    lift = {"time_budget": 3600.0} if "time_budget" in RefinementBudget.__dataclass_fields__ \
+        else {}
+    return RefinementBudget(max_depth=depth, **kw, **lift)
+
+
+#: Work budget of the paper-box Gamma regions: 16 x 16 cells, 4 quadtree refinements.
+DEPTH4 = depth_budget(4)
 
 
 @pytest.mark.slow
@@ -196,7 +203,7 @@ def test_damping_01_region_cheap():
     win = (sc.kp_range, sc.kd_range)
     fam = YawFamily.from_scenario(sc).with_box({"zeta": (0.15, 0.9)})
     g = gamma_region(fam, win, damping=0.1, n_samples=2,
-                     budget=RefinementBudget(time_budget=600, max_depth=1, grid=(8, 8)))
+                     budget=depth_budget(1, grid=(8, 8)))
     assert g.area > 0.5 * g.sampled_area and shapely_inside(g) and g.verify()
     k = certified_points(g, win, keep=15)
     assert k.shape[0] >= 10 and roots_in_gamma(g, k, n=20)

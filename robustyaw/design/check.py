@@ -199,10 +199,15 @@ class RequirementCheck:
         rows = tuple(row if r.name == "finite_burn_envelope" else r for r in self.rows)
         return replace(self, rows=rows, envelope=env)
 
-    def with_dominant_damping(self, bound) -> RequirementCheck:
+    def with_dominant_damping(self, bound, family=None) -> RequirementCheck:
         """The check with the damping row decided by a certified dominant damping (a
         :class:`robustyaw.region.dominant.DominantDamping` about these gains; the sampled
-        worst dominant damping stays beside it in the note, as evidence)."""
+        worst dominant damping stays beside it in the note, as evidence). With ``family``
+        the bound is first re-verified against that family and these gains in ball
+        arithmetic; one that fails counts as not certified."""
+        if family is not None and bound.certified and not bound.verify(
+                family, (self.kp, self.kd)):
+            bound = replace(bound, value=float("nan"))
         return replace(self, rows=tuple(
             _certified_damping_row(r, bound, (self.kp, self.kd)) if r.name == "damping"
             else r for r in self.rows))

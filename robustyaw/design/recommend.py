@@ -26,6 +26,7 @@ from robustyaw.design.margins import box_margins
 from robustyaw.design.spec import zeta_spec as find_zeta_spec
 from robustyaw.design.tradeoff import pareto_design
 from robustyaw.errors import RegionError
+from robustyaw.family.yaw import YawFamily
 from robustyaw.sim.montecarlo import monte_carlo
 from robustyaw.sim.worst import worst_case_search
 
@@ -199,7 +200,6 @@ def dominant_damping_of(scenario, gains, *, sampled: float = float("nan"),
     when the floor is not certified, unless ``max_steps`` is 0: the floor's proof alone
     decides pass or fail); None when the roots show no separation between the dominant
     modes and the actuator's."""
-    from robustyaw.family.yaw import YawFamily
     from robustyaw.region.dominant import certified_dominant_damping, dominant_separation
 
     fam = YawFamily.from_scenario(scenario)
@@ -220,7 +220,6 @@ def decay_of(scenario, gains, abscissa: float, *, max_steps: int = 7) -> float |
     has ``Re s < -value`` (:func:`robustyaw.region.gamma.certified_decay`, bisection of
     ``max_steps`` proofs up to twice the sampled ``-abscissa``); None when the sampled
     members are not all stable or nothing is certified."""
-    from robustyaw.family.yaw import YawFamily
     from robustyaw.region.gamma import certified_decay
 
     if not (np.isfinite(abscissa) and abscissa < 0):
@@ -315,7 +314,8 @@ def recommend_gains(
         checks[key] = check_requirements(scenario, key, certified=cert, fragility=frag,
                                          search=search, margins=bm, damping=float(z))
         if dom is not None:
-            checks[key] = checks[key].with_dominant_damping(dom)
+            checks[key] = checks[key].with_dominant_damping(
+                dom, YawFamily.from_scenario(scenario))
         peak = max(search.value("peak_delta"), mc.delta_abs_max)
         rows.append({
             "label": label, "kp": float(gp), "kd": float(gd),
