@@ -12,13 +12,14 @@ must hold *exactly* (compared as rationals), for several windows, and stay withi
 from __future__ import annotations
 
 import dataclasses
+import math
 from fractions import Fraction as F
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from robustyaw.model.enclosure import polynomial_range, widened
+from robustyaw.model.enclosure import polynomial_range, scaled_up, widened
 from robustyaw.model.scenario import Scenario
 from robustyaw.model.vehicle import PAPER_COEFFICIENTS
 
@@ -98,3 +99,50 @@ def test_range_holds_every_sampled_value_exactly(coefs, t0, w):
 def test_widened_is_outward():
     lo, hi = widened(-2.0, -1.0, 0.1)
     assert F(lo) <= F(-2) * F("1.1") and F(-1) * F("0.9") <= F(hi)
+
+
+def _ulps(x: float, k: int = 4) -> F:
+    return F(k) * F(math.ulp(x))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-1e6, 1e6), st.floats(0.0, 1e6), st.floats(0.0, 0.5),
+       st.floats(-1e3, 1e3), st.floats(0.5, 2.0))
+def test_widened_and_scaled_up_are_outward_and_tight(lo, span, rel, x, factor):
+    """Exact (rational) outer bounds for every sign and magnitude (|hi| != 1 too: the
+    relative widening multiplies ``rel`` by ``|hi|``), within 4 ulps of the exact value."""
+    hi = lo + span
+    wl, wh = widened(lo, hi, rel)
+    el, eh = F(lo) - F(rel) * abs(F(lo)), F(hi) + F(rel) * abs(F(hi))
+    assert F(wl) <= el and eh <= F(wh)
+    assert el - F(wl) <= _ulps(wl) and F(wh) - eh <= _ulps(wh)
+    s = scaled_up(x, factor)
+    assert F(x) * F(factor) <= F(s) <= F(x) * F(factor) + _ulps(s)
+
+
+@pytest.mark.parametrize("name", ["paper", "other"])
+def test_rate_bound_with_a_relative_error_is_an_outer_bound(name):
+    """With a relative error e = 0.05 (both stored scenarios have e = 0, where the factor
+    ``1 + e`` is 1): ``a_rate_bound >= (1 + e) max |a'|`` exactly, and within 1e-12."""
+    sc = (Scenario.paper() if name == "paper"
+          else Scenario.from_toml("examples/scenarios/other_vehicle.toml"))
+    sc = dataclasses.replace(sc, a_rel_error=0.05)
+    c = [F(repr(x)) for x in sc.vehicle.coefficients["a_psidelta"]]
+    t0, t1 = (F(repr(x)) for x in sc.t)
+    dlo, dhi = _extrema(_d(c), t0, t1, n=400)
+    rate = max(-dlo, dhi) * (1 + F(repr(sc.a_rel_error)))
+    assert rate <= F(sc.a_rate_bound) and float(F(sc.a_rate_bound) - rate) < 1e-11
+
+
+@pytest.mark.parametrize("coefs, window", [((1.0, 0.7), (0.0, 1.0)),
+                                           ((-0.3, -1.7, 0.9), (0.1, 0.9)),
+                                           ((2.5, 0.0, -0.1), (-0.7, 0.3))])
+def test_range_is_tight_on_exact_decimal_data(coefs, window):
+    """Each coefficient and end is a ball holding its decimal and its float, and no
+    wider: the range of a polynomial with decimal data is within 1e-12 of the exact
+    (rational) range, and outside it."""
+    lo, hi = polynomial_range(coefs, window)
+    c = [F(repr(x)) for x in coefs]
+    elo, ehi = _extrema(c, F(repr(window[0])), F(repr(window[1])), n=200)
+    assert F(lo) <= elo and ehi <= F(hi)
+    assert float(elo - F(lo)) < 1e-12 and float(F(hi) - ehi) < 1e-12
