@@ -347,37 +347,14 @@ class BernsteinOracle:
 
         Only the variables the family depends on are expanded; a variable whose
         interval is a point is substituted (its Bernstein coefficients are all the
-        polynomial's value there), in balls like everything else.
+        polynomial's value there), in balls like everything else
+        (:class:`~robustyaw.region.arb_bernstein.BallBernstein`).
         """
-        import flint
+        from robustyaw.region.arb_bernstein import BallBernstein
 
-        entries = [(idx, flint.arb(flint.fmpq(c.numerator, c.denominator)))
-                   for idx, c in self.family.exact_tensor_entries()]
-        shape = self._shape
-        dep = [ax for ax in range(len(shape)) if any(idx[ax] for idx, _ in entries)]
-        out = np.zeros(zlo.shape[0], dtype=bool)
-        for r in range(zlo.shape[0]):
-            point = [ax for ax in dep if zlo[r, ax] == zhi[r, ax]]
-            keep = [ax for ax in dep if ax not in point]
-            sub = tuple(shape[ax] for ax in keep)
-            at = {ax: flint.arb(float(zlo[r, ax])) for ax in point}
-            dr, di = flint.arb(float(d[r].real)), flint.arb(float(d[r].imag))
-            rho = [dr, di, -dr, -di]
-            F = {}
-            for idx, c in entries:
-                v = c * rho[idx[0] % 4]
-                for ax in point:
-                    if idx[ax]:
-                        v = v * at[ax] ** idx[ax]
-                key = tuple(idx[ax] for ax in keep)
-                F[key] = F.get(key, flint.arb(0)) + v
-            F = _dense(F, sub)
-            for pos, ax in enumerate(keep):
-                if sub[pos] > 1:
-                    F = _transform_axis(F, sub, pos, _arb_matrix(
-                        float(zlo[r, ax]), float(zhi[r, ax]), sub[pos] - 1))
-            out[r] = all(x > 0 for x in F)
-        return out
+        ball = BallBernstein(self.family.exact_tensor_entries(), self._shape)
+        return ball.positive(np.asarray(d, dtype=complex), np.asarray(zlo, dtype=float),
+                             np.asarray(zhi, dtype=float))
 
     def rigorous_modulus(self, zlo, zhi) -> np.ndarray:
         """No Rouche test: nothing is proven this way."""
