@@ -495,13 +495,17 @@ def certified_region(
     share = float("nan")
     for depth in range(budget.max_depth + 1):
         if sampled is not None and cells.size:
-            cells = cells[shapely.intersects(sampled, _boxes(cells))]
-        if sampled is not None and cells.size:
             # a (closed) cell with a corner outside the sampled region holds a member
-            # found unstable by sampling: it cannot be certified whole, only split
+            # found unstable by sampling: it cannot be certified whole, only split; a
+            # cell that misses the sampled region is dropped (one with its corners in
+            # it meets it: only the others need the box test)
             ctr = np.ones(cells.shape[0], dtype=bool)
             for i, j in ((0, 2), (0, 3), (1, 2), (1, 3)):
                 ctr &= shapely.contains_xy(sampled, cells[:, i], cells[:, j])
+            hit = ctr.copy()
+            if not ctr.all():
+                hit[~ctr] = shapely.intersects(sampled, _boxes(cells[~ctr]))
+            cells, ctr = cells[hit], ctr[hit]
         else:
             ctr = np.ones(cells.shape[0], dtype=bool)
         tested = cells[ctr]

@@ -436,14 +436,18 @@ def cover_is_complete(cert: CellCertificates) -> np.ndarray:
     # codes as bytes (code + 1, 0 after the end): byte order = lexicographic order with a
     # prefix before its extensions; the cell index in front (big-endian) groups cells
     R = cert.cell.size
-    padded = np.where(np.arange(MAX_CODE)[None, :] < L[:, None],
-                      cert.code.astype(np.uint16) + 1, 0)
+    # only the columns some code reaches (the rest are zero padding in every key)
+    width = max(1, int(L.max()))
+    if width > cert.code.shape[1]:      # a length beyond the stored code
+        return np.zeros(n, dtype=bool)
+    padded = np.where(np.arange(width)[None, :] < L[:, None],
+                      cert.code[:, :width].astype(np.uint16) + 1, 0)
     if padded.max() > 255:
         return np.zeros(n, dtype=bool)
-    key = np.empty((R, 4 + MAX_CODE), dtype=np.uint8)
+    key = np.empty((R, 4 + width), dtype=np.uint8)
     key[:, :4] = cert.cell.astype(">u4").view(np.uint8).reshape(R, 4)
     key[:, 4:] = padded.astype(np.uint8)
-    order = np.argsort(np.ascontiguousarray(key).view(f"V{4 + MAX_CODE}").ravel(),
+    order = np.argsort(np.ascontiguousarray(key).view(f"V{4 + width}").ravel(),
                        kind="stable")
     c, p = cert.cell[order], key[order, 4:].astype(np.int16) - 1
     same = c[1:] == c[:-1]

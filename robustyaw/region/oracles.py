@@ -155,14 +155,17 @@ class BernsteinOracle:
         n = family.degree
         self._Bc = np.array([[comb(i, l) / comb(n, l) if l <= i else 0.0
                               for i in range(n + 1)] for l in range(n + 1)])
+        # p(jw) at points: the coefficients are sum_g k_g (Q A_g) with Q the values of
+        # the distinct parameter monomials, A_g constant (gain slot g = 0, k1, k2)
         idx, val = family._nz
-        self._mono_j = idx[:, 0]
-        self._mono_e = idx[:, 1:]
-        self._mono_val = val
-        self._select = (idx[:, 0, None] == np.arange(n + 1)[None, :]).astype(float)
-        j = np.arange(n + 1)
-        self._re_sign = np.array([1.0, 0.0, -1.0, 0.0])[j % 4]   # Re (j w)^k / w^k
-        self._im_sign = np.array([0.0, 1.0, 0.0, -1.0])[j % 4]
+        qe, inv = np.unique(idx[:, 3:], axis=0, return_inverse=True)
+        A = np.zeros((qe.shape[0], 3, n + 1))
+        np.add.at(A, (inv.ravel(), idx[:, 1] + 2 * idx[:, 2], idx[:, 0]), val)
+        self._img_qe = qe
+        self._img_qaxes = tuple(ax for ax in range(qe.shape[1]) if qe[:, ax].any())
+        self._img_A = A.reshape(qe.shape[0], 3 * (n + 1))
+        jp = np.array([1.0, 1j, -1.0, -1j])[np.arange(n + 1) % 4]              # j^k
+        self._img_jpow = np.stack([jp.real, jp.imag], axis=1)
 
     @property
     def chunk(self) -> int:
@@ -218,10 +221,11 @@ class BernsteinOracle:
             pw = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(top[:, None], n, 1)],
                                            axis=1), axis=1)
             babs = (pw @ np.abs(F).T).reshape((K, G, 2, *qs))
-            if want_raw:
+            if want_raw or (search and not qs):
                 pc = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(wc[:, None], n, 1)],
                                                axis=1), axis=1)
-                raw = (pc @ F.T).reshape((K, G, 2, *qs))
+                atc = (pc @ F.T).reshape((K, G, 2, *qs))
+                raw = atc if want_raw else None
         else:
             b = np.broadcast_to(RI, (K, *RI.shape))
             babs = np.abs(b)
@@ -236,6 +240,10 @@ class BernsteinOracle:
                "RIabs": babs.reshape(K, G, 2, -1)}
         if raw is not None:
             out["RIraw"] = np.ascontiguousarray(raw).reshape(K, G, 2, -1)
+        if self._w and search and not qs:
+            # no parameters: p_g(j w_c) = R_g(w_c) + j I_g(w_c) per gain component, so a
+            # support point is a combination of these (no polynomial evaluation)
+            out["Pc"] = atc[:, :, 0] + 1j * atc[:, :, 1]
         return out
 
     def _combine(self, d, X, zlo, zhi, absolute=False):
@@ -288,10 +296,18 @@ class BernsteinOracle:
         in the ``idx`` of :meth:`bound_parts`)."""
         d, idx, i, RI, zlo, zhi = aux
         d, i, zlo, zhi = d[sel], i[sel], zlo[sel], zhi[sel]
+        if "Pc" in ctx:
+            Pc = ctx["Pc"][idx[sel]]
+            out = Pc[:, 0].copy()
+            for gi, g in enumerate(self._comps[1:], start=1):   # the gain vertex
+                f = d.real * RI[sel, gi, 0, i] + d.imag * RI[sel, gi, 1, i]
+                out += np.where(zhi[:, g] * f < zlo[:, g] * f, zhi[:, g], zlo[:, g]) * Pc[:, gi]
+            return out
         zc = 0.5 * (zlo + zhi)
-        if self._zdims:
-            u = list(self._zdims)
-            zc[:, u] = grid_point(i, self._cshape, zlo[:, u], zhi[:, u])
+        if self._qzdims:      # the parameters' grid point (the frequency is w_c)
+            u = list(self._qzdims)
+            zc[:, u] = grid_point(i // (self._cshape[-1] if self._w else 1), self._qshape,
+                                  zlo[:, u], zhi[:, u])
         for gi, g in enumerate(self._comps[1:], start=1):   # the gain vertex of the minimum
             f = d.real * RI[sel, gi, 0, i] + d.imag * RI[sel, gi, 1, i]
             zc[:, g] = np.where(zhi[:, g] * f < zlo[:, g] * f, zhi[:, g], zlo[:, g])
@@ -305,28 +321,26 @@ class BernsteinOracle:
         return lb, mag
 
     def image(self, w, z) -> np.ndarray:
-        """``p(jw)`` at points ``z``, from the family's non-zero monomials."""
+        """``p(jw)`` at points ``z = (k1, k2, q...)``, from the family's non-zero terms."""
         z = np.asarray(z, dtype=float)
         w = np.asarray(w, dtype=float)
-        mono = np.broadcast_to(self._mono_val, (z.shape[0], self._mono_val.size)).copy()
-        for ax in range(self._mono_e.shape[1]):
-            e = self._mono_e[:, ax]
-            if not np.any(e):
-                continue
-            if e.max() == 1:
-                sel = np.flatnonzero(e)
-                mono[:, sel] *= z[:, ax, None]
-            else:                                   # powers once, then gathered
-                zp = np.cumprod(np.concatenate([np.ones((z.shape[0], 1)),
-                                                np.repeat(z[:, ax, None], e.max(), 1)],
-                                               axis=1), axis=1)
-                mono *= zp[:, e]
-        c = mono @ self._select                                   # (K, n+1) coefficients
+        K = z.shape[0]
         n = self.family.degree
-        wp = np.cumprod(np.concatenate([np.ones((w.size, 1)), np.repeat(w[:, None], n, 1)],
+        if self._img_qaxes:
+            Q = np.ones((K, self._img_qe.shape[0]))
+            for ax in self._img_qaxes:
+                e = self._img_qe[:, ax]
+                zp = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(
+                    z[:, 2 + ax, None], int(e.max()), 1)], axis=1), axis=1)
+                Q *= zp[:, e]
+            V = (Q @ self._img_A).reshape(K, 3, n + 1)
+        else:
+            V = np.broadcast_to(self._img_A.reshape(1, 3, n + 1), (K, 3, n + 1))
+        c = V[:, 0] + z[:, 0, None] * V[:, 1] + z[:, 1, None] * V[:, 2]
+        wp = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(w[:, None], n, 1)],
                                        axis=1), axis=1)
-        cw = c * wp
-        return cw @ self._re_sign + 1j * (cw @ self._im_sign)
+        ri = (c * wp) @ self._img_jpow
+        return ri[:, 0] + 1j * ri[:, 1]
 
     def modulus(self, ctx):
         """No Rouche test for a generic family."""
