@@ -47,7 +47,7 @@ if ex["kind"] == "region":
     (x0, x1), (y0, y1) = ex["window"]
 else:
     m = ry.parameter_map(fam, ex["x"], ex["y"], bounds=ex["bounds"], grid=(16, 16),
-                         max_depth=3, time_budget=600)
+                         max_depth=3, max_boxes=50_000_000, time_limit=600)
     cells, area = m.cells, m.area
     (x0, x1), (y0, y1) = ex["bounds"]
 dt = time.perf_counter() - t

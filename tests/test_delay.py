@@ -196,7 +196,7 @@ def pd_loop(tmax):
 
 
 WINDOW = ((0.01, 4.0), (0.0, 3.0))
-BUDGET = ry.RefinementBudget(time_budget=60, max_depth=3, grid=(8, 8))
+BUDGET = ry.RefinementBudget(max_depth=3, grid=(8, 8))
 
 
 @pytest.fixture(scope="module")
@@ -322,8 +322,7 @@ def test_robust_region_of_a_delay_family_is_sound(pd_regions):
 
 def test_robust_region_with_a_delay_away_from_zero_uses_anchors():
     fam = pd_loop(0.8).with_box({"T": (0.4, 0.5)})
-    reg = ry.robust_region(fam, WINDOW, budget=ry.RefinementBudget(time_budget=30,
-                                                                    max_depth=2))
+    reg = ry.robust_region(fam, WINDOW, budget=ry.RefinementBudget(max_depth=2))
     orc = reg.certified.oracle
     assert reg.certified.cells.shape[0] > 0 and len(orc.anchors) > 0
     assert reg.certified.verify()

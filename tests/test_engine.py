@@ -201,13 +201,50 @@ def test_engine_settings_and_bad_codes_are_errors():
         E.verify_cells(YawOracle(YAW), bad)
 
 
-def test_budget_stop_is_stated_not_hidden():
-    """A tiny time budget stops the refinement; the result says so."""
+def test_work_budget_stop_is_stated_and_reproducible():
+    """A small work budget (boxes evaluated) stops the refinement; the result says so,
+    never spends more than the budget, and two runs certify the same cells."""
     from robustyaw.model.scenario import Scenario
     from robustyaw.region.gain_region import RegionResolution, robust_gain_region
 
+    res = RegionResolution(n_actuator=2, n_times=3, max_boxes=6000, recheck="none")
+    g1, g2 = (robust_gain_region(Scenario.paper(), resolution=res) for _ in range(2))
+    c = g1.certified
+    assert c.tightness.name == "WORK_BUDGET"
+    assert "work budget" in c.summary()
+    assert c.details["boxes_evaluated"] <= 6000 and c.undecided_share > 0.05
+    assert np.array_equal(c.cells, g2.certified.cells)
+    assert np.array_equal(c.certificates.code, g2.certified.certificates.code)
+
+
+def test_engine_work_budget_fails_only_undecided_cells():
+    """certify_cells under a box budget: within it, and what passes is a subset of what
+    the unlimited call certifies (the rest is counted, not hidden)."""
+    orc = YawOracle(YAW)
+    cells = np.array([[kp, kp + 0.2, kd, kd + 0.05] for kp in (0.5, 1.0, 1.5, 2.0)
+                      for kd in (0.1, 0.2, 0.3)])
+    full, cf = E.certify_cells(orc, cells)
+    part, cp = E.certify_cells(orc, cells, max_boxes=cf.stats["boxes_evaluated"] // 3)
+    assert cp.stats["boxes_evaluated"] <= cf.stats["boxes_evaluated"] // 3
+    assert cp.stats["out_of_budget"] > 0 and part.sum() < full.sum()
+    assert np.all(full[part])
+    assert E.verify_cells(orc, cp).all()
+    with pytest.raises(RegionError, match="`max_boxes`"):
+        E.certify_cells(orc, cells, max_boxes=-1)
+
+
+def test_time_limit_is_an_opt_in_stated_as_machine_dependent():
+    from robustyaw.model.scenario import Scenario
+    from robustyaw.region.certified import RefinementBudget
+    from robustyaw.region.gain_region import RegionResolution, robust_gain_region
+
     g = robust_gain_region(Scenario.paper(), resolution=RegionResolution(
-        n_actuator=2, n_times=3, time_budget=1e-3))
-    assert g.certified.tightness.name == "TIME_BUDGET"
-    assert "time budget" in g.certified.summary()
+        n_actuator=2, n_times=3, time_limit=1e-3))
+    assert g.certified.tightness.name == "TIME_LIMIT"
+    assert "stopped by time: machine-dependent" in g.certified.summary()
     assert g.certified.undecided_share > 0.5
+    assert RefinementBudget().time_limit is None
+    for bad in ({"max_boxes": 0}, {"max_boxes": 2.5}, {"time_limit": -1.0},
+                {"time_limit": float("inf")}):
+        with pytest.raises(RegionError, match="`max_boxes`|`time_limit`"):
+            RefinementBudget(**bad)

@@ -93,8 +93,8 @@ def other_gamma():
     sc = Scenario.from_toml("examples/scenarios/other_vehicle.toml")
     fam = YawFamily.from_scenario(sc)
     return sc, gamma_region(fam, (sc.kp_range, sc.kd_range), damping=0.05, decay=0.2,
-                            n_samples=2, budget=RefinementBudget(time_budget=20,
-                                                                  max_depth=2, grid=(8, 8)))
+                            n_samples=2, budget=RefinementBudget(max_depth=2,
+                                                                 grid=(8, 8)))
 
 
 def test_gamma_region_sound_against_roots(other_gamma):
@@ -128,11 +128,12 @@ def test_paper_gamma_region_covers_the_sampled_region():
     """Damping >= 0.05 on the paper's scenario (every root: the steering machine's own
     pair is damped below 0.1 at its zeta = 0.1 corner, so damping >= 0.1 is empty there,
     by roots at sampled members: see test_paper_damping_01_is_empty). Measured: 96.5 %
-    in the 400 s budget on a loaded 2-core machine (the generic sector Bernstein bounds;
-    the 97 % target is not reached within it), never outside the sampled region."""
+    within an opt-in 400 s wall-clock limit on a loaded 2-core machine (the generic
+    sector Bernstein bounds; the 97 % target is not reached within it), never outside
+    the sampled region."""
     sc = Scenario.paper()
     g = gamma_region(YawFamily.from_scenario(sc), (sc.kp_range, sc.kd_range), damping=0.05,
-                     budget=RefinementBudget(time_budget=400))
+                     budget=RefinementBudget(time_limit=400))
     assert g.coverage >= 0.95
     assert shapely_inside(g)
 

@@ -161,7 +161,7 @@ def _kharitonov_stable(kp, kd):
 @pytest.fixture(scope="module")
 def interval_region():
     return robust_region(_interval_pid_family(), ((0.0, 60.0), (0.0, 40.0)),
-                         budget=RefinementBudget(target=0.02, time_budget=60))
+                         budget=RefinementBudget(target=0.02))
 
 
 def test_interval_pid_region_is_sound_and_tight_against_kharitonov(interval_region):
@@ -189,7 +189,7 @@ def test_multilinear_two_lags_pi_matches_the_routh_region():
                            params={"ta": (0.5, 1.0), "tb": (0.2, 0.4)}, gains=("Kp", "Ki"))
     assert fam.is_multilinear
     reg = robust_region(fam, ((0.0, 10.0), (0.0, 40.0)),
-                        budget=RefinementBudget(target=0.02, time_budget=60))
+                        budget=RefinementBudget(target=0.02))
     # exact: 0 < Ki < (1 + Kp)(1/ta + 1/tb) minimised over the box: (1 + Kp)(1 + 2.5)
     exact_area = 0.5 * (3.5 + 11 * 3.5) * 10.0
     cert = reg.certified
@@ -305,7 +305,7 @@ def test_cells_are_sound_for_members_of_sub_boxes():
     (vertices of the true box, not only random interior points)."""
     fam = _interval_pid_family()
     reg = robust_region(fam, ((0.0, 60.0), (0.0, 40.0)),
-                        budget=RefinementBudget(target=0.1, time_budget=30))
+                        budget=RefinementBudget(target=0.1))
     rng = np.random.default_rng(12)
     kp, kd = _points_in_cells(rng, reg.certified.cells, 500)
     verts = np.array(list(itertools.product(*fam.box)))

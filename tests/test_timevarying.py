@@ -220,10 +220,11 @@ def test_region_against_sampled_frozen_region_polygon():
     assert reg.area_ratio is not None and 0 < reg.area_ratio < 1
 
 
-def test_time_budget_is_cpu_time_and_a_budget_stop_is_said(monkeypatch):
-    """The verdict must not depend on the machine's load: the budget counts this
-    process's CPU time (a run that once waited 32 s of wall time behind other jobs
-    stopped after two boxes). Wall time passing alone (here faked) stops nothing."""
+def test_time_limit_is_cpu_time_and_a_time_stop_is_said(monkeypatch):
+    """The opt-in time limit counts this process's CPU time, not wall time (a run that
+    once waited 32 s of wall time behind other jobs stopped after two boxes): wall time
+    passing alone (here faked) stops nothing. A stop by it is recorded as
+    machine-dependent."""
     import time as time_mod
 
     from robustyaw.timevarying import certify as mod
@@ -238,10 +239,12 @@ def test_time_budget_is_cpu_time_and_a_budget_stop_is_said(monkeypatch):
     monkeypatch.setattr(mod.time, "perf_counter", slow_wall)
     # (2, 1) is certified over the paper's box in one LMI (about 1 s of CPU)
     res = mod.time_varying_certificate(2.0, 1.0, (0.001, 0.01), (0.01, 0.03), (0.1, 0.4),
-                                       time_budget=20.0)
+                                       time_limit=20.0)
     assert res.certified and not res.budget_exhausted
     monkeypatch.setattr(mod.time, "perf_counter", real)
     # with no CPU budget at all the refinement stops at once and says so
     res = mod.time_varying_certificate(1.33, 0.2, (0.001, 0.01), (0.01, 0.03), (0.1, 0.4),
-                                       time_budget=0.0, check_points=False)
+                                       time_limit=0.0, check_points=False)
     assert not res.certified and res.budget_exhausted
+    assert res.stopped_by == "stopped by time: machine-dependent"
+    assert res.to_dict()["stopped_by"] == res.stopped_by

@@ -13,7 +13,12 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Verdict", "RobustnessResult"]
+__all__ = ["Verdict", "RobustnessResult", "TIME_STOP"]
+
+#: How a result cut short by an opt-in wall-clock (or CPU-time) limit says so: what it
+#: certifies then depends on the machine and its load. Budgets that decide what is
+#: certified are work (boxes, cells, solves) by default.
+TIME_STOP = "stopped by time: machine-dependent"
 
 
 class Verdict(enum.Enum):

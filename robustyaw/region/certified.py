@@ -5,9 +5,11 @@ window: the quadtree starts on the bounding box of the sampled region (the true
 robust region lies inside it), tests every cell that meets the sampled region
 with :func:`robustyaw.region.engine.certify_cells`, and splits the undecided ones
 until the *undecided share* (undecided cells' area inside the sampled region over
-the sampled area) meets the target, or the time budget or depth limit stops it.
-The result states which (:class:`Tightness`) and the share achieved; a budget stop
-is never presented as a tight answer.
+the sampled area) meets the target, or the work budget (boxes evaluated by the
+oracle) or the depth limit stops it: identical runs give identical regions. A
+wall-clock limit is an explicit opt-in (``time_limit``), and a stop by it is stated
+as machine-dependent. The result states which (:class:`Tightness`) and the share
+achieved; a budget stop is never presented as a tight answer.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import numpy as np
 import shapely
 
 from robustyaw.analyses.claims import covers_box
+from robustyaw.analyses.results import TIME_STOP
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
@@ -30,14 +33,15 @@ from robustyaw.region.window import cells_disjoint, cells_well_formed
 from robustyaw.validation import scalar_or_array
 
 __all__ = ["Tightness", "RefinementBudget", "CertifiedRegion", "certified_region", "family_covers",
-           "MAX_GAIN"]
+           "MAX_GAIN", "MAX_BOXES"]
 
 
 class Tightness(enum.Enum):
     """Why the refinement stopped."""
 
     TARGET_MET = "target met"
-    TIME_BUDGET = "time budget exhausted"
+    WORK_BUDGET = "work budget exhausted"
+    TIME_LIMIT = TIME_STOP
     DEPTH_LIMIT = "depth limit reached"
     NO_CANDIDATE = "no sampled region to certify"
 
@@ -45,6 +49,14 @@ class Tightness(enum.Enum):
 #: Largest gain magnitude a gain window may reach (the sampled region's polynomials and
 #: the engine's bounds are floats: far beyond, coefficients overflow).
 MAX_GAIN = 1e9
+
+#: Default work budget of a refinement: boxes evaluated by the engine's oracle, about
+#: the work the former 60 s default allowed the exact yaw oracle (about 3 us a box).
+#: Runs that meet their target use far fewer (the yaw loop's wide actuator box 0.70
+#: million, the paper's box 0.36 million, the suite's crane_4d 0.08 million); through
+#: the slower generic Bernstein or sector bounds (up to about 0.2 ms a box) the same
+#: budget is more time, but the same work on every machine.
+MAX_BOXES = 20_000_000
 
 
 @dataclass(frozen=True)
@@ -55,26 +67,38 @@ class RefinementBudget:
     ----------
     target : float
         Stop when the undecided share of the sampled area is at most this (0.01 = 1 %).
-    time_budget : float
-        Seconds (wall clock) for the certified search.
+    max_boxes : int
+        The work budget: boxes evaluated by the engine's oracle over the whole
+        refinement (default :data:`MAX_BOXES`). Work, not seconds: identical runs
+        certify identical cells whatever the machine's load.
     max_depth : int
         Quadtree refinements below the initial grid.
     grid : (int, int)
         Initial cells over the sampled region's bounding box.
+    time_limit : float or None
+        Optional wall-clock limit (s), an explicit opt-in: a stop by it is reported as
+        :attr:`Tightness.TIME_LIMIT` ("stopped by time: machine-dependent"). ``None``
+        (default): no time limit.
     """
 
     target: float = 0.01
-    time_budget: float = 60.0
+    max_boxes: int = MAX_BOXES
     max_depth: int = 9
     grid: tuple[int, int] = (16, 16)
+    time_limit: float | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.target, float | int) and 0.0 <= float(self.target) < 1.0):
             raise RegionError(f"`target` must be in [0, 1), got {self.target!r}")
-        if not (isinstance(self.time_budget, float | int) and self.time_budget > 0
-                and np.isfinite(self.time_budget)):
-            raise RegionError(f"`time_budget` must be a positive number of seconds, got "
-                              f"{self.time_budget!r}")
+        if isinstance(self.max_boxes, bool) or not isinstance(self.max_boxes, int) \
+                or self.max_boxes < 1:
+            raise RegionError(f"`max_boxes` must be an integer >= 1 (boxes evaluated), got "
+                              f"{self.max_boxes!r}")
+        if self.time_limit is not None and not (
+                isinstance(self.time_limit, float | int) and not isinstance(self.time_limit, bool)
+                and self.time_limit > 0 and np.isfinite(self.time_limit)):
+            raise RegionError(f"`time_limit` must be None or a positive number of seconds, "
+                              f"got {self.time_limit!r}")
         if isinstance(self.max_depth, bool) or not isinstance(self.max_depth, int) \
                 or not 0 <= self.max_depth <= 14:
             raise RegionError(f"`max_depth` must be an integer in [0, 14], got "
@@ -463,7 +487,8 @@ def certified_region(
         raise RegionError(f"`recheck` must be 'float', 'rigorous' or 'none', got {recheck!r}")
     budget = budget or RefinementBudget()
     t_start = time.perf_counter()
-    deadline = t_start + budget.time_budget
+    deadline = None if budget.time_limit is None else t_start + budget.time_limit
+    used = 0      # boxes evaluated so far (the work budget)
     (w0, w1), (v0, v1) = window
     if not all(np.isfinite(x) and abs(x) <= MAX_GAIN for x in (w0, w1, v0, v1)) \
             or not (w0 < w1 and v0 < v1):
@@ -509,21 +534,27 @@ def certified_region(
         else:
             ctr = np.ones(cells.shape[0], dtype=bool)
         tested = cells[ctr]
-        if time.perf_counter() > deadline:
-            tightness = Tightness.TIME_BUDGET
+        out_of_time = deadline is not None and time.perf_counter() > deadline
+        if out_of_time or used >= budget.max_boxes:
+            tightness = Tightness.TIME_LIMIT if out_of_time else Tightness.WORK_BUDGET
             failed = cells
             levels.append({"depth": depth, "cells": int(cells.shape[0]), "tested": 0,
                            "certified": 0})
         else:
-            ok, cert = certify_cells(oracle, tested, settings=settings, deadline=deadline)
+            ok, cert = certify_cells(oracle, tested, settings=settings, deadline=deadline,
+                                     max_boxes=budget.max_boxes - used)
+            used += int(cert.stats.get("boxes_evaluated", 0))
             parts.append(cert)
             failed = np.concatenate([cells[~ctr], tested[~ok]])
             levels.append({"depth": depth, "cells": int(cells.shape[0]),
                            "tested": int(tested.shape[0]), "certified": int(ok.sum()),
                            "boxes_evaluated": int(cert.stats.get("boxes_evaluated", 0)),
+                           "out_of_budget": int(cert.stats.get("out_of_budget", 0)),
                            "timed_out": int(cert.stats.get("timed_out", 0))})
+            if cert.stats.get("out_of_budget", 0):
+                tightness = Tightness.WORK_BUDGET
             if cert.stats.get("timed_out", 0):
-                tightness = Tightness.TIME_BUDGET
+                tightness = Tightness.TIME_LIMIT
         if sampled is not None:
             # the cells still open, those certified and those dropped (disjoint from the
             # sampled region) tile the start bounds, which hold the sampled region: the
@@ -535,7 +566,7 @@ def certified_region(
         levels[-1]["elapsed_s"] = time.perf_counter() - t_start
         if progress is not None:
             progress(dict(levels[-1], max_depth=budget.max_depth))
-        if tightness is Tightness.TIME_BUDGET:
+        if tightness in (Tightness.WORK_BUDGET, Tightness.TIME_LIMIT):
             break
         if sampled is not None and share <= budget.target:
             tightness = Tightness.TARGET_MET
@@ -560,7 +591,8 @@ def certified_region(
         recheck_s = 0.0
     geometry = _union(cert.cells)
     details = {"levels": levels, "grid": list(budget.grid), "bounds": [list(b) for b in bounds],
-               "target": budget.target, "time_budget_s": budget.time_budget,
+               "target": budget.target, "max_boxes": budget.max_boxes,
+               "boxes_evaluated": used, "time_limit_s": budget.time_limit,
                "max_depth": budget.max_depth, "time_s": time.perf_counter() - t_start,
                "recheck": recheck, "recheck_s": recheck_s, "dropped_by_recheck": dropped}
     return CertifiedRegion(oracle, cert, geometry, tightness, share, details)

@@ -278,11 +278,15 @@ def _child(zlo, zhi, dims, half):
 
 
 def certify_cells(oracle, cells, *, settings: EngineSettings | None = None,
-                  deadline: float | None = None,
-                  boxes: np.ndarray | None = None) -> tuple[np.ndarray, CellCertificates]:
+                  deadline: float | None = None, boxes: np.ndarray | None = None,
+                  max_boxes: int | None = None) -> tuple[np.ndarray, CellCertificates]:
     """Certify gain cells ``(N, 4)``; returns ``(passed, certificates of passed cells)``.
 
-    Cells still undecided at ``deadline`` (a ``time.perf_counter()`` value) fail.
+    ``max_boxes``: the work budget, boxes evaluated by the oracle over the whole call; a
+    round of boxes that would exceed it is not evaluated and the cells still undecided
+    fail (``stats["out_of_budget"]`` counts them): identical calls give identical
+    results. ``deadline`` (a ``time.perf_counter()`` value, opt-in): cells still
+    undecided then fail too (``stats["timed_out"]``; machine-dependent).
     ``boxes`` (N, m, 2) gives each cell its own parameter box (default: the family's).
 
     Examples
@@ -299,24 +303,33 @@ def certify_cells(oracle, cells, *, settings: EngineSettings | None = None,
     N = cells.shape[0]
     passed = np.zeros(N, dtype=bool)
     parts = []
-    stats = {"boxes_evaluated": 0, "timed_out": 0}
+    if max_boxes is not None and (isinstance(max_boxes, bool) or not isinstance(
+            max_boxes, int | np.integer) or max_boxes < 0):
+        raise RegionError(f"`max_boxes` must be None or an integer >= 0, got {max_boxes!r}")
+    stats = {"boxes_evaluated": 0, "timed_out": 0, "out_of_budget": 0}
     for b0 in range(0, N, st.cell_batch):
         sel = np.arange(b0, min(N, b0 + st.cell_batch))
         if deadline is not None and time.perf_counter() > deadline:
             stats["timed_out"] += sel.size
             continue
-        ok, cert, ev, to = _certify_batch(oracle, cells[sel], st, deadline,
-                                          None if boxes is None else np.asarray(boxes)[sel])
+        left = None if max_boxes is None else int(max_boxes) - stats["boxes_evaluated"]
+        if left is not None and left <= 0:
+            stats["out_of_budget"] += sel.size
+            continue
+        ok, cert, ev, to, over = _certify_batch(
+            oracle, cells[sel], st, deadline,
+            None if boxes is None else np.asarray(boxes)[sel], left)
         passed[sel] = ok
         stats["boxes_evaluated"] += ev
         stats["timed_out"] += to
+        stats["out_of_budget"] += over
         parts.append(cert)
     cert = CellCertificates.concatenate(parts)
     return passed, CellCertificates(cert.cells, cert.cutoff, cert.cell, cert.code, cert.length,
                                     cert.direction, cert.margin, stats, cert.boxes)
 
 
-def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
+def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None, left=None):
     fam = oracle.family
     n = cells.shape[0]
     vlo, vhi = full_boxes(fam, cells, boxes)
@@ -344,8 +357,12 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
     rec = []
     done = np.zeros(n, dtype=np.int64)   # proven boxes per cell so far
     evaluated = 0
-    timed_out = 0
+    timed_out = spent = 0
     while ids.size:
+        if left is not None and evaluated + ids.size > left:     # the work budget
+            spent = int(np.unique(ids[alive[ids]]).size)
+            alive[ids] = False
+            break
         if deadline is not None and time.perf_counter() > deadline:
             timed_out = int(np.unique(ids[alive[ids]]).size)
             alive[ids] = False
@@ -403,7 +420,7 @@ def _certify_batch(oracle, cells, st: EngineSettings, deadline, boxes=None):
     cert = CellCertificates(cells[ok_cells], W[ok_cells], remap[cols[0][keep]],
                             *(c[keep] for c in cols[1:]), {},
                             None if boxes is None else np.asarray(boxes, float)[ok_cells])
-    return alive, cert, evaluated, timed_out
+    return alive, cert, evaluated, timed_out, spent
 
 
 def replay_boxes(vlo, vhi, W, ids, code, length):

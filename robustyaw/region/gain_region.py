@@ -43,6 +43,7 @@ from robustyaw.family.yaw import YawFamily
 from robustyaw.model.published import PAPER_GAINS
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.certified import (
+    MAX_BOXES,
     CertifiedRegion,
     RefinementBudget,
     certified_region,
@@ -85,8 +86,13 @@ class RegionResolution:
         Most quadtree refinements below the initial grid.
     target : float
         Stop refining when the undecided share of the sampled area is at most this.
-    time_budget : float
-        Seconds for the certified search; a budget stop is reported as such.
+    max_boxes : int
+        Work budget of the certified search: boxes evaluated by the oracle
+        (:class:`~robustyaw.region.certified.RefinementBudget`); a budget stop is
+        reported as such.
+    time_limit : float or None
+        Optional wall-clock limit (s), an explicit opt-in; a stop by it is reported as
+        machine-dependent. ``None`` (default): none.
     oracle : {"exact", "bernstein"}
         Bounds of the certified engine: the yaw family's exact minimisation over the
         actuator box (fast) or the generic Bernstein bounds any family can use.
@@ -103,7 +109,8 @@ class RegionResolution:
     grid: tuple[int, int] = (16, 16)
     max_depth: int = 9
     target: float = 0.01
-    time_budget: float = 60.0
+    max_boxes: int = MAX_BOXES
+    time_limit: float | None = None
     oracle: str = "exact"
     recheck: str = "float"
     n_boundary_samples: int = 400
@@ -123,18 +130,20 @@ class RegionResolution:
         if int(self.n_boundary_samples) < 10:
             raise RegionError(
                 f"`n_boundary_samples` must be >= 10, got {self.n_boundary_samples!r}")
-        self.budget()  # validates grid, max_depth, target, time_budget
+        self.budget()  # validates grid, max_depth, target, max_boxes, time_limit
 
     def budget(self) -> RefinementBudget:
         """The refinement target and limits."""
-        return RefinementBudget(target=self.target, time_budget=self.time_budget,
-                                max_depth=self.max_depth, grid=tuple(self.grid))
+        return RefinementBudget(target=self.target, max_boxes=self.max_boxes,
+                                max_depth=self.max_depth, grid=tuple(self.grid),
+                                time_limit=self.time_limit)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data."""
         return {"n_actuator": self.n_actuator, "n_times": self.n_times,
                 "n_freq": self.n_freq, "grid": list(self.grid), "max_depth": self.max_depth,
-                "target": self.target, "time_budget_s": self.time_budget,
+                "target": self.target, "max_boxes": self.max_boxes,
+                "time_limit_s": self.time_limit,
                 "oracle": self.oracle, "recheck": self.recheck,
                 "n_boundary_samples": self.n_boundary_samples}
 

@@ -29,11 +29,12 @@ import numpy as np
 import shapely
 
 from robustyaw.analyses.polynomials import hurwitz_stable
+from robustyaw.analyses.results import TIME_STOP
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.delay import DelayFamily
 from robustyaw.family.parametric import ParametricFamily
-from robustyaw.region.certified import family_covers
+from robustyaw.region.certified import MAX_BOXES, family_covers
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.oracles import BernsteinOracle
 from robustyaw.region.robust import gains_vector
@@ -41,6 +42,7 @@ from robustyaw.region.window import cells_contain, cells_disjoint, cells_well_fo
 from robustyaw.validation import interval, scalar_or_array
 
 __all__ = ["ParameterMap", "parameter_map"]
+
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: identity equality
@@ -240,7 +242,8 @@ def _member_samples(family, ix, iy, cells):
 def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                   bounds=None, grid: tuple[int, int] = (8, 8), max_depth: int = 3,
                   oracle=None, settings: EngineSettings | None = None,
-                  time_budget: float | None = 60.0) -> ParameterMap:
+                  max_boxes: int = MAX_BOXES,
+                  time_limit: float | None = None) -> ParameterMap:
     """Certify the cells of the ``(x, y)`` parameter plane where the family is stable.
 
     Parameters
@@ -262,11 +265,16 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     oracle : optional
         Bound oracle of ``family`` (default the generic Bernstein oracle; the yaw
         family's exact one is :class:`~robustyaw.region.yaw_oracle.YawOracle`).
-    time_budget : float or None
-        Wall-clock seconds after which no further cell is refined (the rest stay
-        undecided; ``details["stopped"]`` says so). ``None``: no time limit, the work is
-        bounded by ``grid``, ``max_depth`` and the engine's box budget per cell, so
-        identical runs give identical maps.
+    max_boxes : int
+        The work budget: boxes evaluated by the engine over the whole map (default
+        :data:`~robustyaw.region.certified.MAX_BOXES`). Cells still undecided when it is
+        spent stay undecided and ``details["stopped"]`` says ``"work budget"``; with
+        ``grid``, ``max_depth`` and the engine's box budget per cell it bounds the work,
+        so identical runs give identical maps.
+    time_limit : float or None
+        Optional wall-clock limit (s), an explicit opt-in: cells not refined by then stay
+        undecided and ``details["stopped"]`` says ``"stopped by time: machine-dependent"``.
+        ``None`` (default): no time limit.
 
     Examples
     --------
@@ -324,15 +332,28 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
                       for i in range(grid[0]) for j in range(grid[1])])
     base = np.stack([family.lower, family.upper], axis=1)
     gains_cell = np.array([[g[0], g[0], g[1], g[1]]])
+    if isinstance(max_boxes, bool) or not isinstance(max_boxes, int) or max_boxes < 1:
+        raise RegionError(f"`max_boxes` must be an integer >= 1 (boxes evaluated), got "
+                          f"{max_boxes!r}")
+    if time_limit is not None and not (isinstance(time_limit, int | float)
+                                       and not isinstance(time_limit, bool)
+                                       and np.isfinite(time_limit) and time_limit > 0):
+        raise RegionError(f"`time_limit` must be None or a positive number of seconds, got "
+                          f"{time_limit!r}")
     good, parts, bad, wit, undecided = [], [], [], [], []
     anchor_parts, anchor_of = [], []
-    stopped = False
+    stopped = ""
+    used = 0            # boxes evaluated (the work budget)
+    deadline = None if time_limit is None else t0 + time_limit
     for depth in range(max_depth + 1):
         if not cells.shape[0]:
             break
-        if time_budget is not None and time.perf_counter() - t0 > time_budget:
+        if deadline is not None and time.perf_counter() > deadline:
+            stopped = TIME_STOP
+        elif used >= max_boxes:
+            stopped = "work budget"
+        if stopped:
             undecided.append(cells)
-            stopped = True
             break
         boxes = np.broadcast_to(base, (cells.shape[0],) + base.shape).copy()
         boxes[:, ix] = cells[:, 0:2]
@@ -357,11 +378,15 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
         first_all[first_all == none] = -1
         ok = np.zeros(cells.shape[0], dtype=bool)
         trial = np.flatnonzero(n_stable_all == n_all)
-        deadline = None if time_budget is None else t0 + time_budget
         if trial.size:
             ok_t, cert = certify_cells(orc, np.repeat(gains_cell, trial.size, axis=0),
                                        settings=settings, boxes=boxes[trial],
-                                       deadline=deadline)
+                                       deadline=deadline, max_boxes=max_boxes - used)
+            used += int(cert.stats.get("boxes_evaluated", 0))
+            if cert.stats.get("out_of_budget", 0):
+                stopped = "work budget"
+            if cert.stats.get("timed_out", 0):
+                stopped = TIME_STOP
             if delay and ok_t.any():
                 ok_t, cert = _with_anchors(orc, ok_t, cert, boxes[trial], settings,
                                            deadline, anchor_parts, anchor_of)
@@ -406,7 +431,9 @@ def parameter_map(family: ParametricFamily, x: str, y: str, gains=None, *,
     pm = ParameterMap(family, x, y, g, (bx, by), stack(good, 4), certificates,
                       stack(bad, 4), stack(wit, family.n_params), stack(undecided, 4), orc,
                       {"grid": list(grid), "max_depth": max_depth, "stopped": stopped,
-                       "time_s": time.perf_counter() - t0, "oracle": orc.name}, anchors)
+                       "max_boxes": max_boxes, "boxes_evaluated": used,
+                       "time_limit_s": time_limit, "time_s": time.perf_counter() - t0,
+                       "oracle": orc.name}, anchors)
     return pm
 
 

@@ -211,7 +211,7 @@ def task_actuator_map(scenario: Scenario, settings: StudySettings,
     fam = YawFamily(bx, scenario.tau2, bz, scenario.b_range, name=scenario.name)
     grid, depth = ((4, 4), 1) if settings.fast else ((8, 8), 3)
     return parameter_map(fam, "tau1", "zeta", gains, grid=grid, max_depth=depth,
-                         oracle=YawOracle(fam), time_budget=None)    # work-bounded
+                         oracle=YawOracle(fam))    # work-bounded (boxes), no time limit
 
 
 def task_checks(scenario: Scenario, settings: StudySettings,

@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.analyses.results import TIME_STOP
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError, RegionError
 from robustyaw.family.frozen import closed_loop_matrix
@@ -267,8 +268,8 @@ class TimeVaryingRegion:
                          f"{100 * ratio:.1f} %")
         reused = f", {self.n_reused} cells by a carried-over certificate" if s.reuse else ""
         stop = {"solve budget": f"stopped at the solve budget of {s.max_solves}",
-                "time limit": f"STOPPED by the wall-clock limit of {s.time_limit:g} s (not "
-                              "reproducible)" if s.time_limit else "stopped by a time limit",
+                "time limit": f"{TIME_STOP} (the opt-in wall-clock limit of "
+                              f"{s.time_limit:g} s)" if s.time_limit else TIME_STOP,
                 "": "refinement complete"}.get(self.stopped_by, self.stopped_by)
         lines.append(f"  {self.n_solves} LMI solves{reused} in {self.cpu_time:.1f} s CPU "
                      f"({self.elapsed:.1f} s wall); "

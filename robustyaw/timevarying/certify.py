@@ -36,7 +36,7 @@ import numpy as np
 
 from robustyaw.analyses.certificate import LyapunovCertificate
 from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability
-from robustyaw.analyses.results import Verdict
+from robustyaw.analyses.results import TIME_STOP, Verdict
 from robustyaw.analyses.verification import VerificationReport
 from robustyaw.errors import CertificateError, RegionError
 from robustyaw.model.published import PAPER_BOX
@@ -137,7 +137,11 @@ class TimeVaryingResult:
         their own, with ``a`` over its whole range: no subdivision can then complete
         the cover, so the verdict is ``NOT_CERTIFIED`` whatever the budget.
     budget_exhausted : bool
-        True when splitting stopped on the depth/box/time budget.
+        True when splitting stopped on the depth/box budget (or the opt-in time limit).
+    stopped_by : str
+        What stopped the splitting early: ``""`` (nothing), ``"box budget"``,
+        ``"depth limit"`` or ``"stopped by time: machine-dependent"`` (the opt-in
+        ``time_limit``).
     elapsed : float
         Wall time (s).
     """
@@ -155,6 +159,7 @@ class TimeVaryingResult:
     elapsed: float = 0.0
     assumptions: dict[str, str] = field(default_factory=dict)
     obstructions: tuple[tuple[float, float, float], ...] = ()
+    stopped_by: str = ""
 
     @property
     def certified(self) -> bool:
@@ -235,7 +240,7 @@ class TimeVaryingResult:
         for b in self.uncovered[:10]:
             lines.append(f"  uncovered: tau1 {b[0]}, tau2 {b[1]}, zeta {b[2]}")
         if self.budget_exhausted:
-            lines.append("  (subdivision budget exhausted)")
+            lines.append(f"  (subdivision {self.stopped_by or 'budget exhausted'})")
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -252,6 +257,7 @@ class TimeVaryingResult:
             "witness": self.witness,
             "obstructions": [list(o) for o in self.obstructions],
             "budget_exhausted": self.budget_exhausted,
+            "stopped_by": self.stopped_by,
             "elapsed": self.elapsed,
             "certified_fraction": self.certified_fraction,
             "assumptions": dict(self.assumptions),
@@ -359,7 +365,7 @@ def time_varying_certificate(
     use_pdlf: bool = True,
     max_depth: int = 6,
     max_boxes: int = 64,
-    time_budget: float | None = None,
+    time_limit: float | None = None,
     decay_tol: float | None = None,
     check_points: bool = True,
     eps: float = 1e-6,
@@ -383,10 +389,13 @@ def time_varying_certificate(
         Defaults to :meth:`Vehicle.paper`.
     use_pdlf : bool
         Try the rate-bounded PDLF on boxes the quadratic test fails.
-    max_depth, max_boxes, time_budget : int, int, float or None
-        Subdivision budget: split depth, number of boxes tested, CPU time (s) of this
-        process (CPU, not wall time, so that the verdict does not depend on the
-        machine's load).
+    max_depth, max_boxes : int, int
+        Subdivision budget (work): split depth and number of boxes tested; identical
+        runs give identical verdicts.
+    time_limit : float or None
+        Optional limit on this process's CPU time (s), an explicit opt-in: a stop by it
+        is recorded as ``stopped_by = "stopped by time: machine-dependent"``. ``None``
+        (default): none.
     decay_tol : float, optional
         When given, the largest decay rate of each certified box is found by
         bisection to this tolerance (1/s), with either test (the box's stored
@@ -460,12 +469,13 @@ def time_varying_certificate(
                                      obstructions=tuple(obstructions))
     queue: list[tuple[Box, int]] = [(full, 0)]
     done: list[SubBoxCertificate] = []
-    tested, exhausted = 0, False
+    tested, exhausted, stopped_by = 0, False, ""
     while queue:
         box, depth = queue.pop(0)
-        out_of_time = time_budget is not None and time.process_time() - c0 > time_budget
+        out_of_time = time_limit is not None and time.process_time() - c0 > time_limit
         if tested >= max_boxes or out_of_time:
             exhausted = True
+            stopped_by = stopped_by or (TIME_STOP if out_of_time else "box budget")
             emb = YawEmbedding(kp, kd, *box, a_range, a_rate)
             done.append(SubBoxCertificate(box, None, quadratic_stability(
                 emb.vertices(), eps=eps, scaling=emb.scaling), depth=depth))
@@ -486,6 +496,7 @@ def time_varying_certificate(
             queue.extend((b, depth + 1) for b in _split(box, full))
         else:
             exhausted = True
+            stopped_by = stopped_by or "depth limit"
             done.append(SubBoxCertificate(box, None, cert, depth=depth))
     all_ok = all(s.certified for s in done)
     decay_rate = math.nan
@@ -495,6 +506,7 @@ def time_varying_certificate(
         kp, kd, full, a_range, a_rate, tuple(done),
         Verdict.CERTIFIED_STABLE if all_ok else Verdict.NOT_CERTIFIED,
         decay_rate=decay_rate, budget_exhausted=exhausted and not all_ok,
+        stopped_by=stopped_by if exhausted and not all_ok else "",
         elapsed=time.perf_counter() - t0, assumptions=assumptions,
     )
 
