@@ -216,9 +216,12 @@ def _evaluate(oracle, zlo, zhi, iterations):
         best = np.where(mod > GUARD, mod, best)
         raw_best = np.where(mod > GUARD, np.inf, raw_best)
     idx = np.flatnonzero(~(best > GUARD))
-    wc = 0.5 * (zlo[idx, 0] + zhi[idx, 0])
-    zc = 0.5 * (zlo[idx, 1:] + zhi[idx, 1:])
-    x = prev = oracle.image(wc, zc)
+    if hasattr(oracle, "centre_image"):   # p(jw_c) at the box centres from prepared data
+        x = prev = oracle.centre_image(ctx, idx)
+    else:
+        wc = 0.5 * (zlo[idx, 0] + zhi[idx, 0])
+        zc = 0.5 * (zlo[idx, 1:] + zhi[idx, 1:])
+        x = prev = oracle.image(wc, zc)
     parts = hasattr(oracle, "bound_parts")
     for _ in range(iterations):
         if not idx.size:

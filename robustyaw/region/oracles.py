@@ -313,6 +313,18 @@ class BernsteinOracle:
             zc[:, g] = np.where(zhi[:, g] * f < zlo[:, g] * f, zhi[:, g], zlo[:, g])
         return self.image(ctx["wc"][idx[sel]], zc[:, 1:])
 
+    def centre_image(self, ctx, idx):
+        """``p(j w_c)`` at the centres of the prepared boxes ``idx`` (what :meth:`image`
+        gives there; without parameters from the per-box ``p_g(j w_c)``)."""
+        zlo, zhi = ctx["zlo"][idx], ctx["zhi"][idx]
+        if "Pc" not in ctx:
+            return self.image(ctx["wc"][idx], 0.5 * (zlo[:, 1:] + zhi[:, 1:]))
+        Pc = ctx["Pc"][idx]
+        out = Pc[:, 0].copy()
+        for gi, g in enumerate(self._comps[1:], start=1):
+            out += 0.5 * (zlo[:, g] + zhi[:, g]) * Pc[:, gi]
+        return out
+
     def check_bound(self, d, zlo, zhi):
         """``(lb, mag)`` of :meth:`bound` for direction ``d[i]`` on box ``i`` (the re-check:
         no support point, no centre-frequency bound)."""
