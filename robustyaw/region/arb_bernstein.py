@@ -31,7 +31,7 @@ from math import comb
 
 import numpy as np
 
-__all__ = ["BallBernstein", "axis_matrix"]
+__all__ = ["BallBernstein", "axis_matrix", "ball_power_ranges"]
 
 _BC: dict[int, object] = {}
 
@@ -155,3 +155,31 @@ class BallBernstein:
                 B = B * axis_matrix(wlo[r], whi[r], self.n)
             out[r] = all(x > 0 for x in B.entries())
         return out
+
+
+def ball_power_ranges(entries, shape, n, zlo_row, zhi_row):
+    """Ball lower and upper ends of each power's coefficient over one box.
+
+    ``entries``: the family's exact tensor entries (index 0 the power of ``s``, then
+    the tensor axes ``1, 2, ...``, which are the columns of the box ``zlo_row``,
+    ``zhi_row``). Power ``j``'s coefficient is enclosed by its Bernstein coefficients
+    over the box, column ``j`` of ``(M_1 (x) M_2 (x) ...)^T C`` with ``C`` the
+    coefficients (one row per monomial of the variables it depends on); returns the
+    lists of the exact lower and upper ends (arb points), ascending powers.
+    """
+    import flint
+
+    axes = [ax for ax in range(1, len(shape)) if any(idx[ax] for idx, _ in entries)]
+    degs = [shape[ax] - 1 for ax in axes]
+    rows = int(np.prod([d + 1 for d in degs], dtype=int))
+    strides = np.cumprod((1,) + tuple(d + 1 for d in degs[::-1]))[::-1][1:]
+    C = [[flint.arb(0)] * (n + 1) for _ in range(rows)]
+    for idx, c in entries:
+        r = int(sum(int(s) * idx[ax] for s, ax in zip(strides, axes, strict=True)))
+        C[r][idx[0]] += flint.arb(flint.fmpq(c.numerator, c.denominator))
+    L = flint.arb_mat(_kron_t([axis_matrix(float(zlo_row[ax]), float(zhi_row[ax]), d)
+                               for ax, d in zip(axes, degs, strict=True)]))
+    B = (L * flint.arb_mat(C)).tolist()
+    lo_b = [min(row[j].lower() for row in B) for j in range(n + 1)]
+    hi_b = [max(row[j].upper() for row in B) for j in range(n + 1)]
+    return lo_b, hi_b

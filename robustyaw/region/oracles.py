@@ -31,6 +31,7 @@ import numpy as np
 
 from robustyaw.analyses.bernstein import bernstein_matrices, grid_point  # noqa: F401
 from robustyaw.family.parametric import ParametricFamily
+from robustyaw.region.arb_bernstein import BallBernstein, ball_power_ranges
 
 __all__ = ["BoundOracle", "BernsteinOracle", "GUARD", "frequency_cutoff_from_bounds"]
 
@@ -155,17 +156,14 @@ class BernsteinOracle:
         n = family.degree
         self._Bc = np.array([[comb(i, l) / comb(n, l) if l <= i else 0.0
                               for i in range(n + 1)] for l in range(n + 1)])
-        # p(jw) at points: the coefficients are sum_g k_g (Q A_g) with Q the values of
-        # the distinct parameter monomials, A_g constant (gain slot g = 0, k1, k2)
         idx, val = family._nz
-        qe, inv = np.unique(idx[:, 3:], axis=0, return_inverse=True)
-        A = np.zeros((qe.shape[0], 3, n + 1))
-        np.add.at(A, (inv.ravel(), idx[:, 1] + 2 * idx[:, 2], idx[:, 0]), val)
-        self._img_qe = qe
-        self._img_qaxes = tuple(ax for ax in range(qe.shape[1]) if qe[:, ax].any())
-        self._img_A = A.reshape(qe.shape[0], 3 * (n + 1))
-        jp = np.array([1.0, 1j, -1.0, -1j])[np.arange(n + 1) % 4]              # j^k
-        self._img_jpow = np.stack([jp.real, jp.imag], axis=1)
+        self._mono_j = idx[:, 0]
+        self._mono_e = idx[:, 1:]
+        self._mono_val = val
+        self._select = (idx[:, 0, None] == np.arange(n + 1)[None, :]).astype(float)
+        j = np.arange(n + 1)
+        self._re_sign = np.array([1.0, 0.0, -1.0, 0.0])[j % 4]   # Re (j w)^k / w^k
+        self._im_sign = np.array([0.0, 1.0, 0.0, -1.0])[j % 4]
 
     @property
     def chunk(self) -> int:
@@ -232,10 +230,12 @@ class BernsteinOracle:
             raw = b if want_raw else None
         for pos, zd in enumerate(self._qzdims):
             lo, hi = zlo[:, zd], zhi[:, zd]
-            b = _transform(b, pos + 3, lo, hi)
-            babs = _transform(babs, pos + 3, lo, hi, absolute=True)
+            M = None if b.shape[pos + 3] == 2 else bernstein_matrices(lo, hi,
+                                                                      b.shape[pos + 3] - 1)
+            b = _transform(b, pos + 3, lo, hi, M=M)
+            babs = _transform(babs, pos + 3, lo, hi, absolute=True, M=M)
             if raw is not None:
-                raw = _transform(raw, pos + 3, lo, hi)
+                raw = _transform(raw, pos + 3, lo, hi, M=M)
         out = {"zlo": zlo, "zhi": zhi, "wc": wc, "RI": b.reshape(K, G, 2, -1),
                "RIabs": babs.reshape(K, G, 2, -1)}
         if raw is not None:
@@ -333,26 +333,28 @@ class BernsteinOracle:
         return lb, mag
 
     def image(self, w, z) -> np.ndarray:
-        """``p(jw)`` at points ``z = (k1, k2, q...)``, from the family's non-zero terms."""
+        """``p(jw)`` at points ``z``, from the family's non-zero monomials."""
         z = np.asarray(z, dtype=float)
         w = np.asarray(w, dtype=float)
-        K = z.shape[0]
+        mono = np.broadcast_to(self._mono_val, (z.shape[0], self._mono_val.size)).copy()
+        for ax in range(self._mono_e.shape[1]):
+            e = self._mono_e[:, ax]
+            if not np.any(e):
+                continue
+            if e.max() == 1:
+                sel = np.flatnonzero(e)
+                mono[:, sel] *= z[:, ax, None]
+            else:                                   # powers once, then gathered
+                zp = np.cumprod(np.concatenate([np.ones((z.shape[0], 1)),
+                                                np.repeat(z[:, ax, None], e.max(), 1)],
+                                               axis=1), axis=1)
+                mono *= zp[:, e]
+        c = mono @ self._select                                   # (K, n+1) coefficients
         n = self.family.degree
-        if self._img_qaxes:
-            Q = np.ones((K, self._img_qe.shape[0]))
-            for ax in self._img_qaxes:
-                e = self._img_qe[:, ax]
-                zp = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(
-                    z[:, 2 + ax, None], int(e.max()), 1)], axis=1), axis=1)
-                Q *= zp[:, e]
-            V = (Q @ self._img_A).reshape(K, 3, n + 1)
-        else:
-            V = np.broadcast_to(self._img_A.reshape(1, 3, n + 1), (K, 3, n + 1))
-        c = V[:, 0] + z[:, 0, None] * V[:, 1] + z[:, 1, None] * V[:, 2]
-        wp = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(w[:, None], n, 1)],
+        wp = np.cumprod(np.concatenate([np.ones((w.size, 1)), np.repeat(w[:, None], n, 1)],
                                        axis=1), axis=1)
-        ri = (c * wp) @ self._img_jpow
-        return ri[:, 0] + 1j * ri[:, 1]
+        cw = c * wp
+        return cw @ self._re_sign + 1j * (cw @ self._im_sign)
 
     def modulus(self, ctx):
         """No Rouche test for a generic family."""
@@ -376,8 +378,6 @@ class BernsteinOracle:
         polynomial's value there), in balls like everything else
         (:class:`~robustyaw.region.arb_bernstein.BallBernstein`).
         """
-        from robustyaw.region.arb_bernstein import BallBernstein
-
         ball = BallBernstein(self.family.exact_tensor_entries(), self._shape)
         return ball.positive(np.asarray(d, dtype=complex), np.asarray(zlo, dtype=float),
                              np.asarray(zhi, dtype=float))
@@ -399,10 +399,11 @@ class BernsteinOracle:
         return ok
 
 
-def _transform(b, axis, lo, hi, absolute=False):
+def _transform(b, axis, lo, hi, absolute=False, M=None):
     """Bernstein transform of ``b`` (boxes first) along ``axis`` over ``[lo, hi]`` per box.
 
-    ``absolute``: apply ``|M|`` (``b`` holds magnitudes already).
+    ``absolute``: apply ``|M|`` (``b`` holds magnitudes already). ``M``: the boxes'
+    :func:`~robustyaw.analyses.bernstein.bernstein_matrices` when already computed.
     """
     n = b.shape[axis] - 1
     if n == 1:  # b_0 = c_0 + lo c_1, b_1 = c_0 + hi c_1
@@ -418,7 +419,8 @@ def _transform(b, axis, lo, hi, absolute=False):
         np.multiply(hi, c1, out=out[pre + (1,)])
         out[pre + (1,)] += c0
         return out
-    M = bernstein_matrices(lo, hi, n)
+    if M is None:
+        M = bernstein_matrices(lo, hi, n)
     if absolute:
         M = np.abs(M)
     moved = np.moveaxis(b, axis, -1)
@@ -509,20 +511,7 @@ def arb_power_ranges(entries, shape, n, zlo_row, zhi_row):
 
     ``entries`` are the family's exact tensor entries ``(index, Fraction)`` (index 0 the
     power of ``s``); the range of power ``j`` is enclosed by its Bernstein coefficients on
-    the box ``[zlo_row[1:], zhi_row[1:]]``, computed in arb balls.
+    the box ``[zlo_row[1:], zhi_row[1:]]``, computed in arb balls
+    (:func:`~robustyaw.region.arb_bernstein.ball_power_ranges`).
     """
-    import flint
-
-    lo_b, hi_b = [], []
-    sub = shape[1:]
-    for j in range(n + 1):
-        F = {idx[1:]: flint.arb(flint.fmpq(c.numerator, c.denominator))
-             for idx, c in entries if idx[0] == j}
-        Fd = _dense(F, sub)
-        for ax, size in enumerate(sub):
-            if size > 1:
-                Fd = _transform_axis(Fd, sub, ax, _arb_matrix(
-                    float(zlo_row[ax + 1]), float(zhi_row[ax + 1]), size - 1))
-        lo_b.append(min((x.lower() for x in Fd), key=float))
-        hi_b.append(max((x.upper() for x in Fd), key=float))
-    return lo_b, hi_b
+    return ball_power_ranges(entries, shape, n, zlo_row, zhi_row)
