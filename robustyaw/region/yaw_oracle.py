@@ -23,7 +23,7 @@ import robustyaw.region.yaw_kernel as K
 from robustyaw.errors import RegionError
 from robustyaw.family.yaw import YAW_GAINS, YAW_PARAMS, YawFamily
 
-__all__ = ["YawOracle"]
+__all__ = ["YawOracle", "lower_min", "quad_min"]
 
 
 def _q(zlo: np.ndarray, zhi: np.ndarray) -> np.ndarray:
@@ -105,7 +105,7 @@ class YawOracle:
                          for r in range(zlo.shape[0])], dtype=bool)
 
 
-def _lower_min(*xs):
+def lower_min(*xs):
     """Exact lower bound of ``min(xs)`` (compares exact lower endpoints)."""
     best = xs[0].lower()
     for x in xs[1:]:
@@ -115,19 +115,19 @@ def _lower_min(*xs):
     return best
 
 
-def _quad_min(alpha, bb, lo, hi):
+def quad_min(alpha, bb, lo, hi):
     """Lower bound of ``alpha t^2 + bb t`` over ``t in [lo, hi]`` (arb; lo > 0)."""
     g_lo = alpha * lo * lo + bb * lo
     g_hi = alpha * hi * hi + bb * hi
     if alpha > 0:
         ts = -bb / (2 * alpha)
         if ts.upper() < lo or ts.lower() > hi:  # vertex outside: convex, min at an end
-            return _lower_min(g_lo, g_hi)
-        return _lower_min(g_lo, g_hi, -(bb * bb) / (4 * alpha))
+            return lower_min(g_lo, g_hi)
+        return lower_min(g_lo, g_hi, -(bb * bb) / (4 * alpha))
     if alpha < 0:  # concave: minimum at an end
-        return _lower_min(g_lo, g_hi)
+        return lower_min(g_lo, g_hi)
     # sign of alpha unknown: bound the two terms separately
-    return _lower_min(alpha * lo * lo, alpha * hi * hi) + _lower_min(bb * lo, bb * hi)
+    return lower_min(alpha * lo * lo, alpha * hi * hi) + lower_min(bb * lo, bb * hi)
 
 
 def _rigorous_support(d: complex, zlo, zhi) -> bool:
@@ -153,11 +153,11 @@ def _rigorous_support(d: complex, zlo, zhi) -> bool:
         alpha = dr * w4 + di * t1 * w5
         beta = 2 * (dr * t1 * w4 - di * w3)
         gamma = -dr * w2 - di * t1 * w3
-        bb = _lower_min(beta * zl, beta * zh)
-        cands.append(_quad_min(alpha, bb, t2l, t2h) + gamma)
-    a_min = _lower_min(*cands)
-    g_min = _lower_min(dr * kpl, dr * kph) + _lower_min(di * w * kdl, di * w * kdh)
-    bg_min = _lower_min(bl * g_min, bh * g_min)
+        bb = lower_min(beta * zl, beta * zh)
+        cands.append(quad_min(alpha, bb, t2l, t2h) + gamma)
+    a_min = lower_min(*cands)
+    g_min = lower_min(dr * kpl, dr * kph) + lower_min(di * w * kdl, di * w * kdh)
+    bg_min = lower_min(bl * g_min, bh * g_min)
     # Lipschitz bound of d f_d/dw over [wl, wh] and the box: endpoint interval
     # arithmetic (every factor is positive except the gains), rounded outward
     wlo, whi = arb(wl), arb(wh)
@@ -165,14 +165,14 @@ def _rigorous_support(d: complex, zlo, zhi) -> bool:
     q4l, q4h = (t2l * t2l + 2 * zl * t1l * t2l).lower(), (t2h * t2h + 2 * zh * t1h * t2h).upper()
     q3l, q3h = (t1l + 2 * zl * t2l).lower(), (t1h + 2 * zh * t2h).upper()
     prods = (bl * kdl, bl * kdh, bh * kdl, bh * kdh)
-    q1l = _lower_min(*prods)
-    q1h = -_lower_min(*(-x for x in prods))
+    q1l = lower_min(*prods)
+    q1h = -lower_min(*(-x for x in prods))
     re_lo = (4 * q4l * wlo**3 - 2 * whi).lower()
     re_hi = (4 * q4h * whi**3 - 2 * wlo).upper()
     im_lo = (5 * q5l * wlo**4 - 3 * q3h * whi**2 + q1l).lower()
     im_hi = (5 * q5h * whi**4 - 3 * q3l * wlo**2 + q1h).upper()
-    l_re = -_lower_min(-abs(re_lo), -abs(re_hi))
-    l_im = -_lower_min(-abs(im_lo), -abs(im_hi))
+    l_re = -lower_min(-abs(re_lo), -abs(re_hi))
+    l_im = -lower_min(-abs(im_lo), -abs(im_hi))
     lip = (abs(dr) * l_re + abs(di) * l_im).upper()
     lb = a_min + bg_min - lip * h
     return bool(lb > 0)
@@ -196,7 +196,7 @@ def _rigorous_modulus(zlo, zhi) -> bool:
     elif vs.lower() > vh.upper():
         fmin = f(vh).lower()
     else:
-        fmin = _lower_min(f(vl), f(vh), 4 * z * z * (1 - z * z))
+        fmin = lower_min(f(vl), f(vh), 4 * z * z * (1 - z * z))
     if not fmin > 0:
         return False
     a_lo = wl * wl * (1 + (wl * t1l) ** 2).sqrt() * fmin.sqrt()
