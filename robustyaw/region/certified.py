@@ -344,7 +344,8 @@ def family_covers(have, want, skip: tuple[str, ...] = ()) -> list[Check]:
     try:
         same = (tuple(want.names) == tuple(have.names)
                 and tuple(want.gain_names) == tuple(have.gain_names)
-                and all(want.to_dict().get(k) == have.to_dict().get(k) for k in ("p0", "p1", "p2")))
+                and all(want.to_dict().get(k) == have.to_dict().get(k)
+                        for k in ("p0", "p1", "p2", "delayed")))
     except (AttributeError, KeyError, TypeError):
         same = False
     checks = [Check("the certified family has the claimed polynomials, parameters and gains",

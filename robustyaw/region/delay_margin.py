@@ -7,7 +7,9 @@ of the parameter box is stable for **every** delay in ``[0, T_c]``: each bisecti
 is one certified-engine proof (:mod:`robustyaw.region.delay`) over the box times
 ``[0, T]``; the budget is a number of steps, never seconds. The sampled delay margin
 (``PM / w_c`` at sampled members, :mod:`robustyaw.design.margins`) is an upper estimate;
-the certified one is a proof.
+the certified one is a proof. For the yaw family the proofs use the delayed yaw oracle
+(:class:`~robustyaw.region.yaw_delay_oracle.YawDelayOracle`, exact phase minimum per
+box), for any other family the generic delay oracle.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
 from robustyaw.validation import finite_float
 
-__all__ = ["DelayMargin", "certified_delay_margin", "delayed_gain_family"]
+__all__ = ["DelayMargin", "certified_delay_margin", "delayed_gain_family", "margin_oracle"]
 
 
 def delayed_gain_family(family: ParametricFamily, tmax: float,
@@ -46,6 +48,22 @@ def delayed_gain_family(family: ParametricFamily, tmax: float,
     return DelayFamily([repr(p) for p in polys[0]], *([zero] * family.n_gains),
                        delayed=[term], params=params, gains=family.gain_names,
                        name=f"{family.name} with loop delay")
+
+
+def margin_oracle(family: ParametricFamily, tmax: float):
+    """The oracle of the proofs for ``family`` with its gain terms delayed by ``[0, tmax]``:
+    the delayed yaw oracle for the yaw family, the generic delay oracle otherwise."""
+    from robustyaw.family.yaw import YAW_GAINS, YAW_PARAMS, YawFamily
+    from robustyaw.region.delay_oracle import DelayOracle
+    from robustyaw.region.yaw_delay_oracle import YawDelayOracle
+
+    fam = delayed_gain_family(family, tmax)
+    yaw = tuple(family.names) == YAW_PARAMS and tuple(family.gain_names) == YAW_GAINS \
+        and bool(np.all(family.lower > 0))
+    if yaw:
+        ref, have = YawFamily(*family.box).to_dict(), family.to_dict()
+        yaw = all(have.get(k) == ref.get(k) for k in ("p0", "p1", "p2"))
+    return YawDelayOracle(fam) if yaw else DelayOracle(fam)
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,15 +99,20 @@ class DelayMargin:
         by ``[0, value]``, these ``gains``, then the certificate (ball arithmetic)."""
         if self.certificate is None or not np.isfinite(self.value):
             return False
-        want = delayed_gain_family(family, self.value).to_dict()
-        have = self.oracle.family.to_dict()
+        try:
+            oracle = margin_oracle(family, self.value)
+        except (ValueError, TypeError):
+            return False
+        want = oracle.family.to_dict()
+        have = self.family.to_dict() if hasattr(self.family, "to_dict") else None
         g = np.zeros(2)
         g[:family.n_gains] = np.asarray(gains, float).reshape(-1)[:family.n_gains]
         cell = np.array([[g[0], g[0], g[1], g[1]]])
         if have != want or not np.array_equal(self.certificate.cells, cell) \
                 or self.certificate.boxes is not None:
             return False
-        return bool(verify_cells(self.oracle, self.certificate, rigorous=rigorous).all())
+        # the claim's own oracle re-checks the stored boxes (never the stored oracle)
+        return bool(verify_cells(oracle, self.certificate, rigorous=rigorous).all())
 
     def summary(self) -> str:
         """One line."""
@@ -123,7 +146,6 @@ def certified_delay_margin(family_or_scenario, gains, *, t_max: float = 1.0,
         Most engine proofs (the budget).
     """
     from robustyaw.family.yaw import YawFamily
-    from robustyaw.region.delay_oracle import DelayOracle
     from robustyaw.region.robust import gains_vector
 
     if isinstance(family_or_scenario, ParametricFamily):
@@ -144,7 +166,7 @@ def certified_delay_margin(family_or_scenario, gains, *, t_max: float = 1.0,
     cell = np.array([[g[0], g[0], g[1], g[1]]])
 
     def attempt(T):
-        o = DelayOracle(delayed_gain_family(fam, T))
+        o = margin_oracle(fam, T)
         ok, cert = certify_cells(o, cell, settings=settings)
         return (o, cert) if ok[0] and verify_cells(o, cert)[0] else None
 

@@ -15,6 +15,12 @@ Two answers, with their provenance kept apart:
   (:mod:`robustyaw.region.certified`): a proof, re-checkable with
   ``certified.verify_all()``.
 
+With a loop delay in the scenario (``loop_delay = [T_lo, T_hi]``) the certified part is
+proven for the delayed family ``s^2 D(s) + b exp(-sT)(Kp + Kd s)`` and every delay in
+``[0, T_hi]`` (which covers the scenario's interval; :mod:`robustyaw.region.
+yaw_delay_oracle`), and ``delayed_sampled`` is the sampled region of that delayed family
+(:mod:`robustyaw.region.yaw_delay_region`), the outer estimate it is compared with.
+
 References
 ----------
 Source paper, section 5 (D-partition, eq. 19; Figs. 12-14), see ``docs/model.md``;
@@ -39,7 +45,7 @@ from robustyaw.analyses.dpartition import Region, stability_region
 from robustyaw.analyses.verification import VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
-from robustyaw.family.yaw import YawFamily
+from robustyaw.family.yaw import YawFamily, yaw_delay_family, yaw_family_for
 from robustyaw.model.published import PAPER_GAINS
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.certified import (
@@ -434,6 +440,9 @@ class GainRegion:
     timings : dict
         Wall-clock seconds per stage (``sampled``, ``certified``, ``total``) and
         process CPU seconds (``sampled_cpu``, ``certified_cpu``).
+    delayed_sampled : shapely geometry or None
+        With a loop delay: the sampled region of the delayed family over ``[0, T_hi]``
+        (evidence, outer estimate of the delayed region); None otherwise.
     """
 
     scenario: Scenario
@@ -441,17 +450,31 @@ class GainRegion:
     certified: CertifiedRegion
     resolution: RegionResolution
     timings: dict[str, float]
+    delayed_sampled: Any = None
+
+    @property
+    def sampled_area(self) -> float:
+        """Area of the sampled region the certified part is compared with (the delayed
+        one when the scenario has a loop delay)."""
+        return self.sampled.area if self.delayed_sampled is None else \
+            float(self.delayed_sampled.area)
 
     @property
     def conservatism(self) -> float:
-        """``certified.area / sampled.area`` (1 means nothing lost to the proof)."""
-        return self.certified.area / self.sampled.area if self.sampled.area > 0 else float("nan")
+        """``certified.area / sampled_area`` (1 means nothing lost to the proof)."""
+        a = self.sampled_area
+        return self.certified.area / a if a > 0 else float("nan")
+
+    def claim_family(self):
+        """The family the certified part is claimed for: the scenario's yaw family, with
+        its loop delay when it has one (:func:`robustyaw.family.yaw.yaw_family_for`)."""
+        return yaw_family_for(self.scenario)
 
     def verify(self, *, rigorous: bool = False, jobs: int = 1) -> VerificationReport:
-        """Re-check the certified part against the scenario's own family (its actuator box
-        and b range): :meth:`CertifiedRegion.verify` with that family as the claim."""
+        """Re-check the certified part against the scenario's own family (its actuator box,
+        b range and loop delay): :meth:`CertifiedRegion.verify` with it as the claim."""
         return self.certified.verify(rigorous=rigorous, jobs=jobs,
-                                     family=YawFamily.from_scenario(self.scenario))
+                                     family=self.claim_family())
 
     @property
     def worst_members(self) -> list[dict[str, Any]]:
@@ -469,6 +492,10 @@ class GainRegion:
             f"{self.sampled.members.shape[0]} members, {self.timings['sampled']:.2f} s",
             f"  certified (proof): area {self.certified.area:.4g} in "
             f"{self.certified.cells.shape[0]} cells, {self.timings['certified']:.2f} s",
+            *([] if self.delayed_sampled is None else [
+                f"  loop delay {list(self.scenario.loop_delay)} s: certified for every "
+                f"delay in [0, {self.scenario.loop_delay[1]:g}] s; sampled delayed region "
+                f"area {self.sampled_area:.4g}"]),
             f"  certified / sampled: {100 * self.conservatism:.2f} %",
             f"  paper gains ({kp}, {kd}): certified {bool(self.certified.contains(kp, kd))}",
         ]
@@ -489,7 +516,11 @@ class GainRegion:
             "resolution": self.resolution.to_dict(),
             "sampled": self.sampled.to_dict(),
             "certified": cert,
-            "areas": {"sampled": self.sampled.area, "certified": self.certified.area},
+            "areas": {"sampled": self.sampled.area, "certified": self.certified.area,
+                      **({} if self.delayed_sampled is None else
+                         {"sampled_delayed": self.sampled_area})},
+            "loop_delay_s": None if self.delayed_sampled is None else
+            [0.0, float(self.scenario.loop_delay[1])],
             "conservatism": self.conservatism,
             "paper_gains": list(PAPER_GAINS),
             "paper_gains_certified": bool(self.certified.contains(*PAPER_GAINS)),
@@ -549,20 +580,34 @@ def robust_gain_region(
         raise RegionError(f"`scenario` must be a Scenario, got {type(scenario).__name__}")
     t0, c0 = time.perf_counter(), time.process_time()
     sampled = sampled_region(scenario, res, progress)
+    geom = sampled.geometry
+    delayed = None
+    if scenario.loop_delay is None:
+        family = YawFamily.from_scenario(scenario)
+        oracle = YawOracle(family) if res.oracle == "exact" else BernsteinOracle(family)
+    else:     # proven for every delay in [0, T_hi] (the zero-delay member is the stable one)
+        from robustyaw.region.delay_oracle import DelayOracle
+        from robustyaw.region.yaw_delay_oracle import YawDelayOracle
+        from robustyaw.region.yaw_delay_region import delayed_sampled_region
+
+        family = yaw_delay_family(scenario.tau1, scenario.tau2, scenario.zeta,
+                                  scenario.b_range, (0.0, scenario.loop_delay[1]),
+                                  name=f"{scenario.name} (loop delay)")
+        oracle = YawDelayOracle(family) if res.oracle == "exact" else DelayOracle(family)
+        delayed = geom = shapely.intersection(geom, delayed_sampled_region(
+            family, (scenario.kp_range, scenario.kd_range)))
     t1, c1 = time.perf_counter(), time.process_time()
-    family = YawFamily.from_scenario(scenario)
-    oracle = YawOracle(family) if res.oracle == "exact" else BernsteinOracle(family)
 
     def level_progress(info):
         if progress is not None:
             progress("certified", info["depth"] + 1, info["max_depth"] + 1)
 
     certified = certified_region(oracle, (scenario.kp_range, scenario.kd_range),
-                                 sampled=sampled.geometry, budget=res.budget(),
+                                 sampled=geom, budget=res.budget(),
                                  settings=settings, progress=level_progress,
                                  recheck=res.recheck)
     t2, c2 = time.perf_counter(), time.process_time()
     timings = {"sampled": t1 - t0, "certified": t2 - t1, "total": t2 - t0,
                "sampled_cpu": c1 - c0, "certified_cpu": c2 - c1}
-    return GainRegion(scenario, sampled, certified, res, timings)
+    return GainRegion(scenario, sampled, certified, res, timings, delayed)
 
