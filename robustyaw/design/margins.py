@@ -437,3 +437,40 @@ def screening_margins(scenario, kp, kd, *, n_omega: int = 240, chunk: int = 2000
             v = np.where(stable, vals[key], 0.0).reshape(k, nm)
             out[key][s:s + k] = v.min(axis=1)
     return out
+
+
+def certified_delay(scenario, kp, kd, *, t_max: float = 1.0, tol: float = 0.002,
+                    max_steps: int = 14) -> dict[str, Any]:
+    """Certified delay margin of ``(kp, kd)`` over the scenario's whole box and burn
+    window, re-checked in ball arithmetic before it is reported, beside the sampled
+    ``PM / w_c`` (:func:`box_margins`) kept as evidence.
+
+    The proof (:func:`robustyaw.region.delay_margin.certified_delay_margin`): every member
+    ``s^2 D(s) + b exp(-sT)(Kp + Kd s)`` is stable for every loop delay
+    ``T in [0, certified_s]``; the budget is ``max_steps`` engine proofs (a bisection).
+
+    Returns
+    -------
+    dict
+        ``certified_s`` (None when nothing was proven or the re-check failed),
+        ``not_certified_s`` (smallest delay tried that failed; None when none failed),
+        ``verified`` (bool), ``steps``, ``n_boxes``.
+
+    Examples
+    --------
+    >>> from robustyaw import Scenario
+    >>> d = certified_delay(Scenario.paper(), 1.33, 0.2)
+    >>> d["verified"], 0.10 < d["certified_s"] < 0.12
+    (True, True)
+    """
+    from robustyaw.family.yaw import YawFamily
+    from robustyaw.region.delay_margin import certified_delay_margin
+
+    dm = certified_delay_margin(scenario, (kp, kd), t_max=t_max, tol=tol,
+                                max_steps=max_steps)
+    ok = bool(np.isfinite(dm.value)
+              and dm.verify(YawFamily.from_scenario(scenario), (kp, kd), rigorous=True))
+    return {"certified_s": float(dm.value) if ok else None,
+            "not_certified_s": float(dm.upper) if np.isfinite(dm.upper) else None,
+            "verified": ok, "steps": int(dm.steps),
+            "n_boxes": None if dm.certificate is None else int(dm.certificate.n_boxes)}

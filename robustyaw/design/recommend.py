@@ -10,7 +10,9 @@ found by a global search of the box (:mod:`robustyaw.sim.worst`), seeded by a Mo
 Carlo. The pair is then checked requirement by requirement
 (:func:`robustyaw.design.check.check_requirements`); the certified finite-burn bound is
 added by the study from its certificate. Stability of the pair is certified (region
-membership); every time-domain, margin and damping figure is **sampled evidence**.
+membership), and so is its delay margin (``certified_delay``, a bisection of engine
+proofs re-checked in ball arithmetic); every other time-domain, margin and damping figure
+is **sampled evidence**.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 
 from robustyaw.design.check import RequirementCheck, check_requirements
 from robustyaw.design.damping import damping_map, worst_case_damping
-from robustyaw.design.margins import box_margins
+from robustyaw.design.margins import box_margins, certified_delay
 from robustyaw.design.spec import zeta_spec as find_zeta_spec
 from robustyaw.design.tradeoff import pareto_design
 from robustyaw.errors import RegionError
@@ -260,6 +262,7 @@ def recommend_gains(
         z, a = worst_case_damping(scenario, gp, gd)
         bm = box_margins(scenario, gp, gd, n_grid=3, n_times=9)
         margins[key] = bm
+        cdm = certified_delay(scenario, gp, gd)
         frag = _fragility(region, gp, gd)
         cert = bool(region.certified.contains(gp, gd))
         checks[key] = check_requirements(scenario, key, certified=cert, fragility=frag,
@@ -280,6 +283,9 @@ def recommend_gains(
             "all_requirements_met": checks[key].all_met,
             **{f"worst_{k}": _finite_or_none(bm.worst(k)[0])
                for k in ("gm_upper", "pm", "delay", "disk_alpha")},
+            # the proof; worst_delay above is the sampled PM / w_c (evidence)
+            "certified_delay": cdm["certified_s"],
+            "certified_delay_not_certified": cdm["not_certified_s"],
         })
     cb(0.9)
     gains = [rec] + ([] if paper_gains is None else [paper_gains])

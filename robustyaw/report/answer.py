@@ -173,8 +173,12 @@ def _ranges(region: dict, rec: dict | None, tvr: dict | None = None) -> list[dic
         rows.append(_row(f"Kp interval at Kd = {gain_text(rec['kd_s'])} s",
                          "recommended Kd outside the certified region" if iv is None
                          else interval_text(iv), Evidence.CERTIFIED))
+    delay = region.get("loop_delay_s")
     rows.append(_row("certified area", f"{fmt(c['area_s'])} s "
-                     f"({pct(region.get('certified_fraction'))} of the sampled region)",
+                     f"({pct(region.get('certified_fraction'))} of the sampled region"
+                     + ("" if delay is None else
+                        f" of the delayed loop; every loop delay in "
+                        f"{interval_text(delay, 's')}") + ")",
                      Evidence.CERTIFIED))
     rows.append(_row("sampled region", f"Kp {interval_text(s['kp_extent'])}, "
                      f"Kd {interval_text(s['kd_extent_s'], 's')}", Evidence.SAMPLED))
@@ -244,9 +248,13 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
         if m is not None:
             parts.append(f"GM x{fmt(m['gain_margin_upper'], 3)}, PM "
                          f"{fmt(m['phase_margin_deg'], 3)} deg, delay "
-                         f"{fmt(m['delay_margin_s'], 3)} s")
+                         f"{fmt(m['delay_margin_s'], 3)} s (PM / w_c)")
         rows.append(_row("worst damping / margins over the box", "; ".join(parts),
                          Evidence.SAMPLED))
+    if m is not None and m.get("certified_delay_margin_s") is not None:
+        rows.append(_row("delay margin (every member stable for every loop delay up to it)",
+                         f"{fmt(m['certified_delay_margin_s'], 3)} s (sampled PM / w_c "
+                         f"{fmt(m['delay_margin_s'], 3)} s)", Evidence.CERTIFIED))
     mc = pair.get("monte_carlo")
     peak = pair.get("delta_abs_max_rad")
     limit = d["scenario"].get("delta_limit_rad")

@@ -332,9 +332,13 @@ def recommendation_card(d: dict[str, Any]) -> dict[str, Any]:
         if m.get("disk_margin_alpha") is not None:
             parts.append(f"disk {fmt(m['disk_margin_alpha'], 3)}")
         if m.get("delay_margin_s") is not None:
-            parts.append(f"delay {fmt(m['delay_margin_s'], 3)} s")
+            parts.append(f"delay {fmt(m['delay_margin_s'], 3)} s (PM / w_c)")
         rows.append(_row("worst margins over the box (loop at the actuator input)",
                          ", ".join(parts) or "-", Evidence.SAMPLED))
+        if m.get("certified_delay_margin_s") is not None:
+            rows.append(_row("delay margin (every member, every loop delay up to it)",
+                             f"{fmt(m['certified_delay_margin_s'], 3)} s",
+                             Evidence.CERTIFIED))
     if pair.get("worst_damping") is not None:
         rows.append(_row("worst dominant damping", fmt(pair["worst_damping"], 3),
                          Evidence.SAMPLED))

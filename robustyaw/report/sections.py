@@ -152,6 +152,7 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
                      fmt(peak, 4), fmt(None if peak is None else peak <= limit),
                      fmt(p.get("worst_psi_ratio"), 4),
                      fmt(p["fragility_radius"], 3), fmt(m.get("phase_margin_deg"), 3),
+                     fmt(m.get("certified_delay_margin_s"), 3),
                      fmt(m.get("delay_margin_s"), 3)))
     rec = d["recommended"]
     des = d["design"]
@@ -174,7 +175,8 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         "worst Re s, 1/s (sampled)", "worst peak |delta|, rad (search)",
         "within the engine limit (sampled)", "worst |psi(t1)|/|psi(t0)| (search)",
         "margin to the boundary",
-        "worst phase margin, deg (sampled)", "worst delay margin, s (sampled)"), tuple(rows))]
+        "worst phase margin, deg (sampled)", "delay margin, s (certified)",
+        "worst delay margin PM / w_c, s (sampled)"), tuple(rows))]
     sec.tables += requirement_tables(_pair_rows(d), pair_name)
     trade = des.get("tradeoff")
     for t in (search_table(_pair_rows(d), pair_name), cost_table(trade),

@@ -104,7 +104,7 @@ def region_data(region, recommended, scenario, full: bool) -> dict[str, Any]:
     """Certified and sampled region: areas, extents, pieces (polygons of the union)."""
     cert, samp = region.certified, region.sampled
     cg = cert.geometry
-    c_area, s_area = float(cert.area), float(samp.area)
+    c_area, s_area = float(cert.area), float(getattr(region, "sampled_area", samp.area))
     cb = None if cg.is_empty else cg.bounds
     sb = samp.geometry.bounds
     rec_iv = None
@@ -143,6 +143,12 @@ def region_data(region, recommended, scenario, full: bool) -> dict[str, Any]:
                                                          scenario.kd_range),
         },
         "certified_fraction": c_area / s_area if s_area > 0 else None,
+        # with a loop delay: certified for every delay in [0, T_hi], compared with the
+        # sampled region of the delayed family (evidence)
+        "loop_delay_s": None if getattr(region, "delayed_sampled", None) is None
+        else [0.0, float(scenario.loop_delay[1])],
+        "sampled_delayed_area_s": None if getattr(region, "delayed_sampled", None) is None
+        else float(region.sampled_area),
         "resolution": jsonable(getattr(region, "resolution", None)),
         "timings_s": jsonable(getattr(region, "timings", {})),
     }
@@ -193,7 +199,8 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
         "margins": None if "worst_pm" not in row else {
             "gain_margin_upper": row.get("worst_gm_upper"),
             "phase_margin_deg": row.get("worst_pm"),
-            "delay_margin_s": row.get("worst_delay"),
+            "delay_margin_s": row.get("worst_delay"),        # sampled PM / w_c (evidence)
+            "certified_delay_margin_s": row.get("certified_delay"),      # proof
             "disk_margin_alpha": row.get("worst_disk_alpha")},
         "monte_carlo": None, "time_varying": None, "checks": None, "finite_burn": None,
         "time_varying_cell": tv_cell,
