@@ -167,15 +167,19 @@ def test_scenario_loop_delay_validated_and_round_trips():
     assert isinstance(yaw_family_for(Scenario.paper()), YawFamily)
 
 
+#: The recommended gains on the paper scenario (README, design section).
+RECOMMENDED = (0.5806, 0.4322)
+
+
 @pytest.fixture(scope="module")
 def margin_recommended():
-    return certified_delay_margin(Scenario.paper(), (0.2975, 0.825), t_max=1.0, tol=0.004)
+    return certified_delay_margin(Scenario.paper(), RECOMMENDED, t_max=1.0, tol=0.004)
 
 
 def test_certified_delay_margin_against_sampled_and_brute_force(margin_recommended):
     dm = margin_recommended
     sc = Scenario.paper()
-    s_margin, member = box_margins(sc, 0.2975, 0.825).worst("delay")
+    s_margin, member = box_margins(sc, *RECOMMENDED).worst("delay")
     # the proof never exceeds the sampled margin (PM / w_c), and is tight to the bisection
     assert dm.value <= s_margin + 1e-9 and dm.value > 0.97 * s_margin
     fam = yaw_delay_family(sc.tau1, sc.tau2, sc.zeta, sc.b_range, (0, 1.0))
@@ -184,27 +188,37 @@ def test_certified_delay_margin_against_sampled_and_brute_force(margin_recommend
     axes = [np.linspace(lo, hi, 3) for lo, hi in fam.box[:4]]
     q = np.array(list(itertools.product(*axes)))
     qq = np.c_[q, np.full(len(q), dm.value)]
-    co, de = fam.term_coefficients(qq, [0.2975, 0.825])
+    co, de = fam.term_coefficients(qq, [*RECOMMENDED])
     assert (unstable_root_count(co, de) == 0).all()
     assert max(spectral_abscissa(c, d, nodes=24)
                for c, d in zip(co[::10], de[::10], strict=True)) < 0
     # ... and 2 % beyond the sampled margin its worst member is unstable
     w = {**member, "b": -member["a"], "T": 1.02 * s_margin}
-    co, de = fam.term_coefficients({k: w[k] for k in fam.names}, [0.2975, 0.825])
+    co, de = fam.term_coefficients({k: w[k] for k in fam.names}, [*RECOMMENDED])
     assert spectral_abscissa(co[0], de[0], nodes=40) > 0
 
 
 def test_delay_margin_verify_checks_the_claim(margin_recommended):
     dm = margin_recommended
     fam = YawFamily.from_scenario(Scenario.paper())
-    assert dm.verify(fam, (0.2975, 0.825), rigorous=False)
-    assert not dm.verify(fam, (0.3, 0.825), rigorous=False)
-    assert not dataclasses.replace(dm, value=dm.value * 1.1).verify(fam, (0.2975, 0.825),
+    assert dm.verify(fam, RECOMMENDED, rigorous=False)
+    assert not dm.verify(fam, (0.6, RECOMMENDED[1]), rigorous=False)
+    assert not dataclasses.replace(dm, value=dm.value * 1.1).verify(fam, RECOMMENDED,
                                                                     rigorous=False)
-    assert not dm.verify(fam.with_box({"zeta": (0.05, 0.4)}), (0.2975, 0.825),
+    assert not dm.verify(fam.with_box({"zeta": (0.05, 0.4)}), RECOMMENDED,
                          rigorous=False)
+    # a stored oracle that accepts anything does not help: verify builds the claim's own
+
+    class Yes:
+        family = dm.family
+
+        def __getattr__(self, name):
+            return lambda *a, **k: np.ones(a[0].shape[0] if a else 1, bool)
+
     bad = dataclasses.replace(dm.certificate, direction=-dm.certificate.direction)
-    assert not dataclasses.replace(dm, certificate=bad).verify(fam, (0.2975, 0.825),
+    assert not dataclasses.replace(dm, certificate=bad, oracle=Yes()).verify(
+        fam, RECOMMENDED, rigorous=False)
+    assert not dataclasses.replace(dm, certificate=bad).verify(fam, RECOMMENDED,
                                                                rigorous=False)
 
 

@@ -221,6 +221,8 @@ class CertifiedRegion:
         """Per cell: its member box (per-cell box, or the family's) contains ``[lo, hi]``."""
         n = self.cells.shape[0]
         b = self.certificates.boxes
+        if len(lo) != self.family.n_params:       # another family's parameters
+            return np.zeros(n, dtype=bool)
         if b is None:
             cover = bool(np.all(self.family.lower <= lo) and np.all(hi <= self.family.upper))
             return np.full(n, cover)
