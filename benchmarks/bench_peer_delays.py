@@ -142,7 +142,7 @@ def main(argv=None) -> int:
                "ry_rss_mb": ry_res["rss_mb"], "ry_share": ry_res["share"]}
         bad_ry = unstable_at(ex, fam, draw(ry_cells, args.points, rng))
         row["ry_points_unstable"] = int(bad_ry.sum())
-        if peer:
+        if peer and "peer_chEq" in ex:      # examples the peer states otherwise: ours only
             with tempfile.TemporaryDirectory() as tmp:
                 o = Path(tmp) / "out.m"
                 opts = ["-j", "-f"] + ([] if ex["name"].startswith("crane")
