@@ -43,6 +43,7 @@ def test_crane_zero_delay_member_is_the_undelayed_crane():
 
 @pytest.mark.parametrize("name", [pytest.param("haag2009ex5", marks=pytest.mark.slow),
                                   pytest.param("haag2009ex6", marks=pytest.mark.slow),
+                                  pytest.param("haag2009ex3", marks=pytest.mark.slow),
                                   "lescher2011ex1"])
 def test_coarse_maps_are_sound(name):
     ex = EXAMPLES[name]
@@ -74,3 +75,40 @@ def test_haag_ex5_delay_free_corner_is_stable_and_far_corner_not():
     assert spectral_abscissa(co[0], de[0]) == pytest.approx(-3.0)
     co, de = fam.term_coefficients({"T_d1": 4.0, "T_d2": 4.0}, None)
     assert spectral_abscissa(co[0], de[0], nodes=60) > 0
+
+
+def _value(name, point, s):
+    fam = DelayFamily.from_dict(EXAMPLES[name]["family"])
+    co, de = fam.term_coefficients({k: point[k] for k in fam.names}, None)
+    return sum(np.polyval(co[0, i], s) * np.exp(-s * de[0, i]) for i in range(co.shape[1]))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_new_examples_match_the_published_characteristic_equations(seed):
+    """haag2009ex2, ex3 and lescher2011ex2 against the characteristic equations as the
+    papers (and the peer's chEq files) write them, in z = exp(-s T)."""
+    rng = np.random.default_rng(seed)
+    T = rng.uniform(0, 3)
+    s = complex(rng.uniform(-1, 1), rng.uniform(0, 3))
+    z = np.exp(-T * s)
+    d1, d2, d3, d4 = rng.uniform(-1, 1, 4)
+    # Haag et al. 2009, ex. 2 (epsilon = 0): (z + 2)(10 z + 9)/10 + (2 z + 2.9) s + s^2
+    want = (z + 2) * (10 * z + 9) / 10 + (2 * z + 2.9) * s + s * s
+    assert _value("haag2009ex2", {"T_d1": T, "unused": 0.5}, s) == pytest.approx(want)
+    # ex. 3: 111 - 22.1 z - 185.1 z^2 + 119.4 z^3 + (45.5 - 116.8 z + 90.9 z^2) s
+    #        + (6 + 0.9 z) s^2 + s^3
+    want = (111 - 22.1 * z - 185.1 * z**2 + 119.4 * z**3
+            + (45.5 - 116.8 * z + 90.9 * z**2) * s + (6 + 0.9 * z) * s**2 + s**3)
+    assert _value("haag2009ex3", {"T_d1": T, "unused": 0.5}, s) == pytest.approx(want)
+    # Lescher and Roos 2011, ex. 2
+    want = ((16 * d1 - 10 * z + d3 * z - 20) * (d2 - 20 * z + 6 * d4 * z - 18) / 200
+            + (2 * z - d2 / 20 - 8 * d1 / 5 - d3 * z / 10 - 3 * d4 * z / 10 + 2.9) * s + s * s)
+    got = _value("lescher2011ex2", {"delta_1": d1, "delta_2": d2, "delta_3": d3,
+                                    "delta_4": d4, "T_d1": T, "unused": 0.5}, s)
+    assert got == pytest.approx(want)
+
+
+def test_haag_ex1_is_marginal_at_pi():
+    """Haag et al. 2009, example 1: s^2 + s + 1 + s exp(-s T) has the root s = j at
+    T = pi (1 - 1 + j + j exp(-j pi) = 0), so no map cell containing T = pi is certified."""
+    assert abs(_value("haag2009ex1", {"T_d1": np.pi, "unused": 0.5}, 1j)) < 1e-12
