@@ -203,3 +203,16 @@ def test_certified_delay_margin_on_another_vehicle_below_the_sampled_one():
     w = {**member, "b": -member["a"], "T": 1.02 * sampled}
     co, de = fam.term_coefficients({k: w[k] for k in fam.names}, [2.0, 0.5])
     assert spectral_abscissa(co[0], de[0], nodes=40) > 0
+
+
+def test_robust_region_of_the_delayed_yaw_family_uses_its_oracle():
+    from robustyaw.region.certified import RefinementBudget
+    from robustyaw.region.robust import robust_region, robust_stability
+
+    fam = fam_of(0.02)
+    r = robust_region(fam, ((0.0, 10.0), (0.0, 1.5)),
+                      budget=RefinementBudget(grid=(6, 6), max_depth=2))
+    assert r.certified.oracle.name == "yaw-delay-exact" and r.certified.area > 0
+    assert r.certified.geometry.difference(r.sampled_geometry).area <= 1e-9
+    assert r.conservatism > 0.75          # two refinements only
+    assert robust_stability(fam, (1.0, 0.4)).verdict.name == "CERTIFIED_STABLE"

@@ -66,8 +66,12 @@ def _oracle(family, oracle):
     if oracle is None:
         if isinstance(family, DelayFamily):
             from robustyaw.region.delay_oracle import DelayOracle
+            from robustyaw.region.yaw_delay_oracle import YawDelayOracle
 
-            return DelayOracle(family)
+            try:       # the delayed yaw loop from zero delay: its own tight oracle
+                return YawDelayOracle(family)
+            except RegionError:
+                return DelayOracle(family)
         return BernsteinOracle(family)
     if oracle.family is not family:
         raise RegionError("`oracle` was built for another family")
@@ -329,7 +333,15 @@ def robust_region(family: ParametricFamily, bounds, *, oracle=None, n_samples: i
 
             orc = DelayOracle(family, anchors=True)
         q = sample_members(family, min(n_samples, 2))
-        geom = delay_sampled_region(family, b1, b2, n_samples=min(n_samples, 2))
+        from robustyaw.region.yaw_delay_oracle import YawDelayOracle
+
+        if isinstance(orc, YawDelayOracle):     # the delayed yaw loop's D-partition
+            from robustyaw.region.yaw_delay_region import delayed_members, delayed_sampled_region
+
+            q = delayed_members(family)
+            geom = delayed_sampled_region(family, (b1, b2))
+        else:
+            geom = delay_sampled_region(family, b1, b2, n_samples=min(n_samples, 2))
     else:
         q = sample_members(family, n_samples)
         p0s, p1s, p2s = _member_polys(family, q)
