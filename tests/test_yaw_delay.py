@@ -216,3 +216,17 @@ def test_robust_region_of_the_delayed_yaw_family_uses_its_oracle():
     assert r.certified.geometry.difference(r.sampled_geometry).area <= 1e-9
     assert r.conservatism > 0.75          # two refinements only
     assert robust_stability(fam, (1.0, 0.4)).verdict.name == "CERTIFIED_STABLE"
+
+
+@pytest.mark.slow
+def test_paper_box_with_a_20_ms_loop_delay(paper_region):
+    """The paper's box with loop_delay = [0, 0.02] s at the default resolution: >= 90 %
+    of the sampled delayed region certified, never outside it, smaller than the
+    undelayed region, and re-checked against the delayed claim."""
+    sc = dataclasses.replace(Scenario.paper(), loop_delay=(0.0, 0.02))
+    r = robust_gain_region(sc)
+    assert r.conservatism >= 0.9
+    assert r.certified.geometry.difference(r.delayed_sampled).area <= 1e-9
+    assert r.certified.area < paper_region.certified.area
+    assert r.sampled_area < paper_region.sampled.area
+    assert r.verify()

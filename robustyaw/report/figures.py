@@ -187,6 +187,9 @@ def _draw_region(ax, region: dict, tvr: dict | None, gains: dict[str, tuple[floa
           label="certified (proof)")
     _outline(ax, samp["polygons"], color=_COLOURS["sampled"], lw=1.8, ls="--",
              label="sampled (evidence)")
+    if region.get("sampled_delayed_polygons"):
+        _outline(ax, region["sampled_delayed_polygons"], color=_COLOURS["sampled"], lw=1.4,
+                 ls=":", label="sampled, with the loop delay (evidence)")
     if tvr and tvr.get("available") and tvr.get("cells"):
         _cells(ax, tvr["cells"], fc=_COLOURS["time_varying"], ec="white", lw=0.4, alpha=0.85,
                zorder=4, label="time-varying certified cells (one LMI each)")

@@ -118,6 +118,13 @@ def region_data(region, recommended, scenario, full: bool) -> dict[str, Any]:
                         "boundary_share": w.get("boundary_share")})
     cdict = cert.to_dict() if hasattr(cert, "to_dict") else {}
     sdict = samp.to_dict() if hasattr(samp, "to_dict") else {}
+    delayed_polys = None
+    if getattr(region, "delayed_sampled", None) is not None:
+        import shapely
+
+        delayed_polys = [_rounded(np.asarray(g.exterior.coords))
+                         for g in shapely.get_parts(region.delayed_sampled)
+                         if g.geom_type == "Polygon" and not g.is_empty]
     out = {
         "available": True, "reason": None,
         "certified": {
@@ -149,6 +156,7 @@ def region_data(region, recommended, scenario, full: bool) -> dict[str, Any]:
         else [0.0, float(scenario.loop_delay[1])],
         "sampled_delayed_area_s": None if getattr(region, "delayed_sampled", None) is None
         else float(region.sampled_area),
+        "sampled_delayed_polygons": delayed_polys,
         "resolution": jsonable(getattr(region, "resolution", None)),
         "timings_s": jsonable(getattr(region, "timings", {})),
     }
