@@ -40,6 +40,11 @@ def other_regions():
                                   resolution=RES) for T in (0.0, 0.02, 0.04)}
 
 
+@pytest.fixture(scope="module")
+def other_undelayed():
+    return robust_gain_region(OTHER, resolution=RES)
+
+
 def test_bound_below_the_sampled_minimum():
     rng = np.random.default_rng(3)
     fam = fam_of(0.05)
@@ -93,8 +98,8 @@ def test_zero_delay_cells_agree_with_the_undelayed_oracle():
     assert ok_d.sum() > 5 and np.array_equal(ok_d, ok_u)
 
 
-def test_zero_delay_region_equals_the_undelayed_region(other_regions):
-    undelayed = robust_gain_region(OTHER, resolution=RES)
+def test_zero_delay_region_equals_the_undelayed_region(other_regions, other_undelayed):
+    undelayed = other_undelayed
     r0 = other_regions[0.0]
     assert r0.certified.area == pytest.approx(undelayed.certified.area, rel=2e-3)
     assert r0.sampled_area == pytest.approx(undelayed.sampled.area, rel=2e-3)
@@ -230,3 +235,17 @@ def test_paper_box_with_a_20_ms_loop_delay(paper_region):
     assert r.certified.area < paper_region.certified.area
     assert r.sampled_area < paper_region.sampled.area
     assert r.verify()
+
+
+def test_report_region_data_names_the_delay(other_regions, other_undelayed):
+    from robustyaw.study.results import region_data
+
+    r = other_regions[0.02]
+    d = region_data(r, None, r.scenario, False)
+    assert d["loop_delay_s"] == [0.0, 0.02]
+    assert d["certified_fraction"] == pytest.approx(r.conservatism)
+    assert d["sampled_delayed_area_s"] == pytest.approx(r.delayed_sampled.area)
+    area = sum(shapely.Polygon(p).area for p in d["sampled_delayed_polygons"])
+    assert area >= r.delayed_sampled.area * 0.999
+    und = region_data(other_undelayed, None, OTHER, False)
+    assert und["loop_delay_s"] is None and und["sampled_delayed_polygons"] is None
