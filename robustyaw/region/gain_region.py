@@ -45,7 +45,7 @@ from robustyaw.analyses.dpartition import Region, stability_region
 from robustyaw.analyses.verification import VerificationReport
 from robustyaw.errors import RegionError
 from robustyaw.family.frozen import actuator_samples, characteristic_coefficients
-from robustyaw.family.yaw import YawFamily, yaw_delay_family, yaw_family_for
+from robustyaw.family.yaw import YawFamily, yaw_family_for
 from robustyaw.model.published import PAPER_GAINS
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.certified import (
@@ -586,16 +586,10 @@ def robust_gain_region(
         family = YawFamily.from_scenario(scenario)
         oracle = YawOracle(family) if res.oracle == "exact" else BernsteinOracle(family)
     else:     # proven for every delay in [0, T_hi] (the zero-delay member is the stable one)
-        from robustyaw.region.delay_oracle import DelayOracle
-        from robustyaw.region.yaw_delay_oracle import YawDelayOracle
-        from robustyaw.region.yaw_delay_region import delayed_sampled_region
+        from robustyaw.region.yaw_delay_region import delayed_problem
 
-        family = yaw_delay_family(scenario.tau1, scenario.tau2, scenario.zeta,
-                                  scenario.b_range, (0.0, scenario.loop_delay[1]),
-                                  name=f"{scenario.name} (loop delay)")
-        oracle = YawDelayOracle(family) if res.oracle == "exact" else DelayOracle(family)
-        delayed = geom = shapely.intersection(geom, delayed_sampled_region(
-            family, (scenario.kp_range, scenario.kd_range)))
+        _, oracle, delayed = delayed_problem(scenario, exact=res.oracle == "exact")
+        geom = delayed = shapely.intersection(geom, delayed)
     t1, c1 = time.perf_counter(), time.process_time()
 
     def level_progress(info):

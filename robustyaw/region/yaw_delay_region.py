@@ -30,7 +30,7 @@ import shapely
 from robustyaw.analyses.quasipolynomial import unstable_root_count
 from robustyaw.family.delay import DelayFamily
 
-__all__ = ["delayed_sampled_region", "delayed_members"]
+__all__ = ["delayed_sampled_region", "delayed_members", "delayed_problem"]
 
 
 def delayed_members(family: DelayFamily) -> np.ndarray:
@@ -104,3 +104,21 @@ def delayed_sampled_region(family: DelayFamily, window, *, n_freq: int = 3000):
         if geom.is_empty:
             break
     return geom
+
+
+def delayed_problem(scenario, *, exact: bool = True):
+    """A scenario with a loop delay ``[T_lo, T_hi]``: ``(family, oracle, sampled)``, the
+    delayed yaw family over ``[0, T_hi]`` (it covers the scenario's interval; the zero-delay
+    member is the stable one), its oracle (:class:`~robustyaw.region.yaw_delay_oracle.
+    YawDelayOracle`, or the generic delay oracle with ``exact=False``) and its sampled
+    region in the scenario's gain window."""
+    from robustyaw.family.yaw import yaw_delay_family
+    from robustyaw.region.delay_oracle import DelayOracle
+    from robustyaw.region.yaw_delay_oracle import YawDelayOracle
+
+    family = yaw_delay_family(scenario.tau1, scenario.tau2, scenario.zeta, scenario.b_range,
+                              (0.0, scenario.loop_delay[1]),
+                              name=f"{scenario.name} (loop delay)")
+    oracle = YawDelayOracle(family) if exact else DelayOracle(family)
+    return family, oracle, delayed_sampled_region(family, (scenario.kp_range,
+                                                            scenario.kd_range))
