@@ -112,3 +112,21 @@ def test_haag_ex1_is_marginal_at_pi():
     """Haag et al. 2009, example 1: s^2 + s + 1 + s exp(-s T) has the root s = j at
     T = pi (1 - 1 + j + j exp(-j pi) = 0), so no map cell containing T = pi is certified."""
     assert abs(_value("haag2009ex1", {"T_d1": np.pi, "unused": 0.5}, 1j)) < 1e-12
+
+
+def test_haag_ex9_as_three_independent_delays():
+    """Haag et al. 2009, example 9: s + 2 + 4 exp(-s a1 T) + 3 exp(-s a2 T) + exp(-s a3 T)
+    with a_k in [0, 1] is the box of three independent delays T_k in [0, T] (a product of
+    parameters is not a delay robustyaw can write). With equal delays, s + 2 + 8 exp(-sT)
+    is marginal at T* = arccos(-1/4) / sqrt(60) = 0.2354 s; every T_k in [0, 0.23] is
+    certified, and T = 0.25 has an unstable member."""
+    def fam(t):
+        return DelayFamily(["1", "2"], delayed=[{"delay": f"T{k}", "p0": [c]} for k, c in
+                                                ((1, "4"), (2, "3"), (3, "1"))],
+                           params={f"T{k}": (0.0, t) for k in (1, 2, 3)})
+
+    assert ry.robust_stability(fam(0.23)).verdict.name == "CERTIFIED_STABLE"
+    assert ry.robust_stability(fam(0.25)).verdict.name == "UNSTABLE_MEMBER"
+    t_star = np.arccos(-0.25) / np.sqrt(60.0)
+    co, de = fam(1.0).term_coefficients({"T1": t_star, "T2": t_star, "T3": t_star}, None)
+    assert abs(spectral_abscissa(co[0], de[0], nodes=60)) < 1e-6
