@@ -177,6 +177,11 @@ def test_oracle_refuses_what_it_cannot_prove():
                         params={"T": (0, 1)})
     with pytest.raises(RegionError, match="delayed yaw family"):
         YawDelayOracle(other)
+    # same names, another principal term: refused (its actuator bounds would be wrong)
+    data = fam_of(0.02).to_dict()
+    data["p0"] = ["tau1*tau2**2", "tau2**2", "tau1 + 2*zeta*tau2", "1", "0", "0"]
+    with pytest.raises(RegionError, match="terms differ"):
+        YawDelayOracle(DelayFamily.from_dict(data))
     o = YawDelayOracle(fam_of(0.02))
     vlo = np.array([[1.0, 0.4, *fam_of(0.02).lower]])
     vhi = np.array([[1.2, 0.45, *fam_of(0.02).upper]])

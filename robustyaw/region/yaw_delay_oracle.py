@@ -46,9 +46,9 @@ from __future__ import annotations
 import numpy as np
 
 import robustyaw.region.yaw_kernel as K
-from robustyaw.errors import RegionError
+from robustyaw.errors import ModelError, RegionError
 from robustyaw.family.delay import DelayFamily
-from robustyaw.family.yaw import YAW_GAINS, YAW_PARAMS
+from robustyaw.family.yaw import YAW_GAINS, YAW_PARAMS, yaw_delay_family
 from robustyaw.region.yaw_oracle import YawOracle, lower_min, quad_min
 
 __all__ = ["YawDelayOracle", "delayed_gain_minimum"]
@@ -105,10 +105,12 @@ class YawDelayOracle:
             raise RegionError("YawDelayOracle needs the delayed yaw family "
                               "(robustyaw.family.yaw.yaw_delay_family), got "
                               f"{type(family).__name__} {getattr(family, 'names', None)}")
-        want = {"delay": "T", "p0": ["0"] * 6,
-                "p1": ["0", "0", "0", "0", "0", "b"], "p2": ["0", "0", "0", "0", "b", "0"]}
         data = family.to_dict()
-        if data["delayed"] != [want] or any(x != "0" for x in data["p1"] + data["p2"]):
+        try:
+            ref = yaw_delay_family(*family.box).to_dict()
+        except ModelError as exc:
+            raise RegionError(f"YawDelayOracle: {exc}") from None
+        if any(data.get(k) != ref.get(k) for k in ("p0", "p1", "p2", "delayed")):
             raise RegionError("YawDelayOracle needs s^2 D(s) + b exp(-s T) (Kp + Kd s); the "
                               "family's terms differ")
         lo, hi = family.box[-1]
