@@ -147,6 +147,13 @@ def test_cell_own_checks_fail_on_each_malformed_field(field, value):
     assert not forged.verify()
     assert not forged.verify(rigorous=True)
     assert "does not cover" in forged.verify().reason
+    # with a claim the own checks still hold (a claim adds checks, never replaces them):
+    # the claim of the genuine cell, which the forgery covers in box, range and rate
+    claim = cell().claim
+    for rigorous in (False, True):
+        rep = forged.verify(claim, rigorous=rigorous)
+        assert not rep and rep.rigorous is rigorous and "does not cover" in rep.reason
+        assert rep.failed and all(c.name in {x.name for x in rep.checks} for c in rep.failed)
 
 
 @pytest.mark.parametrize("change", ["box0", "box1", "box2", "a_lo", "a_hi", "rate", "kp", "kd"])
@@ -501,3 +508,145 @@ def test_covers_box_never_drops_an_interval_and_failed_checks_have_bound_zero():
     assert covers_box("b", [(0, 2)], [(0, 1), (1, 2)])[0].bound == 0.0
     assert positive("e", -1.0).bound == 0.0 and positive("e", 1.0).bound == 0.0
     assert covers_box("b", [(0, 2)], [(0, 1)], None)[0].name.startswith("b[0]")
+
+
+# ---------------------------------------------------------------- claims profile, run 2
+def test_cells_disjoint_checks_pairs_beyond_the_first_chunk():
+    """1,100 unit cells in a row share edges only; then the last two overlap: exactly one
+    pair, found whatever the chunk size (a loop stopping after the first chunk of 512
+    rows, or over 512 start rows, would miss it)."""
+    n = 1100
+    x = np.arange(n, dtype=float)
+    c = np.stack([x, x + 1.0, np.zeros(n), np.ones(n)], axis=1)
+    assert cells_disjoint(c) == 0
+    c[-1, 0] -= 0.5
+    assert cells_disjoint(c) == 1 and cells_disjoint(c, chunk=7) == 1
+
+
+@pytest.mark.parametrize("key", ["p0", "p1", "p2"])
+def test_family_covers_compares_each_polynomial(frozen, key):
+    """A family that differs from the certified one in one polynomial only (same
+    parameters, gains and box) is not covered."""
+    from robustyaw.family.parametric import ParametricFamily
+
+    fam, _, _ = frozen
+    p = fam.to_dict()
+    polys = {k: list(p[k]) for k in ("p0", "p1", "p2")}
+    polys[key][0] = f"({polys[key][0]}) + tau1"
+    other = ParametricFamily(polys["p0"], polys["p1"], polys["p2"], params=p["params"],
+                             gains=p["gains"])
+    assert tuple(other.names) == tuple(fam.names) and other.to_dict()[key] != p[key]
+    assert not family_covers(fam, other)[0].passed
+    assert not family_covers(other, fam)[0].passed
+
+
+def test_own_checks_accept_a_rate_bound_of_zero_and_below_one():
+    """A rate bound of 0 (a constant a) or below 1 is well posed: ``a_rate >= 0``, not
+    ``> 0`` or ``>= 1``, for gain cells and finite-burn certificates."""
+    for rate in (0.0, 0.5):
+        assert all(ch.passed for ch in dataclasses.replace(cell(), a_rate=rate).claim_checks(None))
+        fb = dataclasses.replace(burn(), a_rate=rate)
+        assert all(ch.passed for ch in fb.claim_checks())
+    fb = dataclasses.replace(burn(), w_max=0.0)
+    assert all(ch.passed for ch in fb.claim_checks())
+
+
+def test_lmi_cone_certificate_covers_a_cone_claim_up_to_its_zeta():
+    A = _lyap().matrices
+    cone = _lyap(zeta_min=0.2)
+    assert all(ch.passed for ch in cone.claim_checks(LmiClaim(A, zeta_min=0.2)))
+    assert all(ch.passed for ch in cone.claim_checks(LmiClaim(A, zeta_min=0.1)))
+    assert not all(ch.passed for ch in cone.claim_checks(LmiClaim(A, zeta_min=UP(0.2, 1))))
+
+
+def test_region_reports_carry_the_arithmetic_and_the_failing_check():
+    c = cell()
+    reg = _region([c], PAPER)
+    assert reg.verify_all(rigorous=True, scenario=PAPER).rigorous
+    assert not reg.verify_all(rigorous=False, scenario=PAPER).rigorous
+    far = dataclasses.replace(c, kp=(c.kp[0] + 10, c.kp[1] + 10), eps=-1.0)
+    want = far.verify(BurnClaim.from_scenario(PAPER).for_cell(far.kp, far.kd)).failed[0]
+    for rigorous in (False, True):
+        rep = _region([c, far], PAPER).verify_all(rigorous=rigorous)
+        assert not rep and rep.rigorous is rigorous     # the arithmetic asked for, also
+        assert any(ch.name.endswith(want.name) and not ch.passed for ch in rep.checks)
+        for bad in (_region([], PAPER), _region([c], PAPER, a_rate=-1.0)):  # on failures
+            assert bad.verify_all(rigorous=rigorous).rigorous is rigorous
+
+
+def _ball_forgeries(fb: FiniteBurnCertificate):
+    """Finite-burn forgeries, each failing one check of the ball proof (the LMIs are
+    tight: the genuine certificate's margin is about 1.4 eps / 2 for growth, 2 eps / 2
+    for peak)."""
+    from robustyaw.timevarying.burn_balls import verify_burn_rigorous
+
+    r = dataclasses.replace
+    lmi = {c.name.split(":")[0]: c.value for c in verify_burn_rigorous(fb).checks
+           if "dV/dt" in c.name}
+    for kind in ("growth", "peak"):      # a margin eps / 2 just beyond the proven one
+        yield f"{kind} LMI", f"{kind}: dV/dt", r(fb, eps=-2.0 * lmi[kind] * (1 + 1e-3))
+    yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, mu=0.5 * fb.peak.mu))
+    yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, mu=0.9999 * fb.peak.mu))  # tight
+    yield "growth LMI", "growth: dV/dt", r(fb, a_rate=1.001 * fb.a_rate)            # tight
+    # the same rate given negative: the proof must still check both signs of a'
+    yield "growth LMI", "growth: dV/dt", r(fb, a_rate=-1.001 * fb.a_rate)
+    yield "peak LMI", "peak: dV/dt", r(fb, peak=r(fb.peak, lam=0.9 * fb.peak.lam))
+    yield "growth LMI", "growth: dV/dt", r(fb, growth=r(fb.growth, lam=-0.5))
+    yield "growth LMI", "growth: dV/dt", r(fb, a_rate=1.01 * fb.a_rate)
+    yield "growth P", "growth: P > 0", r(fb, growth=r(fb.growth, Q0=-fb.growth.Q0))
+    for kind in ("growth", "peak"):
+        part = getattr(fb, kind)
+        yield f"{kind} bound", f"{kind}: bound proven", r(
+            fb, **{kind: r(part, value=part.value / (1 + 1e-3))})
+    yield "peak bound", "peak: bound proven", r(fb, window=(fb.window[0], fb.window[1] + 0.01))
+
+
+def test_ball_proof_alone_rejects_each_finite_burn_forgery():
+    """:func:`verify_burn_rigorous` on its own (no float pre-check, no claim check): the
+    genuine certificate passes, each forgery fails the check it breaks."""
+    from robustyaw.timevarying.burn_balls import verify_burn_rigorous
+
+    fb = burn()
+    good = verify_burn_rigorous(fb)
+    assert good and good.rigorous and len(good.checks) == 6
+    none = verify_burn_rigorous(dataclasses.replace(fb, growth=None, peak=None))
+    assert not none and none.rigorous is True and none.reason == "no bound to check"
+    for name, prefix, forged in _ball_forgeries(fb):
+        rep = verify_burn_rigorous(forged)
+        assert not rep and rep.rigorous, name
+        failed = [c for c in rep.checks if not c.passed]
+        assert any(c.name.startswith(prefix) for c in failed), (name, failed)
+        assert all(c.value > c.bound for c in failed), name
+
+
+@pytest.mark.parametrize("variant", ["stored", "psi0 only", "psi_rate0 only", "growth lam 0.1",
+                                     "scaled coordinates"])
+def test_ball_bounds_agree_with_the_float_recomputation(variant):
+    """Two independent derivations of the growth and peak bounds (numpy in
+    ``FiniteBurnCertificate._verify_float``, balls in :func:`verify_burn_rigorous`)
+    agree to 1e-12 on the stored certificate and on variants that change the initial
+    state (psi0 != psi'0) and the growth rate; coordinates scaled by 1e200 are not
+    proven (the eigenvalue bounds underflow) and must not pass."""
+    from robustyaw.timevarying.burn_balls import verify_burn_rigorous
+
+    fb, r = burn(), dataclasses.replace
+    x0 = np.zeros(5)
+    forged = {"stored": lambda: fb,
+              "psi0 only": lambda: r(fb, x0=x0 + [fb.x0[0], 0, 0, 0, 0]),
+              "psi_rate0 only": lambda: r(fb, x0=x0 + [0, fb.x0[1], 0, 0, 0]),
+              "growth lam 0.1": lambda: r(fb, growth=r(fb.growth, lam=0.1)),
+              "scaled coordinates": lambda: r(fb, scaling=fb.scaling * 1e200)}[variant]()
+    balls = verify_burn_rigorous(forged)
+    if variant == "scaled coordinates":
+        assert not balls
+        assert any(c.name.startswith("growth: eigenvalue") and not c.passed for c in balls.checks)
+        return
+    floats = {c.name.split(":")[0]: c.value for c in forged._verify_float().checks
+              if "recomputed bound" in c.name}
+    proven = {c.name.split(":")[0]: c.value for c in balls.checks
+              if "bound proven in ball arithmetic" in c.name}
+    assert floats.keys() == proven.keys() == {"growth", "peak"}
+    for kind, value in floats.items():
+        assert value * (1 - 1e-12) <= proven[kind] <= value * (1 + 1e-12), kind
+    # psi'0 alone and lam 0.1 raise a bound above the stored statement, psi0 alone lowers it
+    assert bool(balls) is (variant in ("stored", "psi0 only"))

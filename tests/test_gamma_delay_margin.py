@@ -123,19 +123,90 @@ def test_gamma_verify_checks_the_claim(other_gamma):
     assert not dataclasses.replace(g, parts=parts).verify()
 
 
+def roots_in_gamma(g, k, n=40, seed=5):
+    """Exact roots (numpy) of random members and the box's corners at gains ``k``: every
+    root has damping >= g.damping and Re s < -g.decay (each constraint claimed)."""
+    fam = g.family
+    rng = np.random.default_rng(seed)
+    q = fam.lower + rng.random((n, fam.n_params)) * (fam.upper - fam.lower)
+    q = np.concatenate([q, np.array(list(itertools.product(*fam.box)))])
+    for kk in k:
+        r = np.concatenate([np.roots(c) for c in fam.coefficients(q, kk)])
+        if g.damping is not None and not np.all(-r.real / np.abs(r) >= g.damping):
+            return False
+        if g.decay is not None and not np.all(r.real < -g.decay):
+            return False
+    return True
+
+
+def certified_points(g, window, n=3000, keep=40, seed=6):
+    rng = np.random.default_rng(seed)
+    k = np.stack([rng.uniform(*window[0], n), rng.uniform(*window[1], n)], 1)
+    return k[g.contains(k[:, 0], k[:, 1])][:keep]
+
+
+def depth_budget(depth, **kw):
+    """A budget stopped by its depth (cells and refinements: work). Where the budget still
+    has a wall-clock field it is lifted to an hour, so that the depth stops first."""
+    lift = {"time_budget": 3600.0} if "time_budget" in RefinementBudget.__dataclass_fields__ \
+        else {}
+    return RefinementBudget(max_depth=depth, **kw, **lift)
+
+
+#: Work budget of the paper-box Gamma regions: 16 x 16 cells, 4 quadtree refinements.
+DEPTH4 = depth_budget(4)
+
+
 @pytest.mark.slow
 def test_paper_gamma_region_covers_the_sampled_region():
     """Damping >= 0.05 on the paper's scenario (every root: the steering machine's own
-    pair is damped below 0.1 at its zeta = 0.1 corner, so damping >= 0.1 is empty there,
-    by roots at sampled members: see test_paper_damping_01_is_empty). Measured: 96.5 %
-    within an opt-in 400 s wall-clock limit on a loaded 2-core machine (the generic
-    sector Bernstein bounds; the 97 % target is not reached within it), never outside
-    the sampled region."""
+    pair is damped below 0.1 at its zeta = 0.1 corner, so damping >= 0.1 is empty there:
+    see test_paper_damping_01_is_empty). Measured 97.6 % at depth 4 (about 20 s CPU),
+    never outside the sampled region, sound against exact roots."""
     sc = Scenario.paper()
-    g = gamma_region(YawFamily.from_scenario(sc), (sc.kp_range, sc.kd_range), damping=0.05,
-                     budget=RefinementBudget(time_limit=400))
-    assert g.coverage >= 0.95
-    assert shapely_inside(g)
+    win = (sc.kp_range, sc.kd_range)
+    g = gamma_region(YawFamily.from_scenario(sc), win, damping=0.05, budget=DEPTH4)
+    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
+    k = certified_points(g, win)
+    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+
+
+@pytest.mark.slow
+def test_damping_01_region_where_it_exists():
+    """Damping >= 0.1 on the paper's vehicle with the steering machine's damping in
+    [0.15, 0.9] (where the every-root region is not empty): measured 97.5 % of the sampled
+    Gamma region at depth 4 (about 30 s CPU), never outside it, sound against roots."""
+    sc = Scenario.paper()
+    win = (sc.kp_range, sc.kd_range)
+    fam = YawFamily.from_scenario(sc).with_box({"zeta": (0.15, 0.9)})
+    g = gamma_region(fam, win, damping=0.1, budget=DEPTH4)
+    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
+    k = certified_points(g, win)
+    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+
+
+@pytest.mark.slow
+def test_paper_decay_region_covers_the_sampled_region():
+    """Re s < -0.1 for every member on the paper's box: measured 98.4 % of the sampled
+    region at depth 4 (about 17 s CPU), never outside it, sound against exact roots."""
+    sc = Scenario.paper()
+    win = (sc.kp_range, sc.kd_range)
+    g = gamma_region(YawFamily.from_scenario(sc), win, decay=0.1, budget=DEPTH4)
+    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
+    k = certified_points(g, win)
+    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+
+
+def test_damping_01_region_cheap():
+    """The same claim at a small budget (8 x 8 cells, one refinement): sound, inside."""
+    sc = Scenario.paper()
+    win = (sc.kp_range, sc.kd_range)
+    fam = YawFamily.from_scenario(sc).with_box({"zeta": (0.15, 0.9)})
+    g = gamma_region(fam, win, damping=0.1, n_samples=2,
+                     budget=depth_budget(1, grid=(8, 8)))
+    assert g.area > 0.5 * g.sampled_area and shapely_inside(g) and g.verify()
+    k = certified_points(g, win, keep=15)
+    assert k.shape[0] >= 10 and roots_in_gamma(g, k, n=20)
 
 
 def shapely_inside(g):
@@ -149,9 +220,25 @@ def test_paper_damping_01_is_empty():
     fam = YawFamily.from_scenario(sc)
     g = gamma_region(fam, (sc.kp_range, sc.kd_range), damping=0.1)
     assert g.sampled_area == 0 and g.area == 0
-    # a witness: the zeta = 0.1 corner's actuator pair at the paper's gains
-    r = np.roots(fam.coefficients([[0.001, 0.01, 0.1, 1.003]], [1.33, 0.2])[0])
-    assert np.min(-r.real / np.abs(r)) < 0.1
+    # independent of the D-partition: at every gain pair of a grid over the window some
+    # zeta = 0.1 corner member has a root with damping < 0.1, by isolating balls of the
+    # exact rational polynomial's roots (python-flint), or a root in Re s >= 0
+    import flint
+
+    box = list(fam.box)
+    box[2] = (0.1, 0.1)
+    corners = np.array(list(itertools.product(*box)))
+    for kp in np.linspace(*sc.kp_range, 9):
+        for kd in np.linspace(*sc.kd_range, 7):
+            below = False
+            for c in fam.coefficients(corners, [kp, kd]):
+                P = flint.fmpq_poly([flint.fmpq(*Fraction(float(x)).as_integer_ratio())
+                                     for x in c[::-1]])
+                for z, _ in P.complex_roots():
+                    x, y = z.real, z.imag
+                    if x >= 0 or 99 * x * x < y * y:   # zeta < 0.1 <=> 99 x^2 < y^2
+                        below = True
+            assert below, (kp, kd)
 
 
 # ------------------------------------------------------------------ delay margin
@@ -168,15 +255,19 @@ def test_scenario_loop_delay_validated_and_round_trips():
     assert isinstance(yaw_family_for(Scenario.paper()), YawFamily)
 
 
+#: The recommended gains on the paper scenario (README, design section).
+RECOMMENDED = (0.5806, 0.4322)
+
+
 @pytest.fixture(scope="module")
 def margin_recommended():
-    return certified_delay_margin(Scenario.paper(), (0.2975, 0.825), t_max=1.0, tol=0.004)
+    return certified_delay_margin(Scenario.paper(), RECOMMENDED, t_max=1.0, tol=0.004)
 
 
 def test_certified_delay_margin_against_sampled_and_brute_force(margin_recommended):
     dm = margin_recommended
     sc = Scenario.paper()
-    s_margin, member = box_margins(sc, 0.2975, 0.825).worst("delay")
+    s_margin, member = box_margins(sc, *RECOMMENDED).worst("delay")
     # the proof never exceeds the sampled margin (PM / w_c), and is tight to the bisection
     assert dm.value <= s_margin + 1e-9 and dm.value > 0.97 * s_margin
     fam = yaw_delay_family(sc.tau1, sc.tau2, sc.zeta, sc.b_range, (0, 1.0))
@@ -185,27 +276,37 @@ def test_certified_delay_margin_against_sampled_and_brute_force(margin_recommend
     axes = [np.linspace(lo, hi, 3) for lo, hi in fam.box[:4]]
     q = np.array(list(itertools.product(*axes)))
     qq = np.c_[q, np.full(len(q), dm.value)]
-    co, de = fam.term_coefficients(qq, [0.2975, 0.825])
+    co, de = fam.term_coefficients(qq, [*RECOMMENDED])
     assert (unstable_root_count(co, de) == 0).all()
     assert max(spectral_abscissa(c, d, nodes=24)
                for c, d in zip(co[::10], de[::10], strict=True)) < 0
     # ... and 2 % beyond the sampled margin its worst member is unstable
     w = {**member, "b": -member["a"], "T": 1.02 * s_margin}
-    co, de = fam.term_coefficients({k: w[k] for k in fam.names}, [0.2975, 0.825])
+    co, de = fam.term_coefficients({k: w[k] for k in fam.names}, [*RECOMMENDED])
     assert spectral_abscissa(co[0], de[0], nodes=40) > 0
 
 
 def test_delay_margin_verify_checks_the_claim(margin_recommended):
     dm = margin_recommended
     fam = YawFamily.from_scenario(Scenario.paper())
-    assert dm.verify(fam, (0.2975, 0.825), rigorous=False)
-    assert not dm.verify(fam, (0.3, 0.825), rigorous=False)
-    assert not dataclasses.replace(dm, value=dm.value * 1.1).verify(fam, (0.2975, 0.825),
+    assert dm.verify(fam, RECOMMENDED, rigorous=False)
+    assert not dm.verify(fam, (0.6, RECOMMENDED[1]), rigorous=False)
+    assert not dataclasses.replace(dm, value=dm.value * 1.1).verify(fam, RECOMMENDED,
                                                                     rigorous=False)
-    assert not dm.verify(fam.with_box({"zeta": (0.05, 0.4)}), (0.2975, 0.825),
+    assert not dm.verify(fam.with_box({"zeta": (0.05, 0.4)}), RECOMMENDED,
                          rigorous=False)
+    # a stored oracle that accepts anything does not help: verify builds the claim's own
+
+    class Yes:
+        family = dm.family
+
+        def __getattr__(self, name):
+            return lambda *a, **k: np.ones(a[0].shape[0] if a else 1, bool)
+
     bad = dataclasses.replace(dm.certificate, direction=-dm.certificate.direction)
-    assert not dataclasses.replace(dm, certificate=bad).verify(fam, (0.2975, 0.825),
+    assert not dataclasses.replace(dm, certificate=bad, oracle=Yes()).verify(
+        fam, RECOMMENDED, rigorous=False)
+    assert not dataclasses.replace(dm, certificate=bad).verify(fam, RECOMMENDED,
                                                                rigorous=False)
 
 

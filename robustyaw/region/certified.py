@@ -245,6 +245,8 @@ class CertifiedRegion:
         """Per cell: its member box (per-cell box, or the family's) contains ``[lo, hi]``."""
         n = self.cells.shape[0]
         b = self.certificates.boxes
+        if len(lo) != self.family.n_params:       # another family's parameters
+            return np.zeros(n, dtype=bool)
         if b is None:
             cover = bool(np.all(self.family.lower <= lo) and np.all(hi <= self.family.upper))
             return np.full(n, cover)
@@ -368,7 +370,8 @@ def family_covers(have, want, skip: tuple[str, ...] = ()) -> list[Check]:
     try:
         same = (tuple(want.names) == tuple(have.names)
                 and tuple(want.gain_names) == tuple(have.gain_names)
-                and all(want.to_dict().get(k) == have.to_dict().get(k) for k in ("p0", "p1", "p2")))
+                and all(want.to_dict().get(k) == have.to_dict().get(k)
+                        for k in ("p0", "p1", "p2", "delayed")))
     except (AttributeError, KeyError, TypeError):
         same = False
     checks = [Check("the certified family has the claimed polynomials, parameters and gains",
