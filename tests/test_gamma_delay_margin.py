@@ -146,11 +146,8 @@ def certified_points(g, window, n=3000, keep=40, seed=6):
 
 
 def depth_budget(depth, **kw):
-    """A budget stopped by its depth (cells and refinements: work). Where the budget still
-    has a wall-clock field it is lifted to an hour, so that the depth stops first."""
-    lift = {"time_budget": 3600.0} if "time_budget" in RefinementBudget.__dataclass_fields__ \
-        else {}
-    return RefinementBudget(max_depth=depth, **kw, **lift)
+    """A budget stopped by its depth (cells and refinements: work, no time limit)."""
+    return RefinementBudget(max_depth=depth, **kw)
 
 
 #: Work budget of the paper-box Gamma regions: 16 x 16 cells, 4 quadtree refinements.
