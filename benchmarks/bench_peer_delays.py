@@ -47,7 +47,7 @@ if ex["kind"] == "region":
     (x0, x1), (y0, y1) = ex["window"]
 else:
     m = ry.parameter_map(fam, ex["x"], ex["y"], bounds=ex["bounds"], grid=(16, 16),
-                         max_depth=3, time_budget=600)
+                         max_depth=3, max_boxes=50_000_000, time_limit=600)
     cells, area = m.cells, m.area
     (x0, x1), (y0, y1) = ex["bounds"]
 dt = time.perf_counter() - t
@@ -142,7 +142,7 @@ def main(argv=None) -> int:
                "ry_rss_mb": ry_res["rss_mb"], "ry_share": ry_res["share"]}
         bad_ry = unstable_at(ex, fam, draw(ry_cells, args.points, rng))
         row["ry_points_unstable"] = int(bad_ry.sum())
-        if peer:
+        if peer and "peer_chEq" in ex:      # examples the peer states otherwise: ours only
             with tempfile.TemporaryDirectory() as tmp:
                 o = Path(tmp) / "out.m"
                 opts = ["-j", "-f"] + ([] if ex["name"].startswith("crane")

@@ -31,6 +31,7 @@ import numpy as np
 
 from robustyaw.analyses.bernstein import bernstein_matrices, grid_point  # noqa: F401
 from robustyaw.family.parametric import ParametricFamily
+from robustyaw.region.arb_bernstein import BallBernstein, ball_power_ranges
 
 __all__ = ["BoundOracle", "BernsteinOracle", "GUARD", "frequency_cutoff_from_bounds"]
 
@@ -218,24 +219,31 @@ class BernsteinOracle:
             pw = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(top[:, None], n, 1)],
                                            axis=1), axis=1)
             babs = (pw @ np.abs(F).T).reshape((K, G, 2, *qs))
-            if want_raw:
+            if want_raw or (search and not qs):
                 pc = np.cumprod(np.concatenate([np.ones((K, 1)), np.repeat(wc[:, None], n, 1)],
                                                axis=1), axis=1)
-                raw = (pc @ F.T).reshape((K, G, 2, *qs))
+                atc = (pc @ F.T).reshape((K, G, 2, *qs))
+                raw = atc if want_raw else None
         else:
             b = np.broadcast_to(RI, (K, *RI.shape))
             babs = np.abs(b)
             raw = b if want_raw else None
         for pos, zd in enumerate(self._qzdims):
             lo, hi = zlo[:, zd], zhi[:, zd]
-            b = _transform(b, pos + 3, lo, hi)
-            babs = _transform(babs, pos + 3, lo, hi, absolute=True)
+            M = None if b.shape[pos + 3] == 2 else bernstein_matrices(lo, hi,
+                                                                      b.shape[pos + 3] - 1)
+            b = _transform(b, pos + 3, lo, hi, M=M)
+            babs = _transform(babs, pos + 3, lo, hi, absolute=True, M=M)
             if raw is not None:
-                raw = _transform(raw, pos + 3, lo, hi)
+                raw = _transform(raw, pos + 3, lo, hi, M=M)
         out = {"zlo": zlo, "zhi": zhi, "wc": wc, "RI": b.reshape(K, G, 2, -1),
                "RIabs": babs.reshape(K, G, 2, -1)}
         if raw is not None:
             out["RIraw"] = np.ascontiguousarray(raw).reshape(K, G, 2, -1)
+        if self._w and search and not qs:
+            # no parameters: p_g(j w_c) = R_g(w_c) + j I_g(w_c) per gain component, so a
+            # support point is a combination of these (no polynomial evaluation)
+            out["Pc"] = atc[:, :, 0] + 1j * atc[:, :, 1]
         return out
 
     def _combine(self, d, X, zlo, zhi, absolute=False):
@@ -288,14 +296,34 @@ class BernsteinOracle:
         in the ``idx`` of :meth:`bound_parts`)."""
         d, idx, i, RI, zlo, zhi = aux
         d, i, zlo, zhi = d[sel], i[sel], zlo[sel], zhi[sel]
+        if "Pc" in ctx:
+            Pc = ctx["Pc"][idx[sel]]
+            out = Pc[:, 0].copy()
+            for gi, g in enumerate(self._comps[1:], start=1):   # the gain vertex
+                f = d.real * RI[sel, gi, 0, i] + d.imag * RI[sel, gi, 1, i]
+                out += np.where(zhi[:, g] * f < zlo[:, g] * f, zhi[:, g], zlo[:, g]) * Pc[:, gi]
+            return out
         zc = 0.5 * (zlo + zhi)
-        if self._zdims:
-            u = list(self._zdims)
-            zc[:, u] = grid_point(i, self._cshape, zlo[:, u], zhi[:, u])
+        if self._qzdims:      # the parameters' grid point (the frequency is w_c)
+            u = list(self._qzdims)
+            zc[:, u] = grid_point(i // (self._cshape[-1] if self._w else 1), self._qshape,
+                                  zlo[:, u], zhi[:, u])
         for gi, g in enumerate(self._comps[1:], start=1):   # the gain vertex of the minimum
             f = d.real * RI[sel, gi, 0, i] + d.imag * RI[sel, gi, 1, i]
             zc[:, g] = np.where(zhi[:, g] * f < zlo[:, g] * f, zhi[:, g], zlo[:, g])
         return self.image(ctx["wc"][idx[sel]], zc[:, 1:])
+
+    def centre_image(self, ctx, idx):
+        """``p(j w_c)`` at the centres of the prepared boxes ``idx`` (what :meth:`image`
+        gives there; without parameters from the per-box ``p_g(j w_c)``)."""
+        zlo, zhi = ctx["zlo"][idx], ctx["zhi"][idx]
+        if "Pc" not in ctx:
+            return self.image(ctx["wc"][idx], 0.5 * (zlo[:, 1:] + zhi[:, 1:]))
+        Pc = ctx["Pc"][idx]
+        out = Pc[:, 0].copy()
+        for gi, g in enumerate(self._comps[1:], start=1):
+            out += 0.5 * (zlo[:, g] + zhi[:, g]) * Pc[:, gi]
+        return out
 
     def check_bound(self, d, zlo, zhi):
         """``(lb, mag)`` of :meth:`bound` for direction ``d[i]`` on box ``i`` (the re-check:
@@ -347,37 +375,12 @@ class BernsteinOracle:
 
         Only the variables the family depends on are expanded; a variable whose
         interval is a point is substituted (its Bernstein coefficients are all the
-        polynomial's value there), in balls like everything else.
+        polynomial's value there), in balls like everything else
+        (:class:`~robustyaw.region.arb_bernstein.BallBernstein`).
         """
-        import flint
-
-        entries = [(idx, flint.arb(flint.fmpq(c.numerator, c.denominator)))
-                   for idx, c in self.family.exact_tensor_entries()]
-        shape = self._shape
-        dep = [ax for ax in range(len(shape)) if any(idx[ax] for idx, _ in entries)]
-        out = np.zeros(zlo.shape[0], dtype=bool)
-        for r in range(zlo.shape[0]):
-            point = [ax for ax in dep if zlo[r, ax] == zhi[r, ax]]
-            keep = [ax for ax in dep if ax not in point]
-            sub = tuple(shape[ax] for ax in keep)
-            at = {ax: flint.arb(float(zlo[r, ax])) for ax in point}
-            dr, di = flint.arb(float(d[r].real)), flint.arb(float(d[r].imag))
-            rho = [dr, di, -dr, -di]
-            F = {}
-            for idx, c in entries:
-                v = c * rho[idx[0] % 4]
-                for ax in point:
-                    if idx[ax]:
-                        v = v * at[ax] ** idx[ax]
-                key = tuple(idx[ax] for ax in keep)
-                F[key] = F.get(key, flint.arb(0)) + v
-            F = _dense(F, sub)
-            for pos, ax in enumerate(keep):
-                if sub[pos] > 1:
-                    F = _transform_axis(F, sub, pos, _arb_matrix(
-                        float(zlo[r, ax]), float(zhi[r, ax]), sub[pos] - 1))
-            out[r] = all(x > 0 for x in F)
-        return out
+        ball = BallBernstein(self.family.exact_tensor_entries(), self._shape)
+        return ball.positive(np.asarray(d, dtype=complex), np.asarray(zlo, dtype=float),
+                             np.asarray(zhi, dtype=float))
 
     def rigorous_modulus(self, zlo, zhi) -> np.ndarray:
         """No Rouche test: nothing is proven this way."""
@@ -396,10 +399,11 @@ class BernsteinOracle:
         return ok
 
 
-def _transform(b, axis, lo, hi, absolute=False):
+def _transform(b, axis, lo, hi, absolute=False, M=None):
     """Bernstein transform of ``b`` (boxes first) along ``axis`` over ``[lo, hi]`` per box.
 
-    ``absolute``: apply ``|M|`` (``b`` holds magnitudes already).
+    ``absolute``: apply ``|M|`` (``b`` holds magnitudes already). ``M``: the boxes'
+    :func:`~robustyaw.analyses.bernstein.bernstein_matrices` when already computed.
     """
     n = b.shape[axis] - 1
     if n == 1:  # b_0 = c_0 + lo c_1, b_1 = c_0 + hi c_1
@@ -415,7 +419,8 @@ def _transform(b, axis, lo, hi, absolute=False):
         np.multiply(hi, c1, out=out[pre + (1,)])
         out[pre + (1,)] += c0
         return out
-    M = bernstein_matrices(lo, hi, n)
+    if M is None:
+        M = bernstein_matrices(lo, hi, n)
     if absolute:
         M = np.abs(M)
     moved = np.moveaxis(b, axis, -1)
@@ -506,20 +511,7 @@ def arb_power_ranges(entries, shape, n, zlo_row, zhi_row):
 
     ``entries`` are the family's exact tensor entries ``(index, Fraction)`` (index 0 the
     power of ``s``); the range of power ``j`` is enclosed by its Bernstein coefficients on
-    the box ``[zlo_row[1:], zhi_row[1:]]``, computed in arb balls.
+    the box ``[zlo_row[1:], zhi_row[1:]]``, computed in arb balls
+    (:func:`~robustyaw.region.arb_bernstein.ball_power_ranges`).
     """
-    import flint
-
-    lo_b, hi_b = [], []
-    sub = shape[1:]
-    for j in range(n + 1):
-        F = {idx[1:]: flint.arb(flint.fmpq(c.numerator, c.denominator))
-             for idx, c in entries if idx[0] == j}
-        Fd = _dense(F, sub)
-        for ax, size in enumerate(sub):
-            if size > 1:
-                Fd = _transform_axis(Fd, sub, ax, _arb_matrix(
-                    float(zlo_row[ax + 1]), float(zhi_row[ax + 1]), size - 1))
-        lo_b.append(min((x.lower() for x in Fd), key=float))
-        hi_b.append(max((x.upper() for x in Fd), key=float))
-    return lo_b, hi_b
+    return ball_power_ranges(entries, shape, n, zlo_row, zhi_row)
