@@ -137,13 +137,17 @@ def test_rate_bound_with_a_relative_error_is_an_outer_bound(name):
 @pytest.mark.parametrize("coefs, window", [((1.0, 0.7), (0.0, 1.0)),
                                            ((-0.3, -1.7, 0.9), (0.1, 0.9)),
                                            ((2.5, 0.0, -0.1), (-0.7, 0.3)),
-                                           ((0.25, -1.0, 1.0), (0.0, 1.0))])
+                                           ((0.25, -1.0, 1.0), (0.0, 1.0)),
+                                           ((0.0, 0.0, -1.0, 4.0), (0.0, 1.0))])
 def test_range_is_tight_on_exact_decimal_data(coefs, window):
     """Each coefficient and end is a ball holding its decimal and its float, and no
     wider: the range of a polynomial with decimal data is within 1e-12 of the exact
     (rational) range, and outside it.  ``(t - 1/2)^2`` (exact floats) has its minimum 0
     at a bisection point, inside the window: a piece there is not monotone, and its
-    mean-value form needs the derivative's enclosure to reach 0."""
+    mean-value form needs the derivative's enclosure to reach 0.  ``4 t^3 - t^2`` has its
+    minimum -1/108 at t = 1/6, in the left half, and the right half (searched first)
+    lies inside the end values: the search must go on after a piece that cannot widen
+    the bounds."""
     lo, hi = polynomial_range(coefs, window)
     c = [F(repr(x)) for x in coefs]
     elo, ehi = _extrema(c, F(repr(window[0])), F(repr(window[1])), n=200)
