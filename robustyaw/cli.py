@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 __all__ = ["main", "build_parser", "cmd_report", "cmd_paper", "cmd_scenario", "cmd_sweep",
-           "check_output_dir", "option_message"]
+           "check_output_dir", "option_message", "single_threaded_blas"]
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -195,8 +195,36 @@ def _progress(quiet: bool):
     return TerminalProgress()
 
 
+#: Environment variables that cap the thread pools of the BLAS/OpenMP libraries.
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
+                         "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+def single_threaded_blas() -> None:
+    """One BLAS thread in this process and in the worker processes it starts.
+
+    The report's linear algebra is on small matrices (orders 3 to 30): a multi-threaded
+    BLAS only spins its threads there (on 2 cores it about doubled the CPU time of the
+    finite-burn envelope, for the same numbers). The environment variables are set for
+    the workers that ``--jobs`` starts (unless the user set them); the pools already
+    loaded in this process are capped with threadpoolctl. Results do not depend on it.
+    """
+    for name in BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(name, "1")
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a dependency; without it only the workers
+        return
+    try:
+        n = max(1, int(os.environ["OPENBLAS_NUM_THREADS"]))
+    except ValueError:
+        n = 1
+    threadpool_limits(limits=n, user_api="blas")
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     """``robustyaw report``: check the output, compute, then write all three files together."""
+    single_threaded_blas()
     scenario = _load_scenario(args.scenario)
     check_output_dir(args.out)
     sweep = None

@@ -14,7 +14,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import jsonschema
 import pytest
@@ -97,14 +96,14 @@ def test_usage_errors_exit_2(argv, capsys):
     assert "error" in capsys.readouterr().err
 
 
-def test_unwritable_out_fails_in_a_subprocess_within_5_s_with_one_line():
-    t0 = time.perf_counter()
+def test_unwritable_out_fails_in_a_subprocess_before_any_analysis_with_one_line():
+    # the progress display starts with the first analysis and writes to stderr: a stderr
+    # of exactly the error line means the output was checked before anything was computed
+    # (no wall-clock assertion: the time depends on the machine's load)
     proc = subprocess.run([sys.executable, "-m", "robustyaw", "report", "--out", "/proc/x"],
-                          capture_output=True, text=True, timeout=60)
-    elapsed = time.perf_counter() - t0
+                          capture_output=True, text=True, timeout=600)
     assert proc.returncode == 2 and proc.stdout == ""
     _one_error_line(proc.stderr, "`--out`", "/proc/x")
-    assert elapsed < 5.0
 
 
 def _no_analysis(monkeypatch):
@@ -297,10 +296,10 @@ def test_default_report_under_60_s_cpu_and_300_kb(tmp_path):
         pytest.xfail(f"default report took {cpu:.1f} s CPU, over the 60 s target")
 
 
-def test_report_with_a_missing_sweep_folder_fails_before_computing(tmp_path, capsys):
-    t = time.perf_counter()
+def test_report_with_a_missing_sweep_folder_fails_before_computing(tmp_path, capsys,
+                                                                  monkeypatch):
+    _no_analysis(monkeypatch)
     rc = main(["report", "--sweep", str(tmp_path / "nothing"), "--out", str(tmp_path / "o"),
                "--quiet"])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "`--sweep`" in err[0]
-    assert time.perf_counter() - t < 5

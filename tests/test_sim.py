@@ -58,6 +58,31 @@ def test_batch_exact_for_constant_coefficient_decay():
     assert np.allclose(b.x[0, 2], 0.044 + 0.044 * t, atol=1e-12)
 
 
+@pytest.mark.parametrize("disturbances", [False, True])
+def test_frozen_simulation_exact_flow_matches_radau_and_the_batch_rule(disturbances):
+    # A frozen member is time-invariant: simulate() uses the exact matrix-exponential flow;
+    # two independent integrators of the same system (Radau IIA at tight tolerance, the
+    # fixed-step trapezoidal batch rule) agree with it.
+    from scipy.integrate import solve_ivp
+
+    from robustyaw.model.vehicle import Vehicle
+    from robustyaw.sim.integrate import _forcing, _initial_state, _system
+
+    kp, kd, tau1, tau2, zeta, at = 2.0, 0.1, 0.05, 0.02, 0.1, 0.4  # an unstable member
+    r = simulate(kp, kd, tau1, tau2, zeta, freeze_at=at, t0=0.3, t_final=1.3,
+                 disturbances=disturbances, n_out=201)
+    v = Vehicle.paper()
+    a, f = _system(v, tau1, tau2, zeta, kp, kd, 0.0, at), _forcing(v, 0.0, at, disturbances)
+    ref = solve_ivp(lambda t, y: a @ y + f, (0.3, 1.3), _initial_state(v, None),
+                    method="Radau", jac=lambda t, y: a, t_eval=r.t, rtol=1e-10, atol=1e-13)
+    scale = np.max(np.abs(ref.y))
+    assert np.max(np.abs(r.x - ref.y)) <= 1e-8 * scale
+    b = simulate_batch(kp, kd, tau1, tau2, zeta, freeze_at=at, disturbances=disturbances,
+                       dt=1e-4, t0=0.3, t_final=1.3, store_every=50)
+    assert np.max(np.abs(b.x[0, 2] - np.interp(b.t, r.t, r.x[2]))) <= 1e-4 * scale
+    assert r.params["integrator"].startswith("matrix exponential")
+
+
 def test_monte_carlo_includes_corners_and_is_seeded():
     sc = Scenario.paper()
     a = monte_carlo(1.33, 0.2, sc, n=12, seed=3, dt=5e-4)

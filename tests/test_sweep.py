@@ -447,6 +447,39 @@ def test_local_cluster_worker_killed_mid_run_same_table(serial_map, tol_study, t
     assert all(f.startswith(str(ROOT)) for f in wrk.values())
 
 
+def test_dask_results_awaited_on_the_sweeps_own_client_loop(monkeypatch):
+    # Regression: as_completed() without a loop takes the *default* client's loop, which
+    # is the caller's when run_sweep runs inside `with Client(...)` (as in the test above);
+    # a future then awaited on two loops fails when it is not yet done (intermittently).
+    import distributed
+
+    from robustyaw.sweep import execute
+
+    seen = {}
+
+    def fake_as_completed(futures, loop=None, **kw):
+        seen["loop"] = loop
+        return iter(())
+
+    class Fut:
+        def __init__(self, key):
+            self.key = key
+
+    class Stub:
+        loop = object()
+
+        def submit(self, fn, *args, key, **kw):
+            return Fut(key)
+
+        def cancel(self, futures):
+            seen["cancelled"] = len(futures)
+
+    monkeypatch.setattr(distributed, "as_completed", fake_as_completed)
+    task = type("T", (), {"key": "k0"})()
+    execute._dask(Stub(), {}, [task], None, None, "r" * 32, 0)
+    assert seen == {"loop": Stub.loop, "cancelled": 1}
+
+
 @pytest.mark.slow
 def test_cli_default_local_cluster(serial_map, tmp_path):
     f = _write(tmp_path / "tol.toml", TOL_STUDY)

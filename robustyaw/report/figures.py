@@ -138,8 +138,13 @@ def render(fig: Any, *, key: str, title: str, caption: str, evidence: str,
     _fonts(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
+    # the constrained layout is settled (in figure fractions, independent of dpi): the
+    # vector drawing reuses it instead of solving it again
+    fig.set_layout_engine("none")
     vec = io.BytesIO()
-    with matplotlib.rc_context({"pdf.fonttype": 42}):  # TrueType: real, extractable text
+    # Type 3 fonts: subset glyphs drawn as vector paths, text still extractable (ToUnicode);
+    # about half the time of embedding TrueType subsets (Type 42) for every figure
+    with matplotlib.rc_context({"pdf.fonttype": 3}):
         fig.savefig(vec, format="pdf", metadata={"CreationDate": None})
     plt = sys.modules.get("matplotlib.pyplot")
     if plt is not None and getattr(fig, "number", None) is not None:

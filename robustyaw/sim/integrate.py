@@ -241,7 +241,8 @@ def simulate(
         Initial state at ``t0``; default the vehicle's (psi0, psi_rate0, all else 0).
     freeze_at : float, optional
         Evaluate every coefficient at this fixed instant instead (frozen-time LTI
-        simulation, used to display a frozen-time witness).
+        simulation, used to display a frozen-time witness): solved exactly by the
+        matrix exponential, ``rtol`` and ``atol`` unused.
     delta_limit : float, optional
         Limit (rad) drawn and checked; default the vehicle's.
     n_out : int
@@ -270,16 +271,42 @@ def simulate(
         return _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at)
 
     t_eval = np.linspace(t0, t_final, int(n_out))
-    sol = solve_ivp(rhs, (t0, t_final), x, method="Radau", jac=jac, t_eval=t_eval,
-                    rtol=rtol, atol=atol)
-    if not sol.success:
-        raise ModelError(f"integration failed: {sol.message}")
+    if freeze_at is not None:  # time-invariant: the exact flow, no integrator
+        t_out, y = t_eval, _frozen_flow(_system(vehicle, tau1, tau2, zeta, kp, kd, t0,
+                                                freeze_at),
+                                        _forcing(vehicle, t0, freeze_at, disturbances), x,
+                                        t_eval)
+        integrator = "matrix exponential (exact flow of the frozen system)"
+    else:
+        sol = solve_ivp(rhs, (t0, t_final), x, method="Radau", jac=jac, t_eval=t_eval,
+                        rtol=rtol, atol=atol)
+        if not sol.success:
+            raise ModelError(f"integration failed: {sol.message}")
+        t_out, y, integrator = sol.t, sol.y, "scipy Radau IIA"
     params = {"kp": kp, "kd": kd, "tau1": float(tau1), "tau2": float(tau2),
               "zeta": float(zeta), "disturbances": disturbances, "freeze_at": freeze_at,
-              "integrator": "scipy Radau IIA", "rtol": rtol, "atol": atol}
+              "integrator": integrator, "rtol": rtol, "atol": atol}
     limit = vehicle.delta_limit if delta_limit is None else positive_float(delta_limit,
                                                                              "delta_limit")
-    return SimulationResult(sol.t, sol.y, params, limit)
+    return SimulationResult(t_out, y, params, limit)
+
+
+def _frozen_flow(A: np.ndarray, f: np.ndarray, x0: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """States (7, n) of x' = A x + f (constant A, f) at the equally spaced times ``t``.
+
+    The augmented matrix [[A, f], [0, 0]] has the exact one-step flow expm(h M); the
+    samples are its powers applied to (x0, 1), one 8 x 8 product per sample.
+    """
+    from scipy.linalg import expm
+
+    m = np.zeros((8, 8))
+    m[:7, :7], m[:7, 7] = A, f
+    step = expm(m * ((t[-1] - t[0]) / max(len(t) - 1, 1)))
+    y = np.empty((8, len(t)))
+    y[:, 0] = np.append(x0, 1.0)
+    for k in range(1, len(t)):
+        y[:, k] = step @ y[:, k - 1]
+    return y[:7]
 
 
 @dataclass(frozen=True)

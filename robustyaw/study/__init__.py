@@ -40,9 +40,11 @@ from robustyaw.study.results import (
 from robustyaw.study.runner import ProgressEvents, Task, TaskOutcome, run_tasks
 from robustyaw.study.tasks import (
     CHECKS,
+    FINITE_BURN_SUPERSEDED,
     PaperReproduction,
     StudySettings,
     Witness,
+    envelope_certified,
     is_paper_scenario,
     task_actuator_map,
     task_checks,
@@ -64,7 +66,7 @@ __all__ = ["StudyResults", "StudySettings", "run_study", "TASK_WEIGHTS", "TASKS"
 
 #: Task names in dependency order.
 TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_carlo",
-         "checks", "time_varying", "finite_burn", "requirements", "simulation", "actuator_map")
+         "checks", "time_varying", "requirements", "finite_burn", "simulation", "actuator_map")
 
 #: Measured CPU seconds of each task in a default run of the paper scenario
 #: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
@@ -262,10 +264,12 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
         Task("checks", task_checks, ("design",), lambda r: (sc, st, pairs(r["design"]))),
         Task("time_varying", task_time_varying, ("design",),
              lambda r: (sc, st, pairs(r["design"]))),
-        Task("finite_burn", task_finite_burn, ("design",),
-             lambda r: (sc, st, pairs(r["design"]))),
-        Task("requirements", task_requirements, ("design", "finite_burn"),
-             lambda r: (sc, st, r["design"], r["finite_burn"])),
+        Task("requirements", task_requirements, ("design",),
+             lambda r: (sc, st, r["design"])),
+        Task("finite_burn", task_finite_burn, ("design", "requirements"),
+             lambda r: ((sc, st, pairs(r["design"])) if st.finite_burn_always
+                        or not envelope_certified(r["requirements"]) else None),
+             FINITE_BURN_SUPERSEDED),
         Task("simulation", task_simulations, ("design",), worst),
         Task("actuator_map", task_actuator_map, ("design",),
              lambda r: (sc, st, pairs(r["design"])["recommended"])),

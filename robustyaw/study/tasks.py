@@ -40,6 +40,7 @@ __all__ = ["StudySettings", "PaperReproduction", "Witness", "is_paper_scenario",
            "task_region", "task_design", "task_checks", "task_time_varying",
            "task_time_varying_region", "task_finite_burn", "task_simulations", "task_monte_carlo",
            "task_witness", "task_paper", "task_requirements", "task_actuator_map",
+           "envelope_certified", "FINITE_BURN_SUPERSEDED",
            "actuator_map_bounds", "CHECKS",
            "PUBLISHED_DELTA_RANGE"]
 
@@ -68,7 +69,9 @@ class StudySettings:
     recommended gains in the requirement check (0: not run; the finite-burn certificate
     alone then gives the certified bound). 160 boxes by default (about 8 s CPU on the
     paper scenario, within about 10 % of the worst member found); the fast settings run it
-    with 4 boxes.
+    with 4 boxes. The older finite-burn ellipsoid (:func:`task_finite_burn`, a looser peak
+    |delta| bound only) runs when that envelope is not certified, or always with
+    ``finite_burn_always``.
     """
 
     fast: bool = False
@@ -81,6 +84,7 @@ class StudySettings:
     sim_rtol: float = 1e-6
     sim_atol: float = 1e-9
     envelope_max_boxes: int = 160  # burn_envelope's box budget; 0: not run
+    finite_burn_always: bool = False
 
     @classmethod
     def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
@@ -120,7 +124,8 @@ class StudySettings:
                                      None if self.finite_burn_lambdas is None
                                      else list(self.finite_burn_lambdas))},
                 "simulation": {"rtol": self.sim_rtol, "atol": self.sim_atol},
-                "envelope_max_boxes": self.envelope_max_boxes}
+                "envelope_max_boxes": self.envelope_max_boxes,
+                "finite_burn_always": self.finite_burn_always}
 
 
 def is_paper_scenario(scenario: Scenario) -> bool:
@@ -160,9 +165,11 @@ def task_design(scenario: Scenario, settings: StudySettings, region: GainRegion)
 
 
 def task_requirements(scenario: Scenario, settings: StudySettings, design,
-                      finite_burn: dict | None) -> dict[str, Any]:
+                      finite_burn: dict | None = None) -> dict[str, Any]:
     """The requirement checks of the design's pairs, with the certified finite-burn row
-    filled from the finite-burn certificate where there is one (the recommended pair)."""
+    filled from the certified envelope of the recommended pair (and from the finite-burn
+    ellipsoid certificates in ``finite_burn``, when given: each bound is the smallest
+    certified one)."""
     out = {}
     for label, chk in design.requirements_by_label().items():
         certs = [c for c in ((finite_burn or {}).get(label),) if c is not None]
@@ -176,6 +183,20 @@ def task_requirements(scenario: Scenario, settings: StudySettings, design,
                 certs.append(_FailedEnvelope(scenario, f"{type(exc).__name__}: {exc}"))
         out[label] = chk if not certs else chk.with_envelope(scenario, certs)
     return out
+
+
+#: Why the default study does not run the finite-burn ellipsoid of :func:`task_finite_burn`.
+FINITE_BURN_SUPERSEDED = (
+    "not computed: the certified finite-burn envelope of the requirement check bounds peak "
+    "|delta|, |delta'| and |psi(t1)| (the invariant-ellipsoid bound, peak |delta| only and "
+    "looser, runs only when the envelope is not certified)")
+
+
+def envelope_certified(requirements: dict[str, Any] | None) -> bool:
+    """True when the recommended pair's requirement check holds a certified envelope."""
+    chk = (requirements or {}).get("recommended")
+    env = getattr(chk, "envelope", None)
+    return bool(env is not None and env.certified)
 
 
 @dataclass(frozen=True)

@@ -85,7 +85,10 @@ def _dask(client, study_data, todo, write, rep: _Reporter, run_id: str, retries:
                           pure=False, retries=retries)
         futures[f.key] = (f, task)
     try:
-        for fut in as_completed([f for f, _ in futures.values()]):
+        # the loop of *this* client: as_completed would otherwise take the default client's
+        # loop (a Client made current by the caller's `with Client(...)`), and a future
+        # awaited on two loops fails ("bound to a different event loop") when not yet done
+        for fut in as_completed([f for f, _ in futures.values()], loop=client.loop):
             task = futures[fut.key][1]
             cols, prov = fut.result()
             write(task, cols, prov)
