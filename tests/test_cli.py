@@ -292,7 +292,9 @@ def test_default_report_under_60_s_cpu_and_300_kb(tmp_path):
     if cpu >= 60.0:
         # Known regression, not hidden: the burn-window design, the certified envelope and
         # the vector figures took the default report to 99 s CPU on a quiet 2-core machine
-        # (2026-12-19); the 60 s target stands and this line reports every run over it.
+        # (2026-12-19); one BLAS thread, the ellipsoid only as the envelope's fallback and
+        # cheaper figures brought it to 73 s on a heavily loaded one (load 10; 82 s before,
+        # same conditions). The 60 s target stands and this line reports every run over it.
         pytest.xfail(f"default report took {cpu:.1f} s CPU, over the 60 s target")
 
 

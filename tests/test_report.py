@@ -341,13 +341,19 @@ def test_finite_burn_bound_is_never_below_the_monte_carlo_max(paper_report, user
     for rep in (paper_report, user_report):
         pair = next(p for p in rep.data["gain_pairs"] if p["label"] == "recommended")
         fb, mc = pair["finite_burn"], pair["monte_carlo"]
-        assert fb is not None and mc is not None
-        if fb["certified"]:
-            assert fb["delta_bound_rad"] >= mc["delta_abs_max_rad"]
-            assert abs(fb["delta_bound_deg"] - math.degrees(fb["delta_bound_rad"])) < 1e-9
-            assert fb["gamma"] > 0
-        else:
-            assert fb["reason"] and fb["delta_bound_rad"] is None
+        env = pair["requirements"]["envelope"]
+        assert mc is not None and env is not None
+        if env["certified"]:  # the envelope bounds every run; the ellipsoid is not run
+            assert env["delta_peak_rad"] >= mc["delta_abs_max_rad"]
+            assert fb is None and "finite_burn" in rep.data["unavailable"]
+        else:  # the envelope is not certified: the ellipsoid bound is tried
+            assert fb is not None
+            if fb["certified"]:
+                assert fb["delta_bound_rad"] >= mc["delta_abs_max_rad"]
+                assert abs(fb["delta_bound_deg"] - math.degrees(fb["delta_bound_rad"])) < 1e-9
+                assert fb["gamma"] > 0
+            else:
+                assert fb["reason"] and fb["delta_bound_rad"] is None
         html = rep.to_html()
         assert "finite burn" in html.lower()
 
