@@ -233,8 +233,9 @@ def _requirement_rows(pair: dict) -> list[dict[str, Any]]:
             passed = None
         status = "not checked" if passed is None else ("pass" if passed else "fail")
         who = r.get("worst_member")
-        if isinstance(who, dict):
-            who = ", ".join(f"{k} = {fmt(v)}" for k, v in who.items())
+        if isinstance(who, dict):  # a zero a_psidelta error is not shown; no "-0"
+            who = ", ".join(f"{k} = {fmt(v + 0.0) if isinstance(v, float) else fmt(v)}"
+                            for k, v in who.items() if not (k.startswith("a_error") and not v))
         ev = r.get("evidence")
         def num(x):
             return "-" if x is None else (fmt(x, 4) if isinstance(x, (int, float)) else str(x))
