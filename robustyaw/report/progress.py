@@ -19,7 +19,7 @@ from robustyaw.study import TASK_WEIGHTS, ProgressEvents
 __all__ = ["TerminalProgress", "RENDER_WEIGHT"]
 
 #: Measured CPU seconds of rendering the three documents of a default run.
-RENDER_WEIGHT = 7.0
+RENDER_WEIGHT = 17.0
 
 
 class TerminalProgress(ProgressEvents):
