@@ -266,6 +266,18 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
         rows.append(_row("stated requirements", requirements_text(req),
                          Evidence.SAMPLED if req and req["all_met"] else Evidence.NOT_CERTIFIED))
     fb = pair.get("finite_burn")
+    env = (pair.get("requirements") or {}).get("envelope") if isinstance(
+        pair.get("requirements"), dict) else None
+    if fb is None and env is not None:  # the certified envelope (the ellipsoid not run)
+        ok = bool(env.get("certified"))
+        text = (f"certified |delta| <= {fmt(env['delta_peak_rad'], 3)} rad = "
+                f"{math.degrees(env['delta_peak_rad']):.2f} deg over t in "
+                f"[{fmt(env['t_span_s'][0])}, {fmt(env['t_span_s'][1])}] s (certified "
+                "finite-burn envelope)" if ok else
+                f"not certified: {env.get('reason') or 'no reason recorded'}")
+        rows.append(_row(TV_FINITE_BURN, f"{TV_FINITE_BURN_MEANS}: "
+                         + (f"HOLDS; {text}" if ok else text),
+                         Evidence.CERTIFIED if ok else Evidence.NOT_CERTIFIED))
     if fb is not None:
         text = finite_burn_text(fb, mc)
         rows.append(_row(TV_FINITE_BURN,
