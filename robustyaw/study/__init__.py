@@ -40,9 +40,11 @@ from robustyaw.study.results import (
 from robustyaw.study.runner import ProgressEvents, Task, TaskOutcome, run_tasks
 from robustyaw.study.tasks import (
     CHECKS,
+    FINITE_BURN_SUPERSEDED,
     PaperReproduction,
     StudySettings,
     Witness,
+    envelope_certified,
     is_paper_scenario,
     task_actuator_map,
     task_checks,
@@ -64,14 +66,14 @@ __all__ = ["StudyResults", "StudySettings", "run_study", "TASK_WEIGHTS", "TASKS"
 
 #: Task names in dependency order.
 TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_carlo",
-         "checks", "time_varying", "finite_burn", "requirements", "simulation", "actuator_map")
+         "checks", "time_varying", "requirements", "finite_burn", "simulation", "actuator_map")
 
 #: Measured CPU seconds of each task in a default run of the paper scenario
 #: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
-TASK_WEIGHTS = {"region": 3.4, "paper": 1.9, "design": 16.0, "witness": 4.2,
-                "time_varying_region": 8.6, "monte_carlo": 0.1, "checks": 0.1,
-                "time_varying": 3.0, "finite_burn": 8.1, "requirements": 0.1, "simulation": 1.5,
-                "actuator_map": 1.5}
+TASK_WEIGHTS = {"region": 9.9, "paper": 1.3, "design": 17.4, "witness": 1.6,
+                "time_varying_region": 12.4, "monte_carlo": 0.1, "checks": 0.2,
+                "time_varying": 4.3, "requirements": 5.7, "finite_burn": 0.1,
+                "simulation": 0.9, "actuator_map": 0.1}
 
 
 @dataclass(frozen=True, eq=False)
@@ -262,10 +264,12 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
         Task("checks", task_checks, ("design",), lambda r: (sc, st, pairs(r["design"]))),
         Task("time_varying", task_time_varying, ("design",),
              lambda r: (sc, st, pairs(r["design"]))),
-        Task("finite_burn", task_finite_burn, ("design",),
-             lambda r: (sc, st, pairs(r["design"]))),
-        Task("requirements", task_requirements, ("design", "finite_burn"),
-             lambda r: (sc, st, r["design"], r["finite_burn"])),
+        Task("requirements", task_requirements, ("design",),
+             lambda r: (sc, st, r["design"])),
+        Task("finite_burn", task_finite_burn, ("design", "requirements"),
+             lambda r: ((sc, st, pairs(r["design"])) if st.finite_burn_always
+                        or not envelope_certified(r["requirements"]) else None),
+             FINITE_BURN_SUPERSEDED),
         Task("simulation", task_simulations, ("design",), worst),
         Task("actuator_map", task_actuator_map, ("design",),
              lambda r: (sc, st, pairs(r["design"])["recommended"])),
