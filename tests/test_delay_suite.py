@@ -41,15 +41,18 @@ def test_crane_zero_delay_member_is_the_undelayed_crane():
     assert np.allclose(got, want)
 
 
-@pytest.mark.parametrize("name", [pytest.param("haag2009ex5", marks=pytest.mark.slow),
-                                  pytest.param("haag2009ex6", marks=pytest.mark.slow),
-                                  pytest.param("haag2009ex3", marks=pytest.mark.slow),
-                                  "lescher2011ex1"])
-def test_coarse_maps_are_sound(name):
+@pytest.mark.parametrize("name, grid", [
+    pytest.param("haag2009ex5", (4, 4), marks=pytest.mark.slow),
+    pytest.param("haag2009ex6", (4, 4), marks=pytest.mark.slow),
+    # ex3's stable set is about 3 % of its plane: 4 x 4 cells at depth 2 certify none
+    pytest.param("haag2009ex3", (8, 8), marks=pytest.mark.slow),
+    ("lescher2011ex1", (4, 4))])
+def test_coarse_maps_are_sound(name, grid):
     ex = EXAMPLES[name]
     fam = DelayFamily.from_dict(ex["family"])
-    m = ry.parameter_map(fam, ex["x"], ex["y"], bounds=ex["bounds"], grid=(4, 4),
+    m = ry.parameter_map(fam, ex["x"], ex["y"], bounds=ex["bounds"], grid=grid,
                          max_depth=2)
+    assert m.fraction > 0, "nothing certified: the soundness check below would be empty"
     assert m.verify()
     rng = np.random.default_rng(11)
     (x0, x1), (y0, y1) = ex["bounds"]
