@@ -53,6 +53,7 @@ from robustyaw.region.gamma import (
     _check_plain,
     _same_family,
     _sector_claims,
+    bisect_proofs,
     centre_coefficients,
     sector_point,
     shifted_family,
@@ -299,14 +300,6 @@ def certified_dominant_damping(family: ParametricFamily, gains, *, separation=No
     if first is None:
         return DominantDamping(nan, sigma, lowest, lowest, g, (None, None), line, 1,
                                float(sampled))
-    best, a, b, upper, steps = (lowest, first), lowest, 0.999, nan, 0
-    while b - a > tol and steps < max_steps:
-        m = 0.5 * (a + b)
-        steps += 1
-        r = attempt(m)
-        if r is None:
-            b = upper = m
-        else:
-            a, best = m, (m, r)
-    return DominantDamping(float(best[0]), sigma, float(upper), lowest, g, best[1], line,
-                           steps + 1, float(sampled))
+    value, proof, upper, steps = bisect_proofs(attempt, lowest, first, 0.999, tol, max_steps)
+    return DominantDamping(value, sigma, upper, lowest, g, proof, line, steps + 1,
+                           float(sampled))

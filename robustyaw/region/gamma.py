@@ -495,12 +495,21 @@ def _bisect(family, gains, kind, lo, hi, tol, max_steps, settings):
             return o, cert
         return None
 
-    best, steps, upper = None, 0, float("nan")
     first = attempt(lo)
     if first is None:
         return CertifiedBound(kind, float("nan"), lo, g, None, None, 1)
-    best = (lo, *first)
-    a, b = lo, hi
+    value, (o, cert), upper, steps = bisect_proofs(attempt, lo, first, hi, tol, max_steps)
+    return CertifiedBound(kind, value, upper, g, o, cert, steps + 1)
+
+
+def bisect_proofs(attempt, lo: float, first, hi: float, tol: float, max_steps: int):
+    """Bisection of proofs between a proven ``lo`` (its proof ``first``) and ``hi``.
+
+    ``attempt(v)`` returns a proof that ``v`` holds, or None. Returns the largest proven
+    value, its proof, the smallest value found not proven (NaN if none) and the number
+    of attempts after the first; at most ``max_steps`` attempts (work, not time).
+    """
+    best, a, b, upper, steps = (lo, first), lo, hi, float("nan"), 0
     while b - a > tol and steps < max_steps:
         m = 0.5 * (a + b)
         steps += 1
@@ -508,8 +517,8 @@ def _bisect(family, gains, kind, lo, hi, tol, max_steps, settings):
         if r is None:
             b = upper = m
         else:
-            a, best = m, (m, *r)
-    return CertifiedBound(kind, float(best[0]), float(upper), g, best[1], best[2], steps + 1)
+            a, best = m, (m, r)
+    return float(best[0]), best[1], float(upper), steps
 
 
 def certified_damping(family: ParametricFamily, gains, *, tol: float = 0.005,
