@@ -39,6 +39,7 @@ from scipy.integrate import solve_ivp
 from robustyaw.errors import ModelError
 from robustyaw.family.frozen import check_actuator_arrays, closed_loop_matrix
 from robustyaw.model.vehicle import Vehicle
+from robustyaw.sim.delayed import DelayLine, check_loop_delay, delayed_step_count, simulate_steps
 from robustyaw.validation import finite_float, positive_float
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "BatchSimulation",
@@ -220,6 +221,7 @@ def simulate(
     n_out: int = 1401,
     rtol: float = 1e-8,
     atol: float = 1e-11,
+    loop_delay: float = 0.0,
 ) -> SimulationResult:
     """Simulate eq. (20) for one gain pair and one steering machine (Radau IIA).
 
@@ -247,6 +249,11 @@ def simulate(
         Limit (rad) drawn and checked; default the vehicle's.
     n_out : int
         Number of output samples.
+    loop_delay : float
+        The flight computer's latency ``T`` (s): the PD command applied ``T`` late, a
+        delay-differential equation solved by the method of steps
+        (:func:`robustyaw.sim.delayed.simulate_steps`, also with ``freeze_at``); 0: the
+        undelayed loop.
 
     Examples
     --------
@@ -271,7 +278,13 @@ def simulate(
         return _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at)
 
     t_eval = np.linspace(t0, t_final, int(n_out))
-    if freeze_at is not None:  # time-invariant: the exact flow, no integrator
+    delay = check_loop_delay(loop_delay)
+    if delay > 0.0:
+        y = simulate_steps(lambda t: _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at),
+                           lambda t: _forcing(vehicle, t, freeze_at, disturbances), x, t0,
+                           t_final, delay, t_eval, rtol=rtol, atol=atol)
+        t_out, integrator = t_eval, "scipy Radau IIA, method of steps (delayed command)"
+    elif freeze_at is not None:  # time-invariant: the exact flow, no integrator
         t_out, y = t_eval, _frozen_flow(_system(vehicle, tau1, tau2, zeta, kp, kd, t0,
                                                 freeze_at),
                                         _forcing(vehicle, t0, freeze_at, disturbances), x,
@@ -285,7 +298,7 @@ def simulate(
         t_out, y, integrator = sol.t, sol.y, "scipy Radau IIA"
     params = {"kp": kp, "kd": kd, "tau1": float(tau1), "tau2": float(tau2),
               "zeta": float(zeta), "disturbances": disturbances, "freeze_at": freeze_at,
-              "integrator": integrator, "rtol": rtol, "atol": atol}
+              "integrator": integrator, "rtol": rtol, "atol": atol, "loop_delay": delay}
     limit = vehicle.delta_limit if delta_limit is None else positive_float(delta_limit,
                                                                              "delta_limit")
     return SimulationResult(t_out, y, params, limit)
@@ -336,6 +349,7 @@ def simulate_batch(
     a_error=None,
     store_every: int = 10,
     progress=None,
+    loop_delay: float = 0.0,
 ) -> BatchSimulation:
     """Simulate many runs of eq. (20) at once (implicit trapezoidal rule, fixed step).
 
@@ -358,6 +372,9 @@ def simulate_batch(
         Keep every ``store_every``-th step in the output.
     progress : callable, optional
         Called as ``progress(fraction_done)`` about a hundred times.
+    loop_delay : float
+        The PD command applied ``T`` (s) late (:class:`robustyaw.sim.delayed.DelayLine`;
+        the step is then at most ``T``); 0: the undelayed loop.
 
     Examples
     --------
@@ -368,7 +385,7 @@ def simulate_batch(
     """
     vehicle = vehicle or Vehicle.paper()
     steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
-                             disturbances, x0, freeze_at, a_error)
+                             disturbances, x0, freeze_at, a_error, loop_delay)
     n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
     store = list(range(0, n_steps + 1, max(1, int(store_every))))
     if store[-1] != n_steps:
@@ -387,7 +404,8 @@ def simulate_batch(
     return BatchSimulation(t_out, out, params,
                            {"integrator": "implicit trapezoidal", "dt": h,
                             "t_span": (float(t0), float(t_final)),
-                            "disturbances": disturbances, "freeze_at": freeze_at})
+                            "disturbances": disturbances, "freeze_at": freeze_at,
+                            "loop_delay": float(loop_delay)})
 
 
 def _a_error(a_error, n: int, ts, t0: float, t_final: float):
@@ -405,7 +423,7 @@ def _a_error(a_error, n: int, ts, t0: float, t_final: float):
 
 
 def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturbances, x0,
-                     freeze_at, a_error=None):
+                     freeze_at, a_error=None, loop_delay=0.0):
     """Validate, then yield ``(n_steps, h, kp, kd, tau1, tau2, zeta)`` and every ``(k, x_k)``.
 
     The implicit trapezoidal rule shared by :func:`simulate_batch` and
@@ -416,6 +434,9 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     O(n_runs). The z channel does not feed back and is the trapezoidal rule on
     ``z'' = a_zpsi psi + a_zdelta delta + F_z``, explicit once psi and delta are known.
     The result is the rule's exact solution (it equals the dense 7 x 7 solve to rounding).
+    With a loop delay ``T`` the command terms of the last row (psi, psi') are read from a
+    :class:`~robustyaw.sim.delayed.DelayLine` at ``t - T`` (known before the step, as the
+    step is at most ``T``), so they leave the implicit solve and its pivot.
     """
     _, _, t_final, t0 = _check_common(0.0, 0.0, t_final, t0)
     h = positive_float(dt, "dt")
@@ -424,7 +445,8 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     if not (np.all(np.isfinite(kp)) and np.all(np.isfinite(kd))):
         raise ModelError("`kp` and `kd` must be finite")
     check_actuator_arrays(tau1, tau2, zeta)
-    n_steps = int(np.ceil((t_final - t0) / h - 1e-9))
+    delay = check_loop_delay(loop_delay)
+    n_steps = delayed_step_count(t_final - t0, h, delay)
     h = (t_final - t0) / n_steps
     yield n_steps, h, kp, kd, tau1, tau2, zeta
     c = 0.5 * h
@@ -453,6 +475,9 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     g2 = s2 * g3
     pivot_const = 1.0 - l4 - l3 * g3 - l2 * g2
     pivot_a = c * g2 * (l1 + l0 * s0)
+    line = DelayLine(delay, h, x[2:4]) if delay > 0.0 else None
+    if line is not None:            # the command is explicit: not in the implicit solve
+        pivot_a = np.zeros_like(pivot_a)
     for k in range(1, n_steps + 1):
         ca_k, ca_n = c * a_t[k - 1], c * a_t[k]
         p, p_rate, d, d_rate, d_acc = x[2:]
@@ -461,13 +486,19 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
         r1 = p_rate + ca_k * d + c * (mz_t[k - 1] + mz_t[k])
         r2 = d + s2 * d_rate
         r3 = d_rate + s3 * d_acc
-        r4 = d_acc + l0 * p + l1 * p_rate + l2 * d + l3 * d_rate + l4 * d_acc
-        # implicit half: y_i = R_i + G_i y_4 along the chain, the last row gives y_4
         R2 = r2 + s2 * r3
-        R1 = r1 + ca_n * R2
-        R0 = r0 + s0 * R1
+        if line is None:
+            r4 = d_acc + l0 * p + l1 * p_rate + l2 * d + l3 * d_rate + l4 * d_acc
+            # implicit half: y_i = R_i + G_i y_4 along the chain, the last row gives y_4
+            R1 = r1 + ca_n * R2
+            R0 = r0 + s0 * R1
+            num = r4 + l3 * r3 + l2 * R2 + l1 * R1 + l0 * R0
+        else:                       # the command at t_{k-1} - T and t_k - T, both known
+            (pk, rk), (pn, rn) = line.at(k - 1), line.at(k)
+            num = (d_acc + l0 * (pk + pn) + l1 * (rk + rn) + l2 * d + l3 * d_rate
+                   + l4 * d_acc + l3 * r3 + l2 * R2)
         y = np.empty_like(x)
-        y[6] = (r4 + l3 * r3 + l2 * R2 + l1 * R1 + l0 * R0) / (pivot_const - a_t[k] * pivot_a)
+        y[6] = num / (pivot_const - a_t[k] * pivot_a)
         y[5] = r3 + s3 * y[6]
         y[4] = r2 + s2 * y[5]
         y[3] = r1 + ca_n * y[4]
@@ -478,6 +509,8 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
         y[1] = x[1] + c * (acc_k + acc_n)
         y[0] = x[0] + c * (x[1] + y[1])
         x = y
+        if line is not None:
+            line.push(k, x[2:4])
         yield k, x
 
 
@@ -539,13 +572,14 @@ def simulate_extremes(
     disturbances: bool = True,
     x0=None,
     a_error=None,
+    loop_delay: float = 0.0,
 ) -> BatchExtremes:
     """Peak |delta| and |delta'| (every step), final psi and integral of |psi| of many runs.
 
     The same integrator as :func:`simulate_batch` (the trajectories agree step by step),
     but only running figures are kept, so tens of thousands of runs fit in memory.
-    Arguments broadcast to ``(n_runs,)``; ``t0``, ``t_final`` and ``a_error`` as in
-    :func:`simulate_batch`.
+    Arguments broadcast to ``(n_runs,)``; ``t0``, ``t_final``, ``a_error`` and
+    ``loop_delay`` as in :func:`simulate_batch`.
 
     Examples
     --------
@@ -556,7 +590,7 @@ def simulate_extremes(
     """
     vehicle = vehicle or Vehicle.paper()
     steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
-                             disturbances, x0, None, a_error)
+                             disturbances, x0, None, a_error, loop_delay)
     n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
     _, x = next(steps)
     peak = np.abs(x[4])
@@ -573,4 +607,5 @@ def simulate_extremes(
                          np.stack([kp, kd, tau1, tau2, zeta], axis=1),
                          {"integrator": "implicit trapezoidal", "dt": h,
                           "t_span": (float(t0), float(t_final)),
-                          "disturbances": disturbances}, rate)
+                          "disturbances": disturbances, "loop_delay": float(loop_delay)},
+                         rate)
