@@ -16,6 +16,12 @@ the design and the finite-burn certificates: it reads
 and :class:`robustyaw.timevarying.finite_burn.FiniteBurnCertificate` (a peak |delta|
 bound), checked for the same gains, box and window; given several, each bound is the
 smallest of the certified ones (every one is a sound upper bound).
+
+With a loop delay in the scenario the time-domain figures and the margins are of the
+delayed loop (the command applied at the worst latency), but the finite-burn envelope and
+the certified dominant damping are proofs about the loop **without** the delay: their rows
+say :data:`NOT_WITH_DELAY` (verdict "not computed", so the pair does not pass them) and
+keep the undelayed value in the note, never as a pass.
 """
 
 from __future__ import annotations
@@ -25,8 +31,18 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-__all__ = ["Verdict", "RequirementRow", "RequirementCheck", "EnvelopeBounds",
+__all__ = ["Verdict", "RequirementRow", "RequirementCheck", "EnvelopeBounds", "NOT_WITH_DELAY",
            "certified_envelope", "check_requirements"]
+
+
+#: What a requirement row that rests on an undelayed proof says when the scenario has a
+#: loop delay.
+NOT_WITH_DELAY = "not certified with the loop delay"
+
+
+def _delay(scenario) -> float:
+    d = getattr(scenario, "loop_delay", None)
+    return 0.0 if d is None else float(d[1])
 
 
 class Verdict(enum.Enum):
@@ -98,6 +114,13 @@ def certified_envelope(scenario, certificate, gains=None) -> EnvelopeBounds:
     scenario's simulation span, another box or other gains is not counted (it proves
     another claim).
     """
+    if _delay(scenario) and certificate is not None:
+        inner = certified_envelope(replace(scenario, loop_delay=None), certificate, gains)
+        held = (f"certified |delta| <= {inner.delta_peak_rad:.4g} rad" if inner.certified
+                else "not certified either")
+        return EnvelopeBounds(False, math.inf, math.inf, math.inf, inner.t_span_s,
+                              inner.method, f"{NOT_WITH_DELAY}: the finite-burn envelope is "
+                              f"a proof about the loop without the delay ({held} there)")
     if isinstance(certificate, (list, tuple)):
         parts = [certified_envelope(scenario, c, gains) for c in certificate]
         good = [p for p in parts if p.certified]
@@ -164,6 +187,9 @@ class RequirementCheck:
         The span of the time-domain figures (s).
     rows : tuple of RequirementRow
     envelope : EnvelopeBounds or None
+    loop_delay : float
+        The loop delay (s) of the time-domain figures and margins (0: none); with one,
+        the rows resting on undelayed proofs say :data:`NOT_WITH_DELAY`.
     """
 
     kp: float
@@ -171,6 +197,7 @@ class RequirementCheck:
     t_span: tuple[float, float]
     rows: tuple[RequirementRow, ...]
     envelope: EnvelopeBounds | None = None
+    loop_delay: float = 0.0
 
     @property
     def all_met(self) -> bool:
@@ -205,6 +232,10 @@ class RequirementCheck:
         worst dominant damping stays beside it in the note, as evidence). With ``family``
         the bound is first re-verified against that family and these gains in ball
         arithmetic; one that fails counts as not certified."""
+        if self.loop_delay:             # a proof about the undelayed polynomial family
+            return replace(self, rows=tuple(
+                _delayed_damping_row(r, bound) if r.name == "damping" else r
+                for r in self.rows))
         if family is not None and bound.certified and not bound.verify(
                 family, (self.kp, self.kd)):
             bound = replace(bound, value=float("nan"))
@@ -228,6 +259,7 @@ class RequirementCheck:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready check."""
         return {"kp": self.kp, "kd_s": self.kd, "t_span_s": list(self.t_span),
+                "loop_delay_s": self.loop_delay,
                 "all_met": self.all_met, "failed": [r.name for r in self.failed],
                 "rows": [r.to_dict() for r in self.rows],
                 "envelope": None if self.envelope is None else self.envelope.to_dict()}
@@ -247,8 +279,22 @@ def _row(name, label, unit, required, achieved, *, higher_is_better, evidence, m
                           member or {}, note)
 
 
+def _not_with_delay(name, label, unit, required, note) -> RequirementRow:
+    return RequirementRow(name, f"{label}: {NOT_WITH_DELAY}", unit, required, None,
+                          Verdict.NOT_COMPUTED, None, "not certified", note=note)
+
+
+def _delayed_damping_row(row: RequirementRow, bound) -> RequirementRow:
+    """The damping row of a delayed loop: the certified (undelayed) value in the note."""
+    val = f"{bound.value:.4g}" if bound.certified else "not certified"
+    return replace(row, note=row.note + f"; certified dominant damping of the loop without "
+                   f"the delay: {val} (not a claim about the delayed loop)")
+
+
 def _envelope_row(env: EnvelopeBounds | None, limit: float) -> RequirementRow:
     label = "certified finite-burn peak |delta| bound <= limit"
+    if env is not None and not env.certified and env.reason.startswith(NOT_WITH_DELAY):
+        return _not_with_delay("finite_burn_envelope", label, "rad", limit, env.reason)
     if env is None:
         return RequirementRow("finite_burn_envelope", label, "rad", limit, None,
                               Verdict.NOT_COMPUTED, None, "certified",
@@ -300,6 +346,8 @@ def check_requirements(scenario, gains, *, certified: bool, fragility: float, se
         Certified finite-burn bounds (:func:`certified_envelope`).
     """
     req = scenario.requirements
+    delay = _delay(scenario)
+    at = f" (loop delay {delay:g} s)" if delay else ""
     lim = scenario.delta_limit
     back = req.backoff(scenario.vehicle.delta_limit)
     psi0 = abs(scenario.vehicle.psi0)
@@ -313,39 +361,44 @@ def check_requirements(scenario, gains, *, certified: bool, fragility: float, se
         return margins.worst(key)[1]
 
     rows = [
-        RequirementRow("frozen_time_certified", "certified frozen-time stability (whole box)",
+        RequirementRow("frozen_time_certified", "certified frozen-time stability (whole box"
+                       + (f", every loop delay in [0, {delay:g}] s)" if delay else ")"),
                        "-", None, fragility, Verdict.MET if certified else Verdict.NOT_MET,
                        fragility if certified else None, "certified",
                        note="distance to the certified region's boundary in the (Kp, Kd) "
                             "plane in the achieved column"),
-        _row("deflection", f"peak |delta| <= limit {lim:.4g} - back-off {back:.3g} rad", "rad",
+        _row("deflection", f"peak |delta| <= limit {lim:.4g} - back-off {back:.3g} rad{at}", "rad",
              lim - back, ws["peak_delta"].value, higher_is_better=False, evidence=sampled,
              member=mem("peak_delta"),
              note="worst member found by the global search (a lower bound on the true "
                   "worst case)"),
-        _row("deflection_rate", "peak |delta'| <= rate limit", "rad/s",
+        _row("deflection_rate", f"peak |delta'| <= rate limit{at}", "rad/s",
              req.delta_rate_limit_rad_per_s, ws["peak_delta_rate"].value,
              higher_is_better=False, evidence=sampled, member=mem("peak_delta_rate")),
-        _row("phase_margin", "worst phase margin >= minimum", "deg", req.phase_margin_min_deg,
+        _row("phase_margin", f"worst phase margin >= minimum{at}", "deg", req.phase_margin_min_deg,
              margins.worst("pm")[0], higher_is_better=True, evidence=sampled,
              member=mmem("pm")),
-        _row("gain_margin", "worst upper gain margin >= minimum", "dB", req.gain_margin_min_db,
+        _row("gain_margin", f"worst upper gain margin >= minimum{at}", "dB", req.gain_margin_min_db,
              _db(margins.worst("gm_upper")[0]), higher_is_better=True, evidence=sampled,
              member=mmem("gm_upper")),
-        _row("disk_margin", "worst disk margin >= minimum", "-", req.disk_margin_min,
+        _row("disk_margin", f"worst disk margin >= minimum{at}", "-", req.disk_margin_min,
              margins.worst("disk_alpha")[0], higher_is_better=True, evidence=sampled,
              member=mmem("disk_alpha")),
         _row("damping", "worst dominant damping >= floor", "-", req.damping_min, float(damping),
              higher_is_better=True, evidence=sampled,
              note="sampled members; the design replaces this row by the certified dominant "
-                  "damping (RequirementCheck.with_dominant_damping)"),
+                  "damping (RequirementCheck.with_dominant_damping)") if not delay else
+        _not_with_delay("damping", "dominant damping >= floor", "-", req.damping_min,
+                        f"the dominant damping is computed for the loop without the delay "
+                        f"(sampled worst {float(damping):.4g}); the delayed loop's is not "
+                        "computed"),
         _row("attitude", f"|psi({search.t_span[1]:g} s)| / |psi({search.t_span[0]:g} s)| <= "
-             "target", "-", req.psi_ratio_max, ws["psi_t1"].value / psi0 if psi0 else None,
+             f"target{at}", "-", req.psi_ratio_max, ws["psi_t1"].value / psi0 if psi0 else None,
              higher_is_better=False, evidence=sampled, member=mem("psi_t1")),
         _envelope_row(envelope, lim),
     ]
     return RequirementCheck(float(gains[0]), float(gains[1]), tuple(search.t_span),
-                            tuple(rows), envelope)
+                            tuple(rows), envelope, delay)
 
 
 def _db(ratio: float) -> float:

@@ -46,6 +46,7 @@ from robustyaw.family.frozen import (
     actuator_samples,
     characteristic_coefficients,
 )
+from robustyaw.sim.delayed import check_loop_delay, loop_delay_of
 
 __all__ = ["loop_response", "loop_transfer_function", "disk_margin_figures", "BoxMargins",
            "box_margins", "screening_margins"]
@@ -144,16 +145,17 @@ def _crossings(g, omega):
     return m, i
 
 
-def _member_margins(t1, t2, z, a, kp, kd, omega, skew):
-    """Margins of every member (1-D arrays ``t1, t2, z, a``) on the grid ``omega``."""
+def _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay=0.0):
+    """Margins of every member (1-D arrays ``t1, t2, z, a``) on the grid ``omega``, of
+    the loop ``L(jw) exp(-jwT)`` with the loop delay ``T = delay`` (s)."""
     m = t1.size
     kp = np.broadcast_to(np.asarray(kp, float), t1.shape)
     kd = np.broadcast_to(np.asarray(kd, float), t1.shape)
-    L = loop_response(t1, t2, z, a, kp, kd, omega)
+    L = loop_response(t1, t2, z, a, kp, kd, omega) * np.exp(-1j * omega * delay)
 
     def at(idx, w):
         return loop_response(t1[idx], t2[idx], z[idx], a[idx], kp[idx], kd[idx],
-                             w[:, None])[:, 0]
+                             w[:, None])[:, 0] * np.exp(-1j * w * delay)
 
     out = {k: np.full(m, np.inf) for k in ("gm_upper", "pm", "delay")}
     out["gm_lower"] = np.zeros(m)
@@ -197,7 +199,7 @@ _FIELDS = {  # name -> (label, unit, worst is the minimum?)
     "gm_upper": ("upper gain margin", "x", True),
     "gm_lower": ("lower gain margin (gain reduction)", "x", False),
     "pm": ("phase margin", "deg", True),
-    "delay": ("delay margin", "s", True),
+    "delay": ("delay margin (beyond the loop delay)", "s", True),
     "disk_alpha": ("disk margin alpha", "-", True),
     "disk_gm_db": ("disk-based gain margin", "dB", True),
     "disk_pm_deg": ("disk-based phase margin", "deg", True),
@@ -224,6 +226,10 @@ class BoxMargins:
         ``disk_gm_db`` (dB), ``disk_pm_deg`` (deg). Unstable members: all 0.
     omega : numpy.ndarray
         The frequency grid (rad/s).
+    loop_delay : float
+        The loop delay ``T`` (s) of the margins: every figure is of ``L(jw) exp(-jwT)``
+        (the phase margin lowered by ``w_c T``; ``delay`` is then the further delay the
+        member tolerates), and ``stable`` of the delayed closed loop. 0: undelayed.
     """
 
     kp: float
@@ -233,6 +239,7 @@ class BoxMargins:
     stable: np.ndarray
     values: dict[str, np.ndarray]
     omega: np.ndarray
+    loop_delay: float = 0.0
 
     def worst(self, name: str) -> tuple[float, dict[str, float]]:
         """Worst value of margin ``name`` and the member that has it."""
@@ -254,18 +261,24 @@ class BoxMargins:
     def loop(self, i: int, omega) -> np.ndarray:
         """``L(j omega)`` of member ``i`` with these gains (loop broken at the actuator input)."""
         t1, t2, z, _, a = self.members[int(i)]
-        return np.asarray(loop_response(t1, t2, z, a, self.kp, self.kd, omega)).reshape(-1)
+        w = np.asarray(omega, float).reshape(-1)
+        return np.asarray(loop_response(t1, t2, z, a, self.kp, self.kd, w)).reshape(-1) \
+            * np.exp(-1j * w * self.loop_delay)
 
     def summary(self) -> str:
         """Worst margins with the member that sets each."""
         lines = [f"Margins over {len(self.members)} sampled members (loop broken at the "
                  f"actuator input), Kp={self.kp:.4g}, Kd={self.kd:.4g}, disk skew "
-                 f"{self.skew:g} [sampled evidence]; {int((~self.stable).sum())} unstable"]
+                 f"{self.skew:g}{self._delay_note()} [sampled evidence]; "
+                 f"{int((~self.stable).sum())} unstable"]
         for name, (label, unit, _) in _FIELDS.items():
             v, mem = self.worst(name)
             who = ", ".join(f"{k}={x:.4g}" for k, x in mem.items())
             lines.append(f"  worst {label}: {v:.4g} {unit}  ({who})")
         return "\n".join(lines)
+
+    def _delay_note(self) -> str:
+        return f", loop delay {self.loop_delay:g} s" if self.loop_delay else ""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready worst values and members."""
@@ -276,7 +289,8 @@ class BoxMargins:
                            "value": v if np.isfinite(v) else None, "member": mem}
         return {"kind": "sampled evidence (finitely many members, frequency grid)",
                 "kp": self.kp, "kd": self.kd, "skew": self.skew,
-                "loop_break": "actuator input", "n_members": int(len(self.members)),
+                "loop_break": "actuator input", "loop_delay_s": self.loop_delay,
+                "n_members": int(len(self.members)),
                 "n_unstable": int((~self.stable).sum()), "worst": worst,
                 "omega_range": [float(self.omega[0]), float(self.omega[-1])],
                 "n_omega": int(self.omega.size)}
@@ -289,7 +303,8 @@ class BoxMargins:
             _, ax = plt.subplots(figsize=(6, 5))
         w = self.omega
         m = self.members
-        L = loop_response(m[:, 0], m[:, 1], m[:, 2], m[:, 4], self.kp, self.kd, w)
+        L = loop_response(m[:, 0], m[:, 1], m[:, 2], m[:, 4], self.kp, self.kd, w) \
+            * np.exp(-1j * w * self.loop_delay)
         step = max(1, len(m) // 60)
         for row in L[::step]:
             ax.plot(row.real, row.imag, color="0.7", lw=0.5)
@@ -305,7 +320,8 @@ class BoxMargins:
         ax.set_aspect("equal")
         ax.set_xlabel("Re L(jw)")
         ax.set_ylabel("Im L(jw)")
-        ax.set_title(f"Loop at the actuator input, Kp={self.kp:.3g}, Kd={self.kd:.3g}: "
+        ax.set_title(f"Loop at the actuator input{self._delay_note()}, Kp={self.kp:.3g}, "
+                     f"Kd={self.kd:.3g}: "
                      f"worst disk margin {self.values['disk_alpha'][i]:.3f}\n"
                      "(sampled members, sampled evidence)", fontsize=9)
         ax.legend(fontsize=7, loc="lower left")
@@ -342,6 +358,7 @@ def box_margins(
     skew: float = 0.0,
     omega=None,
     n_omega: int = 3000,
+    loop_delay: float | None = None,
 ) -> BoxMargins:
     """Gain, phase, delay and disk margins of ``(kp, kd)`` over sampled members.
 
@@ -360,6 +377,11 @@ def box_margins(
     omega : array_like, optional
         Frequency grid (rad/s); default ``n_omega`` log-spaced points from 1e-3 rad/s to
         30 / min(tau1_lo, tau2_lo).
+    loop_delay : float, optional
+        The loop delay (s) the margins are of (``L(jw) exp(-jwT)``); default the
+        scenario's worst one (:func:`robustyaw.sim.delayed.loop_delay_of`: the upper end
+        of ``loop_delay``, 0 without one). Stability of the delayed members is counted by
+        the argument principle (:func:`robustyaw.analyses.quasipolynomial.unstable_root_count`).
 
     Examples
     --------
@@ -382,24 +404,42 @@ def box_margins(
     if omega.ndim != 1 or omega.size < 3 or np.any(omega <= 0) or np.any(np.diff(omega) <= 0):
         raise ModelError("`omega` must be an increasing 1-D grid of >= 3 positive "
                          "frequencies (rad/s)")
+    delay = loop_delay_of(scenario) if loop_delay is None else check_loop_delay(loop_delay)
     t1, t2, z, _, a = mem.T
-    p0, p1, p2 = characteristic_coefficients(t1, t2, z, a)
-    stable = roots(p0 + kp * p1 + kd * p2).real.max(axis=1) < 0
-    vals = _member_margins(t1, t2, z, a, kp, kd, omega, skew)
+    stable = _stable(t1, t2, z, a, kp, kd, delay)
+    vals = _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay)
     for key in vals:
         if key != "wgc":
             vals[key] = np.where(stable, vals[key], 0.0)
-    return BoxMargins(kp, kd, skew, mem, stable, vals, omega)
+    return BoxMargins(kp, kd, skew, mem, stable, vals, omega, delay)
 
 
-def screening_margins(scenario, kp, kd, *, n_omega: int = 240, chunk: int = 20000):
+def _stable(t1, t2, z, a, kp, kd, delay: float) -> np.ndarray:
+    """Closed-loop stability of each member: roots without a delay, the argument
+    principle of ``s^2 D(s) + (p1 Kp + p2 Kd) exp(-sT)`` with one."""
+    p0, p1, p2 = characteristic_coefficients(t1, t2, z, a)
+    kp, kd = (np.asarray(k, float).reshape(-1, 1) for k in (kp, kd))
+    if delay == 0.0:
+        return roots(p0 + kp * p1 + kd * p2).real.max(axis=1) < 0
+    from robustyaw.analyses.quasipolynomial import unstable_root_count
+
+    gain = kp * p1 + kd * p2
+    p0 = np.broadcast_to(p0, gain.shape)
+    coeffs = np.stack([p0, gain], axis=1)
+    delays = np.broadcast_to([0.0, float(delay)], (p0.shape[0], 2))
+    return unstable_root_count(coeffs, delays) == 0
+
+
+def screening_margins(scenario, kp, kd, *, n_omega: int = 240, chunk: int = 20000,
+                      loop_delay: float | None = None):
     """Worst phase margin, upper gain margin and disk margin of many gain pairs (design search).
 
     Over a small sample of the family: the 8 box corners at the smallest, middle and
     largest a_psidelta of the window (widened by the scenario's relative error), on an
     ``n_omega``-point grid refined by bisection and golden section as in
     :func:`box_margins`. Sampled evidence, for screening; the recommended pair is checked
-    with :func:`box_margins` on a finer sample.
+    with :func:`box_margins` on a finer sample. ``loop_delay`` as in :func:`box_margins`
+    (default the scenario's worst loop delay).
 
     Returns
     -------
@@ -423,6 +463,7 @@ def screening_margins(scenario, kp, kd, *, n_omega: int = 240, chunk: int = 2000
     top = 30.0 / min(scenario.tau1[0], scenario.tau2[0])
     omega = np.logspace(-3, np.log10(top), int(n_omega))
     nm = len(mem)
+    delay = loop_delay_of(scenario) if loop_delay is None else check_loop_delay(loop_delay)
     out = {k: np.empty(kp.size) for k in ("pm", "gm_upper", "disk_alpha")}
     per = max(1, int(chunk) // nm)
     for s in range(0, kp.size, per):
@@ -430,9 +471,8 @@ def screening_margins(scenario, kp, kd, *, n_omega: int = 240, chunk: int = 2000
         k = p.size
         t1, t2, z, aa = (np.tile(mem[:, i], k) for i in range(4))
         pp, dd = np.repeat(p, nm), np.repeat(d, nm)
-        p0, p1, p2 = characteristic_coefficients(t1, t2, z, aa)
-        stable = roots(p0 + pp[:, None] * p1 + dd[:, None] * p2).real.max(axis=1) < 0
-        vals = _member_margins(t1, t2, z, aa, pp, dd, omega, 0.0)
+        stable = _stable(t1, t2, z, aa, pp, dd, delay)
+        vals = _member_margins(t1, t2, z, aa, pp, dd, omega, 0.0, delay)
         for key in out:
             v = np.where(stable, vals[key], 0.0).reshape(k, nm)
             out[key][s:s + k] = v.min(axis=1)

@@ -27,6 +27,7 @@ import numpy as np
 from robustyaw.design.damping import screening_damping
 from robustyaw.design.performance import WorstCase, worst_case_performance
 from robustyaw.errors import RegionError
+from robustyaw.sim.delayed import loop_delay_of
 from robustyaw.sim.montecarlo import box_draws
 from robustyaw.validation import positive_float
 
@@ -208,7 +209,8 @@ def pareto_front(
                           f"Kp in [{kp0:.4g}, {kp1:.4g}], Kd in [{kd0:.4g}, {kd1:.4g}]")
 
     def evaluate(p, d):
-        return worst_case_performance(p, d, acts, vehicle=v, t_span=t_span, dt=dt)
+        return worst_case_performance(p, d, acts, vehicle=v, t_span=t_span, dt=dt,
+                                      loop_delay=loop_delay_of(scenario))
 
     cand = evaluate(kp, kd)
     damp = screening_damping(scenario, kp, kd)

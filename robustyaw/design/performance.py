@@ -81,6 +81,7 @@ def worst_case_performance(
     t_span: tuple[float, float],
     dt: float = 5e-4,
     max_runs: int = 20000,
+    loop_delay: float = 0.0,
 ) -> WorstCase:
     """Worst-case correction ratio and peak |delta| of gain pairs over ``actuators``.
 
@@ -98,6 +99,9 @@ def worst_case_performance(
     dt : float
         Integrator step (s); 5e-4 s keeps |delta| within about 1e-5 rad of the 1e-4 s
         result on the paper's case.
+    loop_delay : float
+        The PD command applied this late (s); the scenario's worst loop delay
+        (:func:`robustyaw.sim.delayed.loop_delay_of`), 0 without one.
     max_runs : int
         Runs per batch (memory bound).
 
@@ -133,7 +137,8 @@ def worst_case_performance(
         e = simulate_extremes(np.repeat(p, m), np.repeat(d, m), np.tile(act[:, 0], k),
                               np.tile(act[:, 1], k), np.tile(act[:, 2], k), vehicle=vehicle,
                               t0=t_span[0], t_final=t_span[1], dt=dt,
-                              a_error=None if errs is None else np.tile(errs, (k, 1)))
+                              a_error=None if errs is None else np.tile(errs, (k, 1)),
+                              loop_delay=loop_delay)
         peak[s:s + k] = e.delta_abs_max.reshape(k, m)
         ratio[s:s + k] = np.abs(e.psi_final).reshape(k, m) / abs(vehicle.psi0)
         iae[s:s + k] = e.psi_abs_integral.reshape(k, m)

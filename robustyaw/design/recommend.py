@@ -231,6 +231,27 @@ def decay_of(scenario, gains, abscissa: float, *, max_steps: int = 7) -> float |
     return float(b.value) if np.isfinite(b.value) and b.verify(fam, gains) else None
 
 
+def _damping_notes(scenario, check) -> list[str]:
+    """What the design says when the recommended pair's damping floor is not certified:
+    the candidates are screened by the sampled damping, so the pick can fail the proof
+    (then it is reported as not met, never as certified); with a loop delay the damping
+    figures are of the loop without the delay."""
+    out = []
+    if check is None:
+        return out
+    row = check.row("damping")
+    if check.loop_delay:
+        out.append(f"Loop delay {check.loop_delay:g} s: the dominant damping (sampled in the "
+                   "candidate screening, certified for the recommended pair) is of the loop "
+                   "without the delay; the damping requirement is not certified with the "
+                   "loop delay.")
+    elif row.required and row.evidence != "certified":
+        out.append("The recommended pair's damping floor is not certified (the candidates "
+                   "were screened by the sampled damping): its damping requirement is "
+                   f"reported as {row.verdict.value}, with the sampled value as evidence only.")
+    return out
+
+
 def recommend_gains(
     region,
     scenario,
@@ -339,6 +360,7 @@ def recommend_gains(
                for k in ("gm_upper", "pm", "delay", "disk_alpha")},
             # the proof; worst_delay above is the sampled PM / w_c (evidence)
             "certified_delay": cdm["certified_s"],
+            "margins_loop_delay_s": bm.loop_delay,
             "certified_delay_not_certified": cdm["not_certified_s"],
         })
     cb(0.9)
@@ -353,7 +375,7 @@ def recommend_gains(
     c = trade.front.candidates
     cand = {"kp": c.kp, "kd": c.kd, "worst_damping": trade.front.damping,
             "corner_delta_abs_max": c.peak, "corner_psi_ratio": c.ratio, "limit_line": line}
-    notes = list(trade.notes)
+    notes = list(trade.notes) + _damping_notes(scenario, checks.get(tuple(map(float, rec))))
     cb(1.0)
     return Design(rec, tuple(paper_gains) if paper_gains is not None else None, rows, cand,
                   grid, notes, runs, trade, zspec, margins, checks, searches)

@@ -20,6 +20,7 @@ import numpy as np
 
 from robustyaw.errors import ModelError
 from robustyaw.model.published import PAPER_GAINS
+from robustyaw.sim.delayed import loop_delay_of
 from robustyaw.sim.integrate import simulate_extremes
 from robustyaw.sim.montecarlo import box_draws
 
@@ -104,7 +105,8 @@ def _corner_peaks(scenario, kp, kd, zlo, zhi, dt):
                       for z in zlo])
     e = simulate_extremes(kp, kd, acts[:, 0], acts[:, 1], acts[:, 2],
                           vehicle=scenario.vehicle, t0=scenario.simulation_span[0],
-                          t_final=scenario.simulation_span[1], dt=dt)
+                          t_final=scenario.simulation_span[1], dt=dt,
+                          loop_delay=loop_delay_of(scenario))
     peak = e.delta_abs_max.reshape(len(zlo), 8).max(axis=1)
     ratio = (np.abs(e.psi_final) / abs(scenario.vehicle.psi0)).reshape(len(zlo), 8).max(axis=1)
     return peak, ratio
@@ -168,7 +170,8 @@ def zeta_spec(
     draws = box_draws(scenario.tau1, scenario.tau2, z_box, int(n_mc), seed)
     e = simulate_extremes(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2],
                           vehicle=scenario.vehicle, t0=scenario.simulation_span[0],
-                          t_final=scenario.simulation_span[1], dt=dt_check)
+                          t_final=scenario.simulation_span[1], dt=dt_check,
+                          loop_delay=loop_delay_of(scenario))
     return ZetaSpec(kp, kd, zmin, (float(z0), float(z1)), already, limit, float(resolution),
                     float(cp[0]), float(cr[0]), float(e.delta_abs_max.max()),
                     float((np.abs(e.psi_final) / abs(scenario.vehicle.psi0)).max()),

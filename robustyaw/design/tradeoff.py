@@ -32,6 +32,7 @@ from robustyaw.design.constraints import REQUIREMENT_LABELS, Constraints, Screen
 from robustyaw.design.damping import screening_damping
 from robustyaw.design.pareto import ParetoFront, pareto_front
 from robustyaw.design.performance import worst_case_performance
+from robustyaw.sim.delayed import loop_delay_of
 from robustyaw.sim.integrate import limit_label, simulate_extremes
 from robustyaw.sim.montecarlo import box_draws
 from robustyaw.sim.worst import WorstCaseSearch, worst_case_search
@@ -220,7 +221,8 @@ def _screen(region, scenario, acts, kp, kd, dt, cap) -> Screen | None:
     if not ok.any():
         return None
     w = worst_case_performance(kp[ok], kd[ok], acts, vehicle=scenario.vehicle,
-                               t_span=scenario.simulation_span, dt=dt)
+                               t_span=scenario.simulation_span, dt=dt,
+                               loop_delay=loop_delay_of(scenario))
     return screen_pairs(scenario, w, peak_cap=cap)
 
 
@@ -269,9 +271,11 @@ def _starts(s: Screen, feas: np.ndarray, step, n: int):
 
 def _mark(label, kp, kd, region, scenario, acts, draws, dt, dt_check) -> Mark:
     span = scenario.simulation_span
-    w = worst_case_performance(kp, kd, acts, vehicle=scenario.vehicle, t_span=span, dt=dt)
+    w = worst_case_performance(kp, kd, acts, vehicle=scenario.vehicle, t_span=span, dt=dt,
+                               loop_delay=loop_delay_of(scenario))
     e = simulate_extremes(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2],
-                          vehicle=scenario.vehicle, t0=span[0], t_final=span[1], dt=dt_check)
+                          vehicle=scenario.vehicle, t0=span[0], t_final=span[1], dt=dt_check,
+                          loop_delay=loop_delay_of(scenario))
     peak, ratio = e.delta_abs_max, np.abs(e.psi_final) / abs(scenario.vehicle.psi0)
     return Mark(label, float(kp), float(kd), bool(region.certified.contains(kp, kd)),
                 float(screening_damping(scenario, kp, kd)), float(w.peak[0]), float(w.ratio[0]),
@@ -363,7 +367,8 @@ def pareto_design(
         rec = start = (float(best.kp[0]), float(best.kd[0]))
         mc = simulate_extremes(rec[0], rec[1], draws[:, 0], draws[:, 1], draws[:, 2],
                                vehicle=v, t0=scenario.simulation_span[0],
-                               t_final=scenario.simulation_span[1], dt=dt_fine)
+                               t_final=scenario.simulation_span[1], dt=dt_fine,
+                               loop_delay=loop_delay_of(scenario))
         vals = np.stack([mc.delta_abs_max, mc.delta_rate_abs_max, np.abs(mc.psi_final)], 1)
         search = worst_case_search(rec[0], rec[1], scenario, seeds=draws, seed_values=vals,
                                    max_iter=search_iter)

@@ -86,7 +86,7 @@ def tv_statements_text(pair: dict) -> tuple[str, bool]:
     False
     """
     tv, cell = pair.get("time_varying") or {}, pair.get("time_varying_cell")
-    asym = bool(tv.get("certified")) or cell is not None
+    asym = bool(tv.get("certified")) or cell is not None  # False with a loop delay
     fb = pair.get("finite_burn") or {}
     req = pair.get("requirements") or {}
     env = next((r for r in req.get("rows", []) if r["name"] == "finite_burn_envelope"), None)
@@ -225,6 +225,10 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
                          f"{interval_text(cell['cell'][2:], 's')} (the LMI for this pair "
                          f"alone certified {pct(tv['certified_fraction'], 0)} of the box)",
                          Evidence.CERTIFIED))
+    elif tv is not None and tv.get("loop_delay_note"):
+        rows.append(_row(TV_ASYMPTOTIC, f"{TV_ASYMPTOTIC_MEANS}: not certified with the loop "
+                         f"delay (the LMI certificate, {tv.get('verdict_without_delay')}, is "
+                         "about the loop without the delay)", Evidence.NOT_CERTIFIED))
     elif tv is not None:
         decay = tv.get("decay_rate_per_s")
         if tv["certified"]:
@@ -249,7 +253,10 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
             parts.append(f"GM x{fmt(m['gain_margin_upper'], 3)}, PM "
                          f"{fmt(m['phase_margin_deg'], 3)} deg, delay "
                          f"{fmt(m['delay_margin_s'], 3)} s (PM / w_c)")
-        rows.append(_row("worst damping / margins over the box", "; ".join(parts),
+        delay = (m or {}).get("loop_delay_s")
+        rows.append(_row("worst damping (loop without the delay) / margins over the box, "
+                         f"loop delay {fmt(delay)} s" if delay else
+                         "worst damping / margins over the box", "; ".join(parts),
                          Evidence.SAMPLED))
     if m is not None and m.get("certified_delay_margin_s") is not None:
         rows.append(_row("delay margin (every member stable for every loop delay up to it)",

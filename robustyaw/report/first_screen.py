@@ -263,6 +263,8 @@ def _tv_rows(d: dict, pair: dict) -> list[dict[str, str]]:
         t0, t1 = env.get("t_span_s") or (None, None)
         fb = {"certified": True, "delta_bound_rad": env["delta_peak_rad"],
               "window_s": [t0, t1]}
+    elif fb is None and env is not None:    # e.g. with a loop delay: say why, never a pass
+        fb = {"certified": False, "reason": env.get("reason"), "window_s": env.get("t_span_s")}
     if fb is not None:
         t0, t1 = fb.get("window_s") or (None, None)
         span = f"t in [{fmt(t0)}, {fmt(t1)}] s" if t0 is not None else "the burn window"
@@ -285,6 +287,10 @@ def _tv_rows(d: dict, pair: dict) -> list[dict[str, str]]:
     if cell is not None:
         rows.append(_row("for all time, any a(t) within the rate bound",
                          "stable: inside a gain cell certified by one LMI", Evidence.CERTIFIED))
+    elif tv is not None and tv.get("loop_delay_note"):
+        rows.append(_row("for all time, any a(t) within the rate bound",
+                         "not certified with the loop delay (the LMI certificate is about the "
+                         "loop without the delay)", Evidence.NOT_CERTIFIED))
     elif tv is not None:
         rows.append(_row("for all time, any a(t) within the rate bound",
                          "stable (LMI certificate)" if tv.get("certified") else
@@ -334,15 +340,17 @@ def recommendation_card(d: dict[str, Any]) -> dict[str, Any]:
             parts.append(f"disk {fmt(m['disk_margin_alpha'], 3)}")
         if m.get("delay_margin_s") is not None:
             parts.append(f"delay {fmt(m['delay_margin_s'], 3)} s (PM / w_c)")
-        rows.append(_row("worst margins over the box (loop at the actuator input)",
+        at = (f", command {fmt(m['loop_delay_s'])} s late" if m.get("loop_delay_s") else "")
+        rows.append(_row(f"worst margins over the box (loop at the actuator input{at})",
                          ", ".join(parts) or "-", Evidence.SAMPLED))
         if m.get("certified_delay_margin_s") is not None:
             rows.append(_row("delay margin (every member, every loop delay up to it)",
                              f"{fmt(m['certified_delay_margin_s'], 3)} s",
                              Evidence.CERTIFIED))
     if pair.get("worst_damping") is not None:
-        rows.append(_row("worst dominant damping", fmt(pair["worst_damping"], 3),
-                         Evidence.SAMPLED))
+        rows.append(_row("worst dominant damping" + (
+            " (loop without the delay)" if m.get("loop_delay_s") else ""),
+            fmt(pair["worst_damping"], 3), Evidence.SAMPLED))
     mc = pair.get("monte_carlo")
     if mc is not None:
         rows.append(_row("max |delta| over the Monte Carlo",

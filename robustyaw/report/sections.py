@@ -308,6 +308,7 @@ def time_varying_section(d: dict[str, Any]) -> Section:
     rec = next((p for p in pairs if p["label"] == "recommended"), pairs[0])
     if not rec["time_varying"]["certified"] and rec.get("time_varying_cell") is None:
         sec.evidence = Evidence.NOT_CERTIFIED
+    note = rec["time_varying"].get("loop_delay_note")
     sec.paragraphs = [
         "Asymptotic statement: stable for every a(t) within the rate bound, for all time. "
         "a_psidelta may vary with time anywhere in its range (with |a'| bounded for the "
@@ -317,6 +318,12 @@ def time_varying_section(d: dict[str, Any]) -> Section:
         "counts only when its Lyapunov certificate was re-verified from its own numbers; a gain "
         "pair is certified when every sub-box is.",
     ]
+    if note:
+        verdicts = "; ".join(f"{pair_name(p)}: {p['time_varying'].get('verdict_without_delay')}"
+                             for p in pairs)
+        sec.paragraphs.insert(0, f"Loop delay: every certificate of this section {note} "
+                                 f"(the LMI verdicts without the delay: {verdicts}). The "
+                                 "table's verdicts are those of the delayed loop.")
     for p in pairs:
         cell = p.get("time_varying_cell")
         if cell is not None and not p["time_varying"]["certified"]:
@@ -351,6 +358,8 @@ def time_varying_section(d: dict[str, Any]) -> Section:
     if tvr.get("available") and tvr.get("kind") == "certified cells" and d["region"].get(
             "available"):
         sec.paragraphs.append(
+            ("Loop delay: the time-varying gain region below " + tvr["loop_delay_note"] + ". "
+             if tvr.get("loop_delay_note") else "") +
             "Time-varying gain region, certified (union of cells proven by one LMI each; "
             "stable for every a(t) within the rate bound, for all time): "
             "each cell carries one Lyapunov function, affine in the gains and the actuator "
@@ -367,7 +376,10 @@ def time_varying_section(d: dict[str, Any]) -> Section:
                                       "time-varying burn; red outline: tested, not certified; "
                                       "grey dashed: left untested at the solve budget; green: "
                                       "frozen-time certified region.",
-                              evidence=f"{Evidence.CERTIFIED.label} (filled cells)")]
+                              evidence=f"{Evidence.CERTIFIED.label} (filled cells)" if not
+                              tvr.get("loop_delay_note") else
+                              f"{Evidence.NOT_CERTIFIED.label} with the loop delay (the filled "
+                              "cells are certified for the loop without the delay)")]
     elif tvr.get("available"):
         sec.paragraphs.append(f"Time-varying gain region: {tvr.get('kind')} (see results.json).")
     else:

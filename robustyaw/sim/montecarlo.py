@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.errors import ModelError
+from robustyaw.sim.delayed import loop_delay_of
 from robustyaw.sim.integrate import STATES, limit_label, simulate_batch
 from robustyaw.validation import interval
 
@@ -173,7 +174,8 @@ def monte_carlo(
     scenario : Scenario
         Supplies the box (``tau1``, ``tau2``, ``zeta``), the vehicle (its initial state
         applied at the span's start), the span (``simulation_span``: the burn window
-        unless the scenario states another) and the deflection limit.
+        unless the scenario states another), the deflection limit and, with a
+        ``loop_delay``, the worst latency (its upper end: the command applied that late).
     n : int
         Number of runs, box corners included (>= 8).
     seed : int
@@ -190,7 +192,7 @@ def monte_carlo(
     draws = box_draws(scenario.tau1, scenario.tau2, scenario.zeta, n, seed)
     sim = simulate_batch(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2],
                          vehicle=scenario.vehicle, t0=t0, t_final=t1, dt=dt,
-                         progress=progress)
+                         progress=progress, loop_delay=loop_delay_of(scenario))
     x = sim.x
     return MonteCarloResult(
         t=sim.t,
@@ -203,6 +205,7 @@ def monte_carlo(
         kd=float(kd),
         delta_limit=float(scenario.delta_limit),
         seed=int(seed),
-        info={"integrator": sim.info["integrator"], "dt": sim.info["dt"]},
+        info={"integrator": sim.info["integrator"], "dt": sim.info["dt"],
+              "loop_delay_s": sim.info["loop_delay"]},
         delta_rate_abs_max_per_run=np.abs(x[:, 5, :]).max(axis=1),
     )

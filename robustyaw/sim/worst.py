@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from robustyaw.errors import ModelError
+from robustyaw.sim.delayed import loop_delay_of
 from robustyaw.sim.integrate import simulate_extremes
 
 __all__ = ["FIGURES", "WorstMember", "WorstCaseSearch", "worst_case_search", "member_box"]
@@ -146,7 +147,8 @@ def _figures(kp, kd, members, scenario, span, dt) -> np.ndarray:
     m = np.asarray(members, float)
     e = simulate_extremes(kp, kd, m[:, 0], m[:, 1], m[:, 2], vehicle=scenario.vehicle,
                           t0=span[0], t_final=span[1], dt=dt,
-                          a_error=m[:, 3:5] if np.any(m[:, 3:5]) else None)
+                          a_error=m[:, 3:5] if np.any(m[:, 3:5]) else None,
+                          loop_delay=loop_delay_of(scenario))
     return np.stack([e.delta_abs_max, e.delta_rate_abs_max, np.abs(e.psi_final)], axis=1)
 
 

@@ -40,6 +40,7 @@ from robustyaw.study.results import (
 from robustyaw.study.runner import ProgressEvents, Task, TaskOutcome, run_tasks
 from robustyaw.study.tasks import (
     CHECKS,
+    FINITE_BURN_DELAYED,
     FINITE_BURN_SUPERSEDED,
     PaperReproduction,
     StudySettings,
@@ -268,8 +269,9 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
              lambda r: (sc, st, r["design"])),
         Task("finite_burn", task_finite_burn, ("design", "requirements"),
              lambda r: ((sc, st, pairs(r["design"])) if st.finite_burn_always
-                        or not envelope_certified(r["requirements"]) else None),
-             FINITE_BURN_SUPERSEDED),
+                        or not (envelope_certified(r["requirements"]) or sc.loop_delay)
+                        else None),
+             FINITE_BURN_DELAYED if sc.loop_delay else FINITE_BURN_SUPERSEDED),
         Task("simulation", task_simulations, ("design",), worst),
         Task("actuator_map", task_actuator_map, ("design",),
              lambda r: (sc, st, pairs(r["design"])["recommended"])),

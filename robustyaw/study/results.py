@@ -165,6 +165,35 @@ def region_data(region, recommended, scenario, full: bool) -> dict[str, Any]:
     return out
 
 
+#: With a loop delay: what the time-varying LMI and finite-burn certificates are about.
+WITHOUT_DELAY = ("holds for the loop WITHOUT the loop delay (the time-varying LMI and "
+                 "finite-burn certificates do not model the latency): not a claim about the "
+                 "delayed loop; not certified with the loop delay")
+
+
+def _delay(scenario) -> float:
+    d = getattr(scenario, "loop_delay", None)
+    return 0.0 if d is None else float(d[1])
+
+
+def _undelayed(out: dict | None, scenario, moved=("certified", "verdict")) -> dict | None:
+    """With a loop delay: each key of ``moved`` kept as ``<key>_without_delay``, the claim
+    itself not certified (``certified`` False, ``verdict`` "not certified", numbers None)
+    and the note :data:`WITHOUT_DELAY`, so no consumer reads an undelayed proof as a claim
+    about the delayed loop. Unchanged without a delay."""
+    if out is None or not _delay(scenario):
+        return out
+    out = dict(out)
+    for key in moved:
+        out[f"{key}_without_delay"] = out.get(key)
+        out[key] = (False if key == "certified" else "not certified" if key == "verdict"
+                    else 0.0 if key == "certified_fraction" else None)
+    out["loop_delay_note"] = WITHOUT_DELAY
+    if "reason" in out:
+        out["reason"] = WITHOUT_DELAY
+    return out
+
+
 def _check_evidence(name: str, verdict: str) -> str:
     if verdict == "certified stable":
         return "certified"
@@ -185,7 +214,8 @@ def tv_cell_of(tvr, gains, scenario=None) -> dict[str, Any] | None:
               if c.kp[0] <= gains[0] <= c.kp[1] and c.kd[0] <= gains[1] <= c.kd[1]]
     for cert in inside:
         if cert.verify(claim.for_cell(cert.kp, cert.kd), rigorous=True):
-            return {"cell": [cert.kp[0], cert.kp[1], cert.kd[0], cert.kd[1]], "verified": True}
+            return {"cell": [cert.kp[0], cert.kp[1], cert.kd[0], cert.kd[1]],
+                    "verified": True}
     return None
 
 
@@ -211,7 +241,8 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
             "phase_margin_deg": row.get("worst_pm"),
             "delay_margin_s": row.get("worst_delay"),        # sampled PM / w_c (evidence)
             "certified_delay_margin_s": row.get("certified_delay"),      # proof
-            "disk_margin_alpha": row.get("worst_disk_alpha")},
+            "disk_margin_alpha": row.get("worst_disk_alpha"),
+            "loop_delay_s": row.get("margins_loop_delay_s", 0.0)},
         "monte_carlo": None, "time_varying": None, "checks": None, "finite_burn": None,
         "time_varying_cell": tv_cell,
         "requirements": None if req is None else req.to_dict(),
@@ -247,8 +278,15 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
             "budget_exhausted": bool(tv.budget_exhausted), "elapsed_s": tv.elapsed}
         if full:
             out["time_varying"]["full"] = jsonable(tv.to_dict())
+        out["time_varying"] = _undelayed(out["time_varying"], scenario, (
+            "certified", "verdict", "certified_fraction", "decay_rate_per_s"))
     if fb is not None:
-        out["finite_burn"] = finite_burn_data(fb, full, scenario, tuple(gains))
+        out["finite_burn"] = _undelayed(finite_burn_data(fb, full, scenario, tuple(gains)),
+                                        scenario, ("certified", "verdict", "gamma",
+                                                   "delta_bound_rad", "delta_bound_deg"))
+    if tv_cell is not None and _delay(scenario):     # a proof about the undelayed loop
+        out["time_varying_cell"] = None
+        out["time_varying_cell_without_delay"] = {**tv_cell, "loop_delay_note": WITHOUT_DELAY}
     if checks is not None:
         rows = []
         for (name, short), r in zip(check_names, checks, strict=True):
@@ -335,6 +373,9 @@ def tv_region_data(tvr, full: bool, scenario=None) -> dict[str, Any]:
            "elapsed_s": tvr.elapsed}
     if full:
         out["full"] = d
+    if _delay(scenario):
+        out["label"] = "certified for the loop without the loop delay (not for the delayed loop)"
+        out["loop_delay_note"] = WITHOUT_DELAY
     return jsonable(out)
 
 

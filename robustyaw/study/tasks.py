@@ -25,6 +25,7 @@ from robustyaw.region.gain_region import GainRegion, RegionResolution, robust_ga
 from robustyaw.region.parameter_map import ParameterMap, parameter_map
 from robustyaw.region.yaw_oracle import YawOracle
 from robustyaw.reproduction import paper as paper_mod
+from robustyaw.sim.delayed import loop_delay_of
 from robustyaw.sim.integrate import SimulationResult, simulate
 from robustyaw.sim.montecarlo import MonteCarloResult, monte_carlo
 from robustyaw.study.witness import find_witness
@@ -40,7 +41,7 @@ __all__ = ["StudySettings", "PaperReproduction", "Witness", "is_paper_scenario",
            "task_region", "task_design", "task_checks", "task_time_varying",
            "task_time_varying_region", "task_finite_burn", "task_simulations", "task_monte_carlo",
            "task_witness", "task_paper", "task_requirements", "task_actuator_map",
-           "envelope_certified", "FINITE_BURN_SUPERSEDED",
+           "envelope_certified", "FINITE_BURN_SUPERSEDED", "FINITE_BURN_DELAYED",
            "actuator_map_bounds", "CHECKS",
            "PUBLISHED_DELTA_RANGE"]
 
@@ -192,6 +193,13 @@ FINITE_BURN_SUPERSEDED = (
     "looser, runs only when the envelope is not certified)")
 
 
+#: Why a study with a loop delay does not run the finite-burn ellipsoid either.
+FINITE_BURN_DELAYED = (
+    "not computed: with a loop delay the finite-burn certificates (the envelope of the "
+    "requirement check and this ellipsoid) are proofs about the loop without the delay, not "
+    "claims about the delayed loop")
+
+
 def envelope_certified(requirements: dict[str, Any] | None) -> bool:
     """True when the recommended pair's requirement check holds a certified envelope."""
     chk = (requirements or {}).get("recommended")
@@ -310,7 +318,8 @@ def task_simulations(scenario: Scenario, settings: StudySettings, gains: tuple[f
                      worst: dict[str, float] | None) -> dict[str, SimulationResult]:
     """Simulations of the recommended gains over the scenario's simulation span (initial
     state at its start): box-centre actuator and the worst actuator of the peak |delta|
-    found by the global search."""
+    found by the global search; with a loop delay, the command applied at the worst
+    latency (the upper end of ``loop_delay``)."""
     centre = {k: 0.5 * (lo + hi) for k, (lo, hi) in
               zip(("tau1", "tau2", "zeta"), scenario.actuator_box, strict=True)}
     cases = {"box centre": centre}
@@ -320,7 +329,8 @@ def task_simulations(scenario: Scenario, settings: StudySettings, gains: tuple[f
     return {label: simulate(gains[0], gains[1], a["tau1"], a["tau2"], a["zeta"],
                             vehicle=scenario.vehicle, t0=t0, t_final=t1,
                             delta_limit=scenario.delta_limit, rtol=settings.sim_rtol,
-                            atol=settings.sim_atol) for label, a in cases.items()}
+                            atol=settings.sim_atol, loop_delay=loop_delay_of(scenario))
+            for label, a in cases.items()}
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.sim.delayed import loop_delay_of
 from robustyaw.sim.integrate import simulate_batch
 from robustyaw.sim.montecarlo import box_draws
 from robustyaw.sweep.engine import cell_certified, region_summary, scale_limit
@@ -176,7 +177,7 @@ def _mc_rows(study: Study, task: Task) -> dict[str, Any]:
     t0, t1 = spec.t_span or sc.simulation_span
     sc.vehicle.check_window((t0, t1), "monte_carlo.t_span")
     sim = simulate_batch(kp, kd, draws[:, 0], draws[:, 1], draws[:, 2], vehicle=sc.vehicle,
-                         t0=t0, t_final=t1, dt=spec.dt)
+                         t0=t0, t_final=t1, dt=spec.dt, loop_delay=loop_delay_of(sc))
     dmax = np.abs(sim.x[:, 4, :]).max(axis=1)
     w = int(np.argmax(dmax))
     limit = sc.vehicle.delta_limit
