@@ -1,9 +1,10 @@
 """Side by side on the time-delay examples of glob_stab's suite: time, memory, certified share.
 
 Runs every example of ``tests/data/delay_suite.toml`` with robustyaw (``robust_region``
-for the crane, ``parameter_map`` for the planes) and, when available, with glob_stab
-(Schauss, Peer, Buss, IEEE TAC 2017) on the same machine, each in its own process
-(wall time, peak resident memory). The peer is not part of robustyaw: set
+for the crane at its default work budget, ``parameter_map`` for the planes: 16 x 16 cells
+and 3 refinements unless the example states ``map_grid`` / ``map_depth``) and, when
+available, with glob_stab (Schauss, Peer, Buss, IEEE TAC 2017) on the same machine, each
+in its own process (wall time, peak resident memory). The peer is not part of robustyaw: set
 
     GLOB_STAB=/path/to/bin/glob_stab
     GLOB_STAB_EXAMPLES=/path/to/glob_stab/examples
@@ -46,8 +47,9 @@ if ex["kind"] == "region":
     cells, area = r.certified.cells, r.certified.area
     (x0, x1), (y0, y1) = ex["window"]
 else:
-    m = ry.parameter_map(fam, ex["x"], ex["y"], bounds=ex["bounds"], grid=(16, 16),
-                         max_depth=3, max_boxes=50_000_000, time_limit=600)
+    m = ry.parameter_map(fam, ex["x"], ex["y"], bounds=ex["bounds"],
+                         grid=tuple(ex.get("map_grid", (16, 16))),
+                         max_depth=ex.get("map_depth", 3), max_boxes=50_000_000)
     cells, area = m.cells, m.area
     (x0, x1), (y0, y1) = ex["bounds"]
 dt = time.perf_counter() - t
