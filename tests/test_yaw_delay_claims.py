@@ -105,3 +105,22 @@ def test_results_and_first_screen_never_certify_the_delayed_loop():
                "stability, whole box")
     assert any("0.03 s late" in k for k in rows)
     assert "worst dominant damping (loop without the delay)" in rows
+
+
+def test_design_says_when_the_damping_floor_is_not_certified():
+    from robustyaw.design.check import RequirementCheck, RequirementRow
+    from robustyaw.design.recommend import _damping_notes
+
+    def check(verdict, evidence, achieved, delay=0.0):
+        row = RequirementRow("damping", "certified dominant damping >= floor", "-", 0.1,
+                             achieved, verdict, None, evidence)
+        return RequirementCheck(1.0, 0.2, (0.3, 0.7), (row,), None, delay)
+
+    assert _damping_notes(PAPER, check(Verdict.MET, "certified", 0.27)) == []
+    (note,) = _damping_notes(PAPER, check(Verdict.NOT_MET, "certified", 0.067))
+    assert "not certified (certified 0.067" in note and "does not move on" in note
+    (note,) = _damping_notes(PAPER, check(Verdict.NOT_MET, "not certified", None))
+    assert "not certified (not certified;" in note
+    (note,) = _damping_notes(OTHER_DELAY, check(Verdict.NOT_COMPUTED, "not certified", None,
+                                                0.03))
+    assert "without the delay" in note and NOT_WITH_DELAY in note

@@ -245,10 +245,13 @@ def _damping_notes(scenario, check) -> list[str]:
                    "candidate screening, certified for the recommended pair) is of the loop "
                    "without the delay; the damping requirement is not certified with the "
                    "loop delay.")
-    elif row.required and row.evidence != "certified":
-        out.append("The recommended pair's damping floor is not certified (the candidates "
-                   "were screened by the sampled damping): its damping requirement is "
-                   f"reported as {row.verdict.value}, with the sampled value as evidence only.")
+    elif row.required and row.verdict.value != "met":
+        got = (f"certified {row.achieved:.4g}" if row.evidence == "certified"
+               and row.achieved is not None else "not certified")
+        out.append(f"The recommended pair's damping floor {row.required:g} is not certified "
+                   f"({got}; the candidates were screened by the sampled damping): the "
+                   f"design reports its damping requirement as {row.verdict.value} and "
+                   "does not move on to another pair; the sampled value is evidence only.")
     return out
 
 
