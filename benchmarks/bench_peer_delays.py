@@ -1,10 +1,11 @@
 """Side by side on the time-delay examples of glob_stab's suite: time, memory, certified share.
 
 Runs every example of ``tests/data/delay_suite.toml`` with robustyaw (``robust_region``
-for the crane at its default work budget, ``parameter_map`` for the planes: 16 x 16 cells
-and 3 refinements unless the example states ``map_grid`` / ``map_depth``) and, when
-available, with glob_stab (Schauss, Peer, Buss, IEEE TAC 2017) on the same machine, each
-in its own process (wall time, peak resident memory). The peer is not part of robustyaw: set
+for the crane, at the example's ``region_max_boxes`` work budget, default the engine's;
+``parameter_map`` for the planes: 16 x 16 cells and 3 refinements unless the example
+states ``map_grid`` / ``map_depth``) and, when available (and not ``--no-peer``), with
+glob_stab (Schauss, Peer, Buss, IEEE TAC 2017) on the same machine, each in its own
+process (wall time, peak resident memory). The peer is not part of robustyaw: set
 
     GLOB_STAB=/path/to/bin/glob_stab
     GLOB_STAB_EXAMPLES=/path/to/glob_stab/examples
@@ -42,9 +43,14 @@ from robustyaw.family.delay import DelayFamily
 ex = [e for e in tomllib.load(open(sys.argv[1], "rb"))["example"] if e["name"] == sys.argv[2]][0]
 fam = DelayFamily.from_dict(ex["family"])
 t = time.perf_counter()
+extra = {}
 if ex["kind"] == "region":
-    r = ry.robust_region(fam, ex["window"])
+    from robustyaw.region.certified import MAX_BOXES, RefinementBudget
+    budget = RefinementBudget(max_boxes=ex.get("region_max_boxes", MAX_BOXES))
+    r = ry.robust_region(fam, ex["window"], budget=budget)
     cells, area = r.certified.cells, r.certified.area
+    extra = {"boxes": r.certified.certificates.n_boxes, "max_boxes": budget.max_boxes,
+             "tightness": r.certified.tightness.value}
     (x0, x1), (y0, y1) = ex["window"]
 else:
     m = ry.parameter_map(fam, ex["x"], ex["y"], bounds=ex["bounds"],
@@ -54,7 +60,7 @@ else:
     (x0, x1), (y0, y1) = ex["bounds"]
 dt = time.perf_counter() - t
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-print(json.dumps({"time_s": dt, "rss_mb": rss, "area": area,
+print(json.dumps({"time_s": dt, "rss_mb": rss, "area": area, **extra,
                   "share": area / ((x1 - x0) * (y1 - y0)), "cells": cells.tolist()}))
 """
 
@@ -120,11 +126,14 @@ def main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=300.0)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--points", type=int, default=400)
+    ap.add_argument("--no-peer", action="store_true", help="robustyaw only")
     args = ap.parse_args(argv)
     peer = os.environ.get("GLOB_STAB")
     peer_ex = os.environ.get("GLOB_STAB_EXAMPLES")
     if not (peer and peer_ex and Path(peer).exists() and Path(peer_ex).is_dir()):
         print("glob_stab not found (set GLOB_STAB and GLOB_STAB_EXAMPLES): robustyaw only")
+        peer = None
+    if args.no_peer:
         peer = None
     suite = tomllib.loads(SUITE.read_text())["example"]
     rng = np.random.default_rng(0)
@@ -141,7 +150,9 @@ def main(argv=None) -> int:
         ry_res = json.loads(out.stdout.strip().splitlines()[-1])
         ry_cells = np.array(ry_res.pop("cells")).reshape(-1, 4)
         row = {"example": ex["name"], "ry_time_s": ry_res["time_s"],
-               "ry_rss_mb": ry_res["rss_mb"], "ry_share": ry_res["share"]}
+               "ry_rss_mb": ry_res["rss_mb"], "ry_share": ry_res["share"],
+               **{k: ry_res[k] for k in ("boxes", "max_boxes", "tightness") if k in ry_res}}
+        print(json.dumps({"robustyaw": row}), flush=True)
         bad_ry = unstable_at(ex, fam, draw(ry_cells, args.points, rng))
         row["ry_points_unstable"] = int(bad_ry.sum())
         if peer and "peer_chEq" in ex:      # examples the peer states otherwise: ours only

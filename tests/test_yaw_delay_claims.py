@@ -56,6 +56,17 @@ def test_delayed_stability_flag_beyond_the_delay_margin():
     assert m.worst("pm")[0] == 0.0
     s = screening_margins(PAPER, [1.33], [0.2], loop_delay=0.2)
     assert s["pm"][0] == 0.0
+    # the crossover test against the argument principle at sampled members and delays
+    from robustyaw.analyses.quasipolynomial import unstable_root_count
+    from robustyaw.family.frozen import characteristic_coefficients
+
+    for T in (0.05, 0.1, 0.12, 0.3):
+        bm = box_margins(PAPER, 1.33, 0.2, n_grid=2, n_times=3, loop_delay=T)
+        t1, t2, z, _, a = bm.members.T
+        p0, p1, p2 = characteristic_coefficients(t1, t2, z, a)
+        co = np.stack([p0, 1.33 * p1 + 0.2 * p2], axis=1)
+        ap = unstable_root_count(co, np.broadcast_to([0.0, T], (len(a), 2))) == 0
+        assert np.array_equal(bm.stable, ap), T
     # default: the scenario's worst delay
     assert box_margins(OTHER_DELAY, 2.0, 0.5, n_grid=2, n_times=3).loop_delay == 0.03
     assert loop_delay_of(OTHER_DELAY) == 0.03

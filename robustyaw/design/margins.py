@@ -30,6 +30,8 @@ References
 ----------
 Seiler, Packard and Gahinet, "An introduction to disk margins", IEEE Control Systems
 Magazine 40(5), 2020 (skewed disk margin, eqs. for the disk-based gain and phase margins).
+Walton and Marshall, "Direct method for TDS stability analysis", IEE Proceedings D 134(2),
+1987 (roots of a single-delay loop cross the imaginary axis only at the gain crossovers).
 """
 
 from __future__ import annotations
@@ -153,9 +155,12 @@ def _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay=0.0):
     kd = np.broadcast_to(np.asarray(kd, float), t1.shape)
     L = loop_response(t1, t2, z, a, kp, kd, omega) * np.exp(-1j * omega * delay)
 
-    def at(idx, w):
+    def at0(idx, w):
         return loop_response(t1[idx], t2[idx], z[idx], a[idx], kp[idx], kd[idx],
-                             w[:, None])[:, 0] * np.exp(-1j * w * delay)
+                             w[:, None])[:, 0]
+
+    def at(idx, w):
+        return at0(idx, w) * np.exp(-1j * w * delay)
 
     out = {k: np.full(m, np.inf) for k in ("gm_upper", "pm", "delay")}
     out["gm_lower"] = np.zeros(m)
@@ -164,7 +169,9 @@ def _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay=0.0):
     mi, ii = _crossings(np.log(np.abs(L)), omega)
     if mi.size:
         wc = _bisect(lambda w: np.log(np.abs(at(mi, w))), omega[ii], omega[ii + 1])
-        pm = np.degrees(np.angle(-at(mi, wc)))
+        pm = np.degrees(np.angle(-at0(mi, wc)))
+        if delay:   # the first delay at which a root crosses at w_c is PM mod 360 / w_c
+            pm = np.mod(pm, 360.0) - np.degrees(wc * delay)
         dm = np.where(pm > 0, np.radians(pm) / wc, 0.0)
         order = np.lexsort((pm, mi))            # smallest phase margin of each member first
         first = order[np.r_[True, mi[order][1:] != mi[order][:-1]]]
@@ -380,8 +387,8 @@ def box_margins(
     loop_delay : float, optional
         The loop delay (s) the margins are of (``L(jw) exp(-jwT)``); default the
         scenario's worst one (:func:`robustyaw.sim.delayed.loop_delay_of`: the upper end
-        of ``loop_delay``, 0 without one). Stability of the delayed members is counted by
-        the argument principle (:func:`robustyaw.analyses.quasipolynomial.unstable_root_count`).
+        of ``loop_delay``, 0 without one). A member counts as stable when it is for every
+        delay in ``[0, loop_delay]`` (crossing delays ``PM / w_c``, see ``_stable``).
 
     Examples
     --------
@@ -406,28 +413,27 @@ def box_margins(
                          "frequencies (rad/s)")
     delay = loop_delay_of(scenario) if loop_delay is None else check_loop_delay(loop_delay)
     t1, t2, z, _, a = mem.T
-    stable = _stable(t1, t2, z, a, kp, kd, delay)
     vals = _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay)
+    stable = _stable(t1, t2, z, a, kp, kd, delay, vals["pm"])
     for key in vals:
         if key != "wgc":
             vals[key] = np.where(stable, vals[key], 0.0)
     return BoxMargins(kp, kd, skew, mem, stable, vals, omega, delay)
 
 
-def _stable(t1, t2, z, a, kp, kd, delay: float) -> np.ndarray:
-    """Closed-loop stability of each member: roots without a delay, the argument
-    principle of ``s^2 D(s) + (p1 Kp + p2 Kd) exp(-sT)`` with one."""
+def _stable(t1, t2, z, a, kp, kd, delay: float, pm=None) -> np.ndarray:
+    """Closed-loop stability of each member for every loop delay in ``[0, delay]``.
+
+    The undelayed loop by its roots. A root of ``1 + L(s) exp(-s theta)`` reaches the
+    imaginary axis only at a gain crossover ``jw_c`` (``|L| = 1``; ``L(0)`` is infinite),
+    first at ``theta = (PM mod 360 deg) / w_c``, so a stable undelayed member stays stable
+    for every delay up to ``delay`` exactly when every crossover's phase margin ``pm``
+    at that delay (from :func:`_member_margins`) is positive (the direct method of
+    Walton and Marshall, 1987; cross-checked by the argument principle in the tests)."""
     p0, p1, p2 = characteristic_coefficients(t1, t2, z, a)
     kp, kd = (np.asarray(k, float).reshape(-1, 1) for k in (kp, kd))
-    if delay == 0.0:
-        return roots(p0 + kp * p1 + kd * p2).real.max(axis=1) < 0
-    from robustyaw.analyses.quasipolynomial import unstable_root_count
-
-    gain = kp * p1 + kd * p2
-    p0 = np.broadcast_to(p0, gain.shape)
-    coeffs = np.stack([p0, gain], axis=1)
-    delays = np.broadcast_to([0.0, float(delay)], (p0.shape[0], 2))
-    return unstable_root_count(coeffs, delays) == 0
+    stable = roots(p0 + kp * p1 + kd * p2).real.max(axis=1) < 0
+    return stable if delay == 0.0 else stable & (np.asarray(pm) > 0.0)
 
 
 def screening_margins(scenario, kp, kd, *, n_omega: int = 240, chunk: int = 20000,
@@ -471,8 +477,8 @@ def screening_margins(scenario, kp, kd, *, n_omega: int = 240, chunk: int = 2000
         k = p.size
         t1, t2, z, aa = (np.tile(mem[:, i], k) for i in range(4))
         pp, dd = np.repeat(p, nm), np.repeat(d, nm)
-        stable = _stable(t1, t2, z, aa, pp, dd, delay)
         vals = _member_margins(t1, t2, z, aa, pp, dd, omega, 0.0, delay)
+        stable = _stable(t1, t2, z, aa, pp, dd, delay, vals["pm"])
         for key in out:
             v = np.where(stable, vals[key], 0.0).reshape(k, nm)
             out[key][s:s + k] = v.min(axis=1)
