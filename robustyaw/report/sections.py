@@ -217,7 +217,9 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         covered = amap["scenario_box_covered_share"]
         sec.paragraphs.append(
             f"Steering machines tolerated by the recommended gains (frozen time, tau2 over "
-            f"{interval_text(amap['tau2_s'], 's')} and a_psidelta over the burn's range): "
+            f"{interval_text(amap['tau2_s'], 's')} and a_psidelta over the burn's range"
+            + (f", every loop delay in {interval_text(amap['loop_delay_s'], 's')}"
+               if amap.get("loop_delay_s") else "") + "): "
             f"{pct(amap['certified_share'], 1)} of the (tau1, zeta) plane "
             f"{interval_text(amap['tau1_bounds_s'], 's')} x "
             f"{interval_text(amap['zeta_bounds'])} is certified cell by cell (the certified "

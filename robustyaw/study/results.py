@@ -477,4 +477,6 @@ def actuator_map_data(m, scenario) -> dict[str, Any]:
         "cells": [[round(float(v), 9) for v in c] for c in cells],
         "unstable_cells": [[round(float(v), 9) for v in c] for c in m.unstable],
         "undecided_cells": [[round(float(v), 9) for v in c] for c in m.undecided],
-        "stopped_by_budget": bool(m.details.get("stopped")), "seconds": m.details.get("time_s")})
+        "stopped_by_budget": bool(m.details.get("stopped")), "seconds": m.details.get("time_s"),
+        "loop_delay_s": None if scenario.loop_delay is None else [0.0,
+                                                                   float(scenario.loop_delay[1])]})

@@ -235,12 +235,23 @@ def actuator_map_bounds(scenario: Scenario) -> tuple[tuple[float, float], tuple[
 def task_actuator_map(scenario: Scenario, settings: StudySettings,
                       gains: tuple[float, float]) -> ParameterMap:
     """Which steering machines (tau1, zeta) the recommended gains tolerate: a certified
-    map of that plane, tau2 and a_psidelta over the scenario's ranges."""
+    map of that plane, tau2 and a_psidelta over the scenario's ranges (with a loop delay,
+    for every delay in ``[0, hi]``: the delayed family and its oracle)."""
     bx, bz = actuator_map_bounds(scenario)
-    fam = YawFamily(bx, scenario.tau2, bz, scenario.b_range, name=scenario.name)
     grid, depth = ((4, 4), 1) if settings.fast else ((8, 8), 3)
+    if scenario.loop_delay is not None:
+        from robustyaw.family.yaw import yaw_delay_family
+        from robustyaw.region.yaw_delay_oracle import YawDelayOracle
+
+        fam = yaw_delay_family(bx, scenario.tau2, bz, scenario.b_range,
+                               (0.0, float(scenario.loop_delay[1])),
+                               name=f"{scenario.name} (loop delay)")
+        oracle = YawDelayOracle(fam)
+    else:
+        fam = YawFamily(bx, scenario.tau2, bz, scenario.b_range, name=scenario.name)
+        oracle = YawOracle(fam)
     return parameter_map(fam, "tau1", "zeta", gains, grid=grid, max_depth=depth,
-                         oracle=YawOracle(fam))    # work-bounded (boxes), no time limit
+                         oracle=oracle)    # work-bounded (boxes), no time limit
 
 
 def task_checks(scenario: Scenario, settings: StudySettings,
