@@ -148,7 +148,10 @@ def _first_screen_figure(d: dict[str, Any]) -> FigureAsset | None:
     gains = {p["label"]: (p["kp"], p["kd_s"]) for p in d["gain_pairs"]}
     rec = next((p for p in d["gain_pairs"] if p["label"] == "recommended"), {})
     tvr = d.get("time_varying_region")
-    tvr = tvr if tvr and tvr.get("kind") == "certified cells" else None
+    # the time-varying cells are drawn only when they are about the region's loop (not
+    # with a loop delay: they are certified for the loop without it)
+    tvr = tvr if tvr and tvr.get("kind") == "certified cells" and not tvr.get(
+        "loop_delay_note") else None
     fig = first_screen_figure(kind, reg, window, gains, tvr, rec.get("fragility_radius"),
                               witness)
     parts = []
@@ -161,7 +164,9 @@ def _first_screen_figure(d: dict[str, Any]) -> FigureAsset | None:
                          "checked by its roots)")
         return render(fig, key="region", title="Robust gain region: nothing certified",
                       caption="; ".join(parts) + ".", evidence=Evidence.NOT_CERTIFIED.label)
-    parts = ["certified region (filled: a proof for the whole box and burn window)",
+    delay = reg.get("loop_delay_s")
+    parts = ["certified region (filled: a proof for the whole box and burn window"
+             + (f", every loop delay in [{delay[0]:g}, {delay[1]:g}] s)" if delay else ")"),
              "sampled region (dashed outline: evidence, not a proof)"]
     if tvr and tvr.get("n_cells"):
         parts.append("time-varying region, certified (purple cells: union of cells proven by "

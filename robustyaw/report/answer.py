@@ -185,7 +185,11 @@ def _ranges(region: dict, rec: dict | None, tvr: dict | None = None) -> list[dic
     edges = s.get("window_edges_reached") or []
     if edges:
         rows.append(_row("gain window too small", window_edges_text(edges), Evidence.SAMPLED))
-    if tvr and tvr.get("available") and tvr.get("n_cells"):
+    if tvr and tvr.get("available") and tvr.get("n_cells") and tvr.get("loop_delay_note"):
+        rows.append(_row("time-varying region", "not certified with the loop delay (its "
+                         f"{tvr['n_cells']} cells are proven for the loop without the delay)",
+                         Evidence.NOT_CERTIFIED))
+    elif tvr and tvr.get("available") and tvr.get("n_cells"):
         rows.append(_row("time-varying region, certified (union of cells proven by one LMI "
                          "each)", tv_region_text(tvr), Evidence.CERTIFIED))
     elif tvr and tvr.get("available"):
@@ -210,7 +214,9 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
                  None)]
     cert = pair.get("certified_frozen_time")
     frag = pair.get("fragility_radius")
-    rows.append(_row("frozen-time stability, whole box",
+    delay = (d.get("region") or {}).get("loop_delay_s")
+    rows.append(_row("frozen-time stability, whole box" + (
+        f", every loop delay in [{fmt(delay[0])}, {fmt(delay[1])}] s" if delay else ""),
                      ("inside the certified region" + ("" if frag is None else
                                                        f", {fmt(frag, 3)} from its boundary"))
                      if cert else "NOT inside the certified region",

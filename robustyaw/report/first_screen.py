@@ -215,10 +215,13 @@ def outcome(d: dict[str, Any]) -> dict[str, Any]:
     else:
         out.update(headline=f"Certified gain region: {fmt(area, 4)} s, {ext}",
                    evidence=Evidence.CERTIFIED.value)
+    delay = reg.get("loop_delay_s")
     if frac is not None:
         out["details"].append(f"{pct(frac)} of the sampled region (evidence) is certified "
                               "(a proof for every actuator of the box and every instant of the "
-                              "burn window, frozen time).")
+                              "burn window, frozen time"
+                              + (f", every loop delay in [{fmt(delay[0])}, {fmt(delay[1])}] s"
+                                 if delay else "") + ").")
     return out
 
 
@@ -317,8 +320,10 @@ def recommendation_card(d: dict[str, Any]) -> dict[str, Any]:
     pair = next((p for p in d.get("gain_pairs") or [] if p.get("label") == "recommended"), {})
     rows = []
     cert = pair.get("certified_frozen_time")
+    delay = (d.get("region") or {}).get("loop_delay_s")
     if cert is not None:
-        rows.append(_row("frozen-time stability, whole box",
+        rows.append(_row("frozen-time stability, whole box" + (
+            f", every loop delay in [{fmt(delay[0])}, {fmt(delay[1])}] s" if delay else ""),
                          "inside the certified region" if cert else
                          "NOT inside the certified region",
                          Evidence.CERTIFIED if cert else Evidence.NOT_CERTIFIED))
@@ -359,7 +364,8 @@ def recommendation_card(d: dict[str, Any]) -> dict[str, Any]:
                          Evidence.SAMPLED))
     notes = []
     tvr = d.get("time_varying_region") or {}
-    if tvr.get("n_cells") and pair.get("time_varying_cell") is None:
+    if tvr.get("n_cells") and pair.get("time_varying_cell") is None \
+            and not tvr.get("loop_delay_note"):
         notes.append(f"Not in any of the {tvr['n_cells']} gain cells certified for the "
                      "time-varying burn: the design objective does not require that "
                      "certificate" + (f" ({design['tv_reason']})" if design.get("tv_reason")
