@@ -158,3 +158,28 @@ def test_delay_line_and_bad_delays():
     for bad in (-0.01, float("nan"), "x"):
         with pytest.raises(ModelError, match="loop_delay"):
             simulate_batch(*PAPER, **SPAN, loop_delay=bad)
+
+
+def test_monte_carlo_and_search_run_the_delayed_loop():
+    """The scenario's loop delay reaches the Monte Carlo and the worst-case search: their
+    runs are the delayed ones (the same integrator called directly)."""
+    from robustyaw.sim.montecarlo import monte_carlo
+    from robustyaw.sim.worst import _figures
+
+    sc = Scenario.from_toml("examples/scenarios/other_vehicle_delay.toml")
+    assert loop_delay_of(sc) == 0.03
+    t0, t1 = sc.simulation_span
+    mc = monte_carlo(2.0, 0.5, sc, n=8, dt=1e-3)
+    d = mc.samples
+    direct = simulate_batch(2.0, 0.5, d[:, 0], d[:, 1], d[:, 2], vehicle=sc.vehicle, t0=t0,
+                            t_final=t1, dt=1e-3, loop_delay=0.03)
+    assert np.array_equal(mc.delta_abs_max_per_run, np.abs(direct.x[:, 4, :]).max(axis=1))
+    assert mc.to_dict()["loop_delay_s"] == 0.03
+    plain = simulate_batch(2.0, 0.5, d[:, 0], d[:, 1], d[:, 2], vehicle=sc.vehicle, t0=t0,
+                           t_final=t1, dt=1e-3)
+    assert not np.allclose(mc.delta_abs_max_per_run, np.abs(plain.x[:, 4, :]).max(axis=1))
+    members = np.column_stack([d[:2], np.zeros((2, 2))])
+    fig = _figures(2.0, 0.5, members, sc, (t0, t1), 1e-3)
+    ext = simulate_extremes(2.0, 0.5, d[:2, 0], d[:2, 1], d[:2, 2], vehicle=sc.vehicle, t0=t0,
+                            t_final=t1, dt=1e-3, loop_delay=0.03)
+    assert np.array_equal(fig[:, 0], ext.delta_abs_max)
