@@ -62,6 +62,9 @@ def monte_carlo_section(d: dict[str, Any], study: Any) -> Section:
         "the engine limit, not a bound: an untried actuator could deflect more (the design "
         "section lists the worst members found by a global search seeded by these runs).",
     ]
+    delay = pairs[0]["monte_carlo"].get("loop_delay_s")
+    if delay:
+        sec.paragraphs.append(_delay_text(delay))
     sec.tables = [Table("Monte Carlo, engine deflection", (
         "gain pair", "runs", "max |delta| (rad)", "limit (rad)", "runs within the limit",
         "worst actuator of the runs"), tuple(rows), Evidence.SAMPLED)]
@@ -102,10 +105,20 @@ def simulation_section(d: dict[str, Any], study: Any) -> Section:
         "span's start: with the actuator at the centre of the box, and with the worst actuator "
         "of the peak |delta| found by the global search.",
     ]
+    delay = next((r.get("loop_delay_s") for r in sims["runs"] if r.get("loop_delay_s")), None)
+    if delay:
+        sec.paragraphs.append(_delay_text(delay))
     sec.tables = [Table("Engine deflection delta in the simulations", (
         "actuator", "parameters", "delta min (rad)", "delta max (rad)", "psi at the end (rad)",
         "within the engine limit"), tuple(rows), Evidence.SIMULATION)]
     return sec
+
+
+def _delay_text(delay: float) -> str:
+    return (f"Loop delay: every run applies the PD command {delay:g} s late (the scenario's "
+            "worst latency, the upper end of its loop_delay), a delay-differential equation "
+            "integrated exactly (robustyaw.sim.delayed), with the initial state held before "
+            "the span's start.")
 
 
 def witness_section(d: dict[str, Any], study: Any) -> Section:
@@ -132,6 +145,12 @@ def witness_section(d: dict[str, Any], study: Any) -> Section:
         "(0.3, then 0.001 1/s when none does), simulated with the coefficients frozen at that "
         "instant and no disturbances.",
     ]
+    delay = (d.get("region") or {}).get("loop_delay_s")
+    if delay:
+        sec.paragraphs.append(
+            f"With the loop delay: the witness is the zero-delay member, which belongs to "
+            f"the certified claim's family (every delay in [{delay[0]:g}, {delay[1]:g}] s), "
+            "so the pair is not robustly stable for the delayed loop either.")
     if inside:
         sec.paragraphs.append("CONTRADICTION: the witness lies inside the certified region; the "
                               "certification must be investigated.")

@@ -258,7 +258,7 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
             "delta_abs_max_rad": mc.delta_abs_max, "delta_limit_rad": mc.delta_limit,
             "fraction_within_limit": mc.fraction_within_limit,
             "within_engine_limit": bool(mc.delta_abs_max <= mc.delta_limit),
-            "t_span_s": list(mc.t_span),
+            "t_span_s": list(mc.t_span), "loop_delay_s": mc.info.get("loop_delay_s", 0.0),
             "worst_actuator": {"tau1_s": wp["tau1"], "tau2_s": wp["tau2"], "zeta": wp["zeta"]}}
     if tv is not None:
         tests: dict[str, int] = {}
@@ -307,7 +307,7 @@ def simulation_data(sim, label: str) -> dict[str, Any]:
                      "actuator": {"tau1_s": p["tau1"], "tau2_s": p["tau2"], "zeta": p["zeta"]},
                      "delta_min_rad": sim.delta_min, "delta_max_rad": sim.delta_max,
                      "delta_limit_rad": sim.delta_limit, "within_limit": sim.within_limit,
-                     "t_span_s": list(sim.t_span),
+                     "t_span_s": list(sim.t_span), "loop_delay_s": p.get("loop_delay", 0.0),
                      "psi_final_rad": float(sim.x[2, -1]),
                      "psi_rate_final_rad_per_s": float(sim.x[3, -1])})
 
