@@ -100,8 +100,9 @@ def loop_figure(bm) -> Figure:
     ph.set_ylabel("arg L(jw) (deg)")
     ph.set_xlabel("w (rad/s)")
     ph.set_ylim(-360, 0)
+    late = f", command {bm.loop_delay:g} s late" if getattr(bm, "loop_delay", 0.0) else ""
     mag.set_title(f"Kp = {gain_text(bm.kp)}, Kd = {gain_text(bm.kd)} s: loop at the actuator "
-                  "input", fontsize=10)
+                  f"input{late}", fontsize=10)
     for ax in (mag, ph, nyq):
         ax.grid(alpha=0.3, which="both")
     _outside_legend(fig, [mag, ph, nyq])
@@ -133,7 +134,9 @@ def margins_box_figure(bm, min_pm_deg: float | None = None) -> Figure:
     cb = fig.colorbar(sc, ax=[a1, a2], label="t of the member (s)")
     cb.solids.set_rasterized(False)  # vector in the PDF (matplotlib rasterises long bars)
     fig.suptitle(f"Margins over {len(m)} sampled members of the box, Kp = {gain_text(bm.kp)}, "
-                 f"Kd = {gain_text(bm.kd)} s ({int((~ok).sum())} unstable members left out)",
+                 f"Kd = {gain_text(bm.kd)} s"
+                 + (f", loop delay {bm.loop_delay:g} s" if getattr(bm, "loop_delay", 0.0) else "")
+                 + f" ({int((~ok).sum())} unstable members left out)",
                  fontsize=10)
     _outside_legend(fig, [a1, a2], ncols=2)
     return fig
