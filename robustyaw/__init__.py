@@ -12,9 +12,7 @@ resolve on first use.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
+from robustyaw._lazy import lazy_exports
 from robustyaw.errors import (
     CertificateError,
     ModelError,
@@ -90,14 +88,4 @@ __all__ = [
     *_LAZY,
 ]
 
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'robustyaw' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, __all__)

@@ -20,8 +20,7 @@ Examples
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from robustyaw._lazy import lazy_exports
 
 #: public name -> module that defines it (imported on first access)
 _LAZY = {
@@ -44,14 +43,4 @@ _LAZY = {
 
 __all__ = list(_LAZY)
 
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'robustyaw.timevarying' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, __all__)
