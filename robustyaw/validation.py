@@ -104,6 +104,21 @@ def interval(
     return lo, hi
 
 
+def json_fields(data: object, keys: Sequence[str], what: str,
+                exc: type[Exception] = ModelError) -> dict:
+    """Return ``data`` when it is a JSON object holding every key of ``keys``.
+
+    Otherwise raise ``exc`` saying that ``what`` must be a JSON object, or naming the
+    first missing field.
+    """
+    if not isinstance(data, dict):
+        raise exc(f"{what} must be a JSON object, got {type(data).__name__}")
+    for key in keys:
+        if key not in data:
+            raise exc(f"{what} field `{key}` is missing")
+    return data
+
+
 def coefficients(value: object, name: str, *, allow_batch: bool = False) -> np.ndarray:
     """Return polynomial coefficients (highest power first) as a read-only float array.
 

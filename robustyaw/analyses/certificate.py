@@ -56,6 +56,7 @@ from robustyaw.analyses.claims import at_least, covers_box, positive
 from robustyaw.analyses.lmi_checks import box_vertices, verify_certificate
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError
+from robustyaw.validation import json_fields
 
 __all__ = ["SolverStatus", "Check", "VerificationReport", "LyapunovCertificate", "LmiClaim",
            "METHODS"]
@@ -400,12 +401,8 @@ class LyapunovCertificate:
         CertificateError
             Naming the field for a missing key, a wrong type or a wrong shape.
         """
-        if not isinstance(data, dict):
-            raise CertificateError(f"certificate data must be a JSON object, got {type(data)}")
-        required = ("method", "status", "matrices", "P", "eps")
-        for key in required:
-            if key not in data:
-                raise CertificateError(f"certificate field `{key}` is missing")
+        json_fields(data, ("method", "status", "matrices", "P", "eps"), "certificate",
+                    CertificateError)
         try:
             status = SolverStatus(data["status"])
         except ValueError:

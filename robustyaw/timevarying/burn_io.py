@@ -8,7 +8,7 @@ import numpy as np
 
 from robustyaw.errors import CertificateError
 from robustyaw.timevarying.finite_burn import BoundPart, BurnVerdict, FiniteBurnCertificate, N
-from robustyaw.validation import finite_float, interval
+from robustyaw.validation import finite_float, interval, json_fields
 
 __all__ = ["certificate_from_dict"]
 
@@ -49,13 +49,9 @@ def certificate_from_dict(data: Any) -> FiniteBurnCertificate:
     CertificateError
         Naming the field that is missing or malformed.
     """
-    if not isinstance(data, dict):
-        raise CertificateError(f"a finite-burn certificate must be a JSON object, got "
-                               f"{type(data).__name__}")
-    for key in ("kp", "kd", "box", "a_range", "a_rate", "window", "x0", "w_max", "verdict",
-                "growth", "peak", "scaling", "eps"):
-        if key not in data:
-            raise CertificateError(f"finite-burn certificate field `{key}` is missing")
+    json_fields(data, ("kp", "kd", "box", "a_range", "a_rate", "window", "x0", "w_max",
+                       "verdict", "growth", "peak", "scaling", "eps"),
+                "finite-burn certificate", CertificateError)
     try:
         verdict = BurnVerdict(data["verdict"])
         box = tuple(interval(b, f"box[{i}]", CertificateError, positive=True)

@@ -73,7 +73,7 @@ from robustyaw.timevarying.cell_geometry import (
 )
 from robustyaw.timevarying.claim import BurnClaim
 from robustyaw.timevarying.sdp import SDP
-from robustyaw.validation import finite_float, interval
+from robustyaw.validation import finite_float, interval, json_fields
 
 __all__ = ["CellMethod", "CellCertificate", "certify_cell", "transfer_certificate",
            "SOLVER_OPTIONS"]
@@ -331,13 +331,9 @@ class CellCertificate:
         CertificateError
             Naming the field that is missing or malformed.
         """
-        if not isinstance(data, dict):
-            raise CertificateError(f"cell certificate must be a JSON object, got "
-                                   f"{type(data).__name__}")
-        for key in ("kp", "kd", "box", "a_nodes", "a_rate", "method", "coordinates",
-                    "depends", "Q0", "Q", "M", "scaling", "eps", "status"):
-            if key not in data:
-                raise CertificateError(f"cell certificate field `{key}` is missing")
+        json_fields(data, ("kp", "kd", "box", "a_nodes", "a_rate", "method", "coordinates",
+                           "depends", "Q0", "Q", "M", "scaling", "eps", "status"),
+                    "cell certificate", CertificateError)
         try:
             coords = Coordinates(data["coordinates"])
             method = CellMethod(data["method"])
