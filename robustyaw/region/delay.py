@@ -104,6 +104,7 @@ def anchor_root_counts(oracle, anchors: CellCertificates) -> np.ndarray:
     from fractions import Fraction
 
     from robustyaw.region.engine import full_boxes, replay_boxes
+    from robustyaw.region.exact import exact_member
 
     fam = oracle.family
     n = anchors.cells.shape[0]
@@ -125,14 +126,7 @@ def anchor_root_counts(oracle, anchors: CellCertificates) -> np.ndarray:
         if wl[0] != 0 or wh[-1] != anchors.cutoff[a] or np.any(wl[1:] != wh[:-1]) \
                 or np.any(d == 0):
             continue
-        z = [Fraction(float(x)) for x in vlo[a]]
-        c = [Fraction(0)] * (deg + 1)
-        for idx, val in entries:
-            v = val
-            for k, e in enumerate(idx[1:]):
-                if e:
-                    v *= z[k] ** e
-            c[idx[0]] += v
+        c = exact_member(entries, [Fraction(float(x)) for x in vlo[a]], deg)
         if c[0] == 0 or c[deg] == 0:
             continue
         phi = np.angle(d)

@@ -5,6 +5,7 @@
   used for degree invariance (the leading coefficient keeps its sign).
 - :func:`exact_routh`: the Routh-Hurwitz test in exact rationals.
 - :func:`exact_centre_and_degree`: both, per cell, for the engine's re-check.
+- :func:`exact_member`: the exact coefficients of one member of a family.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from fractions import Fraction
 
 import numpy as np
 
-__all__ = ["exact_bernstein_bounds", "exact_routh", "exact_centre_and_degree"]
+__all__ = ["exact_bernstein_bounds", "exact_routh", "exact_centre_and_degree", "exact_member"]
 
 
 def exact_bernstein_bounds(poly_terms, lo, hi):
@@ -83,7 +84,6 @@ def exact_centre_and_degree(fam, vlo, vhi, *, centre: bool = True) -> np.ndarray
     ``centre``, the centre member passes the exact Routh test."""
     entries = fam.exact_tensor_entries()
     n = fam.degree
-    nz = vlo.shape[1]
     out = np.zeros(vlo.shape[0], dtype=bool)
     lead = [(idx[1:], c) for idx, c in entries if idx[0] == n]
     for r in range(vlo.shape[0]):
@@ -95,12 +95,30 @@ def exact_centre_and_degree(fam, vlo, vhi, *, centre: bool = True) -> np.ndarray
             out[r] = True
             continue
         zc = [Fraction(float(x)) for x in 0.5 * (vlo[r] + vhi[r])]
-        coeffs = [Fraction(0)] * (n + 1)
-        for idx, c in entries:
-            v = c
-            for k in range(nz):
-                if idx[1 + k]:
-                    v *= zc[k] ** idx[1 + k]
-            coeffs[idx[0]] += v
-        out[r] = exact_routh(coeffs[::-1])
+        out[r] = exact_routh(exact_member(entries, zc, n)[::-1])
     return out
+
+
+def exact_member(entries, z, degree: int, zero=Fraction(0)) -> list:
+    """Ascending exact coefficients of the member at the point ``z``.
+
+    Parameters
+    ----------
+    entries : list of (index, value)
+        A family's exact tensor entries (``ParametricFamily.exact_tensor_entries``):
+        ``index`` is ``(power of s, exponents of z...)``.
+    z : sequence
+        The point (gains, then parameters) as exact numbers of the type of ``zero``.
+    degree : int
+        Degree in ``s``.
+    zero : Fraction or flint.fmpq
+        The zero of the number type (``Fraction`` by default, ``flint.fmpq(0)`` for flint).
+    """
+    c = [zero] * (degree + 1)
+    for idx, val in entries:
+        v = val
+        for k, e in enumerate(idx[1:]):
+            if e:
+                v *= z[k] ** e
+        c[idx[0]] += v
+    return c

@@ -45,7 +45,7 @@ from robustyaw.family.expr import Polynomial
 from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.certified import RefinementBudget, certified_region
 from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
-from robustyaw.region.exact import exact_routh
+from robustyaw.region.exact import exact_member, exact_routh
 from robustyaw.region.oracles import (
     BernsteinOracle,
     _arb_matrix,
@@ -227,14 +227,7 @@ def centre_coefficients(family: ParametricFamily, vlo, vhi) -> list:
     for r in range(vlo.shape[0]):
         zc = [flint.fmpq(*Fraction(float(x)).as_integer_ratio())
               for x in 0.5 * (vlo[r] + vhi[r])]
-        c = [flint.fmpq(0)] * (n + 1)
-        for idx, val in entries:
-            v = val
-            for k, e in enumerate(idx[1:]):
-                if e:
-                    v *= zc[k] ** e
-            c[idx[0]] += v
-        out.append(c)
+        out.append(exact_member(entries, zc, n, flint.fmpq(0)))
     return out
 
 
