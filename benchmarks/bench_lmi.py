@@ -23,6 +23,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from _timing import best  # noqa: E402
+
 from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability  # noqa: E402
 from robustyaw.model.scenario import Scenario  # noqa: E402
 from robustyaw.model.vehicle import Vehicle  # noqa: E402
@@ -36,15 +38,6 @@ BOXES = {
     "paper": ((0.001, 0.001), (0.02, 0.02), (0.4, 0.4)),
 }
 PAIRS = [(1.33, 0.2), (5.0, 1.0), (2.0, 1.0), (10.0, 2.0)]
-
-
-def best(fn, repeat):
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main(argv=None) -> int:

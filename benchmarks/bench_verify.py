@@ -28,6 +28,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from _timing import best  # noqa: E402
+
 from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability  # noqa: E402
 from robustyaw.model.scenario import Scenario  # noqa: E402
 from robustyaw.timevarying.certify import time_varying_certificate  # noqa: E402
@@ -42,15 +44,6 @@ CASES = [
      dict(kp=2.0, kd=1.0, tau1=(0.002, 0.004), tau2=(0.015, 0.02), zeta=(0.3, 0.5),
           t=(0.4, 0.6))),
 ]
-
-
-def best(fn, repeat: int) -> tuple[float, object]:
-    times, out = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main(argv=None) -> int:
