@@ -38,12 +38,12 @@ import numpy as np
 
 from robustyaw.analyses.results import TIME_STOP
 from robustyaw.analyses.verification import Check, VerificationReport
-from robustyaw.errors import CertificateError, RegionError
+from robustyaw.errors import RegionError
 from robustyaw.family.frozen import closed_loop_matrix
 from robustyaw.model.scenario import Scenario
 from robustyaw.region.gain_region import GainRegion
 from robustyaw.region.window import cells_contain, cells_disjoint, cells_well_formed
-from robustyaw.timevarying.claim import BurnClaim
+from robustyaw.timevarying.claim import BurnClaim, claim_and_cover
 from robustyaw.timevarying.gain_cell import CellCertificate, certify_cell, transfer_certificate
 from robustyaw.validation import scalar_or_array
 
@@ -225,18 +225,14 @@ class TimeVaryingRegion:
         ``rigorous`` every inequality is then proven in ball arithmetic over the exact
         parameter box (about 0.1 s a cell).
         """
-        try:
-            claim = self.claim
-        except CertificateError as exc:
-            return VerificationReport.failure(f"the region's claim is malformed: {exc}",
-                                              rigorous=rigorous)
-        parts = []
-        if scenario is not None:
-            if not isinstance(scenario, Scenario):
-                raise RegionError(f"`scenario` must be a Scenario, got "
-                                  f"{type(scenario).__name__}")
-            parts.append(("scenario", VerificationReport.from_checks(
-                BurnClaim.from_scenario(scenario).covered_by(claim), rigorous=rigorous)))
+        if scenario is not None and not isinstance(scenario, Scenario):
+            raise RegionError(f"`scenario` must be a Scenario, got {type(scenario).__name__}")
+        start = claim_and_cover(
+            self, None if scenario is None else BurnClaim.from_scenario(scenario),
+            what="region", label="scenario", rigorous=rigorous)
+        if isinstance(start, VerificationReport):
+            return start
+        claim, parts = start
         if not self.certificates:
             return VerificationReport.failure("no certified cell to check", rigorous=rigorous)
         parts.append(("cells disjoint", VerificationReport.from_checks(

@@ -38,10 +38,10 @@ from robustyaw.analyses.certificate import LyapunovCertificate
 from robustyaw.analyses.lmi import pdlf_stability, quadratic_stability
 from robustyaw.analyses.results import TIME_STOP, Verdict
 from robustyaw.analyses.verification import VerificationReport
-from robustyaw.errors import CertificateError, RegionError
+from robustyaw.errors import RegionError
 from robustyaw.model.published import PAPER_BOX
 from robustyaw.model.vehicle import Vehicle
-from robustyaw.timevarying.claim import BurnClaim
+from robustyaw.timevarying.claim import BurnClaim, claim_and_cover
 from robustyaw.timevarying.embedding import OVERBOUNDING, YawEmbedding, cascade_matrix
 from robustyaw.timevarying.verify import verify_result, verify_sub_box
 from robustyaw.validation import finite_float, interval
@@ -193,17 +193,12 @@ class TimeVaryingResult:
         """
         if isinstance(claim, bool):
             raise RegionError("pass `rigorous` by keyword: verify(rigorous=...)")
-        try:
-            own = self.claim
-        except CertificateError as exc:
-            return VerificationReport.failure(f"the result's claim is malformed: {exc}",
-                                              rigorous=rigorous)
-        parts = []
-        if claim is not None:
-            if not isinstance(claim, BurnClaim):
-                raise RegionError(f"`claim` must be a BurnClaim, got {type(claim).__name__}")
-            parts.append(("claim", VerificationReport.from_checks(claim.covered_by(own),
-                                                                  rigorous=rigorous)))
+        if claim is not None and not isinstance(claim, BurnClaim):
+            raise RegionError(f"`claim` must be a BurnClaim, got {type(claim).__name__}")
+        start = claim_and_cover(self, claim, what="result", label="claim", rigorous=rigorous)
+        if isinstance(start, VerificationReport):
+            return start
+        parts = start[1]
         parts.append(("proof", verify_result(self, rigorous)))
         return parts[0][1] if len(parts) == 1 else VerificationReport.combine(parts)
 

@@ -23,10 +23,10 @@ import math
 from dataclasses import dataclass, replace
 
 from robustyaw.analyses.claims import at_least, covers, covers_box, interval_ok
-from robustyaw.analyses.verification import Check
+from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import CertificateError
 
-__all__ = ["BurnClaim"]
+__all__ = ["BurnClaim", "claim_and_cover"]
 
 _BOX_NAMES = ("tau1", "tau2", "zeta")
 
@@ -110,3 +110,38 @@ class BurnClaim:
         return {"box": [list(b) for b in self.box], "a_range": list(self.a_range),
                 "a_rate": self.a_rate, "kp": None if self.kp is None else list(self.kp),
                 "kd": None if self.kd is None else list(self.kd)}
+
+
+def claim_and_cover(holder, target: BurnClaim | None, *, what: str, label: str,
+                    rigorous: bool) -> tuple[BurnClaim, list] | VerificationReport:
+    """The first step of a container's ``verify``: its own claim, and ``target`` covered by it.
+
+    Parameters
+    ----------
+    holder : object with a ``claim`` property
+        A time-varying result or region.
+    target : BurnClaim or None
+        The claim the holder is used for; ``None`` when there is none to check.
+    what : str
+        Names the holder in the reason of a malformed claim ("result", "region").
+    label : str
+        Name of the covering report among the verification's parts.
+    rigorous : bool
+        Passed on to the reports.
+
+    Returns
+    -------
+    (BurnClaim, list) or VerificationReport
+        The holder's claim and the parts so far (``[(label, report)]`` when ``target``
+        is given, else ``[]``); a failed report when the holder's claim is malformed.
+    """
+    try:
+        own = holder.claim
+    except CertificateError as exc:
+        return VerificationReport.failure(f"the {what}'s claim is malformed: {exc}",
+                                          rigorous=rigorous)
+    parts = []
+    if target is not None:
+        parts.append((label, VerificationReport.from_checks(target.covered_by(own),
+                                                            rigorous=rigorous)))
+    return own, parts
