@@ -206,22 +206,22 @@ def test_many_parameters_are_accepted_within_the_term_and_dense_limits():
 
 
 def test_union_of_cells_equals_the_geos_union():
-    """The rasterised union of quadtree cells (region/certified.py) is the same set as
+    """The rasterised union of quadtree cells (region/cells.py) is the same set as
     GEOS's union of the boxes, on random quadtrees with gaps."""
     import shapely
 
-    from robustyaw.region.certified import _split4, _union
+    from robustyaw.region.cells import cells_union, split4
     rng = np.random.default_rng(11)
     for _ in range(5):
         cells = np.array([[0.0, 1.0, -2.0, 3.0]])
         keep = []
         for _depth in range(5):
-            kids = _split4(cells)
+            kids = split4(cells)
             r = rng.random(kids.shape[0])
             keep.append(kids[r < 0.3])
             cells = kids[(r >= 0.3) & (r < 0.8)]
         cells = np.concatenate(keep)
-        ours = _union(cells)
+        ours = cells_union(cells)
         geos = shapely.union_all(shapely.box(cells[:, 0], cells[:, 2], cells[:, 1],
                                              cells[:, 3]))
         assert ours.is_valid

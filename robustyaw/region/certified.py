@@ -28,6 +28,7 @@ from robustyaw.analyses.claims import covers_box
 from robustyaw.analyses.results import TIME_STOP
 from robustyaw.analyses.verification import Check, VerificationReport
 from robustyaw.errors import RegionError
+from robustyaw.region.cells import area_in_cells, cell_boxes, cell_grid, cells_union, split4
 from robustyaw.region.engine import CellCertificates, EngineSettings, certify_cells, verify_cells
 from robustyaw.region.window import cells_disjoint, cells_well_formed
 from robustyaw.validation import scalar_or_array
@@ -383,79 +384,6 @@ def family_covers(have, want, skip: tuple[str, ...] = ()) -> list[Check]:
     return checks
 
 
-def _grid(bounds, n):
-    (p0, p1), (d0, d1) = bounds
-    kp = np.linspace(p0, p1, n[0] + 1)
-    kd = np.linspace(d0, d1, n[1] + 1)
-    P0, D0 = np.meshgrid(kp[:-1], kd[:-1], indexing="ij")
-    P1, D1 = np.meshgrid(kp[1:], kd[1:], indexing="ij")
-    return np.stack([P0.ravel(), P1.ravel(), D0.ravel(), D1.ravel()], 1)
-
-
-def _split4(c: np.ndarray) -> np.ndarray:
-    pm = 0.5 * (c[:, 0] + c[:, 1])
-    dm = 0.5 * (c[:, 2] + c[:, 3])
-    return np.concatenate([np.stack([c[:, 0], pm, c[:, 2], dm], 1),
-                           np.stack([pm, c[:, 1], c[:, 2], dm], 1),
-                           np.stack([c[:, 0], pm, dm, c[:, 3]], 1),
-                           np.stack([pm, c[:, 1], dm, c[:, 3]], 1)])
-
-
-def _boxes(c):
-    return shapely.box(c[:, 0], c[:, 2], c[:, 1], c[:, 3])
-
-
-def _union(cells: np.ndarray):
-    """Union of axis-aligned boxes ``(x0, x1, y0, y1)``, as one shapely geometry.
-
-    The boxes are rasterised on the grid of their own edges (exact coordinates), the
-    covered runs of each row merged with the same runs of the next rows into
-    rectangles, and those (far fewer than the boxes) are united by GEOS. Falls back
-    to uniting the boxes when that grid would be large.
-    """
-    if not cells.shape[0]:
-        return shapely.Polygon()
-    xs = np.unique(cells[:, :2])
-    ys = np.unique(cells[:, 2:])
-    nx, ny = xs.size - 1, ys.size - 1
-    if nx * ny > 4_000_000:
-        return shapely.union_all(_boxes(cells))
-    i0, i1 = np.searchsorted(xs, cells[:, 0]), np.searchsorted(xs, cells[:, 1])
-    j0, j1 = np.searchsorted(ys, cells[:, 2]), np.searchsorted(ys, cells[:, 3])
-    D = np.zeros((ny + 1, nx + 1), np.int64)
-    for a, b, v in ((j0, i0, 1), (j0, i1, -1), (j1, i0, -1), (j1, i1, 1)):
-        np.add.at(D, (a, b), v)
-    covered = np.cumsum(np.cumsum(D, axis=0), axis=1)[:ny, :nx] > 0
-    pad = np.zeros((ny, nx + 2), np.int8)
-    pad[:, 1:-1] = covered
-    step = np.diff(pad, axis=1)
-    rows, starts = np.nonzero(step == 1)
-    _, ends = np.nonzero(step == -1)
-    order = np.lexsort((rows, ends, starts))
-    rows, starts, ends = rows[order], starts[order], ends[order]
-    new = np.ones(rows.size, dtype=bool)
-    new[1:] = ~((starts[1:] == starts[:-1]) & (ends[1:] == ends[:-1])
-                & (rows[1:] == rows[:-1] + 1))
-    group = np.cumsum(new) - 1
-    top = np.zeros(int(new.sum()), dtype=np.int64)
-    np.maximum.at(top, group, rows)
-    rects = shapely.box(xs[starts[new]], ys[rows[new]], xs[ends[new]], ys[top + 1])
-    return shapely.union_all(rects)
-
-
-def _area_in(cells: np.ndarray, region) -> float:
-    """Area of ``region`` (prepared) inside the union of disjoint ``cells``."""
-    if not cells.shape[0]:
-        return 0.0
-    boxes = _boxes(cells)
-    inside = shapely.contains_properly(region, boxes)
-    area = float(np.sum((cells[inside, 1] - cells[inside, 0])
-                        * (cells[inside, 3] - cells[inside, 2])))
-    if not inside.all():
-        area += float(np.sum(shapely.area(shapely.intersection(boxes[~inside], region))))
-    return area
-
-
 def certified_region(
     oracle,
     window: tuple[tuple[float, float], tuple[float, float]],
@@ -512,7 +440,7 @@ def certified_region(
         bounds = ((max(w0, bx0 - px), min(w1, bx1 + px)), (max(v0, by0 - py), min(v1, by1 + py)))
     else:
         bounds = ((w0, w1), (v0, v1))
-    cells = _grid(bounds, budget.grid)
+    cells = cell_grid(bounds, budget.grid)
     in_sampled = 0.0
     s_in_bounds = float(shapely.area(shapely.intersection(
         sampled, shapely.box(bounds[0][0], bounds[1][0], bounds[0][1], bounds[1][1])))) \
@@ -532,7 +460,7 @@ def certified_region(
                 ctr &= shapely.contains_xy(sampled, cells[:, i], cells[:, j])
             hit = ctr.copy()
             if not ctr.all():
-                hit[~ctr] = shapely.intersects(sampled, _boxes(cells[~ctr]))
+                hit[~ctr] = shapely.intersects(sampled, cell_boxes(cells[~ctr]))
             cells, ctr = cells[hit], ctr[hit]
         else:
             ctr = np.ones(cells.shape[0], dtype=bool)
@@ -563,7 +491,7 @@ def certified_region(
             # sampled region) tile the start bounds, which hold the sampled region: the
             # undecided area is the sampled area less its certified part
             ok_cells = tested[ok] if levels[-1]["tested"] else tested[:0]
-            in_sampled += _area_in(ok_cells, sampled)
+            in_sampled += area_in_cells(ok_cells, sampled)
             share = max(0.0, s_in_bounds - in_sampled) / s_area if failed.size else 0.0
             levels[-1]["undecided_share"] = share
         levels[-1]["elapsed_s"] = time.perf_counter() - t_start
@@ -580,7 +508,7 @@ def certified_region(
         if depth == budget.max_depth:
             tightness = Tightness.DEPTH_LIMIT
             break
-        cells = _split4(failed)
+        cells = split4(failed)
     cert = CellCertificates.concatenate(parts)
     dropped = 0
     if recheck != "none" and cert.cells.shape[0]:
@@ -592,7 +520,7 @@ def certified_region(
         recheck_s = time.perf_counter() - t_chk
     else:
         recheck_s = 0.0
-    geometry = _union(cert.cells)
+    geometry = cells_union(cert.cells)
     details = {"levels": levels, "grid": list(budget.grid), "bounds": [list(b) for b in bounds],
                "target": budget.target, "max_boxes": budget.max_boxes,
                "boxes_evaluated": used, "time_limit_s": budget.time_limit,

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from robustyaw.region.cells import cell_grid
 from robustyaw.sim.integrate import simulate_batch
 from robustyaw.sim.montecarlo import box_draws
 from robustyaw.sweep.engine import cell_certified, region_summary, scale_limit
@@ -48,13 +49,8 @@ class Task:
 
 def gain_cells(scenario, spec: ToleranceMapSpec) -> np.ndarray:
     """The ``nx * ny`` cells ``(kp_lo, kp_hi, kd_lo, kd_hi)``, Kp index major."""
-    (p0, p1) = spec.kp_range or scenario.kp_range
-    (d0, d1) = spec.kd_range or scenario.kd_range
-    kp = np.linspace(p0, p1, spec.grid[0] + 1)
-    kd = np.linspace(d0, d1, spec.grid[1] + 1)
-    P0, D0 = np.meshgrid(kp[:-1], kd[:-1], indexing="ij")
-    P1, D1 = np.meshgrid(kp[1:], kd[1:], indexing="ij")
-    return np.stack([P0.ravel(), P1.ravel(), D0.ravel(), D1.ravel()], 1)
+    return cell_grid((spec.kp_range or scenario.kp_range, spec.kd_range or scenario.kd_range),
+                     spec.grid)
 
 
 def plan_tasks(study: Study) -> tuple[Task, ...]:
