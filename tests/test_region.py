@@ -56,6 +56,23 @@ def _members(rng, n):
             SC.vehicle.a_psidelta(t))
 
 
+def _random_cell(rng):
+    """A random gain cell ``[[kp_lo, kp_hi, kd_lo, kd_hi]]`` (Kp up to 45, Kd up to 2.5)."""
+    cell = np.array([[rng.uniform(0.1, 40), 0, rng.uniform(0.01, 2), 0]])
+    cell[0, 1] = cell[0, 0] + rng.uniform(0, 5)
+    cell[0, 3] = cell[0, 2] + rng.uniform(0, 0.5)
+    return cell
+
+
+def _cell_members(rng, cell, n):
+    """Random members of the box and the b range, and gains of ``cell``:
+    (tau1, tau2, zeta, b, kp, kd)."""
+    t1, t2, z = (rng.uniform(*SC.tau1, n), rng.uniform(*SC.tau2, n), rng.uniform(*SC.zeta, n))
+    b = rng.uniform(*SC.b_range, n)
+    kp, kd = rng.uniform(cell[0, 0], cell[0, 1], n), rng.uniform(cell[0, 2], cell[0, 3], n)
+    return t1, t2, z, b, kp, kd
+
+
 def _points_in_cells(rng, cells, n, boundary_bias=0.5):
     """Uniform points in a union of cells (area-weighted), half of them in boundary cells."""
     area = (cells[:, 1] - cells[:, 0]) * (cells[:, 3] - cells[:, 2])
@@ -287,18 +304,14 @@ def test_unstable_cell_is_not_certified():
 @given(seed=st.integers(0, 2**31 - 1), w=st.floats(0.01, 150.0), phase=st.floats(0, 6.283))
 def test_support_is_a_lower_bound_and_multilinear_is_looser(seed, w, phase):
     rng = np.random.default_rng(seed)
-    cell = np.array([[rng.uniform(0.1, 40), 0, rng.uniform(0.01, 2), 0]])
-    cell[0, 1] = cell[0, 0] + rng.uniform(0, 5)
-    cell[0, 3] = cell[0, 2] + rng.uniform(0, 0.5)
+    cell = _random_cell(rng)
     q = _rows(cell)
     d = np.array([np.exp(1j * phase)])
     fmin, s = K.support(d, np.array([w]), q, exact=True)
     fml, _ = K.support(d, np.array([w]), q, exact=False)
     assert fml[0] <= fmin[0] + 1e-9 * (1 + abs(fmin[0]))  # multilinear over-bound: looser
     n = 3000
-    t1, t2, z = (rng.uniform(*SC.tau1, n), rng.uniform(*SC.tau2, n), rng.uniform(*SC.zeta, n))
-    b = rng.uniform(*SC.b_range, n)
-    kp, kd = rng.uniform(cell[0, 0], cell[0, 1], n), rng.uniform(cell[0, 2], cell[0, 3], n)
+    t1, t2, z, b, kp, kd = _cell_members(rng, cell, n)
     vals = (np.conj(d) * K.image(w, t1, t2 * t2, z * t2, b, kp, kd)).real
     assert vals.min() >= fmin[0] - 1e-9 * (1 + np.abs(vals).max())
     # the support point is a member image (value attained)
@@ -309,16 +322,12 @@ def test_support_is_a_lower_bound_and_multilinear_is_looser(seed, w, phase):
 @given(seed=st.integers(0, 2**31 - 1), wl=st.floats(0.0, 140.0), width=st.floats(1e-3, 10.0))
 def test_lipschitz_and_modulus_bounds_hold_on_samples(seed, wl, width):
     rng = np.random.default_rng(seed)
-    cell = np.array([[rng.uniform(0.1, 40), 0, rng.uniform(0.01, 2), 0]])
-    cell[0, 1] = cell[0, 0] + rng.uniform(0, 5)
-    cell[0, 3] = cell[0, 2] + rng.uniform(0, 0.5)
+    cell = _random_cell(rng)
     q = _rows(cell)
     wh = wl + width
     l_re, l_im = K.lipschitz(np.array([wl]), np.array([wh]), q)
     n = 2000
-    t1, t2, z = (rng.uniform(*SC.tau1, n), rng.uniform(*SC.tau2, n), rng.uniform(*SC.zeta, n))
-    b = rng.uniform(*SC.b_range, n)
-    kp, kd = rng.uniform(cell[0, 0], cell[0, 1], n), rng.uniform(cell[0, 2], cell[0, 3], n)
+    t1, t2, z, b, kp, kd = _cell_members(rng, cell, n)
     w = rng.uniform(wl, wh, n)
     h = 1e-6 * max(1.0, wh)
     dp = (K.image(w + h, t1, t2 * t2, z * t2, b, kp, kd)
