@@ -22,23 +22,11 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # CPU time, not spinning BL
 import numpy as np
 
 from robustyaw.model.scenario import Scenario
-from robustyaw.sim.integrate import simulate_extremes
-from robustyaw.sim.worst import FIGURES, worst_case_search
+from robustyaw.sim.worst import FIGURES, grid_worst, worst_case_search
 from robustyaw.timevarying import burn_envelope
 
 PAPER_GAINS = (0.5805691177424953, 0.432176864775)   # the report's recommendation (README)
 OTHER_GAINS = (1.375943359375, 0.489501953125)       # its recommendation on other_vehicle.toml
-
-
-def grid_worst(sc: Scenario, gains, n: int) -> np.ndarray:
-    """Worst (peak |delta|, peak |delta'|, |psi(t1)|) over an n^3 grid of the box."""
-    box = np.array(sc.actuator_box)
-    g = np.array(np.meshgrid(*[np.linspace(lo, hi, n) for lo, hi in box],
-                             indexing="ij")).reshape(3, -1).T
-    e = simulate_extremes(*gains, g[:, 0], g[:, 1], g[:, 2], vehicle=sc.vehicle, t0=sc.t[0],
-                          t_final=sc.t[1], dt=1e-4)
-    return np.array([e.delta_abs_max.max(), e.delta_rate_abs_max.max(),
-                     np.abs(e.psi_final).max()])
 
 
 def cases(quick: bool):
@@ -76,7 +64,7 @@ def main(argv=None) -> None:
         s = worst_case_search(*gains, sc)
         t_search = time.process_time() - t
         t = time.process_time()
-        grid = grid_worst(sc, gains, args.grid)
+        grid = grid_worst(*gains, sc, args.grid, span=sc.t)
         t_grid = time.process_time() - t
         searched = np.array([s.value(f) for f in FIGURES])
         worst = np.maximum(searched, grid)

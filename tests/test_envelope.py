@@ -13,7 +13,8 @@ import scipy.linalg
 from robustyaw.errors import CertificateError
 from robustyaw.model.scenario import Scenario
 from robustyaw.model.vehicle import PAPER_COEFFICIENTS, Vehicle
-from robustyaw.sim.integrate import simulate_batch, simulate_extremes
+from robustyaw.sim.integrate import simulate_batch
+from robustyaw.sim.worst import grid_worst
 from robustyaw.timevarying import EnvelopeCertificate, EnvelopeClaim, burn_envelope
 from robustyaw.timevarying.envelope_core import loop_matrix
 
@@ -235,24 +236,14 @@ OTHER_GAINS = (1.375943359375, 0.489501953125)
 OTHER_TOML = "examples/scenarios/other_vehicle.toml"
 
 
-def _grid_worst(sc: Scenario, gains, n: int) -> np.ndarray:
-    """Worst (peak |delta|, peak |delta'|, |psi(t1)|) over an n^3 grid of the box (brute force,
-    sampled evidence; the worst members of both scenarios are corners or box faces)."""
-    box = np.array(sc.actuator_box)
-    g = np.array(np.meshgrid(*[np.linspace(lo, hi, n) for lo, hi in box],
-                             indexing="ij")).reshape(3, -1).T
-    e = simulate_extremes(*gains, g[:, 0], g[:, 1], g[:, 2], vehicle=sc.vehicle, t0=sc.t[0],
-                          t_final=sc.t[1], dt=1e-4)
-    return np.array([e.delta_abs_max.max(), e.delta_rate_abs_max.max(),
-                     np.abs(e.psi_final).max()])
-
-
 def _tight_and_sound(sc: Scenario, gains, n_grid: int = 9) -> None:
     """Issue 15's target: every certified figure within 15 % of the worst member found (the
     search of _searched_worst and a brute-force grid), and no member above it."""
     env = burn_envelope(sc, gains)
     assert env.certified and env.verify(rigorous=True)
-    worst = np.maximum(_searched_worst(sc, gains), _grid_worst(sc, gains, n_grid))
+    # the search and a brute-force grid of the box (the worst members of both scenarios
+    # are corners or box faces)
+    worst = np.maximum(_searched_worst(sc, gains), grid_worst(*gains, sc, n_grid, span=sc.t))
     bounds = np.array([env.delta_peak_rad, env.delta_rate_peak_rad_s, env.psi_t1_rad])
     assert np.all(bounds >= worst * (1 - 1e-5)), bounds / worst
     assert np.all(bounds <= 1.15 * worst), bounds / worst

@@ -39,7 +39,8 @@ import numpy as np
 from robustyaw.errors import ModelError
 from robustyaw.sim.integrate import simulate_extremes
 
-__all__ = ["FIGURES", "WorstMember", "WorstCaseSearch", "worst_case_search", "member_box"]
+__all__ = ["FIGURES", "WorstMember", "WorstCaseSearch", "worst_case_search", "member_box",
+           "grid_worst"]
 
 #: The figures of merit searched: name -> (label, unit).
 FIGURES = {"peak_delta": ("peak |delta|", "rad"),
@@ -284,3 +285,24 @@ def worst_case_search(
                 "dt_check_s": float(dt_check), "n_corners": int(len(corners)),
                 "n_seed_members": 0 if seeds is None else int(len(pool[-1]))}
     return WorstCaseSearch(kp, kd, tuple(span), worst, int(n_eval + len(picks_arr)), settings)
+
+
+def grid_worst(kp: float, kd: float, scenario, n: int, *, span, dt: float = 1e-4) -> np.ndarray:
+    """The largest of each figure (:data:`FIGURES` order) over an ``n^3`` grid of the box.
+
+    Brute force, sampled evidence: the actuator ``(tau1, tau2, zeta)`` on ``n`` equally
+    spaced values of each interval (ends included), ``a_psidelta`` without error, over
+    ``span`` (s; no default: a scenario's ``t`` or ``simulation_span``).
+
+    Examples
+    --------
+    >>> from robustyaw import Scenario
+    >>> sc = Scenario.paper()
+    >>> w = grid_worst(1.33, 0.2, sc, 2, span=sc.t, dt=1e-3)
+    >>> w.shape, bool(np.all(w > 0))
+    ((3,), True)
+    """
+    axes = [np.linspace(lo, hi, int(n)) for lo, hi in np.array(scenario.actuator_box)]
+    members = np.array(np.meshgrid(*axes, indexing="ij")).reshape(3, -1).T
+    members = np.hstack([members, np.zeros((members.shape[0], 2))])
+    return _figures(kp, kd, members, scenario, span, dt).max(axis=0)
