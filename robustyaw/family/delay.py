@@ -306,31 +306,17 @@ class DelayFamily(ParametricFamily):
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data (exact coefficient strings) that :meth:`from_dict` reads back."""
-        keys = ("p0", "p1", "p2")
-        d0, principal = self._terms[0]
-        out: dict[str, Any] = {k: [repr(p) for p in x] for k, x in zip(keys, principal,
-                                                                       strict=False)}
+        out = self._coefficient_strings(self._terms[0][1])
         out["delayed"] = []
         for (_d, parts), (text, _) in zip(self._terms[1:], self.term_summary()[1:],
                                          strict=True):
-            term = {"delay": text}
-            term.update({k: [repr(p) for p in x] for k, x in zip(keys, parts, strict=False)})
-            out["delayed"].append(term)
-        out["params"] = {n: list(b) for n, b in zip(self.names, self.box, strict=True)}
-        out["gains"] = list(self.gain_names)
-        out["name"] = self.name
-        return out
+            out["delayed"].append({"delay": text, **self._coefficient_strings(parts)})
+        return self._data(out)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> DelayFamily:
         """Read :meth:`to_dict` data (e.g. a TOML ``[family]`` table with ``delayed``)."""
-        if not isinstance(data, Mapping):
-            raise ModelError(f"a family must be a table, got {type(data).__name__}")
-        allowed = {"p0", "p1", "p2", "params", "gains", "name", "delayed"}
-        unknown = sorted(set(data) - allowed)
-        if unknown:
-            raise ModelError(f"unknown family key {unknown[0]!r} (allowed: "
-                             f"{', '.join(sorted(allowed))})")
+        cls._check_table(data, {"p0", "p1", "p2", "params", "gains", "name", "delayed"})
         if "p0" not in data or "delayed" not in data:
             raise ModelError("a delay family needs `p0` and `delayed`")
         return cls(data["p0"], data.get("p1"), data.get("p2"), delayed=data["delayed"],

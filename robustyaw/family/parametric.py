@@ -366,24 +366,35 @@ class ParametricFamily:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data (coefficients as exact strings) that :meth:`from_dict` reads back."""
-        keys = ("p0", "p1", "p2")
-        out: dict[str, Any] = {k: [repr(p) for p in x] for k, x in zip(keys, self._polys,
-                                                                       strict=False)}
+        return self._data(self._coefficient_strings(self._polys))
+
+    @staticmethod
+    def _coefficient_strings(polys) -> dict[str, Any]:
+        """``{"p0": [...], "p1": ..., "p2": ...}`` of the given terms, exact strings."""
+        return {k: [repr(p) for p in x] for k, x in zip(("p0", "p1", "p2"), polys,
+                                                        strict=False)}
+
+    def _data(self, out: dict[str, Any]) -> dict[str, Any]:
+        """``out`` (the coefficients) followed by the box, the gains and the name."""
         out["params"] = {n: list(b) for n, b in zip(self.names, self.box, strict=True)}
         out["gains"] = list(self.gain_names)
         out["name"] = self.name
         return out
 
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> ParametricFamily:
-        """Read :meth:`to_dict` data (e.g. a TOML ``[family]`` table)."""
+    @staticmethod
+    def _check_table(data: Any, allowed: set[str]) -> None:
+        """``data`` is a mapping whose keys are all in ``allowed``."""
         if not isinstance(data, Mapping):
             raise ModelError(f"a family must be a table, got {type(data).__name__}")
-        allowed = {"p0", "p1", "p2", "params", "gains", "name"}
         unknown = sorted(set(data) - allowed)
         if unknown:
             raise ModelError(f"unknown family key {unknown[0]!r} (allowed: "
                              f"{', '.join(sorted(allowed))})")
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> ParametricFamily:
+        """Read :meth:`to_dict` data (e.g. a TOML ``[family]`` table)."""
+        cls._check_table(data, {"p0", "p1", "p2", "params", "gains", "name"})
         if "p0" not in data:
             raise ModelError("a family needs `p0`")
         return cls(data["p0"], data.get("p1"), data.get("p2"),
