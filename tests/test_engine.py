@@ -12,6 +12,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from engine_cases import codes_certificate
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -72,17 +73,6 @@ def test_verify_rejects_a_zero_margin_box():
     assert not E.verify_cells(BernsteinOracle(wider), cert, rigorous=True)[0]
 
 
-def _codes(*codes):
-    L = max(len(c) for c in codes)
-    code = np.zeros((len(codes), E.MAX_CODE), np.uint8)
-    for i, c in enumerate(codes):
-        code[i, :len(c)] = c
-    n = len(codes)
-    return E.CellCertificates(np.zeros((1, 4)), np.ones(1), np.zeros(n, int), code,
-                              np.array([len(c) for c in codes], np.uint8),
-                              np.ones(n, complex), np.ones(n)), L
-
-
 @pytest.mark.parametrize("codes, complete", [
     (((0,), (1,)), True),                       # w halves
     (((0,), (2, 0), (2, 1)), False),             # second half split before being made
@@ -95,7 +85,7 @@ def _codes(*codes):
     (((0, 6), (0, 9), (1,)), False),             # siblings split different dimensions
 ])
 def test_cover_is_complete_exactly_when_the_codes_tile_the_box(codes, complete):
-    cert, _ = _codes(*codes)
+    cert = codes_certificate(*codes)
     assert bool(E.cover_is_complete(cert)[0]) is complete
 
 
@@ -110,15 +100,15 @@ def test_cover_check_matches_a_volume_computation():
             d = int(rng.integers(0, 4))
             leaf = leaves.pop(i)
             leaves += [leaf + (2 * d,), leaf + (2 * d + 1,)]
-        cert, _ = _codes(*leaves)
+        cert = codes_certificate(*leaves)
         assert E.cover_is_complete(cert)[0]
         vlo, vhi = np.zeros((1, 3)), np.ones((1, 3))
         zlo, zhi = E.replay_boxes(vlo, vhi, np.ones(1), cert.cell, cert.code, cert.length)
         assert np.prod(zhi - zlo, axis=1).sum() == pytest.approx(1.0)
-        drop, _ = _codes(*leaves[1:]) if len(leaves) > 1 else (None, None)
+        drop = codes_certificate(*leaves[1:]) if len(leaves) > 1 else None
         if drop is not None:
             assert not E.cover_is_complete(drop)[0]
-        dup, _ = _codes(*(leaves + [leaves[0]]))
+        dup = codes_certificate(*(leaves + [leaves[0]]))
         assert not E.cover_is_complete(dup)[0]
 
 
@@ -195,7 +185,7 @@ def test_yaw_cutoff_against_explicit_roots():
 def test_engine_settings_and_bad_codes_are_errors():
     with pytest.raises(RegionError, match="`max_boxes_per_cell`"):
         E.EngineSettings(max_boxes_per_cell=0)
-    cert, _ = _codes((0,), (1,))
+    cert = codes_certificate((0,), (1,))
     bad = dataclasses.replace(cert, code=np.full_like(cert.code, 255))
     with pytest.raises(RegionError, match="dimension"):
         E.verify_cells(YawOracle(YAW), bad)

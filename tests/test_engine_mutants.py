@@ -15,6 +15,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from engine_cases import YBOX, brute_support_min, yaw_p
 
 import robustyaw.region.engine as E
 import robustyaw.region.yaw_kernel as YK
@@ -587,9 +588,6 @@ def test_frequency_cutoff_from_bounds_by_hand():
 
 
 # ------------------------------------------------------------------------ yaw oracle
-YBOX = YawFamily((0.002, 0.012), (0.01, 0.04), (0.05, 0.6), (1.0, 3.0))
-
-
 def _yaw_members(fam, n, rng, corners=True):
     lo, hi = fam.lower, fam.upper
     pts = lo + rng.random((n, 4)) * (hi - lo)
@@ -597,13 +595,6 @@ def _yaw_members(fam, n, rng, corners=True):
         grid = np.array(np.meshgrid(*[[0, 1]] * 4)).reshape(4, -1).T
         pts = np.concatenate([pts, lo + grid * (hi - lo)])
     return pts
-
-
-def _yaw_p(w, kp, kd, t1, t2, z, b):
-    """p(jw) written from eq. 18 directly: (jw)^2 D(jw) + b (Kp + Kd jw)."""
-    s = 1j * w
-    D = (1 + t1 * s) * (1 + 2 * z * t2 * s + (t2 * s) ** 2)
-    return s**2 * D + b * (kp + kd * s)
 
 
 def test_yaw_support_is_the_exact_minimum_over_the_box():
@@ -616,22 +607,14 @@ def test_yaw_support_is_the_exact_minimum_over_the_box():
         fmin, _ = YK.support(np.array([d]), np.array([w]), q)
         # brute force: a grid over every parameter (tau2 fine, the others at their ends,
         # where a linear-fractional minimum sits), then random members
-        t2 = np.linspace(*YBOX.box[1], 801)
-        best = np.inf
-        for t1 in YBOX.box[0]:
-            for z in YBOX.box[2]:
-                for b in YBOX.box[3]:
-                    for kp in cell[:2]:
-                        for kd in cell[2:]:
-                            f = (np.conj(d) * _yaw_p(w, kp, kd, t1, t2, z, b)).real
-                            best = min(best, f.min())
-        scale = np.abs(_yaw_p(w, 1.1, 0.6, 0.012, 0.04, 0.6, 3.0)) + w**2
+        best = brute_support_min(d, w, cell, np.linspace(*YBOX.box[1], 801))
+        scale = np.abs(yaw_p(w, 1.1, 0.6, 0.012, 0.04, 0.6, 3.0)) + w**2
         assert fmin[0] <= best + 1e-12 * scale
         assert best - fmin[0] <= 1e-5 * scale
         m = _yaw_members(YBOX, 200, rng, corners=False)
         kp = rng.uniform(*cell[:2], 200)
         kd = rng.uniform(*cell[2:], 200)
-        f = (np.conj(d) * _yaw_p(w, kp, kd, *m.T)).real
+        f = (np.conj(d) * yaw_p(w, kp, kd, *m.T)).real
         assert fmin[0] <= f.min() + 1e-12 * scale
 
 
@@ -647,11 +630,11 @@ def test_yaw_lipschitz_and_modulus_hold_at_sampled_members():
         kd = rng.choice(cell[0, 2:], m.shape[0])
         for w in np.concatenate([[wl, wh], rng.uniform(wl, wh, 8)]):
             h = 1e-6 * max(w, 1.0)
-            dp = (_yaw_p(w + h, kp, kd, *m.T) - _yaw_p(w - h, kp, kd, *m.T)) / (2 * h)
+            dp = (yaw_p(w + h, kp, kd, *m.T) - yaw_p(w - h, kp, kd, *m.T)) / (2 * h)
             tol = 1e-5 * (np.abs(dp).max() + 1)
             assert np.abs(dp.real).max() <= l_re[0] + tol
             assert np.abs(dp.imag).max() <= l_im[0] + tol
-            a = np.abs(_yaw_p(w, 0, 0, *m.T))
+            a = np.abs(yaw_p(w, 0, 0, *m.T))
             g = np.abs(m[:, 3] * (kp + 1j * w * kd))
             with np.errstate(invalid="ignore", divide="ignore"):
                 ratio = np.where(a + g > 0, (a - g) / (a + g), 0)
@@ -694,7 +677,7 @@ def _axis_member(rng):
     q5, q4, q3 = t1 * t2 * t2, t2 * t2 + 2 * z * t1 * t2, t1 + 2 * z * t2
     kp = -(q4 * w0**4 - w0**2) / b
     kd = -(q5 * w0**4 - q3 * w0**2) / b
-    assert abs(_yaw_p(w0, kp, kd, t1, t2, z, b)) < 1e-9 * w0**2
+    assert abs(yaw_p(w0, kp, kd, t1, t2, z, b)) < 1e-9 * w0**2
     return w0, np.array([kp, kd, t1, t2, z, b])
 
 
@@ -750,7 +733,7 @@ def test_yaw_float_and_ball_bounds_agree_away_from_zero():
         u = rng.random((64, 7))
         u[:8] = np.round(u[:8])
         pts = zlo[r] + u * (zhi[r] - zlo[r])
-        f = (np.conj(d[r]) * _yaw_p(pts[:, 0], *pts[:, 1:].T)).real
+        f = (np.conj(d[r]) * yaw_p(pts[:, 0], *pts[:, 1:].T)).real
         assert lb[r] <= f.min() + 1e-12 * mag[r]
         # the magnitude bound covers every term of Re(conj(d) p)
         assert mag[r] >= np.abs(f).max() * (1 - 1e-12)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from engine_cases import YBOX, brute_support_min, codes_certificate, yaw_p
 
 import robustyaw.region.engine as E
 import robustyaw.region.yaw_kernel as YK
@@ -18,14 +19,6 @@ from robustyaw.family.parametric import ParametricFamily
 from robustyaw.family.yaw import YawFamily
 from robustyaw.region.exact import exact_centre_and_degree
 from robustyaw.region.yaw_oracle import YawOracle
-
-YBOX = YawFamily((0.002, 0.012), (0.01, 0.04), (0.05, 0.6), (1.0, 3.0))
-
-
-def _yaw_p(w, kp, kd, t1, t2, z, b):
-    """p(jw) written from eq. 18 directly: (jw)^2 D(jw) + b (Kp + Kd jw)."""
-    s = 1j * w
-    return s**2 * (1 + t1 * s) * (1 + 2 * z * t2 * s + (t2 * s) ** 2) + b * (kp + kd * s)
 
 
 def test_degree_check_uses_each_parameters_own_interval():
@@ -54,28 +47,18 @@ def test_a_code_naming_a_missing_dimension_is_an_error():
         E.replay_boxes(vlo, vhi, np.ones(1), np.zeros(1, int), code, np.ones(1, np.uint8))
 
 
-def _cert(codes):
-    code = np.zeros((len(codes), E.MAX_CODE), np.uint8)
-    for i, c in enumerate(codes):
-        code[i, :len(c)] = c
-    n = len(codes)
-    return E.CellCertificates(np.zeros((1, 4)), np.ones(1), np.zeros(n, int), code,
-                              np.array([len(c) for c in codes], np.uint8),
-                              np.ones(n, complex), np.ones(n))
-
-
 @pytest.mark.parametrize("codes", [
     ((0,), (0, 1), (1, 0)),             # overlap (0, 1) in (0,) plus a gap (1, 1): Kraft 1
     ((0,), (0, 1, 2), (1, 0, 2)),
     tuple((0,) * i + (1,) for i in range(56)),           # the deepest leaf 0^56 missing
 ])
 def test_cover_check_rejects_gaps_that_keep_the_kraft_sum(codes):
-    assert not E.cover_is_complete(_cert(codes))[0]
+    assert not E.cover_is_complete(codes_certificate(*codes))[0]
 
 
 def test_cover_check_accepts_the_deepest_complete_tree():
     codes = tuple((0,) * i + (1,) for i in range(56)) + ((0,) * 56,)
-    assert E.cover_is_complete(_cert(codes))[0]
+    assert E.cover_is_complete(codes_certificate(*codes))[0]
 
 
 # ------------------------------------------------------------------ yaw cut-off
@@ -135,7 +118,7 @@ def test_yaw_lipschitz_is_the_derivative_on_a_point_box():
     q = np.stack([kp, kp, kd, kd, t1, t1, t2, t2, z, z, b, b], axis=1)
     l_re, l_im = YK.lipschitz(w, w * (1 + 1e-12), q)
     h = 1e-6 * w
-    dp = (_yaw_p(w + h, kp, kd, t1, t2, z, b) - _yaw_p(w - h, kp, kd, t1, t2, z, b)) / (2 * h)
+    dp = (yaw_p(w + h, kp, kd, t1, t2, z, b) - yaw_p(w - h, kp, kd, t1, t2, z, b)) / (2 * h)
     assert np.allclose(l_re, np.abs(dp.real), rtol=1e-5, atol=1e-7)
     assert np.allclose(l_im, np.abs(dp.imag), rtol=1e-5, atol=1e-7)
 
@@ -151,14 +134,7 @@ def test_yaw_actuator_minimum_with_interior_vertices_and_low_frequencies():
         for phase in np.linspace(0, 2 * np.pi, 24, endpoint=False):
             d = np.exp(1j * phase)
             fmin, _ = YK.support(np.array([d]), np.array([w]), q)
-            best = np.inf
-            for t1 in YBOX.box[0]:
-                for zz in YBOX.box[2]:
-                    for b in YBOX.box[3]:
-                        for kp in cell[:2]:
-                            for kd in cell[2:]:
-                                f = (np.conj(d) * _yaw_p(w, kp, kd, t1, t2, zz, b)).real
-                                best = min(best, f.min())
+            best = brute_support_min(d, w, cell, t2)
             scale = w**2 + w**5 * 2e-5 + 3 * 1.1 + 3 * 0.6 * w
             assert fmin[0] <= best + 1e-12 * scale
             worst = max(worst, (best - fmin[0]) / scale)
@@ -198,7 +174,7 @@ def test_rigorous_support_switches_where_the_float_bound_does():
         m = np.concatenate([[rng.uniform(-1, 2), rng.uniform(-0.5, 1)],
                             YBOX.lower + rng.uniform(0.2, 0.8, 4) * (YBOX.upper - YBOX.lower)])
         widths = rng.uniform(0, 0.05, 6) * np.abs(m) * (i % 3 > 0)
-        x = _yaw_p(w0, *m)
+        x = yaw_p(w0, *m)
         d = x / abs(x) * np.exp(1j * rng.uniform(-1.2, 1.2))
         h = _threshold_h(orc, w0, m, widths, d, 0.9 * w0)
         if h is None:
@@ -359,7 +335,7 @@ def test_yaw_actuator_minimum_interior_at_low_frequency():
     for w, c in ((0.8, 0.03), (0.5, 0.02), (1.0, 0.04)):
         d = complex(1.0, c) / abs(complex(1.0, c))
         fmin, _ = YK.support(np.array([d]), np.array([w]), q)
-        best = min((np.conj(d) * _yaw_p(w, kp, kd, t1, t2, z, b)).real.min()
+        best = min((np.conj(d) * yaw_p(w, kp, kd, t1, t2, z, b)).real.min()
                    for t1 in box[0] for z in box[2] for b in box[3] for kp in cell[:2]
                    for kd in cell[2:])
         assert fmin[0] <= best + 1e-12
