@@ -316,9 +316,7 @@ class GammaRegion:
             checks.append(_flag(f"damping part proves zeta >= {self.damping:g} for this family",
                                 bool(good)))
             if good:
-                ok = p.verify_all(rigorous=rigorous)
-                checks.append(_flag(f"damping cells re-checked: {int(ok.sum())} of {ok.size}",
-                                    bool(ok.size and ok.all())))
+                checks.append(_cells_rechecked(p, "damping", rigorous))
         if self.decay is not None:
             p = self.parts.get("decay")
             good = p is not None and _same_family(
@@ -327,9 +325,7 @@ class GammaRegion:
             checks.append(_flag(f"decay part is the family shifted by {self.decay:g}",
                                 bool(good)))
             if good:
-                ok = p.verify_all(rigorous=rigorous)
-                checks.append(_flag(f"decay cells re-checked: {int(ok.sum())} of {ok.size}",
-                                    bool(ok.size and ok.all())))
+                checks.append(_cells_rechecked(p, "decay", rigorous))
         if not checks:
             return VerificationReport.failure("no Gamma constraint to check", rigorous=rigorous)
         return VerificationReport.from_checks(tuple(checks), rigorous=rigorous)
@@ -379,6 +375,13 @@ def _same_family(fam, data) -> bool:
     d = fam.to_dict()
     return d.get("p0") == data.get("p0") and d.get("p1") == data.get("p1") \
         and d.get("p2") == data.get("p2") and d.get("params") == data.get("params")
+
+
+def _cells_rechecked(part, name: str, rigorous: bool) -> Check:
+    """Every cell of a part re-checked from its certificate (and at least one cell)."""
+    ok = part.verify_all(rigorous=rigorous)
+    return _flag(f"{name} cells re-checked: {int(ok.sum())} of {ok.size}",
+                 bool(ok.size and ok.all()))
 
 
 def _flag(name: str, ok: bool) -> Check:
