@@ -62,7 +62,7 @@ ENGINE=(
     "$R.engine.x_verify_cells*" "$R.engine.x_cover_is_complete*" "$R.engine.x_replay_boxes*"
     "$R.engine.x_full_boxes*" "$R.engine.x__degree_ok*" "$R.engine.x__centre_ok*"
     "$R.exact.x_exact_bernstein_bounds*" "$R.exact.x_exact_routh*"
-    "$R.exact.x_exact_centre_and_degree*"
+    "$R.exact.x_exact_centre_and_degree*" "$R.exact.x_exact_member*"
     "$R.oracles.x_frequency_cutoff_from_bounds*" "$R.oracles.x__dense*"
     "$R.oracles.x__arb_matrix*" "$R.oracles.x__transform_axis*" "$R.oracles.x__cutoff_arb*"
     "${B}_parts*" "${B}prepare*" "${B}bound*" "${B}coefficient_bounds*" "${B}cutoff*"
