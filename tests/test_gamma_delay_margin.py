@@ -163,9 +163,7 @@ def test_paper_gamma_region_covers_the_sampled_region():
     sc = Scenario.paper()
     win = (sc.kp_range, sc.kd_range)
     g = gamma_region(YawFamily.from_scenario(sc), win, damping=0.05, budget=DEPTH4)
-    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
-    k = certified_points(g, win)
-    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+    _covers_and_sound(g, win)
 
 
 @pytest.mark.slow
@@ -177,9 +175,7 @@ def test_damping_01_region_where_it_exists():
     win = (sc.kp_range, sc.kd_range)
     fam = YawFamily.from_scenario(sc).with_box({"zeta": (0.15, 0.9)})
     g = gamma_region(fam, win, damping=0.1, budget=DEPTH4)
-    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
-    k = certified_points(g, win)
-    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+    _covers_and_sound(g, win)
 
 
 @pytest.mark.slow
@@ -189,9 +185,7 @@ def test_paper_decay_region_covers_the_sampled_region():
     sc = Scenario.paper()
     win = (sc.kp_range, sc.kd_range)
     g = gamma_region(YawFamily.from_scenario(sc), win, decay=0.1, budget=DEPTH4)
-    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
-    k = certified_points(g, win)
-    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
+    _covers_and_sound(g, win)
 
 
 def test_damping_01_region_cheap():
@@ -204,6 +198,14 @@ def test_damping_01_region_cheap():
     assert g.area > 0.5 * g.sampled_area and shapely_inside(g) and g.verify()
     k = certified_points(g, win, keep=15)
     assert k.shape[0] >= 10 and roots_in_gamma(g, k, n=20)
+
+
+def _covers_and_sound(g, win):
+    """At least 97 % of the sampled Gamma region, never outside it, verified, and the
+    roots of members at 20 or more certified gain points inside Gamma."""
+    assert g.coverage >= 0.97 and shapely_inside(g) and g.verify()
+    k = certified_points(g, win)
+    assert k.shape[0] >= 20 and roots_in_gamma(g, k)
 
 
 def shapely_inside(g):
