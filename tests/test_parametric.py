@@ -329,3 +329,30 @@ def test_family_from_toml(tmp_path):
         ParametricFamily.from_toml(bad)
     with pytest.raises(ModelError, match="cannot read"):
         ParametricFamily.from_toml(tmp_path / "missing.toml")
+
+
+@pytest.mark.parametrize("name", ["crane_2d1", "crane_4d", "citybus_map", "garloff1999ex1",
+                                  "zettler1998ex4"])
+def test_suite_families_round_trip_through_to_dict(name):
+    """Every family of the published suite is read back from its own plain data,
+    including those with no parameter in a coefficient (a constant product once
+    failed with a bare ValueError)."""
+    from robustyaw.region.suite import load_problem
+    fam = load_problem(name).family
+    back = ParametricFamily.from_dict(fam.to_dict())
+    assert back.to_dict() == fam.to_dict()
+    assert back.names == fam.names
+
+
+def test_yaw_family_round_trips_and_refuses_other_coefficients():
+    from robustyaw import YawFamily
+    from robustyaw.errors import ModelError
+    fam = YawFamily((0.002, 0.1), (0.01, 0.04), (0.2, 0.7), (1.0, 2.0), name="user box")
+    back = YawFamily.from_dict(fam.to_dict())
+    assert isinstance(back, YawFamily)
+    assert back.box == fam.box and back.name == "user box"
+    other = fam.to_dict() | {"p2": ["0", "0", "0", "0", "2*b", "0"]}
+    with pytest.raises(ModelError, match="not the yaw loop's"):
+        YawFamily.from_dict(other)
+    with pytest.raises(ModelError, match="parameters tau1"):
+        YawFamily.from_dict({"p0": ["1", "a"], "params": {"a": [1.0, 2.0]}})

@@ -144,7 +144,7 @@ class Polynomial:
                 e = tuple(a + b for a, b in zip(e1, e2, strict=True))
                 t[e] = t.get(e, Fraction(0)) + c1 * c2
         out = Polynomial(self.names, t)
-        if out.terms and max(max(e) for e in out.terms) > MAX_POWER:
+        if out.terms and max(max(e, default=0) for e in out.terms) > MAX_POWER:
             raise ModelError(f"a coefficient's degree in one parameter exceeds {MAX_POWER}")
         if len(out.terms) > MAX_TERMS:
             raise ModelError(f"a coefficient expands to {len(out.terms)} terms; the limit is "

@@ -116,8 +116,25 @@ class YawFamily(ParametricFamily):
         return YawFamily(new["tau1"], new["tau2"], new["zeta"], new["b"], name=self.name)
 
     def to_dict(self) -> dict:
-        """Plain data (readable by :meth:`ParametricFamily.from_dict`)."""
+        """Plain data (readable by :meth:`from_dict` and :meth:`ParametricFamily.from_dict`)."""
         return super().to_dict()
+
+    @classmethod
+    def from_dict(cls, data) -> YawFamily:
+        """Read :meth:`to_dict` data of a yaw family: its box and name; the coefficients
+        must be the yaw loop's (any other family is read by
+        :meth:`ParametricFamily.from_dict`)."""
+        generic = ParametricFamily.from_dict(data)
+        if sorted(generic.names) != sorted(YAW_PARAMS):
+            raise ModelError(f"a yaw family has the parameters {', '.join(YAW_PARAMS)}, got "
+                             f"{', '.join(generic.names) or 'none'}")
+        box = dict(zip(generic.names, generic.box, strict=True))
+        fam = cls(*(box[n] for n in YAW_PARAMS), name=generic.name)
+        mine, theirs = fam.to_dict(), generic.to_dict()
+        if any(mine[k] != theirs[k] for k in ("p0", "p1", "p2", "gains")):
+            raise ModelError("these coefficients are not the yaw loop's; read the family "
+                             "with ParametricFamily.from_dict")
+        return fam
 
 
 def _rebuild_yaw(box, name):
