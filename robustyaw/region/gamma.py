@@ -45,7 +45,7 @@ from robustyaw.family.expr import Polynomial
 from robustyaw.family.parametric import ParametricFamily
 from robustyaw.region.certified import RefinementBudget, certified_region
 from robustyaw.region.engine import EngineSettings, certify_cells, verify_cells
-from robustyaw.region.exact import exact_routh
+from robustyaw.region.exact import exact_member, exact_routh
 from robustyaw.region.oracles import (
     BernsteinOracle,
     _arb_matrix,
@@ -227,14 +227,7 @@ def centre_coefficients(family: ParametricFamily, vlo, vhi) -> list:
     for r in range(vlo.shape[0]):
         zc = [flint.fmpq(*Fraction(float(x)).as_integer_ratio())
               for x in 0.5 * (vlo[r] + vhi[r])]
-        c = [flint.fmpq(0)] * (n + 1)
-        for idx, val in entries:
-            v = val
-            for k, e in enumerate(idx[1:]):
-                if e:
-                    v *= zc[k] ** e
-            c[idx[0]] += v
-        out.append(c)
+        out.append(exact_member(entries, zc, n, flint.fmpq(0)))
     return out
 
 
@@ -323,9 +316,7 @@ class GammaRegion:
             checks.append(_flag(f"damping part proves zeta >= {self.damping:g} for this family",
                                 bool(good)))
             if good:
-                ok = p.verify_all(rigorous=rigorous)
-                checks.append(_flag(f"damping cells re-checked: {int(ok.sum())} of {ok.size}",
-                                    bool(ok.size and ok.all())))
+                checks.append(_cells_rechecked(p, "damping", rigorous))
         if self.decay is not None:
             p = self.parts.get("decay")
             good = p is not None and _same_family(
@@ -334,9 +325,7 @@ class GammaRegion:
             checks.append(_flag(f"decay part is the family shifted by {self.decay:g}",
                                 bool(good)))
             if good:
-                ok = p.verify_all(rigorous=rigorous)
-                checks.append(_flag(f"decay cells re-checked: {int(ok.sum())} of {ok.size}",
-                                    bool(ok.size and ok.all())))
+                checks.append(_cells_rechecked(p, "decay", rigorous))
         if not checks:
             return VerificationReport.failure("no Gamma constraint to check", rigorous=rigorous)
         return VerificationReport.from_checks(tuple(checks), rigorous=rigorous)
@@ -386,6 +375,13 @@ def _same_family(fam, data) -> bool:
     d = fam.to_dict()
     return d.get("p0") == data.get("p0") and d.get("p1") == data.get("p1") \
         and d.get("p2") == data.get("p2") and d.get("params") == data.get("params")
+
+
+def _cells_rechecked(part, name: str, rigorous: bool) -> Check:
+    """Every cell of a part re-checked from its certificate (and at least one cell)."""
+    ok = part.verify_all(rigorous=rigorous)
+    return _flag(f"{name} cells re-checked: {int(ok.sum())} of {ok.size}",
+                 bool(ok.size and ok.all()))
 
 
 def _flag(name: str, ok: bool) -> Check:
