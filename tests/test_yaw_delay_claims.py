@@ -135,3 +135,18 @@ def test_design_says_when_the_damping_floor_is_not_certified():
     (note,) = _damping_notes(OTHER_DELAY, check(Verdict.NOT_COMPUTED, "not certified", None,
                                                 0.03))
     assert "without the delay" in note and NOT_WITH_DELAY in note
+
+
+def test_gain_pair_data_keeps_undelayed_damping_proofs_aside():
+    from robustyaw.study.results import gain_pair_data
+
+    row = {"certified": True, "certified_dominant_damping": {"certified": True, "value": 0.3},
+           "certified_decay_rate": 0.2, "worst_pm": 30.0, "margins_loop_delay_s": 0.03}
+    plain = gain_pair_data("recommended", (2.0, 0.5), design_row=row, scenario=PAPER)
+    assert plain["certified_dominant_damping"]["value"] == 0.3
+    assert plain["certified_decay_rate_per_s"] == 0.2
+    out = gain_pair_data("recommended", (2.0, 0.5), design_row=row, scenario=OTHER_DELAY)
+    assert out["certified_dominant_damping"] is None and out["certified_decay_rate_per_s"] is None
+    assert out["certified_dominant_damping_without_delay"]["value"] == 0.3
+    assert out["certified_decay_rate_per_s_without_delay"] == 0.2
+    assert out["margins"]["loop_delay_s"] == 0.03

@@ -175,6 +175,15 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         feasibility_text(des, rec_pair.get("requirements")),
         *des["notes"],
     ]
+    cdd_u = rec_pair.get("certified_dominant_damping_without_delay")
+    dec_u = rec_pair.get("certified_decay_rate_per_s_without_delay")
+    if cdd_u or dec_u is not None:
+        sec.paragraphs.append(
+            "Loop delay: the certified dominant damping"
+            + (f" ({fmt(cdd_u.get('value'), 3)})" if cdd_u and cdd_u.get("certified") else "")
+            + " and decay rate" + (f" ({fmt(dec_u, 3)} 1/s)" if dec_u is not None else "")
+            + " are proofs about the loop without the delay, not claims about the delayed "
+            "loop; the damping requirement is not certified with the loop delay.")
     cdd, dec = rec_pair.get("certified_dominant_damping"), rec_pair.get(
         "certified_decay_rate_per_s")
     if cdd or dec is not None:

@@ -284,6 +284,9 @@ def gain_pair_data(label: str, gains, *, design_row=None, mc=None, tv=None, fb=N
         out["finite_burn"] = _undelayed(finite_burn_data(fb, full, scenario, tuple(gains)),
                                         scenario, ("certified", "verdict", "gamma",
                                                    "delta_bound_rad", "delta_bound_deg"))
+    if _delay(scenario):      # proofs about the undelayed polynomial family: kept aside
+        for key in ("certified_dominant_damping", "certified_decay_rate_per_s"):
+            out[f"{key}_without_delay"], out[key] = out[key], None
     if tv_cell is not None and _delay(scenario):     # a proof about the undelayed loop
         out["time_varying_cell"] = None
         out["time_varying_cell_without_delay"] = {**tv_cell, "loop_delay_note": WITHOUT_DELAY}
