@@ -136,11 +136,16 @@ def render(fig: Any, *, key: str, title: str, caption: str, evidence: str,
     import matplotlib
 
     _fonts(fig)
+    # the layout is solved once, at the raster's resolution (savefig would draw the whole
+    # figure once more without output to solve it, then solve it again while drawing); it
+    # is in figure fractions, so the vector drawing reuses it as well
+    fig.set_dpi(dpi)
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        engine.execute(fig)
+        fig.set_layout_engine(None)  # no engine: savefig draws once ("none" still predraws)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    # the constrained layout is settled (in figure fractions, independent of dpi): the
-    # vector drawing reuses it instead of solving it again
-    fig.set_layout_engine("none")
     vec = io.BytesIO()
     # Type 3 fonts: subset glyphs drawn as vector paths, text still extractable (ToUnicode);
     # about half the time of embedding TrueType subsets (Type 42) for every figure
