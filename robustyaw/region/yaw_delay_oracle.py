@@ -49,7 +49,7 @@ import robustyaw.region.yaw_kernel as K
 from robustyaw.errors import ModelError, RegionError
 from robustyaw.family.delay import DelayFamily
 from robustyaw.family.yaw import YAW_GAINS, YAW_PARAMS, yaw_delay_family
-from robustyaw.region.yaw_oracle import YawOracle, lower_min, quad_min
+from robustyaw.region.yaw_oracle import YawOracle, actuator_ball_minimum, lower_min
 
 __all__ = ["YawDelayOracle", "delayed_gain_minimum"]
 
@@ -221,14 +221,7 @@ def _rigorous_bound(d: complex, zlo, zhi) -> bool:
     w2 = w * w
     w3, w4 = w2 * w, w2 * w2
     w5 = w4 * w
-    cands = []
-    for t1 in (t1l, t1h):
-        alpha = dr * w4 + di * t1 * w5
-        beta = 2 * (dr * t1 * w4 - di * w3)
-        gamma = -dr * w2 - di * t1 * w3
-        bb = lower_min(beta * zl, beta * zh)
-        cands.append(quad_min(alpha, bb, t2l, t2h) + gamma)
-    a_min = lower_min(*cands)
+    a_min = actuator_ball_minimum(dr, di, w2, w3, w4, w5, t1l, t1h, t2l, t2h, zl, zh)
     # Lipschitz bound of the actuator part's derivative (no gain terms), outward
     wlo, whi = arb(wl), arb(wh)
     q5l, q5h = (t1l * t2l * t2l).lower(), (t1h * t2h * t2h).upper()

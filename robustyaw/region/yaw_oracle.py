@@ -23,7 +23,8 @@ import robustyaw.region.yaw_kernel as K
 from robustyaw.errors import RegionError
 from robustyaw.family.yaw import YAW_GAINS, YAW_PARAMS, YawFamily
 
-__all__ = ["YawOracle", "lower_min", "quad_min"]
+__all__ = ["YawOracle", "lower_min", "quad_min", "actuator_ball_minimum",
+           "rigorous_support"]
 
 
 def _q(zlo: np.ndarray, zhi: np.ndarray) -> np.ndarray:
@@ -89,10 +90,7 @@ class YawOracle:
     # ---------------------------------------------------------------- rigorous
     def rigorous_bound(self, d, zlo, zhi) -> np.ndarray:
         """``f_min(w_c) - L h > 0`` proven in arb balls, per box."""
-        out = np.zeros(zlo.shape[0], dtype=bool)
-        for r in range(zlo.shape[0]):
-            out[r] = _rigorous_support(complex(d[r]), zlo[r], zhi[r])
-        return out
+        return rigorous_support(d, zlo, zhi)
 
     def rigorous_modulus(self, zlo, zhi) -> np.ndarray:
         """Rouche margin > 0 proven in arb balls, per box."""
@@ -130,24 +128,16 @@ def quad_min(alpha, bb, lo, hi):
     return lower_min(alpha * lo * lo, alpha * hi * hi) + lower_min(bb * lo, bb * hi)
 
 
-def _rigorous_support(d: complex, zlo, zhi) -> bool:
-    import flint
+def actuator_ball_minimum(dr, di, w2, w3, w4, w5, t1l, t1h, t2l, t2h, zl, zh):
+    """Lower bound (an exact arb point) of the actuator part ``A`` of ``f_d`` at ``w_c``
+    over ``tau1 in {t1l, t1h}``, ``tau2 in [t2l, t2h]``, ``zeta in [zl, zh]`` (balls;
+    ``w2 ... w5`` the powers of ``w_c``).
 
-    arb = flint.arb
-    wl, wh = float(zlo[0]), float(zhi[0])
-    wcf = 0.5 * (wl + wh)
-    w = arb(wcf)
-    h = (w - arb(wl)).upper()
-    h2 = (arb(wh) - w).upper()
-    if h2 > h:
-        h = h2
-    dr, di = arb(d.real), arb(d.imag)
-    kpl, kph, kdl, kdh = (arb(float(x)) for x in (zlo[1], zhi[1], zlo[2], zhi[2]))
-    t1l, t1h, t2l, t2h = (arb(float(x)) for x in (zlo[3], zhi[3], zlo[4], zhi[4]))
-    zl, zh, bl, bh = (arb(float(x)) for x in (zlo[5], zhi[5], zlo[6], zhi[6]))
-    w2 = w * w
-    w3, w4 = w2 * w, w2 * w2
-    w5 = w4 * w
+    ``A = alpha tau2^2 + beta zeta tau2 + gamma`` for each end of tau1 (it is linear in
+    tau1, so an end is the minimum); ``beta zeta`` is bounded below over the zeta
+    interval, then the quadratic in tau2 by :func:`quad_min`. Shared by this oracle and
+    the loop-delay one (:mod:`robustyaw.region.yaw_delay_oracle`).
+    """
     cands = []
     for t1 in (t1l, t1h):
         alpha = dr * w4 + di * t1 * w5
@@ -155,27 +145,108 @@ def _rigorous_support(d: complex, zlo, zhi) -> bool:
         gamma = -dr * w2 - di * t1 * w3
         bb = lower_min(beta * zl, beta * zh)
         cands.append(quad_min(alpha, bb, t2l, t2h) + gamma)
-    a_min = lower_min(*cands)
-    g_min = lower_min(dr * kpl, dr * kph) + lower_min(di * w * kdl, di * w * kdh)
-    bg_min = lower_min(bl * g_min, bh * g_min)
-    # Lipschitz bound of d f_d/dw over [wl, wh] and the box: endpoint interval
-    # arithmetic (every factor is positive except the gains), rounded outward
+    return lower_min(*cands)
+
+
+def rigorous_support(d, zlo, zhi) -> np.ndarray:
+    """Per box: ``f_min(w_c) - L h > 0`` proven in arb balls (``d`` unit directions).
+
+    The balls of what several boxes share (the frequency interval's centre, powers and
+    half-width; the actuator box's ends and coefficient ranges; the gain box's ends;
+    the Lipschitz bound of the frequency interval and actuator box) are built once per
+    distinct interval and reused: the same ball operations as box by box, without
+    repeating them.
+    """
+    import flint
+
+    arb = flint.arb
+    n = zlo.shape[0]
+    out = np.zeros(n, dtype=bool)
+    if n == 0:
+        return out
+    lo, hi = zlo.tolist(), zhi.tolist()
+    dre, dim = np.real(d).tolist(), np.imag(d).tolist()
+    freq: dict = {}
+    act: dict = {}
+    gain: dict = {}
+    lre: dict = {}
+    for r in range(n):
+        zl_r, zh_r = lo[r], hi[r]
+        fk = (zl_r[0], zh_r[0])
+        F = freq.get(fk)
+        if F is None:
+            F = freq[fk] = _frequency_balls(*fk)
+        w, h, w2, w3, w4, w5, wlo, whi, w_lo3, w_hi3, w_lo2, w_hi2, w_lo4, w_hi4 = F
+        ak = (zl_r[3], zh_r[3], zl_r[4], zh_r[4], zl_r[5], zh_r[5])
+        A = act.get(ak)
+        if A is None:
+            A = act[ak] = _actuator_balls(*ak)
+        t1l, t1h, t2l, t2h, zl, zh, q5l, q5h, q4l, q4h, q3l, q3h = A
+        gk = (zl_r[1], zh_r[1], zl_r[2], zh_r[2], zl_r[6], zh_r[6])
+        G = gain.get(gk)
+        if G is None:
+            G = gain[gk] = _gain_balls(*gk)
+        kpl, kph, kdl, kdh, bl, bh, q1l, q1h = G
+        lk = (fk, ak)
+        l_re = lre.get(lk)
+        if l_re is None:  # the real part's Lipschitz bound has no gain term
+            re_lo = (4 * q4l * w_lo3 - 2 * whi).lower()
+            re_hi = (4 * q4h * w_hi3 - 2 * wlo).upper()
+            l_re = lre[lk] = -lower_min(-abs(re_lo), -abs(re_hi))
+        dr, di = arb(dre[r]), arb(dim[r])
+        a_min = actuator_ball_minimum(dr, di, w2, w3, w4, w5, t1l, t1h, t2l, t2h, zl, zh)
+        diw = di * w
+        g_min = lower_min(dr * kpl, dr * kph) + lower_min(diw * kdl, diw * kdh)
+        bg_min = lower_min(bl * g_min, bh * g_min)
+        # Lipschitz bound of d f_d/dw over [wl, wh] and the box: endpoint interval
+        # arithmetic (every factor is positive except the gains), rounded outward
+        im_lo = (5 * q5l * w_lo4 - 3 * q3h * w_hi2 + q1l).lower()
+        im_hi = (5 * q5h * w_hi4 - 3 * q3l * w_lo2 + q1h).upper()
+        l_im = -lower_min(-abs(im_lo), -abs(im_hi))
+        lip = (abs(dr) * l_re + abs(di) * l_im).upper()
+        out[r] = bool(a_min + bg_min - lip * h > 0)
+    return out
+
+
+def _frequency_balls(wl: float, wh: float) -> tuple:
+    """Centre ``w_c``, half-width ``h`` (rounded up) and the powers of one interval."""
+    import flint
+
+    arb = flint.arb
+    w = arb(0.5 * (wl + wh))
+    h = (w - arb(wl)).upper()
+    h2 = (arb(wh) - w).upper()
+    if h2 > h:
+        h = h2
+    w2 = w * w
+    w3, w4 = w2 * w, w2 * w2
     wlo, whi = arb(wl), arb(wh)
+    return (w, h, w2, w3, w4, w4 * w, wlo, whi, wlo**3, whi**3, wlo**2, whi**2, wlo**4,
+            whi**4)
+
+
+def _actuator_balls(t1lo, t1hi, t2lo, t2hi, zlo_, zhi_) -> tuple:
+    """Ends of one actuator box and the exact ranges of the coefficients ``q5, q4, q3``."""
+    import flint
+
+    arb = flint.arb
+    t1l, t1h, t2l, t2h, zl, zh = (arb(float(x)) for x in (t1lo, t1hi, t2lo, t2hi, zlo_, zhi_))
     q5l, q5h = (t1l * t2l * t2l).lower(), (t1h * t2h * t2h).upper()
     q4l, q4h = (t2l * t2l + 2 * zl * t1l * t2l).lower(), (t2h * t2h + 2 * zh * t1h * t2h).upper()
     q3l, q3h = (t1l + 2 * zl * t2l).lower(), (t1h + 2 * zh * t2h).upper()
+    return t1l, t1h, t2l, t2h, zl, zh, q5l, q5h, q4l, q4h, q3l, q3h
+
+
+def _gain_balls(kplo, kphi, kdlo, kdhi, blo, bhi) -> tuple:
+    """Ends of one gain box and ``b`` interval, and the range of ``q1 = b Kd``."""
+    import flint
+
+    arb = flint.arb
+    kpl, kph, kdl, kdh, bl, bh = (arb(float(x)) for x in (kplo, kphi, kdlo, kdhi, blo, bhi))
     prods = (bl * kdl, bl * kdh, bh * kdl, bh * kdh)
     q1l = lower_min(*prods)
     q1h = -lower_min(*(-x for x in prods))
-    re_lo = (4 * q4l * wlo**3 - 2 * whi).lower()
-    re_hi = (4 * q4h * whi**3 - 2 * wlo).upper()
-    im_lo = (5 * q5l * wlo**4 - 3 * q3h * whi**2 + q1l).lower()
-    im_hi = (5 * q5h * whi**4 - 3 * q3l * wlo**2 + q1h).upper()
-    l_re = -lower_min(-abs(re_lo), -abs(re_hi))
-    l_im = -lower_min(-abs(im_lo), -abs(im_hi))
-    lip = (abs(dr) * l_re + abs(di) * l_im).upper()
-    lb = a_min + bg_min - lip * h
-    return bool(lb > 0)
+    return kpl, kph, kdl, kdh, bl, bh, q1l, q1h
 
 
 def _rigorous_modulus(zlo, zhi) -> bool:
