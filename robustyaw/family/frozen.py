@@ -18,15 +18,17 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import control
 import numpy as np
 
 from robustyaw.errors import ModelError
 from robustyaw.family.yaw import yaw_polynomials
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.validation import interval
+
+if TYPE_CHECKING:  # python-control is imported where it is used (it is slow to import)
+    import control
 
 __all__ = [
     "actuator_coefficients",
@@ -250,12 +252,16 @@ class FrozenFamily:
         C = np.zeros((2, 5))
         C[0, 0] = 1.0
         C[1, 2] = 1.0
+        import control
+
         return control.ss(A, B, C, np.zeros((2, 1)), states=list(STATE_NAMES),
                           inputs=["M_z"], outputs=["psi", "delta"])
 
     def transfer_function(self, i_t: int, i_p: int) -> control.TransferFunction:
         """Open-loop plant of member (i_t, i_p) from u_c to psi: ``a / (s^2 D(s))``."""
         self._check_index(i_t, i_p)
+        import control
+
         return control.tf([self.p1[i_t, i_p, -1] * -1.0], self.p0[i_t, i_p, :4].tolist() + [0, 0])
 
     def closed_loop_tf(self, i_t: int, i_p: int, kp: float, kd: float):
@@ -263,6 +269,8 @@ class FrozenFamily:
         self._check_index(i_t, i_p)
         den = self.polynomials(kp, kd)[i_t, i_p]
         num = np.concatenate([[0.0, 0.0], self.p0[i_t, i_p, :4]])
+        import control
+
         return control.tf(np.trim_zeros(num, "f"), den)
 
 

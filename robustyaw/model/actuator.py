@@ -11,12 +11,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
 from robustyaw.errors import ModelError
 from robustyaw.validation import finite_float, positive_float
+
+if TYPE_CHECKING:  # python-control is imported where it is used (it is slow to import)
+    import control
 
 __all__ = ["DetailedSteeringMachine", "ReducedSteeringMachine", "PUBLISHED_ROOTS"]
 
@@ -199,11 +202,15 @@ class DetailedSteeringMachine:
         C[0, 4] = 1.0
         if closed_loop:
             A = A + self.feedback_sign * self.ks * B @ C
+        import control
+
         return control.ss(A, B, C, np.zeros((1, 1)))
 
     def step_response(self, closed_loop: bool = False, t_final: float = 0.5, n: int = 2001):
         """Response of y (m) to the paper's U-volt step (Figs. 7-8)."""
         t = np.linspace(0.0, t_final, n)
+        import control
+
         return control.step_response(self.U * self.state_space(closed_loop), T=t)
 
     def reduced(self) -> ReducedSteeringMachine:
@@ -260,6 +267,8 @@ class ReducedSteeringMachine:
 
     def transfer_function(self) -> control.TransferFunction:
         """delta(s)/u_c(s) = 1/D(s)."""
+        import control
+
         return control.tf([1.0], self.denominator())
 
     def poles(self) -> np.ndarray:
