@@ -183,22 +183,68 @@ def _image(fig: FigureAsset, width: float, placements: dict,
 
 
 def _place_figures(pdf: bytes, placements: dict) -> bytes:
-    """Draw each figure's vector PDF page into the space reserved for it (pypdf)."""
-    from pypdf import PdfReader, PdfWriter, Transformation
+    """Draw each figure's vector PDF page into the space reserved for it (pypdf).
+
+    The figure's page becomes a form XObject (its content stream and resources copied
+    as they are, never parsed) drawn by ``q <scale and shift> cm /Name Do Q`` appended
+    to the report page: the same drawing, without rewriting either content stream.
+    """
+    from pypdf import PdfReader, PdfWriter
+    from pypdf.generic import (
+        ArrayObject,
+        DecodedStreamObject,
+        DictionaryObject,
+        FloatObject,
+        NameObject,
+    )
 
     if not placements:
         return pdf
     writer = PdfWriter(clone_from=PdfReader(io.BytesIO(pdf)))
-    for page_no, x, y, w, h, fig in placements.values():
+    for n, (page_no, x, y, w, h, fig) in enumerate(placements.values()):
         src = PdfReader(io.BytesIO(fig.pdf)).pages[0]
         box = src.mediabox
+        left, bottom = float(box.left), float(box.bottom)
         sx, sy = w / float(box.width), h / float(box.height)
-        op = Transformation().translate(-float(box.left), -float(box.bottom)).scale(sx, sy) \
-            .translate(x, y)
-        writer.pages[page_no - 1].merge_transformed_page(src, op)
+        contents = src["/Contents"].get_object()
+        if isinstance(contents, ArrayObject):  # several streams: one form of their data
+            form = DecodedStreamObject()
+            form.set_data(b"\n".join(c.get_object().get_data() for c in contents))
+        else:
+            form = contents.clone(writer, force_duplicate=True)
+        form.update({
+            NameObject("/Type"): NameObject("/XObject"),
+            NameObject("/Subtype"): NameObject("/Form"),
+            NameObject("/BBox"): ArrayObject(FloatObject(float(v)) for v in box),
+            NameObject("/Resources"): src["/Resources"].get_object().clone(writer),
+        })
+        name = NameObject(f"/RyFigure{n}")
+        page = writer.pages[page_no - 1]
+        res = page["/Resources"].get_object()
+        if "/XObject" not in res:
+            res[NameObject("/XObject")] = DictionaryObject()
+        res["/XObject"].get_object()[name] = writer._add_object(form)
+        op = (f"q {sx:.6f} 0 0 {sy:.6f} {x - left * sx:.4f} {y - bottom * sy:.4f} cm "
+              f"{name} Do Q").encode("ascii")
+        _append_content(writer, page, op)
     out = io.BytesIO()
     writer.write(out)
     return out.getvalue()
+
+
+def _append_content(writer, page, op: bytes) -> None:
+    """Append ``op`` to ``page``'s contents, after restoring the page's graphics state."""
+    from pypdf.generic import ArrayObject, DecodedStreamObject, NameObject
+
+    def stream(data: bytes):
+        s = DecodedStreamObject()
+        s.set_data(data)
+        return writer._add_object(s)
+
+    old = page["/Contents"]
+    parts = list(old.get_object()) if isinstance(old.get_object(), ArrayObject) else [old]
+    page[NameObject("/Contents")] = ArrayObject([stream(b"q\n"), *parts,
+                                                 stream(b"\nQ\n" + op + b"\n")])
 
 
 def _rows_table(rows, width: float, st):
