@@ -117,7 +117,9 @@ def _fonts(fig: Figure) -> None:
     floor = MIN_FONT_PT / pdf_scale(w, h)
     for ax in fig.axes:  # tick labels are made at draw time, from these sizes
         for axis in (ax.xaxis, ax.yaxis):
-            size = axis.get_ticklabels()[0].get_fontsize() if axis.get_ticklabels() else 10
+            # the first tick's label (every later tick copies its properties), without
+            # formatting every label as get_ticklabels() does
+            size = axis.get_major_ticks(1)[0].label1.get_fontsize()
             if size < floor:
                 ax.tick_params(axis="x" if axis is ax.xaxis else "y", labelsize=floor)
     for t in fig.findobj(lambda o: hasattr(o, "get_fontsize") and hasattr(o, "set_fontsize")):
