@@ -138,14 +138,20 @@ def actuator_ball_minimum(dr, di, w2, w3, w4, w5, t1l, t1h, t2l, t2h, zl, zh):
     interval, then the quadratic in tau2 by :func:`quad_min`. Shared by this oracle and
     the loop-delay one (:mod:`robustyaw.region.yaw_delay_oracle`).
     """
+    drw4, diw3, ndrw2 = dr * w4, di * w3, -dr * w2   # the same for both ends of tau1
     cands = []
     for t1 in (t1l, t1h):
-        alpha = dr * w4 + di * t1 * w5
-        beta = 2 * (dr * t1 * w4 - di * w3)
-        gamma = -dr * w2 - di * t1 * w3
-        bb = lower_min(beta * zl, beta * zh)
-        cands.append(quad_min(alpha, bb, t2l, t2h) + gamma)
-    return lower_min(*cands)
+        dit1 = di * t1
+        alpha = drw4 + dit1 * w5                        # dr w^4 + di tau1 w^5
+        beta = 2 * (dr * t1 * w4 - diw3)                # 2 (dr tau1 w^4 - di w^3)
+        gamma = ndrw2 - dit1 * w3                       # -dr w^2 - di tau1 w^3
+        bb = beta * zl
+        b2 = beta * zh
+        if b2.lower() < bb.lower():
+            bb = b2
+        cands.append(quad_min(alpha, bb.lower(), t2l, t2h) + gamma)
+    a, b = cands
+    return a.lower() if a.lower() <= b.lower() else b.lower()
 
 
 def rigorous_support(d, zlo, zhi) -> np.ndarray:
