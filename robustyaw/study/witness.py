@@ -14,6 +14,8 @@ from robustyaw.family.frozen import actuator_samples, characteristic_coefficient
 
 __all__ = ["find_witness"]
 
+_CHUNK = 64  # gain pairs per batch of roots
+
 
 def find_witness(scenario, kp_grid: np.ndarray, kd_grid: np.ndarray, *,
                  reference: tuple[float, float], min_abscissa: float = 1.0,
@@ -42,20 +44,28 @@ def find_witness(scenario, kp_grid: np.ndarray, kd_grid: np.ndarray, *,
     p0, p1, p2 = characteristic_coefficients(params[None, :, 0], params[None, :, 1],
                                              params[None, :, 2], a[:, None])
     KP, KD = (x.ravel() for x in np.meshgrid(kp_grid, kd_grid, indexing="ij"))
-    polys = p0 + KP[:, None, None, None] * p1 + KD[:, None, None, None] * p2
-    absc = roots(polys).real.max(axis=-1)  # (n_gain, n_t, n_p)
-    worst = absc.reshape(len(KP), -1).max(axis=1)
     # the window's lower edges (Kp = 0 or Kd = 0 for the paper) are trivially unstable
     # (a root at s = 0, or no rate feedback): look for a witness inside the window
-    interior = (KP > kp_grid.min()) & (KD > kd_grid.min())
-    cand = np.flatnonzero((worst >= min_abscissa) & interior)
-    if cand.size == 0:
-        return None
+    interior = np.flatnonzero((KP > kp_grid.min()) & (KD > kd_grid.min()))
     span = np.array([np.ptp(kp_grid) or 1.0, np.ptp(kd_grid) or 1.0])
-    dist = np.hypot((KP[cand] - reference[0]) / span[0], (KD[cand] - reference[1]) / span[1])
-    g = int(cand[np.argmin(dist)])
-    i_t, i_p = np.unravel_index(int(np.argmax(absc[g])), absc[g].shape)
-    r = roots(polys[g, i_t, i_p])
+    dist = np.hypot((KP[interior] - reference[0]) / span[0],
+                    (KD[interior] - reference[1]) / span[1])
+    # nearest first (ties by grid index, as an argmin over the grid): the roots of the
+    # gains beyond the first witness are never needed, so they are not computed
+    order = interior[np.argsort(dist, kind="stable")]
+    g = None
+    for s in range(0, order.size, _CHUNK):
+        idx = order[s:s + _CHUNK]
+        polys = p0 + KP[idx, None, None, None] * p1 + KD[idx, None, None, None] * p2
+        absc = roots(polys).real.max(axis=-1)  # (chunk, n_t, n_p)
+        hit = np.flatnonzero(absc.reshape(idx.size, -1).max(axis=1) >= min_abscissa)
+        if hit.size:
+            g, polys_g, absc_g = int(idx[hit[0]]), polys[hit[0]], absc[hit[0]]
+            break
+    if g is None:
+        return None
+    i_t, i_p = np.unravel_index(int(np.argmax(absc_g)), absc_g.shape)
+    r = roots(polys_g[i_t, i_p])
     return {"kp": float(KP[g]), "kd": float(KD[g]), "t": float(times[i_t]),
             "tau1": float(params[i_p, 0]), "tau2": float(params[i_p, 1]),
             "zeta": float(params[i_p, 2]), "a_psidelta": float(a[i_t]),
