@@ -294,7 +294,11 @@ def test_default_report_under_60_s_cpu_and_300_kb(tmp_path):
         # the vector figures took the default report to 99 s CPU on a quiet 2-core machine
         # (2026-12-19); one BLAS thread, the ellipsoid only as the envelope's fallback and
         # cheaper figures brought it to 73 s on a heavily loaded one (load 10; 82 s before,
-        # same conditions). The 60 s target stands and this line reports every run over it.
+        # same conditions); one layout and one draw per figure and format, the figures as
+        # PDF form XObjects, the witness search stopping at its witness and shared balls in
+        # the yaw oracle's re-check: 78 s against 93 s back to back at load 5-7 (results
+        # identical). What remains decides results (LMIs, eigenvalues, the envelope). The
+        # 60 s target stands and this line reports every run over it.
         pytest.xfail(f"default report took {cpu:.1f} s CPU, over the 60 s target")
 
 
