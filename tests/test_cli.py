@@ -24,6 +24,7 @@ from robustyaw.cli import main
 from robustyaw.model.scenario import Scenario
 from robustyaw.report import OUTPUT_FILES, results_schema
 from robustyaw.report.progress import TerminalProgress
+from robustyaw.study import TASKS
 from robustyaw.study.runner import TaskOutcome
 
 GOOD = """tau1 = [0.002, 0.02]
@@ -42,9 +43,10 @@ BAD = {
     "not TOML": ("tau1 = [0.001,\n", "not valid TOML"),
 }
 
-#: Tasks skipped to keep the CLI tests cheap (the study itself is tested in test_report).
-CHEAP = ("paper", "witness", "checks", "time_varying", "time_varying_region", "finite_burn",
-         "simulation")
+#: Tasks skipped to keep the CLI tests cheap: only the region is computed (the CLI's own
+#: behaviour does not depend on the analyses; the study and every section of its report are
+#: tested in test_report.py, the whole default report through the CLI in the slow run).
+CHEAP = tuple(t for t in TASKS if t != "region")
 
 
 def _one_error_line(err: str, *needles: str) -> str:
