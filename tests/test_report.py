@@ -1,10 +1,12 @@
-"""Tests of the report (robustyaw.report) over real studies (robustyaw.study, fast mode).
+"""Tests of the report (robustyaw.report) over a real study of the paper's scenario
+(robustyaw.study, fast mode); test_report_user.py does the same for a user's box.
 
 Reference numbers come from the source paper (section 3 roots, Fig. 14, section 6
 simulation; docs/model.md) and from independent re-computations here (shapely on the
 published polygons, eigenvalues of the witness member, the certified cells' own
-``contains``). Two studies run once per module: the paper's scenario and a user's box
-that excludes the paper's actuator (tau1 = 0.001 s, zeta = 0.4).
+``contains``). The study runs once per module and is rendered twice: the default report
+(written to disk once: its PDF is the one the PDF tests read) and the ``full=True`` report
+with a design study (a tolerance map).
 """
 
 from __future__ import annotations
@@ -13,15 +15,19 @@ import copy
 import dataclasses
 import io
 import json
-import math
-import re
 
 import jsonschema
-import markupsafe
 import numpy as np
 import pytest
 import shapely
 from pypdf import PdfReader
+from report_checks import (
+    check_finite_burn_bound_is_never_below_the_monte_carlo_max,
+    check_results_json_against_the_schema,
+    check_status_words_follow_the_recommended_gains,
+    check_witness_is_outside_the_certified_region_and_really_unstable,
+    pdf_text,
+)
 from shapely.geometry import Polygon
 
 from robustyaw.family.frozen import closed_loop_matrix
@@ -34,10 +40,6 @@ from robustyaw.study import run_study
 from robustyaw.study.results import tv_cell_of
 from robustyaw.study.witness import find_witness
 
-#: A user's box excluding the paper's actuator (tau1 = 0.001 s, tau2 = 0.02 s, zeta = 0.4).
-USER = Scenario(tau1=(0.002, 0.02), tau2=(0.01, 0.03), zeta=(0.45, 0.6), t=(0.35, 0.65),
-                kp_range=(0.0, 40.0), kd_range=(0.0, 2.5), name="user box")
-
 
 @pytest.fixture(scope="module")
 def paper_study():
@@ -45,18 +47,8 @@ def paper_study():
 
 
 @pytest.fixture(scope="module")
-def user_study():
-    return run_study(USER, fast=True, strict=True)
-
-
-@pytest.fixture(scope="module")
 def paper_report(paper_study):
     return render_report(paper_study)
-
-
-@pytest.fixture(scope="module")
-def user_report(user_study):
-    return render_report(user_study)
 
 
 @pytest.fixture(scope="module")
@@ -66,24 +58,40 @@ def written(paper_report, tmp_path_factory):
     return out
 
 
-def _pdf_text(pdf: bytes) -> list[str]:
-    return [p.extract_text() for p in PdfReader(io.BytesIO(pdf)).pages]
+@pytest.fixture(scope="module")
+def paper_pdf(written):
+    """The report's PDF as :meth:`Report.write` wrote it (``paper_report.to_pdf()``)."""
+    return (written / "report.pdf").read_bytes()
+
+
+@pytest.fixture(scope="module")
+def paper_pdf_pages(paper_pdf):
+    """The text of every page of ``paper_pdf`` (extracted once)."""
+    return pdf_text(paper_pdf)
+
+
+@pytest.fixture(scope="module")
+def full_report_with_sweep(paper_study, tmp_path_factory):
+    """The study rendered with ``full=True`` and a finished design study (a 3 x 3 tolerance
+    map from ``robustyaw sweep``): one rendering for the two tests that need one."""
+    from robustyaw.sweep import load_study, run_sweep
+    from robustyaw.sweep.results import load_sweep
+
+    tmp = tmp_path_factory.mktemp("sweep")
+    f = tmp / "study.toml"
+    f.write_text('kind = "tolerance_map"\n[tolerance_map]\ngrid = [3, 3]\n'
+                 'kp_range = [0.5, 30.0]\nkd_range = [0.1, 2.0]\ncells_per_task = 9\n'
+                 'tol = 0.1\n')
+    run_sweep(load_study(f), tmp / "sw", scheduler="none", quiet=True)
+    return render_report(paper_study, full=True, sweep=load_sweep(tmp / "sw"))
 
 
 def test_write_creates_exactly_the_three_files(written):
     assert sorted(p.name for p in written.iterdir()) == sorted(OUTPUT_FILES)
 
 
-@pytest.mark.parametrize("which", ["paper_report", "user_report"])
-def test_results_json_validates_against_the_shipped_schema(which, request):
-    rep = request.getfixturevalue(which)
-    data = json.loads(rep.to_json())
-    jsonschema.Draft202012Validator.check_schema(results_schema())
-    jsonschema.validate(data, results_schema())
-    assert data["schema_version"] == "1.2"
-    assert len(rep.to_json().encode()) < 300_000
-    # the scenario once: the manifest only names it
-    assert "scenario" not in data["manifest"] and "scenario" not in data["region"]
+def test_results_json_validates_against_the_shipped_schema(paper_report):
+    check_results_json_against_the_schema(paper_report)
 
 
 def test_schema_rejects_numbers_as_strings(paper_report):
@@ -93,13 +101,15 @@ def test_schema_rejects_numbers_as_strings(paper_report):
         jsonschema.validate(data, results_schema())
 
 
-def test_no_bulky_single_member_polygons_unless_full(paper_study):
+def test_no_bulky_single_member_polygons_unless_full(paper_study, full_report_with_sweep):
     lean = paper_study.to_dict()
     full = paper_study.to_dict(full=True)
     assert all("polygons" not in a for a in lean["paper_reproduction"]["stability_areas"])
     assert all(a["polygons"] for a in full["paper_reproduction"]["stability_areas"])
     assert len(json.dumps(full)) > 2 * len(json.dumps(lean))
-    jsonschema.validate(render_report(paper_study, full=True).data, results_schema())
+    rep = full_report_with_sweep       # render_report(paper_study, full=True, sweep=...)
+    assert all(a["polygons"] for a in rep.data["paper_reproduction"]["stability_areas"])
+    jsonschema.validate(rep.data, results_schema())
 
 
 def test_certified_extents_agree_with_the_polygons_and_the_cells(paper_study):
@@ -139,49 +149,21 @@ def test_first_screen_in_the_dom_is_the_region_figure_and_the_recommended_gains(
     assert rows["Kd extent"]["value"].endswith(" s")
 
 
-def test_user_box_without_the_paper_actuator_never_mentions_the_paper(user_report):
-    html = user_report.to_html().lower()
-    pdf = " ".join(_pdf_text(user_report.to_pdf())).lower()
-    for text in (html, pdf):
-        assert "paper" not in text and "default box" not in text
-        assert not re.search(r"(?<!docs/)model\.md|anchors|shared/", text)
-        # the paper's actuator values and gains (as the report writes them: "kp = 1.33");
-        # a bare "1.33" can be part of a measured figure of the user's run (CI once matched one)
-        assert not re.search(r"tau1 = 0\.001 s|zeta = 0\.4\b|kp = 1\.33\b|\(1\.33, 0\.2", text)
-    data = json.loads(user_report.to_json())
-    assert data["paper_reproduction"] is None and data["scenario"]["is_paper"] is False
-    assert [p["label"] for p in data["gain_pairs"]] == ["recommended"]
-    # the simulations use actuators of the user's box
-    for run in data["simulations"]["runs"]:
-        a = run["actuator"]
-        assert USER.tau1[0] <= a["tau1_s"] <= USER.tau1[1]
-        assert USER.zeta[0] <= a["zeta"] <= USER.zeta[1]
-
-
-def test_paper_scenario_report_cites_docs_not_shared_files(paper_report):
+def test_paper_scenario_report_cites_docs_not_shared_files(paper_report, paper_pdf_pages):
     html = paper_report.to_html()
     assert "docs/citation.md" in html and "docs/model.md" in html
+    pdf = " ".join(paper_pdf_pages)
     for bad in ("MODEL.md", "ANCHORS", "shared/"):
-        assert bad not in html and bad not in " ".join(_pdf_text(paper_report.to_pdf()))
+        assert bad not in html and bad not in pdf
 
 
-def test_status_words_follow_the_recommended_gains(paper_report, user_report):
-    for rep in (paper_report, user_report):
-        data = json.loads(rep.to_json())
-        rec = next(p for p in data["gain_pairs"] if p["label"] == "recommended")
-        secs = {s["key"]: s for s in rep.display["sections"]}
-        proved = any(c["verdict"] == "certified stable" for c in rec["checks"])
-        assert (secs["certificates"]["evidence"] == "certified") == proved
-        assert (secs["time_varying"]["evidence"] == "certified") == rec["time_varying"]["certified"]
-        tv_row = next(r for r in rep.display["answer"]["recommended"]
-                      if r["item"].startswith("time-varying"))
-        assert (tv_row["evidence"] == "certified") == rec["time_varying"]["certified"]
-        for s in secs.values():   # a badge never says certified for an unavailable section
-            assert s["available"] or s["evidence"] == "not available"
+def test_status_words_follow_the_recommended_gains(paper_report):
+    check_status_words_follow_the_recommended_gains(paper_report)
 
 
-def test_pdf_has_bookmarks_contents_and_no_heading_at_a_page_end(paper_report):
-    pdf = paper_report.to_pdf()
+def test_pdf_has_bookmarks_contents_and_no_heading_at_a_page_end(paper_report, paper_pdf,
+                                                                 paper_pdf_pages):
+    pdf = paper_pdf
     reader = PdfReader(io.BytesIO(pdf))
     titles = [o.title for o in reader.outline if not isinstance(o, list)]
     for n, s in enumerate(paper_report.display["sections"], start=1):
@@ -189,7 +171,7 @@ def test_pdf_has_bookmarks_contents_and_no_heading_at_a_page_end(paper_report):
     heads = {f"{n}. {s['title']}" for n, s in enumerate(paper_report.display["sections"], 1)}
     pages = [[x.strip() for x in text.splitlines() if x.strip()
               and not x.strip().startswith("robustyaw report - page")]
-             for text in _pdf_text(pdf)]
+             for text in paper_pdf_pages]
     # the first screen (outcome, recommendation card, requirement table) may take two pages
     contents = next(i for i, lines in enumerate(pages) if lines[0] == "Contents")
     assert contents in (1, 2) and len(pages[contents]) == len(heads) + 2
@@ -209,13 +191,15 @@ def test_figures_keep_fonts_readable_on_the_pdf_page(paper_study):
     assert min(sizes) * scale >= 7.0 and MIN_FONT_PT >= 7.0
 
 
-def test_same_figure_set_in_html_and_pdf_and_the_pdf_figures_are_vector(paper_report):
+def test_same_figure_set_in_html_and_pdf_and_the_pdf_figures_are_vector(paper_report,
+                                                                       paper_pdf,
+                                                                       paper_pdf_pages):
     html = paper_report.to_html()
     assert html.count('src="data:image/png;base64,') == len(paper_report.figures)
-    pdf = paper_report.to_pdf()
+    pdf = paper_pdf
     reader = PdfReader(io.BytesIO(pdf))
     assert sum(len(p.images) for p in reader.pages) == 0   # no raster image at all
-    text = " ".join(_pdf_text(pdf))
+    text = " ".join(paper_pdf_pages)
     for i, f in enumerate(paper_report.figures, start=1):
         assert f"Figure {i}. {f.title}" in " ".join(text.split())
         assert f.pdf.startswith(b"%PDF-")
@@ -245,53 +229,14 @@ def test_paper_simulation_reproduces_the_published_engine_range(paper_study):
     assert sim.delta_max == pytest.approx(0.081, abs=0.002)
 
 
-@pytest.mark.parametrize("which", ["paper_study", "user_study"])
-def test_witness_is_outside_the_certified_region_and_really_unstable(which, request):
-    w = request.getfixturevalue(which).witness
-    m = w.member
-    assert w.inside_certified is False
-    # independent check of the member: eigenvalues of the closed-loop state matrix
-    A = closed_loop_matrix(m["tau1"], m["tau2"], m["zeta"], m["a_psidelta"], m["kp"], m["kd"])
-    assert np.linalg.eigvals(A).real.max() == pytest.approx(m["abscissa"], rel=1e-6)
-    assert w.psi_growth > 10.0      # the frozen simulation diverges
+def test_witness_is_outside_the_certified_region_and_really_unstable(paper_study):
+    check_witness_is_outside_the_certified_region_and_really_unstable(paper_study)
 
 
 def test_find_witness_returns_none_when_the_window_is_stable():
     sc = Scenario.paper()
     assert find_witness(sc, np.linspace(1.2, 1.4, 3), np.linspace(0.18, 0.22, 3),
                         reference=(1.33, 0.2)) is None
-
-
-def test_failed_task_makes_its_section_unavailable_and_skips_its_dependents(monkeypatch):
-    import robustyaw.study as study
-
-    def boom(scenario, settings):
-        raise RuntimeError("solver exploded")
-
-    monkeypatch.setattr(study, "task_region", boom)
-    res = study.run_study(USER, fast=True, skip=("witness",))
-    assert res.region is None and "solver exploded" in res.reason("region")
-    assert res.reason("design").startswith("needs region")
-    rep = render_report(res)
-    jsonschema.validate(json.loads(rep.to_json()), results_schema())
-    html = rep.to_html()
-    assert "Not available:</strong> computation failed: RuntimeError: solver exploded" in html
-    assert rep.display["region_figure"] is None and html.count("data:image/png") == 0
-    with pytest.raises(RuntimeError, match="solver exploded"):
-        study.run_study(USER, fast=True, strict=True)
-
-
-def test_user_text_is_escaped_in_html_and_pdf(user_study):
-    import dataclasses
-
-    name = '<script>alert("x")</script> & <b>bold</b>'
-    sc = Scenario.from_dict({**USER.to_dict(), "name": name})
-    rep = render_report(dataclasses.replace(user_study, scenario=sc))
-    html = rep.to_html()
-    assert "<script>" not in html and "<b>bold" not in html
-    assert str(markupsafe.escape(name)) in html
-    text = " ".join(_pdf_text(rep.to_pdf())[0].split())
-    assert '<script>alert("x")</script>' in text     # shown literally, not interpreted
 
 
 def test_failed_rendering_leaves_no_partial_report(tmp_path, monkeypatch, paper_report):
@@ -307,25 +252,6 @@ def test_failed_rendering_leaves_no_partial_report(tmp_path, monkeypatch, paper_
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
-def test_run_study_rejects_bad_options():
-    with pytest.raises(ValueError, match="`jobs`"):
-        run_study(Scenario.paper(), jobs=0)
-    with pytest.raises(ValueError, match="`skip`"):
-        run_study(Scenario.paper(), skip=("nonsense",))
-
-
-def test_report_package_renders_without_importlib_or_analyses():
-    from pathlib import Path
-
-    import robustyaw.report as rep
-
-    for f in Path(rep.__file__).parent.glob("*.py"):
-        src = f.read_text()
-        assert "import_module" not in src, f
-        for stage in ("region.", "design.", "timevarying.", "sim.", "analyses."):
-            assert f"from robustyaw.{stage}" not in src, (f, stage)
-
-
 @pytest.mark.slow
 def test_two_worker_processes_give_the_same_results(paper_study):
     skip = ("paper", "witness", "simulation")
@@ -336,26 +262,8 @@ def test_two_worker_processes_give_the_same_results(paper_study):
             is paper_study.time_varying["recommended"].verdict)
 
 
-def test_finite_burn_bound_is_never_below_the_monte_carlo_max(paper_report, user_report):
-    # a certified peak bound holds for every actuator of the box, so it bounds every run
-    for rep in (paper_report, user_report):
-        pair = next(p for p in rep.data["gain_pairs"] if p["label"] == "recommended")
-        fb, mc = pair["finite_burn"], pair["monte_carlo"]
-        env = pair["requirements"]["envelope"]
-        assert mc is not None and env is not None
-        if env["certified"]:  # the envelope bounds every run; the ellipsoid is not run
-            assert env["delta_peak_rad"] >= mc["delta_abs_max_rad"]
-            assert fb is None and "finite_burn" in rep.data["unavailable"]
-        else:  # the envelope is not certified: the ellipsoid bound is tried
-            assert fb is not None
-            if fb["certified"]:
-                assert fb["delta_bound_rad"] >= mc["delta_abs_max_rad"]
-                assert abs(fb["delta_bound_deg"] - math.degrees(fb["delta_bound_rad"])) < 1e-9
-                assert fb["gamma"] > 0
-            else:
-                assert fb["reason"] and fb["delta_bound_rad"] is None
-        html = rep.to_html()
-        assert "finite burn" in html.lower()
+def test_finite_burn_bound_is_never_below_the_monte_carlo_max(paper_report):
+    check_finite_burn_bound_is_never_below_the_monte_carlo_max(paper_report)
 
 
 def test_time_varying_cells_are_certified_inside_the_frozen_region(paper_study, paper_report):
@@ -386,19 +294,10 @@ def test_time_varying_cells_are_certified_inside_the_frozen_region(paper_study, 
     assert "union of cells proven by one LMI each" in paper_report.to_html()
 
 
-def test_a_design_study_is_rendered_when_given(paper_study, tmp_path):
+def test_a_design_study_is_rendered_when_given(full_report_with_sweep):
     """A finished tolerance map (robustyaw sweep) becomes its own section with its figure;
     results.json keeps its summary and still validates against the schema."""
-    from robustyaw.sweep import load_study, run_sweep
-    from robustyaw.sweep.results import load_sweep
-
-    f = tmp_path / "study.toml"
-    f.write_text('kind = "tolerance_map"\n[tolerance_map]\ngrid = [3, 3]\n'
-                 'kp_range = [0.5, 30.0]\nkd_range = [0.1, 2.0]\ncells_per_task = 9\n'
-                 'tol = 0.1\n')
-    run_sweep(load_study(f), tmp_path / "sw", scheduler="none", quiet=True)
-    sweep = load_sweep(tmp_path / "sw")
-    rep = render_report(paper_study, sweep=sweep)
+    rep = full_report_with_sweep
     keys = [s["key"] for s in rep.display["sections"]]
     assert "sweep" in keys and "sweep" in [fig.key for fig in rep.figures]
     data = json.loads(rep.to_json())
