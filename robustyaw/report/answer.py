@@ -12,7 +12,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from robustyaw.report.data import Evidence, fmt, gain_text, interval_text, pct
+from robustyaw.report.data import (
+    Evidence,
+    compared_digits,
+    fmt,
+    gain_text,
+    interval_text,
+    pct,
+)
 
 __all__ = ["answer", "LEGEND", "finite_burn_text", "tv_region_text", "window_edges_text",
            "tv_statements_text", "requirements_text", "TV_ASYMPTOTIC", "TV_FINITE_BURN"]
@@ -41,8 +48,8 @@ def _holds(ok: bool) -> str:
     return "HOLDS" if ok else "not certified"
 
 
-def _deg(rad: float | None) -> str:
-    return "-" if rad is None else f"{math.degrees(rad):.2f} deg"
+def _deg(rad: float | None, decimals: int = 2) -> str:
+    return "-" if rad is None else f"{math.degrees(rad):.{decimals}f} deg"
 
 
 def _row(item: str, value: str, evidence: Evidence | str | None) -> dict[str, str]:
@@ -68,12 +75,15 @@ def finite_burn_text(fb: dict, mc: dict | None) -> str:
             f"[{fmt(t0)}, {fmt(t1)}] s; ")
     mc_deg = None if mc is None else math.degrees(mc["delta_abs_max_rad"])
     lim = None if mc is None else math.degrees(mc["delta_limit_rad"])
-    peak = f"certified |delta| <= {fmt(b, 3)} rad = {math.degrees(b):.2f} deg"
+    # the bound and the limit with the decimals that set them apart
+    nd = compared_digits(math.degrees(b), lim, 2, fixed=True)
+    peak = f"certified |delta| <= {fmt(b, 3)} rad = {math.degrees(b):.{nd}f} deg"
     if lim is not None and math.degrees(b) > lim:
-        return (head + f"certified bound {math.degrees(b):.2f} deg (above the {lim:.3g} deg "
-                "limit: the ellipsoid bound is conservative; the Monte Carlo max is "
-                f"{mc_deg:.2f} deg)")
-    tail = "" if mc is None else (f" (limit {lim:.3g} deg; Monte Carlo max {mc_deg:.2f} deg)")
+        return (head + f"certified bound {math.degrees(b):.{nd}f} deg (above the "
+                f"{lim:.{nd}f} deg limit: the ellipsoid bound is conservative; the Monte "
+                f"Carlo max is {mc_deg:.2f} deg)")
+    tail = "" if mc is None else (f" (limit {lim:.{nd}f} deg; Monte Carlo max "
+                                  f"{mc_deg:.2f} deg)")
     return head + peak + tail
 
 
@@ -260,12 +270,17 @@ def _recommended(d: dict) -> list[dict[str, str]]:  # noqa: C901 - one row per s
     limit = d["scenario"].get("delta_limit_rad")
     span = d["scenario"].get("simulation_span_s")
     if peak is not None or mc is not None:
-        text = "" if peak is None else f"{_deg(peak)} by the global search"
+        limit = limit if limit is not None else mc["delta_limit_rad"]
+        # every value with the decimals that set it apart from the limit
+        n = max(compared_digits(None if v is None else math.degrees(v),
+                                None if limit is None else math.degrees(limit), 2, fixed=True)
+                for v in (peak, None if mc is None else mc["delta_abs_max_rad"]))
+        text = "" if peak is None else f"{_deg(peak, n)} by the global search"
         if mc is not None:
             text += ("; " if text else "") + (
-                f"{mc['n_runs']}-run Monte Carlo {_deg(mc['delta_abs_max_rad'])}, "
+                f"{mc['n_runs']}-run Monte Carlo {_deg(mc['delta_abs_max_rad'], n)}, "
                 f"{pct(mc['fraction_within_limit'], 0)} within")
-        text += f" (limit {_deg(limit if limit is not None else mc['delta_limit_rad'])}"
+        text += f" (limit {_deg(limit, n)}"
         text += (f"; t in [{fmt(span[0])}, {fmt(span[1])}] s, initial state at "
                  f"{fmt(span[0])} s)" if span else ")")
         rows.append(_row("worst max |delta| over the box", text, Evidence.SAMPLED))

@@ -19,7 +19,7 @@ import numpy as np
 from robustyaw.study.results import jsonable
 
 __all__ = ["Evidence", "Section", "Table", "fmt", "gain_text", "pct", "interval_text", "dumps",
-           "jsonable"]
+           "jsonable", "compared_digits", "compared", "degrees_compared"]
 
 
 class Evidence(enum.Enum):
@@ -177,6 +177,63 @@ def fmt(x: Any, digits: int = 4) -> str:
             isinstance(v, (int, float, np.floating, np.integer)) for v in x):
         return f"[{fmt(x[0], digits)}, {fmt(x[1], digits)}]"
     return str(x)
+
+
+def compared_digits(value: Any, limit: Any, digits: int = 4, *, fixed: bool = False) -> int:
+    """The precision at which ``value`` and the ``limit`` it is compared with read differently.
+
+    ``digits`` (significant digits, or decimals when ``fixed``), raised one at a time up
+    to 17 while the two numbers differ but print the same; rounding to a common precision
+    keeps their order, so the printed pair shows on which side of the limit the value is.
+    A missing or non-finite number leaves ``digits``.
+
+    Examples
+    --------
+    >>> compared_digits(0.10998, 0.11), compared_digits(0.0812, 0.0873)
+    (5, 4)
+    >>> compared_digits(6.3014, 6.3025, 2, fixed=True), compared_digits(0.11, 0.11)
+    (3, 4)
+    """
+    try:
+        a, b = float(value), float(limit)
+    except (TypeError, ValueError):
+        return digits
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return digits
+    kind = "f" if fixed else "g"
+    n = digits
+    while a != b and n < 17 and f"{a:.{n}{kind}}" == f"{b:.{n}{kind}}":
+        n += 1
+    return n
+
+
+def compared(value: Any, limit: Any, digits: int = 4) -> tuple[str, str]:
+    """``value`` and the ``limit`` it is compared with, as :func:`fmt` prints them with
+    enough significant digits to differ when they differ (:func:`compared_digits`).
+
+    Examples
+    --------
+    >>> compared(0.10998, 0.11), compared(0.0812, 0.0873), compared(None, 0.11)
+    (('0.10998', '0.11'), ('0.0812', '0.0873'), ('-', '0.11'))
+    """
+    n = compared_digits(value, limit, digits)
+    return fmt(value, n), fmt(limit, n)
+
+
+def degrees_compared(value_rad: float | None, limit_rad: float | None,
+                     decimals: int = 2) -> tuple[str, str]:
+    """An angle and the limit it is compared with (radians in) as ``"x.xx deg"`` texts,
+    with as many more decimals as make them differ when they differ (``-`` when missing).
+
+    Examples
+    --------
+    >>> degrees_compared(0.10998, 0.11), degrees_compared(0.0812, None)
+    (('6.301 deg', '6.303 deg'), ('4.65 deg', '-'))
+    """
+    a = None if value_rad is None else math.degrees(value_rad)
+    b = None if limit_rad is None else math.degrees(limit_rad)
+    n = compared_digits(a, b, decimals, fixed=True)
+    return tuple("-" if x is None else f"{x:.{n}f} deg" for x in (a, b))
 
 
 def gain_text(x: float | None) -> str:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from robustyaw.report.data import Evidence, Table, fmt, gain_text
+from robustyaw.report.data import Evidence, Table, compared_digits, fmt, gain_text
 
 __all__ = ["requirement_tables", "feasibility_text", "cost_table", "margin_front_table",
            "search_table", "member_text", "span_text"]
@@ -31,12 +31,17 @@ def member_text(m: dict | None) -> str:
     return ", ".join(parts)
 
 
-def _value(x: float | None, unit: str) -> str:
+def _value(x: float | None, unit: str, against: float | None = None) -> str:
+    """``x`` in ``unit`` (radians also in degrees), printed with enough digits to differ
+    from ``against``, the number it is compared with (a requirement's limit)."""
     if x is None:
         return "-"
+    n = compared_digits(x, against, 4)
     if unit == "rad":
-        return f"{fmt(x, 4)} rad ({math.degrees(x):.3g} deg)"
-    return f"{fmt(x, 4)} {unit}" if unit != "-" else fmt(x, 4)
+        deg = compared_digits(math.degrees(x), None if against is None else
+                              math.degrees(against), 3)
+        return f"{fmt(x, n)} rad ({math.degrees(x):.{deg}g} deg)"
+    return f"{fmt(x, n)} {unit}" if unit != "-" else fmt(x, n)
 
 
 _EVIDENCE = {"certified": "CERTIFIED", "sampled evidence": "SAMPLED",
@@ -55,8 +60,8 @@ def requirement_tables(pairs: list[dict[str, Any]], name) -> list[Table]:
             verdict = r["verdict"].upper() if r["verdict"] in ("met", "not met") else r["verdict"]
             by = "" if r["margin"] is None or r["verdict"] not in ("met", "not met") else (
                 f" (by {_value(abs(r['margin']), r['unit'])})")
-            rows.append((r["label"], _value(r["required"], r["unit"]),
-                         _value(r["achieved"], r["unit"]), verdict + by,
+            rows.append((r["label"], _value(r["required"], r["unit"], r["achieved"]),
+                         _value(r["achieved"], r["unit"], r["required"]), verdict + by,
                          _EVIDENCE.get(r["evidence"], r["evidence"]),
                          member_text(r["worst_member"]) if r["worst_member"] else r["note"]))
         head = "all met" if chk["all_met"] else "NOT met: " + ", ".join(chk["failed"])

@@ -40,10 +40,17 @@ Examples
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
-from robustyaw.report.data import Evidence, fmt, gain_text, interval_text, pct
+from robustyaw.report.data import (
+    Evidence,
+    compared_digits,
+    degrees_compared,
+    fmt,
+    gain_text,
+    interval_text,
+    pct,
+)
 
 __all__ = ["outcome", "recommendation_card", "SLIVER_SHARE", "outcome_kind", "zoom_box"]
 
@@ -61,10 +68,6 @@ def _row(item: str, value: str, evidence: Evidence | str | None) -> dict[str, st
     ev = evidence if isinstance(evidence, Evidence) or evidence is None else Evidence(evidence)
     return {"item": item, "value": value, "evidence": "" if ev is None else ev.value,
             "tag": "" if ev is None else _TAGS.get(ev, ev.value.upper())}
-
-
-def _deg(rad: float | None) -> str:
-    return "-" if rad is None else f"{math.degrees(rad):.2f} deg"
 
 
 def outcome_kind(region: dict, window: tuple | None) -> str:
@@ -237,8 +240,10 @@ def _requirement_rows(pair: dict) -> list[dict[str, Any]]:
             who = ", ".join(f"{k} = {fmt(v + 0.0) if isinstance(v, float) else fmt(v)}"
                             for k, v in who.items() if not (k.startswith("a_error") and not v))
         ev = r.get("evidence")
-        def num(x):
-            return "-" if x is None else (fmt(x, 4) if isinstance(x, (int, float)) else str(x))
+        n = compared_digits(r.get("required"), r.get("achieved"), 4)  # both sides visible
+
+        def num(x, n=n):
+            return "-" if x is None else (fmt(x, n) if isinstance(x, (int, float)) else str(x))
         unit = f" {r['unit']}" if r.get("unit") and r.get("unit") != "-" else ""
         rows.append({"name": str(r.get("label") or r.get("name", "?")),
                      "required": num(r.get("required")) + (unit if r.get("required") is not None
@@ -268,14 +273,15 @@ def _tv_rows(d: dict, pair: dict) -> list[dict[str, str]]:
         span = f"t in [{fmt(t0)}, {fmt(t1)}] s" if t0 is not None else "the burn window"
         if fb.get("certified") and fb.get("delta_bound_rad") is not None:
             b = fb["delta_bound_rad"]
+            b_deg, lim_deg = degrees_compared(b, limit)
             if limit is not None and b > limit:  # the claim that matters is not proven
                 rows.append(_row(f"finite burn, {span}: deflection limit",
-                                 f"not proven: the certified bound on |delta| is {_deg(b)}, "
-                                 f"above the {_deg(limit)} limit", Evidence.NOT_CERTIFIED))
+                                 f"not proven: the certified bound on |delta| is {b_deg}, "
+                                 f"above the {lim_deg} limit", Evidence.NOT_CERTIFIED))
             else:
                 rows.append(_row(f"finite burn, {span}: certified peak |delta|",
-                                 f"<= {_deg(b)}" + ("" if limit is None else
-                                                    f", within the {_deg(limit)} limit"),
+                                 f"<= {b_deg}" + ("" if limit is None else
+                                                  f", within the {lim_deg} limit"),
                                  Evidence.CERTIFIED))
         else:
             rows.append(_row(f"finite burn, {span}", "no certified bound: " + str(
@@ -345,8 +351,9 @@ def recommendation_card(d: dict[str, Any]) -> dict[str, Any]:
                          Evidence.SAMPLED))
     mc = pair.get("monte_carlo")
     if mc is not None:
+        mx, lim = degrees_compared(mc["delta_abs_max_rad"], mc["delta_limit_rad"])
         rows.append(_row("max |delta| over the Monte Carlo",
-                         f"{_deg(mc['delta_abs_max_rad'])} (limit {_deg(mc['delta_limit_rad'])}; "
+                         f"{mx} (limit {lim}; "
                          f"{mc['n_runs']} runs, {pct(mc['fraction_within_limit'])} within)",
                          Evidence.SAMPLED))
     notes = []

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from robustyaw.report.data import Evidence, Section, Table, fmt, gain_text, pct
+from robustyaw.report.data import Evidence, Section, Table, compared, fmt, gain_text, pct
 from robustyaw.report.design_tables import span_text
 from robustyaw.report.figures import render, witness_figure
 from robustyaw.report.figures_loop import envelope_figure, simulation_figure
@@ -35,8 +35,9 @@ def monte_carlo_section(d: dict[str, Any], study: Any) -> Section:
     rows = []
     for p in pairs:
         mc = p["monte_carlo"]
-        rows.append((pair_name(p), str(mc["n_runs"]), fmt(mc["delta_abs_max_rad"], 4),
-                     fmt(mc["delta_limit_rad"], 4), pct(mc["fraction_within_limit"]),
+        rows.append((pair_name(p), str(mc["n_runs"]),
+                     *compared(mc["delta_abs_max_rad"], mc["delta_limit_rad"], 4),
+                     pct(mc["fraction_within_limit"]),
                      _actuator(mc["worst_actuator"])))
         obj = (study.monte_carlo or {}).get(p["label"]) if study is not None else None
         if obj is not None:
