@@ -293,12 +293,26 @@ def test_eps_must_be_positive_and_finite(bad):
         quadratic_stability([-np.eye(2)], eps=bad)
 
 
-def test_solve_step_status_mapping_and_clarabel_retry():
-    """The outcome mapping of the solve step, on scripted solver outcomes."""
+class _Clock:
+    """A scripted ``time`` module: ``perf_counter`` advances 0.25 s per reading, so the
+    solve step's elapsed time is exact (no wall clock in the assertions)."""
+
+    def __init__(self):
+        self.now = 100.0
+
+    def perf_counter(self):
+        self.now += 0.25
+        return self.now
+
+
+def test_solve_step_status_mapping_and_clarabel_retry(monkeypatch):
+    """The outcome mapping of the solve step, on scripted solver outcomes; the elapsed
+    time it reports is the difference of its two clock readings."""
+    monkeypatch.setattr(LMI, "time", _Clock())
     # Clarabel inaccurate -> one retry with stronger static regularisation
     p = _Problem(["optimal_inaccurate", "optimal"])
     status, msg, elapsed = LMI._solve(p, _Var(1.0), 1e-6, "CLARABEL")
-    assert status is SolverStatus.OPTIMAL and 0 <= elapsed < 60
+    assert status is SolverStatus.OPTIMAL and elapsed == 0.25
     assert p.calls == [{"solver": "CLARABEL"},
                        {"solver": "CLARABEL", "static_regularization_constant": 1e-7}]
     assert msg == "optimal (retried, static_regularization_constant=1e-7), margin 1"
@@ -313,8 +327,8 @@ def test_solve_step_status_mapping_and_clarabel_retry():
     assert status is SolverStatus.INFEASIBLE and msg == "optimal, margin 5e-07 < eps = 1e-06"
     # a non-optimal status keeps its own name, whatever value the margin holds
     status, msg, elapsed = LMI._solve(_Problem(["infeasible"]), _Var(1.0), 1e-6, "SCS")
-    assert status is SolverStatus.INFEASIBLE and msg == "infeasible" and 0 <= elapsed < 60
+    assert status is SolverStatus.INFEASIBLE and msg == "infeasible" and elapsed == 0.25
     # a solver exception is an ERROR naming the exception
     p = _Problem([], raise_exc=cp.error.SolverError("boom"))
     status, msg, elapsed = LMI._solve(p, _Var(None), 1e-6, "SCS")
-    assert status is SolverStatus.ERROR and msg == "SolverError: boom" and 0 <= elapsed < 60
+    assert status is SolverStatus.ERROR and msg == "SolverError: boom" and elapsed == 0.25

@@ -225,23 +225,27 @@ def test_time_limit_is_cpu_time_and_a_time_stop_is_said(monkeypatch):
     once waited 32 s of wall time behind other jobs stopped after two boxes): wall time
     passing alone (here faked) stops nothing. A stop by it is recorded as
     machine-dependent."""
-    import time as time_mod
+    from types import SimpleNamespace
 
     from robustyaw.timevarying import certify as mod
 
-    real = time_mod.perf_counter
-    jump = [0.0]
+    # scripted clocks (the outcome must not depend on the machine's load): 100 s of wall
+    # time and 1 ms of CPU time pass between any two readings
+    clock = {"wall": 0.0, "cpu": 0.0}
 
-    def slow_wall():
-        jump[0] += 100.0          # 100 s of wall time between any two readings
-        return real() + jump[0]
+    def tick(key, step):
+        def read():
+            clock[key] += step
+            return clock[key]
+        return read
 
-    monkeypatch.setattr(mod.time, "perf_counter", slow_wall)
-    # (2, 1) is certified over the paper's box in one LMI (about 1 s of CPU)
+    monkeypatch.setattr(mod, "time", SimpleNamespace(perf_counter=tick("wall", 100.0),
+                                                     process_time=tick("cpu", 1e-3)))
+    # (2, 1) is certified over the paper's box in one LMI: a few clock readings
     res = mod.time_varying_certificate(2.0, 1.0, (0.001, 0.01), (0.01, 0.03), (0.1, 0.4),
                                        time_limit=20.0)
     assert res.certified and not res.budget_exhausted
-    monkeypatch.setattr(mod.time, "perf_counter", real)
+    assert clock["wall"] > 20.0           # far more wall time than the limit passed
     # with no CPU budget at all the refinement stops at once and says so
     res = mod.time_varying_certificate(1.33, 0.2, (0.001, 0.01), (0.01, 0.03), (0.1, 0.4),
                                        time_limit=0.0, check_points=False)
