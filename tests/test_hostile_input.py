@@ -4,9 +4,10 @@ Each input below used to hang (killed after 60 s), recurse past Python's limit, 
 raise a numpy/OverflowError. Each must now raise a :class:`RobustYawError` with a
 one-line message, within a hard limit of memory and time. The cases run in one child
 process whose address space is capped at its size after import plus 100 MB
-(``RLIMIT_AS``) and whose every case has a 5 s alarm; the test only reads what the
-child reports, with a generous overall timeout (no timed assertion on a loaded
-machine: the limits are hard stops, not measurements).
+(``RLIMIT_AS``) and whose every case has 5 s of CPU time (``ITIMER_PROF``: CPU time, so
+other jobs on the machine cannot make a case run out of it); the test only reads what the
+child reports, with a generous overall timeout (no timed assertion: the limits are hard
+stops, not measurements).
 """
 
 from __future__ import annotations
@@ -58,12 +59,12 @@ CHILD = textwrap.dedent(r'''
     out = {}
 
     def alarm(*_):
-        raise TimeoutError("over 5 s")
+        raise TimeoutError("over 5 s of CPU time")
 
-    signal.signal(signal.SIGALRM, alarm)
+    signal.signal(signal.SIGPROF, alarm)
     for name, fn in cases.items():
         tracemalloc.start()
-        signal.alarm(5)
+        signal.setitimer(signal.ITIMER_PROF, 5.0)
         try:
             fn()
             res = {"kind": "no error"}
@@ -72,7 +73,7 @@ CHILD = textwrap.dedent(r'''
         except BaseException as exc:
             res = {"kind": "other", "type": type(exc).__name__, "message": str(exc)[:200]}
         finally:
-            signal.alarm(0)
+            signal.setitimer(signal.ITIMER_PROF, 0.0)
         res["peak_mb"] = tracemalloc.get_traced_memory()[1] / 2**20
         tracemalloc.stop()
         out[name] = res
@@ -83,7 +84,7 @@ CHILD = textwrap.dedent(r'''
 @pytest.fixture(scope="module")
 def results():
     proc = subprocess.run([sys.executable, "-c", CHILD], capture_output=True, text=True,
-                          timeout=180)
+                          timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
