@@ -15,11 +15,19 @@ import dataclasses
 import math
 from fractions import Fraction as F
 
+import flint
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from robustyaw.model.enclosure import polynomial_range, scaled_up, widened
+from robustyaw.model.enclosure import (
+    down,
+    polynomial_range,
+    precision,
+    scaled_up,
+    up,
+    widened,
+)
 from robustyaw.model.scenario import Scenario
 from robustyaw.model.vehicle import PAPER_COEFFICIENTS
 
@@ -87,6 +95,9 @@ def test_other_vehicle_ranges_are_outer_bounds():
 @settings(max_examples=40, deadline=None)
 @given(st.lists(st.floats(-100, 100), min_size=1, max_size=5),
        st.floats(0.0, 1.0), st.floats(0.0, 0.5))
+# found by this test: a piece's enclosure [-37.01, 1.7e-7] whose upper end the float sum
+# mid + rad missed by ~1e8 ulps (rounding it up took 30 s, one ulp at a time)
+@example([0.0, 88.47920060333325], 0.0, 0.418335744845857)
 def test_range_holds_every_sampled_value_exactly(coefs, t0, w):
     """Hypothesis: every exact value p(t) at rational t in the window lies in the bounds."""
     lo, hi = polynomial_range(tuple(coefs), (t0, t0 + w))
@@ -94,6 +105,20 @@ def test_range_holds_every_sampled_value_exactly(coefs, t0, w):
     for k in range(11):
         t = F(t0) + F(t0 + w) * 0 + (F(t0 + w) - F(t0)) * F(k, 10)
         assert F(lo) <= _p(c, t) <= F(hi)
+
+
+def test_up_and_down_are_the_nearest_outer_floats_after_cancellation():
+    """A ball whose float mid + rad cancels (mid -18.5 with bits beyond a float's, rad
+    18.5 + 2e-7): the float sum is ~5e7 ulps below the upper end; up/down still give the
+    nearest float outside the ball."""
+    with precision():
+        mid = F(-18.50700614388071) + F(2, 5) * F(2) ** -48   # 0.4 ulp off the float
+        x = flint.arb(flint.fmpq(mid.numerator, mid.denominator)) + flint.arb(0, 18.507006317)
+        assert not x <= flint.arb(float(x.mid()) + float(x.rad()))   # the cancelling case
+        for ball in (x, -x):
+            f = up(ball)
+            assert ball <= flint.arb(f) and not ball <= flint.arb(math.nextafter(f, -math.inf))
+        assert down(x) == -up(-x) and flint.arb(down(x)) <= x
 
 
 def test_widened_is_outward():

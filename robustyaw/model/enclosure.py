@@ -52,6 +52,8 @@ def up(x: flint.arb) -> float:
     if not x.is_finite():
         return math.inf
     f = float(x.mid()) + float(x.rad())
+    if not x <= flint.arb(f):  # the float sum lost the upper end (cancellation): start there
+        f = float(x.upper())   # (within an ulp; stepping ulp by ulp took minutes once)
     while not x <= flint.arb(f):
         f = math.nextafter(f, math.inf)
     return f
