@@ -11,9 +11,30 @@ from robustyaw.reproduction.paper import FIG12_T, FIG12_TAUS, FIG12_ZETA, member
 
 
 @pytest.fixture(scope="module")
-def paper_out(tmp_path_factory):
+def paper_run(tmp_path_factory):
+    """``robustyaw paper --out DIR --quiet`` run once through the CLI (``main``), with the
+    exit status and what :func:`reproduce` returned to it."""
+    import robustyaw.reproduction.paper as paper
+    from robustyaw.cli import main
+
     out = tmp_path_factory.mktemp("paper")
-    return out, reproduce(out)
+    seen = []
+
+    def spy(out_dir, **kw):
+        seen.append(reproduce(out_dir, **kw))
+        return seen[-1]
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(paper, "reproduce", spy)
+        rc = main(["paper", "--out", str(out), "--quiet"])
+    assert len(seen) == 1
+    return out, seen[0], rc
+
+
+@pytest.fixture(scope="module")
+def paper_out(paper_run):
+    out, data, _ = paper_run
+    return out, data
 
 
 def test_paper_json_holds_every_number_with_published_value(paper_out):
@@ -86,8 +107,7 @@ def test_areas_shrink_as_tau1_grows_and_tau2_shifts_them():
     assert r1[-1].max_k2 > r1[0].max_k2 and r1[-1].max_k1 < r1[0].max_k1
 
 
-def test_cli_paper_command_writes_json(tmp_path):
-    from robustyaw.cli import main
-
-    assert main(["paper", "--out", str(tmp_path), "--quiet"]) == 0
-    assert json.loads((tmp_path / "paper.json").read_text())["paper_gains_stable_t0_6"] is True
+def test_cli_paper_command_writes_json(paper_run):
+    out, _, rc = paper_run                     # the module's one run of `robustyaw paper`
+    assert rc == 0
+    assert json.loads((out / "paper.json").read_text())["paper_gains_stable_t0_6"] is True
