@@ -24,6 +24,7 @@ from robustyaw.cli import main
 from robustyaw.model.scenario import Scenario
 from robustyaw.report import OUTPUT_FILES, results_schema
 from robustyaw.report.progress import TerminalProgress
+from robustyaw.study import TASKS
 from robustyaw.study.runner import TaskOutcome
 
 GOOD = """tau1 = [0.002, 0.02]
@@ -42,9 +43,10 @@ BAD = {
     "not TOML": ("tau1 = [0.001,\n", "not valid TOML"),
 }
 
-#: Tasks skipped to keep the CLI tests cheap (the study itself is tested in test_report).
-CHEAP = ("paper", "witness", "checks", "time_varying", "time_varying_region", "finite_burn",
-         "simulation")
+#: Tasks skipped to keep the CLI tests cheap: only the region is computed (the CLI's own
+#: behaviour does not depend on the analyses; the study and every section of its report are
+#: tested in test_report.py, the whole default report through the CLI in the slow run).
+CHEAP = tuple(t for t in TASKS if t != "region")
 
 
 def _one_error_line(err: str, *needles: str) -> str:
@@ -294,7 +296,11 @@ def test_default_report_under_60_s_cpu_and_300_kb(tmp_path):
         # the vector figures took the default report to 99 s CPU on a quiet 2-core machine
         # (2026-12-19); one BLAS thread, the ellipsoid only as the envelope's fallback and
         # cheaper figures brought it to 73 s on a heavily loaded one (load 10; 82 s before,
-        # same conditions). The 60 s target stands and this line reports every run over it.
+        # same conditions); one layout and one draw per figure and format, the figures as
+        # PDF form XObjects, the witness search stopping at its witness and shared balls in
+        # the yaw oracle's re-check: 78 s against 93 s back to back at load 5-7 (results
+        # identical). What remains decides results (LMIs, eigenvalues, the envelope). The
+        # 60 s target stands and this line reports every run over it.
         pytest.xfail(f"default report took {cpu:.1f} s CPU, over the 60 s target")
 
 

@@ -117,7 +117,9 @@ def _fonts(fig: Figure) -> None:
     floor = MIN_FONT_PT / pdf_scale(w, h)
     for ax in fig.axes:  # tick labels are made at draw time, from these sizes
         for axis in (ax.xaxis, ax.yaxis):
-            size = axis.get_ticklabels()[0].get_fontsize() if axis.get_ticklabels() else 10
+            # the first tick's label (every later tick copies its properties), without
+            # formatting every label as get_ticklabels() does
+            size = axis.get_major_ticks(1)[0].label1.get_fontsize()
             if size < floor:
                 ax.tick_params(axis="x" if axis is ax.xaxis else "y", labelsize=floor)
     for t in fig.findobj(lambda o: hasattr(o, "get_fontsize") and hasattr(o, "set_fontsize")):
@@ -136,11 +138,16 @@ def render(fig: Any, *, key: str, title: str, caption: str, evidence: str,
     import matplotlib
 
     _fonts(fig)
+    # the layout is solved once, at the raster's resolution (savefig would draw the whole
+    # figure once more without output to solve it, then solve it again while drawing); it
+    # is in figure fractions, so the vector drawing reuses it as well
+    fig.set_dpi(dpi)
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        engine.execute(fig)
+        fig.set_layout_engine(None)  # no engine: savefig draws once ("none" still predraws)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    # the constrained layout is settled (in figure fractions, independent of dpi): the
-    # vector drawing reuses it instead of solving it again
-    fig.set_layout_engine("none")
     vec = io.BytesIO()
     # Type 3 fonts: subset glyphs drawn as vector paths, text still extractable (ToUnicode);
     # about half the time of embedding TrueType subsets (Type 42) for every figure
