@@ -347,7 +347,7 @@ def recommend_gains(
     cap_d = 2 * limit / max(abs(v.psi_rate0), 1e-12)
     zoom_p = (0.0, max(cap_p, 1.5 * max(g[0] for g in gains)))
     zoom_d = (0.0, max(cap_d, 1.5 * max(g[1] for g in gains)))
-    grid = damping_map(scenario, n=61, kp_range=zoom_p, kd_range=zoom_d, n_times=3)
+    grid = damping_map(scenario, n=41, kp_range=zoom_p, kd_range=zoom_d, n_times=3)
     line_kp = np.linspace(0.0, limit / max(abs(v.psi0), 1e-12), 2)
     line = (line_kp, (limit - line_kp * v.psi0) / max(abs(v.psi_rate0), 1e-12))
     c = trade.front.candidates

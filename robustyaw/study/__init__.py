@@ -70,10 +70,10 @@ TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_c
 
 #: Measured CPU seconds of each task in a default run of the paper scenario
 #: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
-TASK_WEIGHTS = {"region": 9.9, "paper": 1.3, "design": 17.4, "witness": 1.6,
-                "time_varying_region": 12.4, "monte_carlo": 0.1, "checks": 0.2,
-                "time_varying": 4.3, "requirements": 5.7, "finite_burn": 0.1,
-                "simulation": 0.9, "actuator_map": 0.1}
+TASK_WEIGHTS = {"region": 9.4, "paper": 1.2, "design": 18.4, "witness": 0.9,
+                "time_varying_region": 6.2, "monte_carlo": 0.1, "checks": 0.2,
+                "time_varying": 4.9, "requirements": 7.9, "finite_burn": 0.1,
+                "simulation": 1.1, "actuator_map": 0.1}
 
 
 @dataclass(frozen=True, eq=False)

@@ -62,7 +62,9 @@ class StudySettings:
     """Resolutions and budgets of a study (recorded in the manifest).
 
     ``fast`` selects coarse resolutions for smoke tests; ``seed`` seeds every random
-    draw; the ``tv_`` fields bound the time-varying computations; ``sim_rtol`` and
+    draw; the ``tv_`` fields bound the time-varying computations (``tv_region_solves``:
+    the LMI solves of the asymptotic time-varying region, 6 by default, about 6 s CPU;
+    the recommended pair's own time-varying certificate does not depend on it); ``sim_rtol`` and
     ``sim_atol`` are the Radau tolerances of the plotted single simulations (their
     peaks agree with the integrator's defaults to about 1e-9 rad). ``envelope_max_boxes``
     is the box budget of :func:`robustyaw.timevarying.envelope.burn_envelope` for the
@@ -78,7 +80,7 @@ class StudySettings:
     seed: int = 0
     tv_max_boxes: int = 32
     tv_decay_tol_per_s: float | None = 0.02
-    tv_region_solves: int = 12
+    tv_region_solves: int = 6
     time_varying_region: bool = True
     finite_burn_lambdas: tuple[float, ...] | None = None
     sim_rtol: float = 1e-6

@@ -65,8 +65,9 @@ class RegionSettings:
     max_solves : int
         LMI solves (cells and seed points) after which no further cell is solved: the
         budget that decides what is certified is work, not time, so identical runs
-        certify identical cells whatever the machine's load. The report's 12 solves
-        take about 8 s CPU on a quiet machine (0.5-0.9 s a solve).
+        certify identical cells whatever the machine's load. The report's default of 6
+        solves (``StudySettings.tv_region_solves``) takes about 6 s CPU (about 1 s a
+        solve); more solves certify more cells.
     time_limit : float or None
         Optional wall-clock limit (s): it only stops the refinement early, and the
         region says so (:attr:`TimeVaryingRegion.stopped_by`); ``None``: no limit.
