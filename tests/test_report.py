@@ -207,6 +207,19 @@ def test_same_figure_set_in_html_and_pdf_and_the_pdf_figures_are_vector(paper_re
     assert text.count("Kp (-)") >= 2
 
 
+def test_figure_titles_never_repeat_a_word(paper_report):
+    """A title reads as a phrase: no word twice in a row ("worst actuator (search)
+    actuator", "actuator actuator" were printed once)."""
+    import re
+
+    titles = [f.title for f in paper_report.figures]
+    assert any("worst actuator" in t for t in titles)
+    for t in titles:
+        words = re.findall(r"[A-Za-z]+", t.lower())
+        assert all(a != b for a, b in zip(words, words[1:], strict=False)), t
+        assert t.count("actuator") <= 1, t
+
+
 def test_actuator_roots_match_the_paper_within_0_1_percent(paper_study):
     # Paper, section 3 (after eq. 9): agreement to about 0.03 % of |root| (docs/model.md)
     rows = paper_study.paper.roots

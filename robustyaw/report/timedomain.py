@@ -90,7 +90,7 @@ def simulation_section(d: dict[str, Any], study: Any) -> Section:
             fig = simulation_figure(obj, d["scenario"]["vehicle"]["delta_limit"],
                                     f"Kp = {gain_text(r['kp'])}, Kd = {gain_text(r['kd_s'])} s; "
                                     f"{r['label']}: {_actuator(r['actuator'])}")
-            label = r["label"] if r["label"].endswith("actuator") else f"{r['label']} actuator"
+            label = r["label"] if "actuator" in r["label"] else f"{r['label']} actuator"
             sec.figures.append(render(
                 fig, key=f"simulation_{r['label'].replace(' ', '_')}",
                 title=f"Simulation, {label}",
