@@ -40,6 +40,14 @@ kd_range = [0.0, 2.5]
 """
 
 
+def _as_in_a_terminal() -> None:
+    """In the child before exec: SIGINT at its default, as for a terminal's foreground
+    job. A process started in the background by a non-interactive shell inherits SIGINT
+    ignored (POSIX), and Python then never raises KeyboardInterrupt: without this the
+    test would depend on how pytest itself was started."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _interrupt_when(trigger: str, tmp_path: Path) -> tuple[int, list[str], list[str]]:
     """Run the report, send SIGINT to its process group when a stderr line starts with
     ``trigger``; return the exit status, the lines before the signal and those after."""
@@ -49,7 +57,8 @@ def _interrupt_when(trigger: str, tmp_path: Path) -> tuple[int, list[str], list[
     cmd = [sys.executable, "-c", _DRIVER, "report", "--fast", "--jobs", "2",
            "--scenario", str(sc), "--out", str(tmp_path / "out")]
     proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=env, start_new_session=True)
+                            text=True, env=env, start_new_session=True,
+                            preexec_fn=_as_in_a_terminal)
     before = []
     try:
         for line in proc.stderr:        # blocks until the run itself writes a line

@@ -374,6 +374,14 @@ def test_existing_output_needs_resume_and_same_study(serial_map, serial_dir, tol
     assert not (tmp_path / "x").exists()
 
 
+def _as_in_a_terminal() -> None:
+    """In the child before exec: SIGINT at its default, as for a terminal's foreground
+    job. A process started in the background by a non-interactive shell inherits SIGINT
+    ignored (POSIX), and Python then never raises KeyboardInterrupt: without this the
+    test would depend on how pytest itself was started."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("scheduler", ["none", pytest.param("local", marks=pytest.mark.slow)])
 def test_resume_after_sigint_does_not_recompute_finished_tasks(serial_map, tmp_path,
                                                                  scheduler):
@@ -382,7 +390,7 @@ def test_resume_after_sigint_does_not_recompute_finished_tasks(serial_map, tmp_p
     cmd = [sys.executable, "-m", "robustyaw", "sweep", str(study), "--out", str(out),
            "--scheduler", scheduler]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=_as_in_a_terminal)
     tasks = out / "tasks"
     # driven by the sweep's own progress: SIGINT once it reports its second finished task
     # (each line is written after its task's file), however long that takes
