@@ -245,7 +245,7 @@ def simulate_batch(
 
     The rule ``(I - h/2 A_{k+1}) x_{k+1} = (I + h/2 A_k) x_k + h/2 (f_k + f_{k+1})`` is
     A-stable, so the step is set by accuracy, not by the fast actuator pole; all runs
-    share each step, solved by back-substitution (see ``_trapezoid_steps``). Arguments
+    share each step, solved by back-substitution (see ``_trapezoid_blocks``). Arguments
     broadcast to ``(n_runs,)``.
 
     Parameters
@@ -274,21 +274,24 @@ def simulate_batch(
     ((2, 7), (0.3, 0.7))
     """
     vehicle = vehicle or Vehicle.paper()
-    steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
-                             disturbances, x0, freeze_at, a_error, loop_delay)
-    n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
+    blocks = _trapezoid_blocks(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
+                               disturbances, x0, freeze_at, a_error, loop_delay)
+    n_steps, h, kp, kd, tau1, tau2, zeta = next(blocks)
     store = list(range(0, n_steps + 1, max(1, int(store_every))))
     if store[-1] != n_steps:
         store.append(n_steps)
+    kept = np.array(store)
     out = np.empty((kp.shape[0], 7, len(store)))
-    j = 0
+    out[:, :, 0] = next(blocks).T
     tick = max(1, n_steps // 100)
-    for k, x in steps:
-        if j < len(store) and k == store[j]:
-            out[:, :, j] = x.T
-            j += 1
-        if progress is not None and k > 0 and k % tick == 0:
-            progress(k / n_steps)
+    for k0, xs in blocks:
+        m = xs.shape[0]
+        sel = np.flatnonzero((kept >= k0) & (kept < k0 + m))
+        if sel.size:
+            out[:, :, sel] = xs[kept[sel] - k0].transpose(2, 1, 0)
+        if progress is not None:
+            for k in range(k0 + (-k0) % tick, k0 + m, tick):
+                progress(k / n_steps)
     t_out = t0 + np.array(store) * h
     params = np.stack([kp, kd, tau1, tau2, zeta], axis=1)
     return BatchSimulation(t_out, out, params,
@@ -312,21 +315,28 @@ def _a_error(a_error, n: int, ts, t0: float, t_final: float):
     return 1.0 + e[:, 0] * (1.0 - s) + e[:, 1] * s
 
 
-def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturbances, x0,
-                     freeze_at, a_error=None, loop_delay=0.0):
-    """Validate, then yield ``(n_steps, h, kp, kd, tau1, tau2, zeta)`` and every ``(k, x_k)``.
+def _trapezoid_blocks(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturbances, x0,
+                      freeze_at, a_error=None, loop_delay=0.0, z_channel=True):
+    """Validate, then yield ``(n_steps, h, kp, kd, tau1, tau2, zeta)``, the initial state
+    ``x_0`` (7, n_runs) and blocks ``(k, xs)``: ``xs[j]`` (7, n_runs) is ``x_{k+j}``.
 
     The implicit trapezoidal rule shared by :func:`simulate_batch` and
-    :func:`simulate_extremes`; ``x_k`` has shape (7, n_runs). The psi-delta loop matrix
-    (from :func:`robustyaw.family.frozen.closed_loop_matrix`) is a chain: row i < 4 has
-    one entry, at column i + 1, and only ``a_psidelta(t)`` changes in time, so each step's
+    :func:`simulate_extremes`. The psi-delta loop matrix (from
+    :func:`robustyaw.family.frozen.closed_loop_matrix`) is a chain: row i < 4 has one
+    entry, at column i + 1, and only ``a_psidelta(t)`` changes in time, so each step's
     solve ``(I - h/2 A_{k+1}) x_{k+1} = r`` is one back-substitution along the chain,
     O(n_runs). The z channel does not feed back and is the trapezoidal rule on
-    ``z'' = a_zpsi psi + a_zdelta delta + F_z``, explicit once psi and delta are known.
+    ``z'' = a_zpsi psi + a_zdelta delta + F_z``, explicit once psi and delta are known:
+    it is filled in per block, over all its steps at once (NaN with ``z_channel=False``).
     The result is the rule's exact solution (it equals the dense 7 x 7 solve to rounding).
     With a loop delay ``T`` the command terms of the last row (psi, psi') are read from a
     :class:`~robustyaw.sim.delayed.DelayLine` at ``t - T`` (known before the step, as the
     step is at most ``T``), so they leave the implicit solve and its pivot.
+
+    Each step is a fixed sequence of in-place operations on preallocated rows (the
+    products of the explicit half stacked over the chain), every sum in the order of
+    the rule's formula, so the blocks do not change a single rounding. The yielded block
+    is a buffer reused by the next one: read it before asking for more.
     """
     _, _, t_final, t0 = _check_common(0.0, 0.0, t_final, t0)
     h = positive_float(dt, "dt")
@@ -340,8 +350,9 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     h = (t_final - t0) / n_steps
     yield n_steps, h, kp, kd, tau1, tau2, zeta
     c = 0.5 * h
-    x = np.broadcast_to(_initial_state(vehicle, x0), (kp.shape[0], 7)).T.copy()
-    yield 0, x
+    n = kp.shape[0]
+    x_init = np.broadcast_to(_initial_state(vehicle, x0), (n, 7)).T.copy()
+    yield x_init
     sup, last = _chain_rows(vehicle, tau1, tau2, zeta, kp, kd, t0 if freeze_at is None
                             else freeze_at)
     sup, last = sup.T, last.T  # (4, n), (5, n); only sup[1] = a(t) varies in time
@@ -350,9 +361,8 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     tt = ts if freeze_at is None else np.full_like(ts, freeze_at)
     a_t, azp_t, azd_t = (np.broadcast_to(f(tt), ts.shape)
                          for f in (vehicle.a_psidelta, vehicle.a_zpsi, vehicle.a_zdelta))
-    factor = _a_error(a_error, kp.shape[0], ts, t0, t_final)
-    if factor is not None:  # per-run a(t) (1 + e(t)): a_t[k] has shape (n_runs,)
-        a_t = a_t[:, None] * factor
+    factor = _a_error(a_error, n, ts, t0, t_final)
+    a_t = a_t[:, None] * factor if factor is not None else a_t[:, None]  # (n_steps + 1, 1|n)
     zero = np.zeros_like(ts)
     fz_t = np.broadcast_to(vehicle.F_z(tt), ts.shape) if disturbances else zero
     mz_t = np.broadcast_to(vehicle.M_z(tt), ts.shape) if disturbances else zero
@@ -360,48 +370,97 @@ def _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, disturb
     # 1 - c A44 - sum_i c A4i G_i with G_3 = c A34, G_2 = c A23 G_3, G_1 = c a G_2,
     # G_0 = c A01 G_1 = pivot_const - a * pivot_a
     s0, s2, s3 = c * sup[0], c * sup[2], c * sup[3]
-    l0, l1, l2, l3, l4 = c * last
+    lrow = c * last
+    l0, l1, l2, l3, l4 = lrow
     g3 = s3
     g2 = s2 * g3
     pivot_const = 1.0 - l4 - l3 * g3 - l2 * g2
     pivot_a = c * g2 * (l1 + l0 * s0)
-    line = DelayLine(delay, h, x[2:4]) if delay > 0.0 else None
+    line = DelayLine(delay, h, x_init[2:4]) if delay > 0.0 else None
     if line is not None:            # the command is explicit: not in the implicit solve
         pivot_a = np.zeros_like(pivot_a)
-    for k in range(1, n_steps + 1):
-        ca_k, ca_n = c * a_t[k - 1], c * a_t[k]
-        p, p_rate, d, d_rate, d_acc = x[2:]
-        # explicit half of the loop: r = x + c (A_k x + f_k + f_n)
-        r0 = p + s0 * p_rate
-        r1 = p_rate + ca_k * d + c * (mz_t[k - 1] + mz_t[k])
-        r2 = d + s2 * d_rate
-        r3 = d_rate + s3 * d_acc
-        R2 = r2 + s2 * r3
-        if line is None:
-            r4 = d_acc + l0 * p + l1 * p_rate + l2 * d + l3 * d_rate + l4 * d_acc
-            # implicit half: y_i = R_i + G_i y_4 along the chain, the last row gives y_4
-            R1 = r1 + ca_n * R2
-            R0 = r0 + s0 * R1
-            num = r4 + l3 * r3 + l2 * R2 + l1 * R1 + l0 * R0
-        else:                       # the command at t_{k-1} - T and t_k - T, both known
-            (pk, rk), (pn, rn) = line.at(k - 1), line.at(k)
-            num = (d_acc + l0 * (pk + pn) + l1 * (rk + rn) + l2 * d + l3 * d_rate
-                   + l4 * d_acc + l3 * r3 + l2 * R2)
-        y = np.empty_like(x)
-        y[6] = num / (pivot_const - a_t[k] * pivot_a)
-        y[5] = r3 + s3 * y[6]
-        y[4] = r2 + s2 * y[5]
-        y[3] = r1 + ca_n * y[4]
-        y[2] = r0 + s0 * y[3]
-        # z channel: z'' = a_zpsi psi + a_zdelta delta + F_z (trapezoidal, explicit)
-        acc_k = azp_t[k - 1] * p + azd_t[k - 1] * d + fz_t[k - 1]
-        acc_n = azp_t[k] * y[2] + azd_t[k] * y[4] + fz_t[k]
-        y[1] = x[1] + c * (acc_k + acc_n)
-        y[0] = x[0] + c * (x[1] + y[1])
-        x = y
-        if line is not None:
-            line.push(k, x[2:4])
-        yield k, x
+    ca_t = c * a_t                                   # c a(t_k), (n_steps + 1, 1|n)
+    cm_t = c * (mz_t[:-1] + mz_t[1:])                # c (M_z(t_{k-1}) + M_z(t_k)), step k
+    # preallocated rows: x (chain state), e = (r0, r1, r2, r3, R2, R1, R0), products
+    x, y = x_init[2:].copy(), np.empty((5, n))
+    e = np.empty((7, n))
+    scale = np.empty((4, n))                         # (s0, c a_{k-1}, s2, s3)
+    scale[0], scale[2], scale[3] = s0, s2, s3
+    prod4, terms, sums, tmp = np.empty((4, n)), np.empty((10, n)), np.empty((10, n)), np.empty(n)
+    num = sums[9]
+    few = n <= 64
+    lrev = np.stack([l3, l2, l1, l0])                # multiplies (r3, R2, R1, R0) = e[3:]
+    r0, r1, r2, r3, big_r2, big_r1, big_r0 = e
+    d_acc = x[4]
+    block = max(1, min(256, (1 << 17) // (7 * n)))  # a block of states stays in cache
+    xs = np.full((block, 7, n), np.nan)
+    z = x_init[:2].copy()                            # (z, z') at the step before the block
+    prev_psi, prev_delta = x_init[2].copy(), x_init[4].copy()
+    for k0 in range(1, n_steps + 1, block):
+        m = min(block, n_steps + 1 - k0)
+        piv = pivot_const - a_t[k0:k0 + m] * pivot_a            # (m, n)
+        for j in range(m):
+            k = k0 + j
+            ca_n = ca_t[k]
+            # explicit half of the loop: r = x + c (A_k x + f_k + f_n)
+            scale[1] = ca_t[k - 1]
+            np.multiply(scale, x[1:], out=prod4)
+            np.add(x[:4], prod4, out=e[:4])
+            np.add(r1, cm_t[k - 1], out=r1)
+            np.multiply(s2, r3, out=tmp)
+            np.add(r2, tmp, out=big_r2)
+            if line is None:
+                # num = r4 + l3 r3 + l2 R2 + l1 R1 + l0 R0 (y_i = R_i + G_i y_4) with
+                # r4 = d_acc + l0 p + l1 p' + l2 d + l3 d' + l4 d'': the ten terms summed
+                # left to right (add.accumulate is sequential)
+                terms[0] = d_acc
+                np.multiply(lrow, x, out=terms[1:6])
+                np.multiply(ca_n, big_r2, out=tmp)
+                np.add(r1, tmp, out=big_r1)
+                np.multiply(s0, big_r1, out=tmp)
+                np.add(r0, tmp, out=big_r0)
+                np.multiply(lrev, e[3:], out=terms[6:])
+                if few:             # one call for the running sum (slow for wide rows)
+                    np.add.accumulate(terms, axis=0, out=sums)
+                else:
+                    np.add(terms[0], terms[1], out=num)
+                    for i in range(2, 10):
+                        np.add(num, terms[i], out=num)
+            else:                   # the command at t_{k-1} - T and t_k - T, both known
+                (pk, rk), (pn, rn) = line.at(k - 1), line.at(k)
+                d, d_rate = x[2], x[3]
+                num[:] = (d_acc + l0 * (pk + pn) + l1 * (rk + rn) + l2 * d + l3 * d_rate
+                          + l4 * d_acc + l3 * r3 + l2 * big_r2)
+            np.divide(num, piv[j], out=y[4])
+            np.multiply(s3, y[4], out=tmp)
+            np.add(r3, tmp, out=y[3])
+            np.multiply(s2, y[3], out=tmp)
+            np.add(r2, tmp, out=y[2])
+            np.multiply(ca_n, y[2], out=tmp)
+            np.add(r1, tmp, out=y[1])
+            np.multiply(s0, y[1], out=tmp)
+            np.add(r0, tmp, out=y[0])
+            xs[j, 2:] = y
+            x, y = y, x
+            d_acc = x[4]
+            if line is not None:
+                line.push(k, x[:2])
+        if z_channel:   # z'' = a_zpsi psi + a_zdelta delta + F_z (trapezoidal, explicit)
+            psi = np.concatenate([prev_psi[None], xs[:m, 2]])
+            delta = np.concatenate([prev_delta[None], xs[:m, 4]])
+            sl = slice(k0 - 1, k0 + m)
+            acc = azp_t[sl, None] * psi + azd_t[sl, None] * delta + fz_t[sl, None]
+            inc = c * (acc[:-1] + acc[1:])
+            np.add(z[1], inc[0], out=xs[0, 1])
+            for j in range(1, m):
+                np.add(xs[j - 1, 1], inc[j], out=xs[j, 1])
+            inc = c * (np.concatenate([z[1][None], xs[:m - 1, 1]]) + xs[:m, 1])
+            np.add(z[0], inc[0], out=xs[0, 0])
+            for j in range(1, m):
+                np.add(xs[j - 1, 0], inc[j], out=xs[j, 0])
+            z = xs[m - 1, :2].copy()
+            prev_psi, prev_delta = xs[m - 1, 2].copy(), xs[m - 1, 4].copy()
+        yield k0, xs[:m]
 
 
 @dataclass(frozen=True)
@@ -479,21 +538,26 @@ def simulate_extremes(
     (True, (0.3, 0.7))
     """
     vehicle = vehicle or Vehicle.paper()
-    steps = _trapezoid_steps(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
-                             disturbances, x0, None, a_error, loop_delay)
-    n_steps, h, kp, kd, tau1, tau2, zeta = next(steps)
-    _, x = next(steps)
+    blocks = _trapezoid_blocks(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt,
+                               disturbances, x0, None, a_error, loop_delay, z_channel=False)
+    n_steps, h, kp, kd, tau1, tau2, zeta = next(blocks)
+    x = next(blocks)
     peak = np.abs(x[4])
     rate = np.abs(x[5])
     psi_prev = np.abs(x[2])
     integral = np.zeros_like(peak)
-    for _, x in steps:
-        np.maximum(peak, np.abs(x[4]), out=peak)
-        np.maximum(rate, np.abs(x[5]), out=rate)
-        psi_now = np.abs(x[2])
-        integral += 0.5 * h * (psi_prev + psi_now)
-        psi_prev = psi_now
-    return BatchExtremes(peak, x[2].copy(), integral,
+    half = 0.5 * h
+    psi_final = x[2].copy()
+    for _, xs in blocks:         # maxima in any order; the integral step by step, in order
+        np.maximum(peak, np.abs(xs[:, 4]).max(axis=0), out=peak)
+        np.maximum(rate, np.abs(xs[:, 5]).max(axis=0), out=rate)
+        psi = np.abs(xs[:, 2])
+        terms = half * (np.concatenate([psi_prev[None], psi[:-1]]) + psi)
+        for term in terms:
+            integral += term
+        psi_prev = psi[-1]
+        psi_final = xs[-1, 2].copy()
+    return BatchExtremes(peak, psi_final, integral,
                          np.stack([kp, kd, tau1, tau2, zeta], axis=1),
                          {"integrator": "implicit trapezoidal", "dt": h,
                           "t_span": (float(t0), float(t_final)),
