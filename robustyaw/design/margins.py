@@ -67,7 +67,12 @@ def loop_response(tau1, tau2, zeta, a, kp, kd, omega) -> np.ndarray:
     >>> round(float(L[0].real / (-1.4 * 1.33 / 1e-6)), 4)
     1.0
     """
-    q3, q2, q1 = actuator_coefficients(tau1, tau2, zeta)
+    return _response(actuator_coefficients(tau1, tau2, zeta), a, kp, kd, omega)
+
+
+def _response(q, a, kp, kd, omega) -> np.ndarray:
+    """:func:`loop_response` from the actuator coefficients ``q = (q3, q2, q1)``."""
+    q3, q2, q1 = q
     a, kp, kd = (np.asarray(x, float) for x in (a, kp, kd))
     s = 1j * np.asarray(omega, float)
     ex = (...,) + (None,)
@@ -153,11 +158,12 @@ def _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay=0.0):
     m = t1.size
     kp = np.broadcast_to(np.asarray(kp, float), t1.shape)
     kd = np.broadcast_to(np.asarray(kd, float), t1.shape)
-    L = loop_response(t1, t2, z, a, kp, kd, omega) * np.exp(-1j * omega * delay)
+    q = actuator_coefficients(t1, t2, z)       # once: every member's D(s), elementwise
+    L = _response(q, a, kp, kd, omega) * np.exp(-1j * omega * delay)
 
     def at0(idx, w):
-        return loop_response(t1[idx], t2[idx], z[idx], a[idx], kp[idx], kd[idx],
-                             w[:, None])[:, 0]
+        return _response(tuple(qi[idx] for qi in q), a[idx], kp[idx], kd[idx],
+                         w[:, None])[:, 0]
 
     def at(idx, w):
         return at0(idx, w) * np.exp(-1j * w * delay)
