@@ -34,6 +34,7 @@ __all__ = [
     "actuator_coefficients",
     "characteristic_coefficients",
     "closed_loop_matrix",
+    "closed_loop_matrix_of",
     "actuator_samples",
     "FrozenFamily",
     "build_family",
@@ -111,7 +112,21 @@ def closed_loop_matrix(tau1, tau2, zeta, a, kp, kd) -> np.ndarray:
     >>> bool(np.all(np.linalg.eigvals(A).real < 0))
     True
     """
-    q3, q2, q1 = actuator_coefficients(tau1, tau2, zeta)
+    return closed_loop_matrix_of(actuator_coefficients(tau1, tau2, zeta), a, kp, kd)
+
+
+def closed_loop_matrix_of(q, a, kp, kd) -> np.ndarray:
+    """:func:`closed_loop_matrix` from the actuator coefficients ``q = (q3, q2, q1)`` of
+    :func:`actuator_coefficients` (computed once by a caller that needs many instants).
+
+    Examples
+    --------
+    >>> q = actuator_coefficients(0.001, 0.02, 0.4)
+    >>> bool(np.array_equal(closed_loop_matrix_of(q, -1.4, 1.33, 0.2),
+    ...                     closed_loop_matrix(0.001, 0.02, 0.4, -1.4, 1.33, 0.2)))
+    True
+    """
+    q3, q2, q1 = (np.asarray(x, dtype=float) for x in q)
     a, kp, kd = (np.asarray(x, dtype=float) for x in (a, kp, kd))
     shape = np.broadcast_shapes(q3.shape, a.shape, kp.shape, kd.shape)
     A = np.zeros(shape + (5, 5))

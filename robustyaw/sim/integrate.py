@@ -37,7 +37,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from robustyaw.errors import ModelError
-from robustyaw.family.frozen import check_actuator_arrays, closed_loop_matrix
+from robustyaw.family.frozen import (
+    actuator_coefficients,
+    check_actuator_arrays,
+    closed_loop_matrix,
+    closed_loop_matrix_of,
+)
 from robustyaw.model.vehicle import Vehicle
 from robustyaw.sim.delayed import DelayLine, check_loop_delay, delayed_step_count, simulate_steps
 from robustyaw.sim.result import STATES, SimulationResult, limit_label
@@ -46,15 +51,18 @@ from robustyaw.validation import finite_float, positive_float
 __all__ = ["SimulationResult", "STATES", "limit_label", "simulate", "simulate_batch",
            "BatchSimulation", "simulate_extremes", "BatchExtremes"]
 
-def _system(vehicle: Vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at):
-    """A(t) (..., 7, 7) of eq. (20) for arrays of runs.
+def _system(vehicle: Vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at, q=None):
+    """A(t) (..., 7, 7) of eq. (20) for arrays of runs (``q``: the actuator coefficients
+    of :func:`robustyaw.family.frozen.actuator_coefficients`, when already computed).
 
     The (psi, psi', delta, delta', delta'') block is the frozen-time closed loop of
     :func:`robustyaw.family.frozen.closed_loop_matrix` at a = a_psidelta(t); the z channel is a
     double integrator driven by psi and delta.
     """
     tt = t if freeze_at is None else freeze_at
-    loop = closed_loop_matrix(tau1, tau2, zeta, vehicle.a_psidelta(tt), kp, kd)
+    if q is None:
+        q = actuator_coefficients(tau1, tau2, zeta)
+    loop = closed_loop_matrix_of(q, vehicle.a_psidelta(tt), kp, kd)
     A = np.zeros(loop.shape[:-2] + (7, 7))
     A[..., 2:, 2:] = loop
     A[..., 0, 1] = 1.0
@@ -159,18 +167,19 @@ def simulate(
     kp, kd, t_final, t0 = _check_common(kp, kd, t_final, t0)
     check_actuator_arrays(tau1, tau2, zeta)
     x = _initial_state(vehicle, x0)
+    q = actuator_coefficients(tau1, tau2, zeta)    # once, not at every right-hand side
 
     def rhs(t, y):
-        return _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at) @ y + _forcing(
+        return _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at, q) @ y + _forcing(
             vehicle, t, freeze_at, disturbances)
 
     def jac(t, y):
-        return _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at)
+        return _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at, q)
 
     t_eval = np.linspace(t0, t_final, int(n_out))
     delay = check_loop_delay(loop_delay)
     if delay > 0.0:
-        y = simulate_steps(lambda t: _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at),
+        y = simulate_steps(lambda t: _system(vehicle, tau1, tau2, zeta, kp, kd, t, freeze_at, q),
                            lambda t: _forcing(vehicle, t, freeze_at, disturbances), x, t0,
                            t_final, delay, t_eval, rtol=rtol, atol=atol)
         t_out, integrator = t_eval, "scipy Radau IIA, method of steps (delayed command)"
