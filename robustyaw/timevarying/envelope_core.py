@@ -90,6 +90,8 @@ B_DIST = (0.0, 1.0, 0.0, 0.0)        # disturbance direction, last entry -Kd
 D_IDX = 2 + 5 * np.arange(N_BLOCKS)  # delta in each block of the 50 states
 P_IDX = D_IDX - 1                    # psi'' = a delta
 E_IDX = D_IDX + 2                    # eps' = ... - Kd a delta
+# the same indices as strided slices (views, not gathered copies, in the stepping loop)
+D_SL, P_SL, E_SL = slice(2, None, 5), slice(1, None, 5), slice(4, None, 5)
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: identity equality
@@ -331,11 +333,11 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         na = len(al)
         for k in range(m):
             acc = np.matmul(M, coef[k][..., None])[..., 0]
-            conv = al[0] * coef[k][:, D_IDX]
+            conv = al[0] * coef[k][:, D_SL]
             for j in range(1, min(k, na - 1) + 1):
-                conv = conv + al[j] * coef[k - j][:, D_IDX]
-            acc[:, P_IDX] += conv
-            acc[:, E_IDX] -= kd * conv
+                conv = conv + al[j] * coef[k - j][:, D_SL]
+            acc[:, P_SL] += conv
+            acc[:, E_SL] -= kd * conv
             if k < len(mz):
                 acc[:, 1] += mz[k]
                 acc[:, 4] -= kd * mz[k]
@@ -351,16 +353,16 @@ def propagate(kp: float, kd: float, z0: np.ndarray, grid: EnvelopeGrid, boxes: B
         aconv = np.zeros((n_def + 1, B, N_BLOCKS))
         radconv = np.zeros((n_def + 1, B, N_BLOCKS))
         for j in range(na):
-            conv[j:] += al[j] * cf[:n_def + 1 - j][:, :, D_IDX]
-            aconv[j:] += (abs(al[j]) + alr[j]) * acf[:n_def + 1 - j][:, :, D_IDX]
-            radconv[j:] += alr[j] * acf[:n_def + 1 - j][:, :, D_IDX]
-        acc[:, :, P_IDX] += conv
-        acc[:, :, E_IDX] -= kd * conv
-        mag[:, :, P_IDX] += aconv
-        mag[:, :, E_IDX] += abs(kd) * aconv
+            conv[j:] += al[j] * cf[:n_def + 1 - j][:, :, D_SL]
+            aconv[j:] += (abs(al[j]) + alr[j]) * acf[:n_def + 1 - j][:, :, D_SL]
+            radconv[j:] += alr[j] * acf[:n_def + 1 - j][:, :, D_SL]
+        acc[:, :, P_SL] += conv
+        acc[:, :, E_SL] -= kd * conv
+        mag[:, :, P_SL] += aconv
+        mag[:, :, E_SL] += abs(kd) * aconv
         rad = np.zeros_like(mag)
-        rad[:, :, P_IDX] = radconv
-        rad[:, :, E_IDX] = abs(kd) * radconv
+        rad[:, :, P_SL] = radconv
+        rad[:, :, E_SL] = abs(kd) * radconv
         nm_ = len(mz)
         acc[:nm_, :, 1] += mz[:, None]
         acc[:nm_, :, 4] -= kd * mz[:, None]
