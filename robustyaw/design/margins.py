@@ -161,12 +161,14 @@ def _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay=0.0):
     q = actuator_coefficients(t1, t2, z)       # once: every member's D(s), elementwise
     L = _response(q, a, kp, kd, omega) * np.exp(-1j * omega * delay)
 
-    def at0(idx, w):
-        return _response(tuple(qi[idx] for qi in q), a[idx], kp[idx], kd[idx],
-                         w[:, None])[:, 0]
+    def members(idx):   # the members' data, gathered once per search (not per iteration)
+        return tuple(qi[idx] for qi in q), a[idx], kp[idx], kd[idx]
 
-    def at(idx, w):
-        return at0(idx, w) * np.exp(-1j * w * delay)
+    def at0(g, w):
+        return _response(*g, w[:, None])[:, 0]
+
+    def at(g, w):
+        return at0(g, w) * np.exp(-1j * w * delay)
 
     out = {k: np.full(m, np.inf) for k in ("gm_upper", "pm", "delay")}
     out["gm_lower"] = np.zeros(m)
@@ -174,8 +176,9 @@ def _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay=0.0):
     # gain crossovers |L| = 1
     mi, ii = _crossings(np.log(np.abs(L)), omega)
     if mi.size:
-        wc = _bisect(lambda w: np.log(np.abs(at(mi, w))), omega[ii], omega[ii + 1])
-        pm = np.degrees(np.angle(-at0(mi, wc)))
+        g = members(mi)
+        wc = _bisect(lambda w: np.log(np.abs(at(g, w))), omega[ii], omega[ii + 1])
+        pm = np.degrees(np.angle(-at0(g, wc)))
         if delay:   # the first delay at which a root crosses at w_c is PM mod 360 / w_c
             pm = np.mod(pm, 360.0) - np.degrees(wc * delay)
         dm = np.where(pm > 0, np.radians(pm) / wc, 0.0)
@@ -189,8 +192,9 @@ def _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay=0.0):
     neg = (L.real[mi, ii] < 0) & (L.real[mi, ii + 1] < 0)
     mi, ii = mi[neg], ii[neg]
     if mi.size:
-        wp = _bisect(lambda w: at(mi, w).imag, omega[ii], omega[ii + 1])
-        gm = -1.0 / at(mi, wp).real
+        g = members(mi)
+        wp = _bisect(lambda w: at(g, w).imag, omega[ii], omega[ii + 1])
+        gm = -1.0 / at(g, wp).real
         up, low = gm > 1, gm < 1
         np.minimum.at(out["gm_upper"], mi[up], gm[up])
         np.maximum.at(out["gm_lower"], mi[low], gm[low])
@@ -201,7 +205,8 @@ def _member_margins(t1, t2, z, a, kp, kd, omega, skew, delay=0.0):
     lo = omega[np.maximum(k - 1, 0)]
     hi = omega[np.minimum(k + 1, omega.size - 1)]
     rows = np.arange(m)
-    _, peak = _golden_max(lambda w: np.abs(1.0 / (1.0 + at(rows, w)) + shift), lo, hi)
+    g = members(rows)
+    _, peak = _golden_max(lambda w: np.abs(1.0 / (1.0 + at(g, w)) + shift), lo, hi)
     peak = np.maximum(peak, h[rows, k])
     out["disk_alpha"] = 1.0 / peak
     out["disk_gm_db"], out["disk_pm_deg"] = disk_margin_figures(out["disk_alpha"], skew)

@@ -391,7 +391,6 @@ def _trapezoid_blocks(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, distur
     ca_t = c * a_t                                   # c a(t_k), (n_steps + 1, 1|n)
     cm_t = c * (mz_t[:-1] + mz_t[1:])                # c (M_z(t_{k-1}) + M_z(t_k)), step k
     # preallocated rows: x (chain state), e = (r0, r1, r2, r3, R2, R1, R0), products
-    x, y = x_init[2:].copy(), np.empty((5, n))
     e = np.empty((7, n))
     scale = np.empty((4, n))                         # (s0, c a_{k-1}, s2, s3)
     scale[0], scale[2], scale[3] = s0, s2, s3
@@ -400,35 +399,46 @@ def _trapezoid_blocks(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, distur
     few = n <= 64
     lrev = np.stack([l3, l2, l1, l0])                # multiplies (r3, R2, R1, R0) = e[3:]
     r0, r1, r2, r3, big_r2, big_r1, big_r0 = e
-    d_acc = x[4]
+    e_lo, e_hi, t_first, t_mid, t_last = e[:4], e[3:], terms[0], terms[1:6], terms[6:]
+    scale_a = scale[1]
     block = max(1, min(256, (1 << 17) // (7 * n)))  # a block of states stays in cache
     xs = np.full((block, 7, n), np.nan)
+
+    def views(X):   # the rows and slices a step reads or writes, made once per buffer
+        return X, X[1:], X[:4], X[4], X[3], X[2], X[1], X[0]
+
+    rows = [views(xs[j, 2:]) for j in range(block)]
+    carry = x_init[2:].copy()                        # the chain state before the block
+    cur = views(carry)
+    ca_rows, cm_list = list(ca_t), cm_t.tolist()
     z = x_init[:2].copy()                            # (z, z') at the step before the block
     prev_psi, prev_delta = x_init[2].copy(), x_init[4].copy()
     for k0 in range(1, n_steps + 1, block):
         m = min(block, n_steps + 1 - k0)
-        piv = pivot_const - a_t[k0:k0 + m] * pivot_a            # (m, n)
+        piv = list(pivot_const - a_t[k0:k0 + m] * pivot_a)     # (m, n)
         for j in range(m):
             k = k0 + j
-            ca_n = ca_t[k]
+            x, x_hi, x_lo, d_acc = cur[:4]
+            y, _, _, y4, y3, y2, y1, y0 = nxt = rows[j]
+            ca_n = ca_rows[k]
             # explicit half of the loop: r = x + c (A_k x + f_k + f_n)
-            scale[1] = ca_t[k - 1]
-            np.multiply(scale, x[1:], out=prod4)
-            np.add(x[:4], prod4, out=e[:4])
-            np.add(r1, cm_t[k - 1], out=r1)
+            scale_a[...] = ca_rows[k - 1]
+            np.multiply(scale, x_hi, out=prod4)
+            np.add(x_lo, prod4, out=e_lo)
+            np.add(r1, cm_list[k - 1], out=r1)
             np.multiply(s2, r3, out=tmp)
             np.add(r2, tmp, out=big_r2)
             if line is None:
                 # num = r4 + l3 r3 + l2 R2 + l1 R1 + l0 R0 (y_i = R_i + G_i y_4) with
                 # r4 = d_acc + l0 p + l1 p' + l2 d + l3 d' + l4 d'': the ten terms summed
                 # left to right (add.accumulate is sequential)
-                terms[0] = d_acc
-                np.multiply(lrow, x, out=terms[1:6])
+                np.copyto(t_first, d_acc)
+                np.multiply(lrow, x, out=t_mid)
                 np.multiply(ca_n, big_r2, out=tmp)
                 np.add(r1, tmp, out=big_r1)
                 np.multiply(s0, big_r1, out=tmp)
                 np.add(r0, tmp, out=big_r0)
-                np.multiply(lrev, e[3:], out=terms[6:])
+                np.multiply(lrev, e_hi, out=t_last)
                 if few:             # one call for the running sum (slow for wide rows)
                     np.add.accumulate(terms, axis=0, out=sums)
                 else:
@@ -440,20 +450,20 @@ def _trapezoid_blocks(vehicle, kp, kd, tau1, tau2, zeta, t0, t_final, dt, distur
                 d, d_rate = x[2], x[3]
                 num[:] = (d_acc + l0 * (pk + pn) + l1 * (rk + rn) + l2 * d + l3 * d_rate
                           + l4 * d_acc + l3 * r3 + l2 * big_r2)
-            np.divide(num, piv[j], out=y[4])
-            np.multiply(s3, y[4], out=tmp)
-            np.add(r3, tmp, out=y[3])
-            np.multiply(s2, y[3], out=tmp)
-            np.add(r2, tmp, out=y[2])
-            np.multiply(ca_n, y[2], out=tmp)
-            np.add(r1, tmp, out=y[1])
-            np.multiply(s0, y[1], out=tmp)
-            np.add(r0, tmp, out=y[0])
-            xs[j, 2:] = y
-            x, y = y, x
-            d_acc = x[4]
+            np.divide(num, piv[j], out=y4)
+            np.multiply(s3, y4, out=tmp)
+            np.add(r3, tmp, out=y3)
+            np.multiply(s2, y3, out=tmp)
+            np.add(r2, tmp, out=y2)
+            np.multiply(ca_n, y2, out=tmp)
+            np.add(r1, tmp, out=y1)
+            np.multiply(s0, y1, out=tmp)
+            np.add(r0, tmp, out=y0)
+            cur = nxt
             if line is not None:
-                line.push(k, x[:2])
+                line.push(k, y[:2])
+        np.copyto(carry, xs[m - 1, 2:])
+        cur = views(carry)
         if z_channel:   # z'' = a_zpsi psi + a_zdelta delta + F_z (trapezoidal, explicit)
             psi = np.concatenate([prev_psi[None], xs[:m, 2]])
             delta = np.concatenate([prev_delta[None], xs[:m, 4]])
