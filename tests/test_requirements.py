@@ -93,6 +93,33 @@ def test_constraints_feasibility_costs_and_least_violation():
     assert v["phase_margin"][0] == pytest.approx(10.0) and v["deflection"][0] < 0
 
 
+def test_relaxation_names_the_fewest_requirements_to_drop():
+    """Hand-worked on three pairs. Attitude target 0.3 (ratios 0.9, 0.7, 0.5): pair 0 meets
+    everything but the target (relative miss 0.6/0.3 = 2.0); pair 1 also misses the 30 deg
+    phase margin; pair 2 misses the deflection bound ((0.2 - 0.09)/0.09 = 1.22), the phase
+    margin, the damping floor and the target. The smallest largest relative miss is pair
+    2's 1.22, yet it breaks four requirements; relaxing the target alone admits pair 0."""
+    c = Constraints(limit=0.1, backoff=0.01, rate=None, pm=30.0, gm=None, disk=None,
+                    damping=0.1, ratio=0.3)
+    s = _screen()
+    assert c.least_violating(s) == 2
+    assert c.relaxation(s) == (("attitude",), 0)
+    # a 70 deg floor: relaxing the phase margin alone admits pairs 0 and 1 (misses 10 and
+    # 45 deg); pair 0 misses it least. Relaxing the deflection admits nothing (pair 2 also
+    # misses the damping floor).
+    c2 = Constraints(0.1, 0.01, None, 70.0, None, None, 0.1, None)
+    assert c2.relaxation(s) == (("phase_margin",), 0)
+    # no single relaxation suffices with a 70 deg floor, a 0.25 damping floor and a 0.8
+    # target: pair 0 misses pm (10/70) and the target (0.1/0.8), pair 1 pm (45/70) and the
+    # damping floor (0.05/0.25); relaxing {pm, target} admits pair 0 with the smaller miss
+    c3 = Constraints(0.1, 0.01, None, 70.0, None, None, 0.25, 0.8)
+    assert not any(c3.feasible(s, (k,)).any() for k in c3.violations(s))
+    assert c3.relaxation(s) == (("phase_margin", "attitude"), 0)
+    # unknown (NaN) figures never meet a requirement on them
+    s_nan = _screen(pm=[np.nan, 25.0, 10.0])
+    assert c2.relaxation(s_nan) == (("phase_margin",), 1)
+
+
 class _Search:
     """A stand-in WorstCaseSearch with given worst values."""
 
@@ -196,14 +223,22 @@ def test_unmeetable_requirements_are_reported_with_the_binding_one():
                       skip=("paper", "witness", "time_varying_region", "time_varying",
                             "checks", "actuator_map", "finite_burn"))
     data = study.to_dict()
-    assert data["design"]["feasible"] is False and "attitude" in data["design"]["binding"]
+    # the fewest requirements to relax are named (in this coarse fast run the deflection
+    # bound binds too; the full design: test_attitude_target_alone_binds), and the pair
+    # shown meets every other one
+    binding = data["design"]["binding"]
+    assert data["design"]["feasible"] is False and "attitude" in binding
     rec = next(p for p in data["gain_pairs"] if p["label"] == "recommended")
-    att = next(r for r in rec["requirements"]["rows"] if r["name"] == "attitude")
+    rows = {r["name"]: r for r in rec["requirements"]["rows"]}
+    att = rows["attitude"]
     assert att["verdict"] == "not met" and att["required"] == 0.5
+    assert all(r["verdict"] in ("met", "not stated", "not computed") for k, r in rows.items()
+               if k not in binding and k != "finite_burn_envelope"), rows
     # by how much: the search's worst |psi(t1)|/|psi(t0)| minus the target
     assert att["margin"] == pytest.approx(0.5 - att["achieved"]) and att["achieved"] > 1.0
     html = render_report(study).to_html()
     assert "NO certified gain pair meets them all" in html
+    assert "Best compromise, NOT every requirement met" in html   # the first screen says so
     assert "|psi(0.7 s)| / |psi(0.3 s)| &lt;= target" in html or \
         "|psi(0.7 s)| / |psi(0.3 s)| <= target" in html
     assert "NOT MET (by " in html             # the requirement table: by how much
@@ -228,3 +263,29 @@ def test_real_envelope_through_the_adapter_is_claim_checked():
                            "psi_t1_rad": 10.0, "t_span_s": (0.5, 0.6), "certified": True})()
     both = certified_envelope(sc, [env, loose], (1.33, 0.2))
     assert both.delta_peak_rad == env.delta_peak_rad and both.delta_rate_peak_rad_s == 0.1
+
+
+@pytest.mark.slow
+def test_attitude_target_alone_binds():
+    """Issue 15's example on the full design: 0.4 s of burn cannot halve the 2.5 deg yaw
+    error within the engine travel. The attitude target is the one requirement to relax;
+    the gains shown meet every other stated requirement (deflection with its back-off,
+    30 deg phase margin, 6 dB gain margin, damping floor) over the box, and their
+    correction is the best the design finds without the target (the same search)."""
+    from robustyaw.study import run_study
+
+    skip = ("paper", "witness", "time_varying_region", "time_varying", "checks",
+            "actuator_map", "finite_burn", "simulation")
+    d = Scenario.paper().to_dict()
+    d["requirements"] = {"psi_ratio_max": 0.5}
+    asked = run_study(Scenario.from_dict(d), strict=True, skip=skip).to_dict()
+    plain = run_study(Scenario.paper(), strict=True, skip=skip).to_dict()
+    assert asked["design"]["feasible"] is False and asked["design"]["binding"] == ["attitude"]
+    assert plain["design"]["feasible"] is True
+    rows = {r["name"]: r for r in next(p for p in asked["gain_pairs"]
+                                       if p["label"] == "recommended")["requirements"]["rows"]}
+    assert rows["attitude"]["verdict"] == "not met" and rows["attitude"]["achieved"] > 0.5
+    assert all(r["verdict"] in ("met", "not stated") for k, r in rows.items()
+               if k != "attitude"), rows
+    assert asked["recommended"] == plain["recommended"]
+    assert any("attitude target" in n and "cannot be met" in n for n in asked["design"]["notes"])

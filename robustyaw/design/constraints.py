@@ -5,13 +5,15 @@
 dominant damping, phase, gain and disk margins over a sample of the family) and
 :class:`Constraints` turns the scenario's :class:`~robustyaw.model.requirements.Requirements`
 into violations (positive: violated, in the requirement's unit), feasibility, the
-least-violating pair when none is feasible, and what each requirement costs in attitude
-correction. Every figure is sampled evidence.
+fewest requirements to relax when no pair meets them all (and the pair that comes closest
+to them), and what each requirement costs in attitude correction. Every figure is sampled
+evidence.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import combinations
 from typing import Any
 
 import numpy as np
@@ -170,6 +172,40 @@ class Constraints:
         sc = self.scales()
         rel = np.max([np.maximum(v, 0) / sc[k] for k, v in self.violations(s).items()], axis=0)
         return int(np.lexsort((s.ratio, rel))[0])
+
+    def relaxation(self, s: Screen) -> tuple[tuple[str, ...], int]:
+        """The fewest stated requirements to relax for a feasible pair, and that pair.
+
+        Among the smallest sets of requirements whose removal leaves a pair meeting all the
+        others, the set and pair with the smallest largest relative violation of the
+        relaxed requirements (ties: the better correction ratio). A pair whose figure is
+        unknown (NaN, not screened) never meets a requirement on it.
+
+        Returns
+        -------
+        drop : tuple of str
+            The requirements to relax (names of :meth:`stated`, at least one).
+        index : int
+            The pair, meeting every stated requirement outside ``drop``.
+        """
+        viol, sc = self.violations(s), self.scales()
+        rel = {k: np.where(np.isnan(v), np.inf, np.maximum(v, 0.0) / sc[k])
+               for k, v in viol.items()}
+        names = list(viol)
+        for size in range(1, len(names) + 1):
+            best = None
+            for drop in combinations(names, size):
+                ok = np.flatnonzero(self.feasible(s, drop))
+                if ok.size == 0:
+                    continue
+                r = np.max([rel[k][ok] for k in drop], axis=0)
+                j = int(ok[np.lexsort((s.ratio[ok], r))[0]])
+                key = (float(np.max([rel[k][j] for k in drop])), float(s.ratio[j]))
+                if best is None or key < best[0]:
+                    best = (key, drop, j)
+            if best is not None:
+                return best[1], best[2]
+        return tuple(names), self.least_violating(s)
 
     def costs(self, s: Screen) -> list[dict[str, Any]]:
         """What each stated requirement costs: the best correction ratio with and without it.

@@ -14,8 +14,10 @@ over the design set ``A`` (the 8 box corners, grown by the worst members that th
 search :func:`robustyaw.sim.worst.worst_case_search` finds at the solution). It is solved
 by a shrinking-pattern search from the best feasible pairs of the front of
 :func:`robustyaw.design.pareto.pareto_front`. When no pair meets every requirement, the
-pair with the smallest largest relative violation is returned and the binding
-requirements are named (:attr:`ParetoDesign.binding`); :meth:`Constraints.costs` says
+fewest requirements to relax are named (:attr:`ParetoDesign.binding`,
+:meth:`Constraints.relaxation`) and the pair returned meets every other one: when the
+attitude target alone binds, the best correction meeting the rest (the same search);
+otherwise the pair that misses the relaxed ones least. :meth:`Constraints.costs` says
 what each requirement costs in correction.
 
 Certified: region membership. Sampled evidence: every J, peak, margin and damping figure.
@@ -79,7 +81,8 @@ class ParetoDesign:
     ----------
     recommended : (float, float)
         (Kp, Kd) minimising the worst correction ratio under the requirements (or, when
-        ``feasible`` is False, the least-violating pair).
+        ``feasible`` is False, the pair meeting every requirement outside ``binding`` that
+        misses those least; see the module docstring).
     limit, backoff : float
         Engine limit (rad) and the safety back-off of the constraint (rad).
     criterion : str
@@ -93,7 +96,8 @@ class ParetoDesign:
     feasible : bool
         Some certified pair met every stated requirement over the design set.
     binding : tuple of str
-        When not feasible: the requirements the returned pair violates.
+        When not feasible: the fewest requirements to relax for a feasible pair (the
+        returned pair meets every other stated requirement over the design set).
     constraints : Constraints
     screen : Screen
         Figures of every evaluated front pair (for the costs and the margin front).
@@ -342,12 +346,19 @@ def pareto_design(
     rec = None
     start = None
     search = None
+    drop: tuple[str, ...] = ()
     for _ in range(int(max_rounds) + 1):
         front = pareto_front(region, scenario, design_set=acts, n_grid=n_grid, levels=levels,
                              dt=dt_screen, min_damping=cons.damping or 0.0)
         screen = screen_pairs(scenario, front.candidates, front.damping,
                               peak_cap=1.5 * cons.bound)
-        feas = cons.feasible(screen)
+        feas = cons.feasible(screen, drop)
+        if not feas.any() and not drop and cons.ratio is not None:
+            # the attitude target is the criterion's own quantity: when it alone cannot be
+            # met, the best correction meeting every other requirement is the answer
+            alt = cons.feasible(screen, ("attitude",))
+            if alt.any():
+                drop, feas = ("attitude",), alt
         if not feas.any():
             rec = None
             break
@@ -357,7 +368,7 @@ def pareto_design(
         best = None
         for c in cands:
             b = _zoom(region, scenario, acts, c, front.step, cons, dt=dt_fine,
-                      gain_tol=gain_tol, dt_coarse=dt_screen)
+                      gain_tol=gain_tol, dt_coarse=dt_screen, drop=drop)
             if b is not None and (best is None or b.ratio[0] < best.ratio[0]):
                 best = b
         if best is None:
@@ -388,17 +399,25 @@ def pareto_design(
         acts = np.unique(np.vstack([acts, *new]), axis=0)
         notes.append(f"the worst-case search found {len(new)} member(s) worse than the design "
                      f"set at ({rec[0]:.4f}, {rec[1]:.4f}); added to the design set, re-solved")
-    feasible = rec is not None
-    binding: tuple[str, ...] = ()
-    if not feasible:
-        i = cons.least_violating(screen)
+    fallback = rec is None
+    feasible = not fallback and not drop
+    binding: tuple[str, ...] = () if fallback else drop
+    if fallback:
+        i0 = cons.least_violating(screen)
+        binding, i = cons.relaxation(screen)
         rec = (float(screen.kp[i]), float(screen.kd[i]))
         viol = {k: float(x[i]) for k, x in cons.violations(screen).items()}
-        binding = tuple(k for k, x in viol.items() if x > 0)
         notes.append("no certified pair meets every requirement over the design set; the "
-                     "pair with the smallest largest relative violation is shown (binding: "
-                     + ", ".join(f"{REQUIREMENT_LABELS[k][0]} by {viol[k]:.4g} "
-                                 f"{REQUIREMENT_LABELS[k][1]}" for k in binding) + ")")
+                     "fewest to relax: " + ", ".join(REQUIREMENT_LABELS[k][0] for k in binding)
+                     + ". The pair shown meets every other requirement over the design set "
+                     "and misses these the least ("
+                     + ", ".join(f"{REQUIREMENT_LABELS[k][0]} by {max(viol[k], 0.0):.4g} "
+                                 f"{REQUIREMENT_LABELS[k][1]}" for k in binding) + ")"
+                     + ("" if i == i0 else
+                        f"; the pair with the smallest largest relative violation, "
+                        f"({screen.kp[i0]:.4g}, {screen.kd[i0]:.4g}), misses "
+                        f"{sum(int(v[0] > 0) for v in cons.violations(screen.take([i0])).values())}"
+                        " requirements instead"))
         search = worst_case_search(rec[0], rec[1], scenario, seeds=draws, max_iter=search_iter)
     marks = [_mark("recommended", rec[0], rec[1], region, scenario, acts, draws, dt_fine,
                    dt_check)]
@@ -408,6 +427,11 @@ def pareto_design(
     for label, (p, d) in dict(extra_marks or {}).items():
         marks.append(_mark(label, p, d, region, scenario, acts, draws, dt_fine, dt_check))
     t0, t1 = scenario.simulation_span
+    if drop and not fallback:
+        notes.append(f"the attitude target |psi({t1:g} s)|/|psi({t0:g} s)| <= {cons.ratio:g} "
+                     "cannot be met by a certified pair meeting every other requirement over "
+                     f"the design set: the best such pair achieves {marks[0].ratio:.4g} (short "
+                     f"by {marks[0].ratio - cons.ratio:.4g}); it is shown, meeting the others")
     if feasible and marks[0].ratio >= 1.0:
         notes.append(f"within the requirements no certified pair reduces the yaw error over "
                      f"[{t0:g}, {t1:g}] s for every actuator: the best worst "

@@ -78,10 +78,12 @@ def feasibility_text(design: dict, rec_check: dict | None) -> str:
     head = ("Stated requirements: " + ", ".join(f"{k} = {v:g}" for k, v in stated.items())
             + " (defaults where the scenario states none; docs/scenario.md).")
     if not design.get("feasible"):
-        return (head + " NO certified gain pair meets them all over the design set: the "
-                "pair shown violates the fewest (smallest largest relative violation); the "
-                "table says which requirement binds and by how much. It is NOT a solution "
-                "of the stated problem.")
+        labels = {r["name"]: r["label"] for r in (rec_check or {}).get("rows") or []}
+        binding = [labels.get(k, k) for k in design.get("binding") or []]
+        return (head + " NO certified gain pair meets them all over the design set. The "
+                "fewest to relax: " + (", ".join(binding) or "-") + "; the pair shown meets "
+                "every other requirement and misses these the least (the table says by how "
+                "much). It is NOT a solution of the stated problem.")
     if rec_check is not None and not rec_check["all_met"]:
         failed = [r for r in rec_check["rows"] if r["name"] in rec_check["failed"]]
         parts = []

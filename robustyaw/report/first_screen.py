@@ -377,8 +377,19 @@ def recommendation_card(d: dict[str, Any]) -> dict[str, Any]:
                      "time-varying burn: the design objective does not require that "
                      "certificate" + (f" ({design['tv_reason']})" if design.get("tv_reason")
                                       else "") + ".")
+    gains = f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s"
+    why = rec.get("why")
+    if design.get("feasible") is False:
+        reqs = pair.get("requirements") or {}
+        labels = {r.get("name"): r.get("label") for r in
+                  (reqs.get("rows") or [] if isinstance(reqs, dict) else reqs)}
+        relax = [labels.get(k) or k for k in design.get("binding") or []]
+        why = ("NO certified gain pair meets every stated requirement. Fewest to relax: "
+               + (", ".join(relax) or "-") + "; these gains meet every other requirement "
+               "over the design set and miss these the least (the table below says by how "
+               "much, over the box).")
     return {"available": True,
-            "title": f"Recommended gains: Kp = {gain_text(rec['kp'])}, "
-                     f"Kd = {gain_text(rec['kd_s'])} s",
-            "why": rec.get("why"), "objective": design.get("objective") or design.get("method"),
+            "title": (f"Recommended gains: {gains}" if design.get("feasible") is not False
+                      else f"Best compromise, NOT every requirement met: {gains}"),
+            "why": why, "objective": design.get("objective") or design.get("method"),
             "rows": rows, "requirements": _requirement_rows(pair), "notes": notes}
