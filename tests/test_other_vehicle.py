@@ -104,6 +104,19 @@ def test_every_time_axis_and_criterion_is_on_this_burn(study, scenario):
         assert pair["worst_case_search"]["t_span_s"] == [1.0, 3.0]
         assert pair["requirements"]["t_span_s"] == [1.0, 3.0]
     assert d["design"]["t_span_s"] == [1.0, 3.0]
+
+    def spans(o, path=""):  # every key naming a time span, anywhere in results.json
+        if isinstance(o, dict):
+            for k, v in o.items():
+                if "span" in k:
+                    yield f"{path}/{k}", v
+                yield from spans(v, f"{path}/{k}")
+        elif isinstance(o, list):
+            for i, v in enumerate(o):
+                yield from spans(v, f"{path}[{i}]")
+
+    found = dict(spans(d))
+    assert found and all(v == [1.0, 3.0] for v in found.values()), found
     assert "|psi(3 s)|/|psi(1 s)|" in d["design"]["tradeoff"]["criterion"]
     sim = next(iter(study.simulations.values()))
     assert sim.t[0] == 1.0 and sim.t[-1] == 3.0

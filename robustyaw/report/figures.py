@@ -243,7 +243,7 @@ def witness_figure(t: np.ndarray, psi: np.ndarray, title: str) -> Figure:
     """|psi(t)| of the divergent frozen member on a log axis (growth is a straight line)."""
     fig, ax = new_figure(7.0, 3.2)
     ax.semilogy(t, np.maximum(np.abs(psi), 1e-300), lw=1.6)
-    ax.set_xlabel("t (s)")
+    ax.set_xlabel("time since the initial state, coefficients frozen (s)")
     ax.set_ylabel("|psi| (rad)")
     ax.set_title(title)
     ax.grid(alpha=0.3, which="both")

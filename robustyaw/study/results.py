@@ -324,8 +324,9 @@ def witness_data(w) -> dict[str, Any]:
                    "a_psidelta_per_s2": m["a_psidelta"]},
         "abscissa_per_s": m["abscissa"], "roots_per_s": list(m["roots"]),
         "inside_certified_region": w.inside_certified, "t_final_s": w.t_final,
-        "frozen_simulation_span_s": list(w.simulation.t_span),  # frozen LTI member
-        "frozen_at_s": m["t"],
+        # a time-invariant member (coefficients frozen at one instant of the burn),
+        # simulated for t_final_s from its initial state: its time is not burn time
+        "frozen_at_s": m["t"], "time_axis": "time since the frozen member's initial state",
         "psi_growth": w.psi_growth, "grid": w.grid})
 
 

@@ -389,9 +389,10 @@ def task_witness(scenario: Scenario, settings: StudySettings,
         return None
     inside = bool(region.certified.contains(w["kp"], w["kd"]))
     duration = float(min(20.0, max(0.4, 4.0 / w["abscissa"])))  # about e^4 growth
-    t0 = scenario.t[0]  # a frozen (time-invariant) member: the origin only labels the axis
+    # a frozen (time-invariant) member: its time runs from its initial state, not along the
+    # burn (the figure's axis says so)
     r = simulate(w["kp"], w["kd"], w["tau1"], w["tau2"], w["zeta"], vehicle=scenario.vehicle,
-                 freeze_at=w["t"], t0=t0, t_final=t0 + duration, disturbances=False,
+                 freeze_at=w["t"], t0=0.0, t_final=duration, disturbances=False,
                  rtol=settings.sim_rtol, atol=settings.sim_atol)
     psi = np.abs(r.x[2])
     growth = float(psi[-1] / max(psi[0], 1e-300))
