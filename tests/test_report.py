@@ -417,3 +417,20 @@ def test_every_run_in_results_json_states_its_span_inside_the_burn(paper_report)
     burn = rows["time-varying, finite burn"]["value"]
     assert burn.startswith("bounded peak |delta| over the burn window: ")
     assert "stated requirements" in rows
+
+
+def test_figure_limits_come_from_the_scenarios_requirement_keys():
+    """The required phase margin (Figure 'margins over the box') and the deflection-rate
+    limit (Monte Carlo envelope) are drawn from the scenario's own keys in results.json;
+    a phase margin of 0 removes the requirement, so no line is drawn."""
+    from robustyaw.report.sections import _required_phase_margin
+    from robustyaw.report.timedomain import _rate_limit
+
+    d = Scenario.paper().to_dict()
+    d["requirements"] = {"phase_margin_min_deg": 45.0, "delta_rate_limit_rad_per_s": 4.0}
+    data = {"scenario": Scenario.from_dict(d).to_dict()}
+    assert _required_phase_margin(data) == 45.0 and _rate_limit(data) == 4.0
+    d["requirements"] = {"phase_margin_min_deg": 0.0}
+    data = {"scenario": Scenario.from_dict(d).to_dict()}
+    assert _required_phase_margin(data) is None and _rate_limit(data) is None
+    assert _required_phase_margin({"scenario": Scenario.paper().to_dict()}) == 30.0

@@ -248,7 +248,7 @@ class RequirementCheck:
         lines = [f"Requirements for Kp={self.kp:.4g}, Kd={self.kd:.4g} over t in "
                  f"[{self.t_span[0]:g}, {self.t_span[1]:g}] s: "
                  + ("all met" if self.all_met else
-                    "NOT MET: " + ", ".join(r.name for r in self.failed))]
+                    "NOT MET: " + ", ".join(r.label for r in self.failed))]
         for r in self.rows:
             req = "-" if r.required is None else f"{r.required:.4g}"
             ach = "-" if r.achieved is None else f"{r.achieved:.4g}"
@@ -297,8 +297,9 @@ def _envelope_row(env: EnvelopeBounds | None, limit: float) -> RequirementRow:
         return _not_with_delay("finite_burn_envelope", label, "rad", limit, env.reason)
     if env is None:
         return RequirementRow("finite_burn_envelope", label, "rad", limit, None,
-                              Verdict.NOT_COMPUTED, None, "certified",
-                              note="the certified envelope was not computed")
+                              Verdict.NOT_COMPUTED, None, "not certified",
+                              note="not computed: the report computes the certified envelope "
+                                   "for the recommended gains")
     if not env.certified:
         return RequirementRow("finite_burn_envelope", label, "rad", limit, None,
                               Verdict.NOT_MET, None, "not certified", note=env.reason)

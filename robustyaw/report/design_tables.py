@@ -64,7 +64,9 @@ def requirement_tables(pairs: list[dict[str, Any]], name) -> list[Table]:
                          _value(r["achieved"], r["unit"], r["required"]), verdict + by,
                          _EVIDENCE.get(r["evidence"], r["evidence"]),
                          member_text(r["worst_member"]) if r["worst_member"] else r["note"]))
-        head = "all met" if chk["all_met"] else "NOT met: " + ", ".join(chk["failed"])
+        labels = {r["name"]: r["label"] for r in chk["rows"]}
+        head = "all met" if chk["all_met"] else "NOT met: " + "; ".join(
+            labels.get(k, k) for k in chk["failed"])
         out.append(Table(f"Requirements, {name(p)} over t in {span_text(chk['t_span_s'])}: "
                          f"{head}",
                          ("requirement", "required", "achieved (worst over the box)",

@@ -133,7 +133,7 @@ def margins_box_figure(bm, min_pm_deg: float | None = None) -> Figure:
                    label=f"required phase margin {min_pm_deg:g} deg")
     cb = fig.colorbar(sc, ax=[a1, a2], label="t of the member (s)")
     cb.solids.set_rasterized(False)  # vector in the PDF (matplotlib rasterises long bars)
-    fig.suptitle(f"Margins over {len(m)} sampled members of the box, Kp = {gain_text(bm.kp)}, "
+    fig.suptitle(f"Margins over {len(m)} sampled members of the box\nKp = {gain_text(bm.kp)}, "
                  f"Kd = {gain_text(bm.kd)} s"
                  + (f", loop delay {bm.loop_delay:g} s" if getattr(bm, "loop_delay", 0.0) else "")
                  + f" ({int((~ok).sum())} unstable members left out)",

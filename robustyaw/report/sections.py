@@ -173,7 +173,7 @@ def design_section(d: dict[str, Any], study: Any) -> Section:
         "case) are sampled evidence. The margin to the boundary is the distance to the "
         "certified region's boundary in the gain plane.",
         feasibility_text(des, rec_pair.get("requirements")),
-        *des["notes"],
+        *(n[:1].upper() + n[1:] + ("" if n.endswith(".") else ".") for n in des["notes"]),
     ]
     cdd_u = rec_pair.get("certified_dominant_damping_without_delay")
     dec_u = rec_pair.get("certified_decay_rate_per_s_without_delay")
@@ -401,10 +401,8 @@ def time_varying_section(d: dict[str, Any]) -> Section:
 def _required_phase_margin(d: dict) -> float | None:
     """The scenario's minimum phase margin (deg), when it states one."""
     req = (d.get("scenario") or {}).get("requirements") or {}
-    for key in ("min_phase_margin_deg", "phase_margin_deg", "min_phase_margin"):
-        if isinstance(req.get(key), (int, float)):
-            return float(req[key])
-    return None
+    v = req.get("phase_margin_min_deg")   # the scenario's key (0 removes the requirement)
+    return float(v) if isinstance(v, (int, float)) and v > 0 else None
 
 
 def _loop_figures(d: dict, study: Any) -> list:

@@ -173,8 +173,6 @@ def witness_section(d: dict[str, Any], study: Any) -> Section:
 def _rate_limit(d: dict) -> float | None:
     """The scenario's deflection-rate limit (rad/s), when it states one."""
     req = (d.get("scenario") or {}).get("requirements") or {}
-    for key in ("delta_rate_limit", "delta_rate_limit_rad_s", "deflection_rate_limit"):
-        if isinstance(req.get(key), (int, float)):
-            return float(req[key])
-    return None
+    v = req.get("delta_rate_limit_rad_per_s")   # the scenario's key
+    return float(v) if isinstance(v, (int, float)) else None
 
