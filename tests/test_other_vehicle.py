@@ -132,3 +132,33 @@ def test_every_time_axis_and_criterion_is_on_this_burn(study, scenario):
     ax = study.design.tradeoff.plot()
     assert ax.get_ylabel() == "worst |psi(3 s)| / |psi(1 s)|"
     assert any("7 deg" in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_front_pairs_carry_certified_peaks_above_their_sampled_ones(study):
+    """Issue 15 item 5, on this vehicle: the phase-margin front shows a certified peak
+    |delta| beside the sampled one. A certified bound over the whole box can never be below
+    the peak of a simulated member (the design set's peak): sampled and certified
+    cross-check. The pairs
+    certified first are those meeting the scenario's 30 deg floor; the rest of the front
+    says why it has none."""
+    from robustyaw.study.tasks import front_pairs
+
+    rows = study.to_dict()["design"]["tradeoff"]["margin_front"]
+    budget = study.settings.front_envelopes
+    chosen = front_pairs(study.design, budget)
+    assert 0 < len(chosen) <= budget and len(set(chosen)) == len(chosen)
+    floor = study.scenario.requirements.phase_margin_min_deg  # 30 deg by default
+    meets = {(r["kp"], r["kd_s"]) for r in rows if r["kp"] is not None
+             and r["pm_min_deg"] >= floor}
+    assert set(chosen) <= meets or meets <= set(chosen)
+    certified = 0
+    for r in rows:
+        b = r["certified_peak_delta_rad"]
+        if b is not None:
+            certified += 1
+            assert (r["kp"], r["kd_s"]) in chosen and b >= r["peak_delta_rad"]
+        else:
+            assert r["certified_peak_note"]
+    assert certified >= 1
+    env = study.front_envelopes[chosen[0]]
+    assert env.certified and env.t_span_s == tuple(study.scenario.simulation_span)

@@ -434,3 +434,4 @@ def test_figure_limits_come_from_the_scenarios_requirement_keys():
     data = {"scenario": Scenario.from_dict(d).to_dict()}
     assert _required_phase_margin(data) is None and _rate_limit(data) is None
     assert _required_phase_margin({"scenario": Scenario.paper().to_dict()}) == 30.0
+

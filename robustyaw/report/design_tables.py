@@ -116,20 +116,31 @@ def cost_table(trade: dict | None) -> Table | None:
 def margin_front_table(trade: dict | None) -> Table | None:
     """Best correction (and its gains and peak) for each worst-phase-margin floor."""
     rows = []
+    limit = (trade or {}).get("limit_rad")
     for r in (trade or {}).get("margin_front") or []:
         if r["best_ratio"] is None:
-            rows.append((f">= {r['pm_min_deg']:g}", "no pair", "-", "-", "-"))
+            rows.append((f">= {r['pm_min_deg']:g}", "no pair", "-", "-", "-", "-"))
             continue
+        cert = r.get("certified_peak_delta_rad")
+        if cert is not None:
+            within = "" if limit is None else (" (within the limit)" if cert <= limit
+                                               else " (OVER the limit)")
+            cert_text = _value(cert, "rad") + within
+        else:
+            cert_text = "- (" + (r.get("certified_peak_note") or "not computed") + ")"
         rows.append((f">= {r['pm_min_deg']:g}", fmt(r["best_ratio"], 4),
                      f"({gain_text(r['kp'])}, {gain_text(r['kd_s'])})",
-                     _value(r["peak_delta_rad"], "rad"), fmt(r["pm_deg"], 3)))
+                     _value(r["peak_delta_rad"], "rad"), cert_text, fmt(r["pm_deg"], 3)))
     if not rows:
         return None
     return Table("Front of worst-case phase margin against correction and peak |delta| (other "
-                 "requirements held; evaluated front pairs)",
+                 "requirements held; evaluated front pairs). The certified column is a proof "
+                 "over the whole box and burn (finite-burn envelope, re-checked in ball "
+                 "arithmetic); the others are sampled",
                  ("worst phase margin floor (deg)", "best |psi(t1)|/|psi(t0)|",
-                  "gains (Kp, Kd)", "its peak |delta| (design set)",
-                  "its worst phase margin (deg)"), tuple(rows), Evidence.SAMPLED)
+                  "gains (Kp, Kd)", "its peak |delta| (design set, sampled)",
+                  "its certified peak |delta| bound", "its worst phase margin (deg)"),
+                 tuple(rows), Evidence.SAMPLED)
 
 
 def search_table(pairs: list[dict[str, Any]], name) -> Table | None:

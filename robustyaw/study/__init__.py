@@ -42,6 +42,7 @@ from robustyaw.study.tasks import (
     CHECKS,
     FINITE_BURN_DELAYED,
     FINITE_BURN_SUPERSEDED,
+    FRONT_ENVELOPES_DELAYED,
     PaperReproduction,
     StudySettings,
     Witness,
@@ -51,6 +52,7 @@ from robustyaw.study.tasks import (
     task_checks,
     task_design,
     task_finite_burn,
+    task_front_envelopes,
     task_monte_carlo,
     task_paper,
     task_region,
@@ -67,14 +69,15 @@ __all__ = ["StudyResults", "StudySettings", "run_study", "TASK_WEIGHTS", "TASKS"
 
 #: Task names in dependency order.
 TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_carlo",
-         "checks", "time_varying", "requirements", "finite_burn", "simulation", "actuator_map")
+         "checks", "time_varying", "requirements", "finite_burn", "simulation", "actuator_map",
+         "front_envelopes")
 
 #: Measured CPU seconds of each task in a default run of the paper scenario
 #: (``robustyaw report``, manifest ``step_cpu_times_s``); used to weight progress.
 TASK_WEIGHTS = {"region": 9.4, "paper": 1.2, "design": 18.4, "witness": 0.9,
                 "time_varying_region": 6.2, "monte_carlo": 0.1, "checks": 0.2,
                 "time_varying": 4.9, "requirements": 7.9, "finite_burn": 0.1,
-                "simulation": 1.1, "actuator_map": 0.1}
+                "simulation": 1.1, "actuator_map": 0.1, "front_envelopes": 9.5}
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,6 +113,9 @@ class StudyResults:
     requirements : dict or None
         :class:`~robustyaw.design.check.RequirementCheck` per gain-pair label, with the
         certified finite-burn row filled where a certificate exists.
+    front_envelopes : dict or None
+        Certified finite-burn bounds (:class:`~robustyaw.design.check.EnvelopeBounds`) of
+        the phase-margin front's gain pairs, by (Kp, Kd).
     reasons : dict
         Why a field is ``None`` (task name -> reason).
     timings : dict
@@ -131,6 +137,7 @@ class StudyResults:
     paper: PaperReproduction | None = None
     actuator_map: Any = None
     requirements: dict[str, Any] | None = None
+    front_envelopes: dict[tuple[float, float], Any] | None = None
     reasons: dict[str, str] = field(default_factory=dict)
     timings: dict[str, Any] = field(default_factory=dict)
     jobs: int = 1
@@ -199,7 +206,8 @@ class StudyResults:
                 tv_cell=tv_cell_of(self.time_varying_region, g, sc), full=full, scenario=sc))
         data["gain_pairs"] = pairs
         data["design"] = missing("design") if self.design is None else design_data(
-            self.design, sc, self.is_paper)
+            self.design, sc, self.is_paper, self.front_envelopes,
+            self.reasons.get("front_envelopes"))
         if self.time_varying_region is not None:
             data["time_varying_region"] = tv_region_data(self.time_varying_region, full, sc)
         else:
@@ -275,6 +283,11 @@ def _tasks(scenario: Scenario, settings: StudySettings, is_paper: bool,
         Task("simulation", task_simulations, ("design",), worst),
         Task("actuator_map", task_actuator_map, ("design",),
              lambda r: (sc, st, pairs(r["design"])["recommended"])),
+        Task("front_envelopes", task_front_envelopes, ("design",),
+             lambda r: (None if sc.loop_delay or not st.front_envelopes
+                        or not st.envelope_max_boxes else (sc, st, r["design"])),
+             FRONT_ENVELOPES_DELAYED if sc.loop_delay else
+             "not computed (disabled in the settings)"),
     ]
     out = []
     for t in tasks:
@@ -288,7 +301,7 @@ _FIELDS = {"region": "region", "paper": "paper", "design": "design", "witness": 
            "monte_carlo": "monte_carlo", "checks": "checks", "time_varying": "time_varying",
            "time_varying_region": "time_varying_region", "finite_burn": "finite_burn",
            "simulation": "simulations", "actuator_map": "actuator_map",
-           "requirements": "requirements"}
+           "requirements": "requirements", "front_envelopes": "front_envelopes"}
 
 
 def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = False,

@@ -439,8 +439,31 @@ def tradeoff_data(trade, is_paper: bool) -> dict[str, Any] | None:
         "margin_front": d.get("margin_front")})
 
 
-def design_data(design, scenario, is_paper: bool) -> dict[str, Any]:
-    """The design: method, feasibility, binding requirements, trade-off and notes."""
+def _with_front_envelopes(td: dict | None, envelopes: dict | None, reason: str | None):
+    """The margin front's rows with the certified peak |delta| bound of each pair."""
+    if not td or not td.get("margin_front"):
+        return td
+    rows = []
+    for r in td["margin_front"]:
+        env = None if r.get("kp") is None else (envelopes or {}).get(
+            (float(r["kp"]), float(r["kd_s"])))
+        ok = env is not None and env.certified
+        rows.append({**r, "certified_peak_delta_rad": env.delta_peak_rad if ok else None,
+                     "certified_peak_note": "" if ok else (
+                         env.reason if env is not None else
+                         reason or ("no pair" if r.get("kp") is None else
+                                    "not computed (outside the budget front_envelopes)"))})
+    return {**td, "margin_front": rows}
+
+
+def design_data(design, scenario, is_paper: bool, front_envelopes: dict | None = None,
+                front_reason: str | None = None) -> dict[str, Any]:
+    """The design: method, feasibility, binding requirements, trade-off and notes.
+
+    ``front_envelopes`` maps front pairs (Kp, Kd) to their certified finite-burn bounds
+    (:class:`~robustyaw.design.check.EnvelopeBounds`); ``front_reason`` says why there are
+    none.
+    """
     trade = getattr(design, "tradeoff", None)
     t0, t1 = scenario.simulation_span
     return jsonable({
@@ -456,7 +479,8 @@ def design_data(design, scenario, is_paper: bool) -> dict[str, Any]:
         "requirements_stated": scenario.requirements.to_dict(),
         "feasible": design.feasible,
         "binding": [] if trade is None else list(trade.binding),
-        "tradeoff": tradeoff_data(trade, is_paper)})
+        "tradeoff": _with_front_envelopes(tradeoff_data(trade, is_paper), front_envelopes,
+                                          front_reason)})
 
 
 def actuator_map_data(m, scenario) -> dict[str, Any]:

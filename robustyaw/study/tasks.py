@@ -41,6 +41,7 @@ __all__ = ["StudySettings", "PaperReproduction", "Witness", "is_paper_scenario",
            "task_region", "task_design", "task_checks", "task_time_varying",
            "task_time_varying_region", "task_finite_burn", "task_simulations", "task_monte_carlo",
            "task_witness", "task_paper", "task_requirements", "task_actuator_map",
+           "task_front_envelopes", "front_pairs", "FRONT_ENVELOPES_DELAYED",
            "envelope_certified", "FINITE_BURN_SUPERSEDED", "FINITE_BURN_DELAYED",
            "actuator_map_bounds", "CHECKS",
            "PUBLISHED_DELTA_RANGE"]
@@ -74,7 +75,10 @@ class StudySettings:
     paper scenario, within about 10 % of the worst member found); the fast settings run it
     with 4 boxes. The older finite-burn ellipsoid (:func:`task_finite_burn`, a looser peak
     |delta| bound only) runs when that envelope is not certified, or always with
-    ``finite_burn_always``.
+    ``finite_burn_always``. ``front_envelopes`` is the number of distinct gain pairs of
+    the design's phase-margin front (the best correction for each phase-margin floor) that
+    get the same certified envelope, so that the front shows a certified peak |delta| beside
+    the sampled one (about 3 s CPU each on the paper scenario; 0: none).
     """
 
     fast: bool = False
@@ -88,6 +92,7 @@ class StudySettings:
     sim_atol: float = 1e-9
     envelope_max_boxes: int = 160  # burn_envelope's box budget; 0: not run
     finite_burn_always: bool = False
+    front_envelopes: int = 3  # phase-margin front pairs given a certified envelope; 0: none
 
     @classmethod
     def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
@@ -95,7 +100,7 @@ class StudySettings:
         if fast:
             return cls(fast=True, seed=seed, tv_max_boxes=8, tv_decay_tol_per_s=None,
                        tv_region_solves=6, finite_burn_lambdas=(-0.25, 0.0),
-                       envelope_max_boxes=4)
+                       envelope_max_boxes=4, front_envelopes=1)
         return cls(fast=False, seed=seed)
 
     @property
@@ -128,7 +133,8 @@ class StudySettings:
                                      else list(self.finite_burn_lambdas))},
                 "simulation": {"rtol": self.sim_rtol, "atol": self.sim_atol},
                 "envelope_max_boxes": self.envelope_max_boxes,
-                "finite_burn_always": self.finite_burn_always}
+                "finite_burn_always": self.finite_burn_always,
+                "front_envelopes": self.front_envelopes}
 
 
 def is_paper_scenario(scenario: Scenario) -> bool:
@@ -186,6 +192,53 @@ def task_requirements(scenario: Scenario, settings: StudySettings, design,
                 certs.append(_FailedEnvelope(scenario, f"{type(exc).__name__}: {exc}"))
         out[label] = chk if not certs else chk.with_envelope(scenario, certs)
     return out
+
+
+def front_pairs(design, budget: int) -> list[tuple[float, float]]:
+    """The distinct gain pairs of the design's phase-margin front, at most ``budget``.
+
+    In the order of the front's phase-margin floors, starting at the scenario's required
+    floor (the alternatives that meet it), then the lower floors.
+    """
+    trade = getattr(design, "tradeoff", None)
+    rows = [] if trade is None else [r for r in trade.margin_front() if r["kp"] is not None]
+    floor = 0.0 if trade is None or trade.constraints is None else (trade.constraints.pm or 0.0)
+    rows = ([r for r in rows if r["pm_min_deg"] >= floor]
+            + [r for r in rows if r["pm_min_deg"] < floor][::-1])
+    out: list[tuple[float, float]] = []
+    for r in rows:
+        g = (float(r["kp"]), float(r["kd_s"]))
+        if g not in out and len(out) < int(budget):
+            out.append(g)
+    return out
+
+
+def task_front_envelopes(scenario: Scenario, settings: StudySettings, design
+                         ) -> dict[tuple[float, float], Any]:
+    """Certified finite-burn bounds (:class:`~robustyaw.design.check.EnvelopeBounds`) of the
+    phase-margin front's pairs, by the envelope of the requirement check (same box budget).
+
+    Each bound passes through :func:`robustyaw.design.check.certified_envelope`: the
+    certificate re-verified (ball arithmetic) and checked against this scenario's claim for
+    those gains, or not certified with the reason.
+    """
+    from robustyaw.design.check import certified_envelope
+    from robustyaw.timevarying.envelope import burn_envelope
+
+    out = {}
+    for g in front_pairs(design, settings.front_envelopes):
+        try:
+            env = burn_envelope(scenario, g, max_boxes=settings.envelope_max_boxes)
+        except (ArithmeticError, ValueError) as exc:  # recorded, never a silent pass
+            env = _FailedEnvelope(scenario, f"{type(exc).__name__}: {exc}")
+        out[g] = certified_envelope(scenario, env, g)
+    return out
+
+
+#: Why a study with a loop delay gives the phase-margin front no certified envelopes.
+FRONT_ENVELOPES_DELAYED = (
+    "not computed: with a loop delay the certified finite-burn envelope is a proof about the "
+    "loop without the delay")
 
 
 #: Why the default study does not run the finite-burn ellipsoid of :func:`task_finite_burn`.
