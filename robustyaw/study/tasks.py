@@ -92,7 +92,7 @@ class StudySettings:
     sim_atol: float = 1e-9
     envelope_max_boxes: int = 160  # burn_envelope's box budget; 0: not run
     finite_burn_always: bool = False
-    front_envelopes: int = 3  # phase-margin front pairs given a certified envelope; 0: none
+    front_envelopes: int = 2  # phase-margin front pairs given a certified envelope; 0: none
 
     @classmethod
     def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
@@ -197,13 +197,15 @@ def task_requirements(scenario: Scenario, settings: StudySettings, design,
 def front_pairs(design, budget: int) -> list[tuple[float, float]]:
     """The distinct gain pairs of the design's phase-margin front, at most ``budget``.
 
-    In the order of the front's phase-margin floors, starting at the scenario's required
-    floor (the alternatives that meet it), then the lower floors.
+    First the floors above the scenario's required one (the alternatives with more margin
+    than the recommendation, which itself has its own certified envelope), ascending; then
+    the required floor; then the lower floors, descending.
     """
     trade = getattr(design, "tradeoff", None)
     rows = [] if trade is None else [r for r in trade.margin_front() if r["kp"] is not None]
     floor = 0.0 if trade is None or trade.constraints is None else (trade.constraints.pm or 0.0)
-    rows = ([r for r in rows if r["pm_min_deg"] >= floor]
+    rows = ([r for r in rows if r["pm_min_deg"] > floor]
+            + [r for r in rows if r["pm_min_deg"] == floor]
             + [r for r in rows if r["pm_min_deg"] < floor][::-1])
     out: list[tuple[float, float]] = []
     for r in rows:
