@@ -64,7 +64,9 @@ def requirement_tables(pairs: list[dict[str, Any]], name) -> list[Table]:
                          _value(r["achieved"], r["unit"], r["required"]), verdict + by,
                          _EVIDENCE.get(r["evidence"], r["evidence"]),
                          member_text(r["worst_member"]) if r["worst_member"] else r["note"]))
-        head = "all met" if chk["all_met"] else "NOT met: " + ", ".join(chk["failed"])
+        labels = {r["name"]: r["label"] for r in chk["rows"]}
+        head = "all met" if chk["all_met"] else "NOT met: " + "; ".join(
+            labels.get(k, k) for k in chk["failed"])
         out.append(Table(f"Requirements, {name(p)} over t in {span_text(chk['t_span_s'])}: "
                          f"{head}",
                          ("requirement", "required", "achieved (worst over the box)",
@@ -78,10 +80,12 @@ def feasibility_text(design: dict, rec_check: dict | None) -> str:
     head = ("Stated requirements: " + ", ".join(f"{k} = {v:g}" for k, v in stated.items())
             + " (defaults where the scenario states none; docs/scenario.md).")
     if not design.get("feasible"):
-        return (head + " NO certified gain pair meets them all over the design set: the "
-                "pair shown violates the fewest (smallest largest relative violation); the "
-                "table says which requirement binds and by how much. It is NOT a solution "
-                "of the stated problem.")
+        labels = {r["name"]: r["label"] for r in (rec_check or {}).get("rows") or []}
+        binding = [labels.get(k, k) for k in design.get("binding") or []]
+        return (head + " NO certified gain pair meets them all over the design set. The "
+                "fewest to relax: " + (", ".join(binding) or "-") + "; the pair shown meets "
+                "every other requirement and misses these the least (the table says by how "
+                "much). It is NOT a solution of the stated problem.")
     if rec_check is not None and not rec_check["all_met"]:
         failed = [r for r in rec_check["rows"] if r["name"] in rec_check["failed"]]
         parts = []
@@ -112,20 +116,31 @@ def cost_table(trade: dict | None) -> Table | None:
 def margin_front_table(trade: dict | None) -> Table | None:
     """Best correction (and its gains and peak) for each worst-phase-margin floor."""
     rows = []
+    limit = (trade or {}).get("limit_rad")
     for r in (trade or {}).get("margin_front") or []:
         if r["best_ratio"] is None:
-            rows.append((f">= {r['pm_min_deg']:g}", "no pair", "-", "-", "-"))
+            rows.append((f">= {r['pm_min_deg']:g}", "no pair", "-", "-", "-", "-"))
             continue
+        cert = r.get("certified_peak_delta_rad")
+        if cert is not None:
+            within = "" if limit is None else (" (within the limit)" if cert <= limit
+                                               else " (OVER the limit)")
+            cert_text = _value(cert, "rad") + within
+        else:
+            cert_text = "- (" + (r.get("certified_peak_note") or "not computed") + ")"
         rows.append((f">= {r['pm_min_deg']:g}", fmt(r["best_ratio"], 4),
                      f"({gain_text(r['kp'])}, {gain_text(r['kd_s'])})",
-                     _value(r["peak_delta_rad"], "rad"), fmt(r["pm_deg"], 3)))
+                     _value(r["peak_delta_rad"], "rad"), cert_text, fmt(r["pm_deg"], 3)))
     if not rows:
         return None
     return Table("Front of worst-case phase margin against correction and peak |delta| (other "
-                 "requirements held; evaluated front pairs)",
+                 "requirements held; evaluated front pairs). The certified column is a proof "
+                 "over the whole box and burn (finite-burn envelope, re-checked in ball "
+                 "arithmetic); the others are sampled",
                  ("worst phase margin floor (deg)", "best |psi(t1)|/|psi(t0)|",
-                  "gains (Kp, Kd)", "its peak |delta| (design set)",
-                  "its worst phase margin (deg)"), tuple(rows), Evidence.SAMPLED)
+                  "gains (Kp, Kd)", "its peak |delta| (design set, sampled)",
+                  "its certified peak |delta| bound", "its worst phase margin (deg)"),
+                 tuple(rows), Evidence.SAMPLED)
 
 
 def search_table(pairs: list[dict[str, Any]], name) -> Table | None:
