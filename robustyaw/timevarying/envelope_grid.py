@@ -24,8 +24,19 @@ __all__ = ["EnvelopeGrid", "make_grid", "UP", "round_up"]
 UP = 1.0 + 2.0**-40                  # upward rounding of a non-negative computed quantity
 
 
+_FINITE_BITS = np.uint64(0x7FF0000000000000)   # bit pattern of +inf
+
+
 def _up(x):
-    return np.nextafter(np.asarray(x, dtype=float) * UP, np.inf)
+    y = np.asarray(x, dtype=float) * UP
+    if isinstance(y, np.ndarray) and y.size > 256:
+        # nextafter(y, inf) is the next bit pattern when every y is in [+0, max float]
+        # (then the patterns, read as unsigned integers, are below +inf's); the same
+        # result as numpy's nextafter, without its per-element library call
+        u = y.view(np.uint64)
+        if u.max() < _FINITE_BITS:
+            return (u + np.uint64(1)).view(np.float64)
+    return np.nextafter(y, np.inf)
 
 
 def round_up(x) -> np.ndarray:
