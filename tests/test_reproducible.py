@@ -4,8 +4,9 @@ Every budget that decides what is certified counts work (LMI solves, sub-boxes, 
 boxes), not seconds, so the machine's load must not change a certified figure. Two
 ``robustyaw report --fast`` runs on a small non-paper scenario, the second with the
 machine loaded by a parallel CPU-bound process, must write the same results.json apart
-from times, timestamps and the command line. (Earlier, four identical report runs
-certified 9, 10, 11 and 11 time-varying cells: the budget was CPU seconds.)
+from its manifest, which alone holds times, timestamps and the command line. (Earlier,
+four identical report runs certified 9, 10, 11 and 11 time-varying cells: the budget was
+CPU seconds.)
 """
 
 from __future__ import annotations
@@ -21,9 +22,9 @@ import pytest
 from robustyaw.model.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-#: keys of results.json that hold times, timestamps or the command line
-VOLATILE = {"cpu_s", "cpu_time_s", "elapsed_s", "recheck_s", "run_time_s", "step_cpu_times_s",
-            "step_times_s", "timings_s", "time_s", "seconds", "finished_utc", "command"}
+#: the run's own record (times, timestamp, command line): the only part of results.json
+#: that may differ between two runs
+VOLATILE = {"manifest"}
 
 
 def _strip(x):
@@ -79,11 +80,42 @@ def test_two_identical_report_runs_give_identical_results_under_load(tmp_path):
         spinner.wait()
     a, b = _strip(first), _strip(second)
     assert a == b, "; ".join(list(_differences(a, b))[:20])
+    assert not list(_time_keys(a)), list(_time_keys(a))   # every run time is in the manifest
+    assert first["manifest"]["section_times_s"]
     # the runs certified something time-varying, so the comparison covers it
     assert first["time_varying_region"]["n_cells"] >= 1
     assert first["time_varying_region"]["budget_solves"] == 6
 
 
-def test_volatile_keys_are_only_times():
-    """The keys dropped from the comparison are times, stamps and the command line."""
-    assert all(k.endswith(("_s", "_utc")) or k in ("command", "seconds") for k in VOLATILE)
+#: keys that hold run times, stamps or the command line (never outside the manifest)
+TIMES = {"cpu_s", "elapsed_s", "recheck_s", "timings_s", "seconds", "time_s", "run_time_s",
+         "cpu_time_s", "step_times_s", "step_cpu_times_s", "finished_utc", "command"}
+
+
+def _time_keys(x, path=""):
+    if isinstance(x, dict):
+        for k, v in x.items():
+            if k in TIMES:
+                yield f"{path}/{k}"
+            yield from _time_keys(v, f"{path}/{k}")
+    elif isinstance(x, list):
+        for i, v in enumerate(x):
+            yield from _time_keys(v, f"{path}[{i}]")
+
+
+def test_run_times_live_in_the_manifest_only():
+    """Each section's run time is moved into the manifest, by its path."""
+    from robustyaw.study.results import pop_section_times
+
+    data = {"region": {"certified": {"area_s": 2.0, "recheck_s": 0.5}, "timings_s": {"a": 1}},
+            "time_varying_region": {"cpu_s": 3.0, "elapsed_s": 3.1, "n_cells": 2},
+            "actuator_map": {"seconds": 0.2, "cells": []},
+            "gain_pairs": [{"label": "recommended", "time_varying": {"elapsed_s": 1.5},
+                            "finite_burn": None}]}
+    times = pop_section_times(data)
+    assert times == {"region/certified/recheck_s": 0.5, "region/timings_s": {"a": 1},
+                     "time_varying_region/cpu_s": 3.0, "time_varying_region/elapsed_s": 3.1,
+                     "actuator_map/seconds": 0.2,
+                     "gain_pairs/recommended/time_varying/elapsed_s": 1.5}
+    assert not list(_time_keys(data))
+    assert data["region"]["certified"] == {"area_s": 2.0}

@@ -211,7 +211,7 @@ def render_report(study: StudyResults, *, full: bool = False,
     d = study.to_dict(full=full)
     d["sweep"] = None if sweep is None else _jsonable(sweep.to_dict())
     d["title"] = REPORT_TITLE
-    d["manifest"] = build_manifest(study, command=command)
+    d["manifest"] = {**build_manifest(study, command=command), **(d.get("manifest") or {})}
     sections = [
         scenario_section(d),
         region_section(d),

@@ -314,8 +314,7 @@ def time_varying_section(d: dict[str, Any]) -> Section:
         tv = p["time_varying"]
         tests = ", ".join(f"{k}: {v}" for k, v in tv["tests"].items())
         rows.append((pair_name(p), tv["verdict"], pct(tv["certified_fraction"]),
-                     str(tv["n_sub_boxes"]), tests, fmt(tv["decay_rate_per_s"], 3),
-                     f"{tv['elapsed_s']:.1f}"))
+                     str(tv["n_sub_boxes"]), tests, fmt(tv["decay_rate_per_s"], 3)))
     rec = next((p for p in pairs if p["label"] == "recommended"), pairs[0])
     if not rec["time_varying"]["certified"] and rec.get("time_varying_cell") is None:
         sec.evidence = Evidence.NOT_CERTIFIED
@@ -356,7 +355,7 @@ def time_varying_section(d: dict[str, Any]) -> Section:
                 "instability (both tests are only sufficient).")
     sec.tables = [Table("Time-varying guarantee per gain pair", (
         "gain pair", "verdict", "certified share of the box", "sub-boxes", "tests used",
-        "certified decay rate (1/s)", "time (s)"), tuple(rows))]
+        "certified decay rate (1/s)"), tuple(rows))]
     for p in pairs:
         fb = p.get("finite_burn")
         if fb is not None:

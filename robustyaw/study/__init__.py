@@ -31,6 +31,7 @@ from robustyaw.study.results import (
     gain_pair_data,
     jsonable,
     paper_data,
+    pop_section_times,
     region_data,
     simulation_data,
     tv_cell_of,
@@ -225,6 +226,9 @@ class StudyResults:
         data["actuator_map"] = missing("actuator_map") if self.actuator_map is None else \
             actuator_map_data(self.actuator_map, sc)
         data["unavailable"] = dict(self.reasons)
+        # run times are kept in the manifest only: outside it, two runs of the same scenario
+        # and settings give identical data
+        data["manifest"] = {"section_times_s": pop_section_times(data)}
         return jsonable(data)
 
 

@@ -456,6 +456,36 @@ def _with_front_envelopes(td: dict | None, envelopes: dict | None, reason: str |
     return {**td, "margin_front": rows}
 
 
+#: Where each section keeps a run time: (path of the section, key). They are moved into
+#: the manifest (``section_times_s``), so that everything outside it is identical between
+#: two runs of the same scenario and settings.
+_TIMED = ((("region", "certified"), "recheck_s"), (("region",), "timings_s"),
+          (("time_varying_region",), "cpu_s"), (("time_varying_region",), "elapsed_s"),
+          (("actuator_map",), "seconds"))
+
+
+def pop_section_times(data: dict[str, Any]) -> dict[str, Any]:
+    """Remove the run times from the sections of ``data`` (results.json) and return them.
+
+    The region's and the actuator map's timings, the time-varying region's CPU and wall
+    seconds, each gain pair's time-varying and finite-burn seconds; keyed by section
+    (``gain_pairs`` by label). ``data`` is changed in place.
+    """
+    out: dict[str, Any] = {}
+    for path, key in _TIMED:
+        node = data
+        for k in path:
+            node = node.get(k) if isinstance(node, dict) else None
+        if isinstance(node, dict) and key in node:
+            out["/".join(path) + "/" + key] = node.pop(key)
+    for pair in data.get("gain_pairs") or []:
+        for sec in ("time_varying", "finite_burn"):
+            node = pair.get(sec)
+            if isinstance(node, dict) and "elapsed_s" in node:
+                out[f"gain_pairs/{pair.get('label')}/{sec}/elapsed_s"] = node.pop("elapsed_s")
+    return out
+
+
 def design_data(design, scenario, is_paper: bool, front_envelopes: dict | None = None,
                 front_reason: str | None = None) -> dict[str, Any]:
     """The design: method, feasibility, binding requirements, trade-off and notes.
