@@ -6,6 +6,7 @@ runs once per module, in parallel with test_report.py's study of the paper's sce
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 
@@ -22,7 +23,7 @@ from report_checks import (
 
 from robustyaw.model.scenario import Scenario
 from robustyaw.report import render_report, results_schema
-from robustyaw.study import run_study
+from robustyaw.study import TASKS, StudySettings, run_study
 
 #: Markup in the scenario's name: the documents must show it as text.
 NAME = '<script>alert("x")</script> & <b>bold</b>'
@@ -114,6 +115,29 @@ def test_run_study_rejects_bad_options():
         run_study(Scenario.paper(), jobs=0)
     with pytest.raises(ValueError, match="`skip`"):
         run_study(Scenario.paper(), skip=("nonsense",))
+    with pytest.raises(ValueError, match="`settings`"):
+        run_study(Scenario.paper(), settings={"fast": True})
+    with pytest.raises(ValueError, match="`settings` already states"):
+        run_study(Scenario.paper(), settings=StudySettings.make(), fast=True)
+    for name, bad in (("front_envelopes", -1), ("tv_region_solves", 2.5),
+                      ("envelope_max_boxes", True), ("sim_rtol", 0.0), ("tv_max_boxes", 0)):
+        with pytest.raises(ValueError, match=f"StudySettings.{name} must be"):
+            dataclasses.replace(StudySettings.make(), **{name: bad})
+
+
+def test_run_study_uses_the_settings_it_is_given():
+    """Documented budgets are reachable from the API: the settings passed are the ones run
+    and recorded in the manifest."""
+    from robustyaw.report.manifest import build_manifest
+
+    st = dataclasses.replace(StudySettings.make(fast=True, seed=7), front_envelopes=0,
+                             tv_region_solves=3)
+    study = run_study(Scenario.paper(), settings=st,
+                      skip=tuple(t for t in TASKS if t != "region"))
+    assert study.settings is st and study.region is not None
+    rec = build_manifest(study)["settings"]
+    assert (rec["seed"], rec["front_envelopes"], rec["fast"]) == (7, 0, True)
+    assert rec["time_varying"]["region_max_solves"] == 3
 
 
 def test_report_package_renders_without_importlib_or_analyses():

@@ -310,7 +310,8 @@ _FIELDS = {"region": "region", "paper": "paper", "design": "design", "witness": 
 
 def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = False,
               seed: int = 0, progress: ProgressEvents | None = None, strict: bool = False,
-              skip: tuple[str, ...] = ()) -> StudyResults:
+              skip: tuple[str, ...] = (), settings: StudySettings | None = None
+              ) -> StudyResults:
     """Run every analysis for ``scenario``.
 
     Parameters
@@ -329,11 +330,16 @@ def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = F
         Re-raise a failing analysis instead of recording its reason.
     skip : tuple of str
         Task names (:data:`TASKS`) not to run.
+    settings : StudySettings, optional
+        Resolutions and budgets (default ``StudySettings.make(fast, seed)``), e.g.
+        ``dataclasses.replace(StudySettings.make(), tv_region_solves=12)``; with it,
+        ``fast`` and ``seed`` are taken from the settings and must not be passed.
 
     Raises
     ------
     ValueError
-        For ``jobs < 1`` or an unknown name in ``skip``.
+        For ``jobs < 1``, an unknown name in ``skip``, or ``settings`` that is not a
+        :class:`StudySettings` or comes with ``fast`` or ``seed``.
     """
     scenario = Scenario.paper() if scenario is None else scenario
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
@@ -343,7 +349,13 @@ def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = F
         raise ValueError(f"`skip` has unknown task name(s) {bad}; allowed: {list(TASKS)}")
     if not isinstance(scenario, Scenario):
         raise ValueError(f"`scenario` must be a Scenario, got {type(scenario).__name__}")
-    settings = StudySettings.make(fast=fast, seed=int(seed))
+    if settings is None:
+        settings = StudySettings.make(fast=fast, seed=int(seed))
+    elif not isinstance(settings, StudySettings):
+        raise ValueError(f"`settings` must be a StudySettings, got {type(settings).__name__}")
+    elif fast or seed:
+        raise ValueError("`settings` already states `fast` and `seed`; got also "
+                         f"fast={fast!r}, seed={seed!r}")
     is_paper = is_paper_scenario(scenario)
     w0, c0 = time.perf_counter(), time.process_time()
     outcomes: dict[str, TaskOutcome] = run_tasks(

@@ -8,6 +8,7 @@ formats: the report renders what these functions return.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -93,6 +94,19 @@ class StudySettings:
     envelope_max_boxes: int = 160  # burn_envelope's box budget; 0: not run
     finite_burn_always: bool = False
     front_envelopes: int = 2  # phase-margin front pairs given a certified envelope; 0: none
+
+    def __post_init__(self) -> None:
+        counts = {"seed": (self.seed, 0), "tv_max_boxes": (self.tv_max_boxes, 1),
+                  "tv_region_solves": (self.tv_region_solves, 0),
+                  "envelope_max_boxes": (self.envelope_max_boxes, 0),
+                  "front_envelopes": (self.front_envelopes, 0)}
+        for name, (v, lo) in counts.items():
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+                raise ValueError(f"StudySettings.{name} must be an integer >= {lo}, got {v!r}")
+        for name in ("sim_rtol", "sim_atol"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                raise ValueError(f"StudySettings.{name} must be a finite number > 0, got {v!r}")
 
     @classmethod
     def make(cls, fast: bool = False, seed: int = 0) -> StudySettings:
