@@ -31,6 +31,7 @@ from robustyaw.study.results import (
     gain_pair_data,
     jsonable,
     paper_data,
+    pop_section_times,
     region_data,
     simulation_data,
     tv_cell_of,
@@ -225,6 +226,9 @@ class StudyResults:
         data["actuator_map"] = missing("actuator_map") if self.actuator_map is None else \
             actuator_map_data(self.actuator_map, sc)
         data["unavailable"] = dict(self.reasons)
+        # run times are kept in the manifest only: outside it, two runs of the same scenario
+        # and settings give identical data
+        data["manifest"] = {"section_times_s": pop_section_times(data)}
         return jsonable(data)
 
 
@@ -306,7 +310,8 @@ _FIELDS = {"region": "region", "paper": "paper", "design": "design", "witness": 
 
 def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = False,
               seed: int = 0, progress: ProgressEvents | None = None, strict: bool = False,
-              skip: tuple[str, ...] = ()) -> StudyResults:
+              skip: tuple[str, ...] = (), settings: StudySettings | None = None
+              ) -> StudyResults:
     """Run every analysis for ``scenario``.
 
     Parameters
@@ -325,11 +330,16 @@ def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = F
         Re-raise a failing analysis instead of recording its reason.
     skip : tuple of str
         Task names (:data:`TASKS`) not to run.
+    settings : StudySettings, optional
+        Resolutions and budgets (default ``StudySettings.make(fast, seed)``), e.g.
+        ``dataclasses.replace(StudySettings.make(), tv_region_solves=12)``; with it,
+        ``fast`` and ``seed`` are taken from the settings and must not be passed.
 
     Raises
     ------
     ValueError
-        For ``jobs < 1`` or an unknown name in ``skip``.
+        For ``jobs < 1``, an unknown name in ``skip``, or ``settings`` that is not a
+        :class:`StudySettings` or comes with ``fast`` or ``seed``.
     """
     scenario = Scenario.paper() if scenario is None else scenario
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
@@ -339,7 +349,13 @@ def run_study(scenario: Scenario | None = None, *, jobs: int = 1, fast: bool = F
         raise ValueError(f"`skip` has unknown task name(s) {bad}; allowed: {list(TASKS)}")
     if not isinstance(scenario, Scenario):
         raise ValueError(f"`scenario` must be a Scenario, got {type(scenario).__name__}")
-    settings = StudySettings.make(fast=fast, seed=int(seed))
+    if settings is None:
+        settings = StudySettings.make(fast=fast, seed=int(seed))
+    elif not isinstance(settings, StudySettings):
+        raise ValueError(f"`settings` must be a StudySettings, got {type(settings).__name__}")
+    elif fast or seed:
+        raise ValueError("`settings` already states `fast` and `seed`; got also "
+                         f"fast={fast!r}, seed={seed!r}")
     is_paper = is_paper_scenario(scenario)
     w0, c0 = time.perf_counter(), time.process_time()
     outcomes: dict[str, TaskOutcome] = run_tasks(
