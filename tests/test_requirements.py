@@ -256,6 +256,13 @@ def test_real_envelope_through_the_adapter_is_claim_checked():
     assert b.psi_t1_rad == env.psi_t1_rad
     other = certified_envelope(sc, env, (1.0, 0.2))           # other gains: not this claim
     assert not other.certified and "another claim" in other.reason
+    # a forged certificate (its status still says certified) with halved bounds: the
+    # adapter's own re-check in balls refuses it, whatever the certificate says of itself
+    import dataclasses
+
+    forged = dataclasses.replace(env, bounds=env.bounds * 0.5)
+    fb = certified_envelope(sc, forged, (1.33, 0.2))
+    assert not fb.certified and "ball arithmetic" in fb.reason and math.isinf(fb.delta_peak_rad)
     wider = Scenario(tau1=(0.002, 0.004), tau2=(0.02, 0.022), zeta=(0.3, 0.35), t=(0.5, 0.6))
     assert not certified_envelope(wider, env, (1.33, 0.2)).certified
     # with several certificates each bound is the smallest certified one

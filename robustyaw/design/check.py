@@ -108,7 +108,9 @@ def certified_envelope(scenario, certificate, gains=None) -> EnvelopeBounds:
     """The adapter: certified bounds from finite-burn certificates, for this scenario's claim.
 
     ``certificate`` is an :class:`~robustyaw.timevarying.envelope.EnvelopeCertificate`
-    (verified against ``EnvelopeClaim.of(scenario, gains)`` when ``gains`` are given), a
+    (with ``gains``: checked to be about ``EnvelopeClaim.of(scenario, gains)`` and
+    re-verified against it with ``verify(rigorous=True)``, the inequalities proven in
+    python-flint balls, before a bound counts), a
     :class:`~robustyaw.timevarying.finite_burn.FiniteBurnCertificate`, or a list of them
     (each bound: the smallest certified one). A certificate about another span than the
     scenario's simulation span, another box or other gains is not counted (it proves
@@ -136,22 +138,33 @@ def certified_envelope(scenario, certificate, gains=None) -> EnvelopeBounds:
     span = tuple(scenario.simulation_span)
     inf = math.inf
     if hasattr(certificate, "delta_peak_rad"):
-        ok = bool(certificate.certified)
-        cspan = tuple(certificate.t_span_s)
-        bounds = (certificate.delta_peak_rad, certificate.delta_rate_peak_rad_s,
-                  certificate.psi_t1_rad)
-        method = "certified finite-burn envelope (robustyaw.timevarying.envelope)"
-        reason = "" if ok else (getattr(certificate, "reason", "") or
-                                "the envelope did not certify")
         claim = getattr(certificate, "claim", None)
-        if ok and gains is not None and claim is not None:
-            from robustyaw.timevarying.envelope import EnvelopeClaim
+        method = "certified finite-burn envelope (robustyaw.timevarying.envelope)"
+        cspan = tuple(certificate.t_span_s)
+        if gains is not None and claim is not None and hasattr(certificate, "verify"):
+            from robustyaw.timevarying.envelope import EnvelopeClaim, EnvelopeStatus
 
-            # ``certified`` re-verified the certificate against its own claim; that claim
-            # must be the one it is used for here (box, window, band, gains, x0, vehicle)
-            if claim != EnvelopeClaim.of(scenario, gains):
+            # the claim it is used for (box, window, band, gains, x0, vehicle), then every
+            # bound re-derived against that claim with the inequalities proven in balls
+            used = EnvelopeClaim.of(scenario, gains)
+            ok = certificate.status is EnvelopeStatus.CERTIFIED
+            reason = "" if ok else (certificate.reason or "the envelope did not certify")
+            if ok and claim != used:
                 ok, reason = False, "the envelope is about another claim (box, window, band, "\
                                     "gains, initial state or vehicle)"
+            if ok:
+                rep = certificate.verify(used, rigorous=True)
+                ok = bool(rep)
+                reason = "" if ok else f"the re-check in ball arithmetic failed: {rep.reason}"
+                method += ", re-verified for this claim in ball arithmetic"
+            bounds = tuple(float(certificate.bounds[:, k].max()) for k in range(3)) if ok \
+                else (inf, inf, inf)
+        else:
+            ok = bool(certificate.certified)
+            bounds = (certificate.delta_peak_rad, certificate.delta_rate_peak_rad_s,
+                      certificate.psi_t1_rad)
+            reason = "" if ok else (getattr(certificate, "reason", "") or
+                                    "the envelope did not certify")
     else:
         if gains is not None and (float(certificate.kp), float(certificate.kd)) != (
                 float(gains[0]), float(gains[1])):

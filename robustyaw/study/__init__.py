@@ -78,7 +78,7 @@ TASKS = ("region", "paper", "design", "witness", "time_varying_region", "monte_c
 TASK_WEIGHTS = {"region": 9.4, "paper": 1.2, "design": 18.4, "witness": 0.9,
                 "time_varying_region": 6.2, "monte_carlo": 0.1, "checks": 0.2,
                 "time_varying": 4.9, "requirements": 7.9, "finite_burn": 0.1,
-                "simulation": 1.1, "actuator_map": 0.1, "front_envelopes": 6.2}
+                "simulation": 1.1, "actuator_map": 0.1, "front_envelopes": 4.0}
 
 
 @dataclass(frozen=True, eq=False)

@@ -93,7 +93,7 @@ class StudySettings:
     sim_atol: float = 1e-9
     envelope_max_boxes: int = 160  # burn_envelope's box budget; 0: not run
     finite_burn_always: bool = False
-    front_envelopes: int = 2  # phase-margin front pairs given a certified envelope; 0: none
+    front_envelopes: int = 1  # phase-margin front pairs given a certified envelope; 0: none
 
     def __post_init__(self) -> None:
         counts = {"seed": (self.seed, 0), "tv_max_boxes": (self.tv_max_boxes, 1),
