@@ -4,7 +4,8 @@ Runs the default report (paper scenario) in subprocesses, alternating the two se
 (1, 2, 2, 1 by default, so that a drifting machine load affects both alike), and prints
 wall time, CPU time (user + system of the process and its worker processes) and the
 ratio of the mean wall times. On a machine shared with other jobs, wall time depends on
-their load; CPU time does not.
+their load; CPU time much less. With ``--jobs 2`` the CPU is the report process's own plus
+each task's CPU in its worker (from the manifest; the workers' start-up is not counted).
 
 Usage::
 
@@ -37,7 +38,13 @@ def run(jobs: int, fast: bool) -> dict[str, float]:
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
         size = (out / "results.json").stat().st_size
-        steps = json.loads((out / "results.json").read_text())["manifest"]["step_times_s"]
+        man = json.loads((out / "results.json").read_text())["manifest"]
+        steps = man["step_times_s"]
+    if jobs > 1:
+        # the workers are children of the forkserver, which the report process does not
+        # wait for: their CPU is not in RUSAGE_CHILDREN. Add each task's CPU as measured in
+        # its worker (the manifest); the workers' start-up (imports) is not counted.
+        cpu += sum(man["step_cpu_times_s"].values())
     return {"wall_s": wall, "cpu_s": cpu, "results_kb": size / 1000, "steps": steps,
             "load": os.getloadavg()[0]}
 
