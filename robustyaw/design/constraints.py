@@ -199,8 +199,9 @@ class Constraints:
                 if ok.size == 0:
                     continue
                 r = np.max([rel[k][ok] for k in drop], axis=0)
-                j = int(ok[np.lexsort((s.ratio[ok], r))[0]])
-                key = (float(np.max([rel[k][j] for k in drop])), float(s.ratio[j]))
+                i = int(np.lexsort((s.ratio[ok], r))[0])
+                j = int(ok[i])
+                key = (float(r[i]), float(s.ratio[j]))
                 if best is None or key < best[0]:
                     best = (key, drop, j)
             if best is not None:

@@ -10,7 +10,21 @@ from typing import Any
 from robustyaw.report.data import Evidence, Table, compared_digits, fmt, gain_text
 
 __all__ = ["requirement_tables", "feasibility_text", "cost_table", "margin_front_table",
+           "requirement_labels", "relaxed_labels",
            "search_table", "member_text", "span_text"]
+
+
+def requirement_labels(check) -> dict[str, str]:
+    """Requirement name -> label, from a requirement check of results.json (its ``rows``,
+    or the rows themselves)."""
+    rows = (check.get("rows") or []) if isinstance(check, dict) else (check or [])
+    return {r.get("name"): r.get("label") or r.get("name") for r in rows}
+
+
+def relaxed_labels(design: dict, check) -> list[str]:
+    """Labels of the requirements the design says to relax (``design["binding"]``)."""
+    labels = requirement_labels(check)
+    return [labels.get(k) or k for k in design.get("binding") or []]
 
 
 def span_text(span) -> str:
@@ -64,7 +78,7 @@ def requirement_tables(pairs: list[dict[str, Any]], name) -> list[Table]:
                          _value(r["achieved"], r["unit"], r["required"]), verdict + by,
                          _EVIDENCE.get(r["evidence"], r["evidence"]),
                          member_text(r["worst_member"]) if r["worst_member"] else r["note"]))
-        labels = {r["name"]: r["label"] for r in chk["rows"]}
+        labels = requirement_labels(chk)
         head = "all met" if chk["all_met"] else "NOT met: " + "; ".join(
             labels.get(k, k) for k in chk["failed"])
         out.append(Table(f"Requirements, {name(p)} over t in {span_text(chk['t_span_s'])}: "
@@ -80,10 +94,9 @@ def feasibility_text(design: dict, rec_check: dict | None) -> str:
     head = ("Stated requirements: " + ", ".join(f"{k} = {v:g}" for k, v in stated.items())
             + " (defaults where the scenario states none; docs/scenario.md).")
     if not design.get("feasible"):
-        labels = {r["name"]: r["label"] for r in (rec_check or {}).get("rows") or []}
-        binding = [labels.get(k, k) for k in design.get("binding") or []]
         return (head + " NO certified gain pair meets them all over the design set. The "
-                "fewest to relax: " + (", ".join(binding) or "-") + "; the pair shown meets "
+                "fewest to relax: " + (", ".join(relaxed_labels(design, rec_check)) or "-")
+                + "; the pair shown meets "
                 "every other requirement and misses these the least (the table says by how "
                 "much). It is NOT a solution of the stated problem.")
     if rec_check is not None and not rec_check["all_met"]:

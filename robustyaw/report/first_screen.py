@@ -51,6 +51,7 @@ from robustyaw.report.data import (
     interval_text,
     pct,
 )
+from robustyaw.report.design_tables import relaxed_labels
 
 __all__ = ["outcome", "recommendation_card", "SLIVER_SHARE", "outcome_kind", "zoom_box"]
 
@@ -380,10 +381,7 @@ def recommendation_card(d: dict[str, Any]) -> dict[str, Any]:
     gains = f"Kp = {gain_text(rec['kp'])}, Kd = {gain_text(rec['kd_s'])} s"
     why = rec.get("why")
     if design.get("feasible") is False:
-        reqs = pair.get("requirements") or {}
-        labels = {r.get("name"): r.get("label") for r in
-                  (reqs.get("rows") or [] if isinstance(reqs, dict) else reqs)}
-        relax = [labels.get(k) or k for k in design.get("binding") or []]
+        relax = relaxed_labels(design, pair.get("requirements"))
         why = ("NO certified gain pair meets every stated requirement. Fewest to relax: "
                + (", ".join(relax) or "-") + "; these gains meet every other requirement "
                "over the design set and miss these the least (the table below says by how "
